@@ -1,0 +1,58 @@
+"""Shared fixtures: robot models, CLI runner, RNG."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+REPO = Path(__file__).resolve().parent.parent
+URDF_DIR = REPO / "urdf"
+
+
+@dataclass
+class CliResult:
+    """Outcome of one CLI call in a subprocess."""
+
+    returncode: int
+    stdout: str
+    stderr: str
+
+
+def _run(module: str, args: list[str], cwd: Path | None = None, timeout: float = 600) -> CliResult:
+    proc = subprocess.run(
+        [sys.executable, "-m", module, *args],
+        capture_output=True, text=True, cwd=cwd, timeout=timeout,
+    )
+    return CliResult(proc.returncode, proc.stdout, proc.stderr)
+
+
+@pytest.fixture
+def aslb_cli():
+    """Run ``aslb-coop ARGS`` in a subprocess (as a user would)."""
+    return lambda *args, **kw: _run("aslb_coop", [str(a) for a in args], **kw)
+
+
+@pytest.fixture
+def uav_cli():
+    """Run ``uav-ugv ARGS`` in a subprocess (as a user would)."""
+    return lambda *args, **kw: _run("uav_ugv", [str(a) for a in args], **kw)
+
+
+@pytest.fixture
+def rng() -> np.random.Generator:
+    return np.random.default_rng(12345)
+
+
+def assert_one_line_error(res: CliResult, code: int = 2, contains: str | None = None) -> None:
+    """The CLI failed with ``code``, printed one line on stderr, and no traceback."""
+    assert res.returncode == code, (res.returncode, res.stdout, res.stderr)
+    lines = [ln for ln in res.stderr.strip().splitlines() if ln.strip()]
+    assert len(lines) == 1, res.stderr
+    assert "Traceback" not in res.stderr
+    if contains is not None:
+        assert contains.lower() in lines[0].lower(), lines[0]

@@ -1,0 +1,325 @@
+"""Fault injection for the docking simulation: delays, packet loss, noise, wind, rover manoeuvres.
+
+Section 10 of the paper leaves open "the impact of communication delays and environmental
+disturbances"; this module provides the (pure, seeded) fault models that ``sim.simulate`` applies.
+
+Conventions
+-----------
+* Quadcopter state (12): [p (3) [m], v (3) [m/s], Euler z-y-x (3) [rad], body rates (3) [rad/s]],
+  inertial frame z down (as in eq. (60)).
+* Rover state (5): [px, py [m], psi [rad], vx [m/s], wz [rad/s]] (eq. (61)); psi about the same
+  vertical axis as the sim uses; the unicycle prediction only needs d(psi)/dt = wz.
+* Every random draw comes from a ``numpy.random.Generator``; ``fault_rngs(seed)`` gives one
+  independent stream per fault so that e.g. turning on wind does not change the loss pattern.
+
+Usage in a sim loop (``dt`` the control period [s])::
+
+    from uav_ugv.faults import (FaultConfig, NeighbourChannel, RoverManoeuvre, WindGust,
+                                fault_rngs, state_noise)
+
+    faults = faults or FaultConfig()                     # validated on construction
+    rngs = fault_rngs(faults.seed)
+    chan = NeighbourChannel(dt, faults, rngs["channel"])  # rover -> quad link
+    wind = WindGust(faults, rngs["wind"])
+    man = RoverManoeuvre(faults, rngs["rover"], v0=x_r[3], yaw_rate0=x_r[4])
+    for k in range(n_steps):
+        t = k * dt
+        chan.send(t, state_noise(x_r, rngs["noise"], faults.noise_sigma, "rover"))
+        x_r_est = chan.receive(t)                        # delayed / lost / predicted forward
+        x_q_est = state_noise(x_q, rngs["noise"], faults.noise_sigma, "quad")
+        u_q = controller(x_q_est, x_r_est)               # must be finite (fallback otherwise)
+        u_r = man.traction(t, x_r, m_r, J_r, track_width)  # (f_right, f_left) [N]
+        x_q = integrate_quad(x_q, u_q, extra_force=wind.force(t))   # inertial force [N]
+        x_r = integrate_rover(x_r, u_r)
+
+With ``FaultConfig()`` (all zero) every model is the identity: the channel returns the rover state
+sent at the same instant, the noise is zero, the wind is zero and the manoeuvre holds the
+initial speed and yaw rate (zero traction when the rover already moves that way).
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from .exceptions import ScenarioError
+
+NQ, NR = 12, 5
+#: Per-component scale of ``noise_sigma`` on the quad state: p [m], v [m/s], angles, rates [rad(/s)]
+QUAD_NOISE_SCALE = np.array([1, 1, 1, 1, 1, 1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1], dtype=float)
+#: Per-component scale of ``noise_sigma`` on the rover state: px, py [m], psi [rad], vx, wz
+ROVER_NOISE_SCALE = np.array([1, 1, 0.1, 1, 0.1], dtype=float)
+_EPS_T = 1e-9  # [s] tolerance when comparing message arrival times with the clock
+
+
+@dataclass(frozen=True)
+class FaultConfig:
+    """Fault levels of one docking run; all zero is the nominal, fault-free case.
+
+    delay_s [s]: latency of the rover -> quad state messages.  loss_prob [-]: probability that one
+    message is lost, in [0, 1).  noise_sigma [m]: std of the state-estimate noise of both agents
+    (scaled per component by ``QUAD_NOISE_SCALE`` / ``ROVER_NOISE_SCALE``).  wind_n [N]: bound on
+    the gust force on the quad.  rover_accel [m/s^2]: magnitude of the rover's speed changes.
+    rover_yaw_rate [rad/s]: magnitude of the rover's turns.  seed: seed of every fault stream.
+    """
+
+    delay_s: float = 0.0
+    loss_prob: float = 0.0
+    noise_sigma: float = 0.0
+    wind_n: float = 0.0
+    rover_accel: float = 0.0
+    rover_yaw_rate: float = 0.0
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        for name in ("delay_s", "loss_prob", "noise_sigma", "wind_n", "rover_accel",
+                     "rover_yaw_rate"):
+            val = getattr(self, name)
+            try:
+                val = float(val)
+            except (TypeError, ValueError):
+                raise ScenarioError(f"fault {name} must be a number, got {val!r}") from None
+            if not math.isfinite(val):
+                raise ScenarioError(f"fault {name} must be finite, got {val}")
+            if val < 0:
+                raise ScenarioError(f"fault {name} must be >= 0, got {val}")
+            object.__setattr__(self, name, val)
+        if not self.loss_prob < 1.0:
+            raise ScenarioError(f"fault loss_prob must be in [0, 1), got {self.loss_prob}")
+        if self.delay_s > 10.0:
+            raise ScenarioError(f"fault delay_s must be <= 10 s, got {self.delay_s}")
+        if self.rover_yaw_rate > 2.0:
+            raise ScenarioError(
+                f"fault rover_yaw_rate must be <= 2 rad/s, got {self.rover_yaw_rate}")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer)):
+            raise ScenarioError(f"fault seed must be an integer, got {self.seed!r}")
+        if self.seed < 0:
+            raise ScenarioError(f"fault seed must be >= 0, got {self.seed}")
+        object.__setattr__(self, "seed", int(self.seed))
+
+    @property
+    def nominal(self) -> bool:
+        """True when no fault is active (the seed does not matter then)."""
+        d = self.to_dict()
+        d.pop("seed")
+        return all(v == 0.0 for v in d.values())
+
+    def to_dict(self) -> dict:
+        """Plain-JSON dict of the settings (keys are the field names)."""
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, d: dict) -> FaultConfig:
+        """Inverse of ``to_dict``; unknown keys raise ``ScenarioError``."""
+        unknown = set(d) - set(cls.__dataclass_fields__)
+        if unknown:
+            raise ScenarioError(f"unknown fault setting(s): {', '.join(sorted(unknown))}")
+        return cls(**d)
+
+
+def fault_rngs(seed: int) -> dict[str, np.random.Generator]:
+    """Independent generators ``channel``, ``noise``, ``wind``, ``rover`` spawned from ``seed``."""
+    names = ("channel", "noise", "wind", "rover")
+    children = np.random.SeedSequence(int(seed)).spawn(len(names))
+    return {n: np.random.default_rng(s) for n, s in zip(names, children, strict=True)}
+
+
+def _check_state(x: np.ndarray, n: int, what: str) -> np.ndarray:
+    x = np.asarray(x, dtype=float)
+    if x.shape != (n,):
+        raise ScenarioError(f"{what} state must have shape ({n},), got {x.shape}")
+    if not np.all(np.isfinite(x)):
+        raise ScenarioError(f"{what} state is not finite: {x}")
+    return x
+
+
+def predict_rover(x: np.ndarray, tau: float) -> np.ndarray:
+    """Rover state ``tau`` [s] ahead at constant vx and wz (exact unicycle arc, eq. (61) unforced).
+
+    px' = vx cos(psi), py' = vx sin(psi), psi' = wz; vx and wz held.  ``tau`` may be 0.
+    """
+    x = _check_state(x, NR, "rover")
+    px, py, psi, vx, wz = x
+    if abs(wz * tau) < 1e-9:  # straight line (2nd-order term keeps it smooth in wz)
+        c, s = math.cos(psi + 0.5 * wz * tau), math.sin(psi + 0.5 * wz * tau)
+        dx, dy = vx * tau * c, vx * tau * s
+    else:
+        dx = vx / wz * (math.sin(psi + wz * tau) - math.sin(psi))
+        dy = -vx / wz * (math.cos(psi + wz * tau) - math.cos(psi))
+    return np.array([px + dx, py + dy, psi + wz * tau, vx, wz])
+
+
+class NeighbourChannel:
+    """Rover -> quad state link with latency ``delay_s`` and i.i.d. loss ``loss_prob``.
+
+    ``send(t, x)`` stamps the message with ``t``; it is lost with probability ``loss_prob`` (one
+    uniform draw per send) or arrives at ``t + delay_s``.  ``receive(t)`` delivers every arrived
+    message, keeps the newest stamp, and returns that state predicted forward to ``t`` with
+    ``predict_rover``.  The very first message is the mission prior (the quad knows where the
+    rover starts): it is never lost and is available immediately, unless ``prior`` is given.
+
+    Counters: ``sent``, ``lost``, ``delivered``; ``age`` [s] = t - stamp of the last
+    ``receive``.  ``dt`` [s] is the sim period (used only for validation and ``max_age_steps``).
+    """
+
+    def __init__(self, dt: float, faults: FaultConfig, rng: np.random.Generator,
+                 prior: np.ndarray | None = None, prior_t: float = 0.0) -> None:
+        if not (math.isfinite(dt) and dt > 0):
+            raise ScenarioError(f"channel dt must be > 0, got {dt}")
+        self.dt = float(dt)
+        self.faults = faults
+        self.rng = rng
+        self._queue: deque[tuple[float, float, np.ndarray]] = deque()  # (arrival, stamp, x)
+        self._last: tuple[float, np.ndarray] | None = None
+        if prior is not None:
+            self._last = (float(prior_t), _check_state(prior, NR, "rover prior").copy())
+        self.sent = self.lost = self.delivered = 0
+        self.age = 0.0
+
+    def send(self, t: float, x_rover: np.ndarray) -> bool:
+        """Transmit the rover state at time ``t`` [s]; return False when the packet is lost."""
+        x = _check_state(x_rover, NR, "rover").copy()
+        self.sent += 1
+        if self._last is None:  # mission prior
+            self._last = (float(t), x)
+            return True
+        if self.faults.loss_prob > 0 and self.rng.random() < self.faults.loss_prob:
+            self.lost += 1
+            return False
+        self._queue.append((float(t) + self.faults.delay_s, float(t), x))
+        return True
+
+    def receive(self, t: float) -> np.ndarray:
+        """Best estimate of the rover state at time ``t`` [s] from the messages arrived by ``t``."""
+        while self._queue and self._queue[0][0] <= t + _EPS_T:
+            _, stamp, x = self._queue.popleft()
+            self.delivered += 1
+            if self._last is None or stamp >= self._last[0]:
+                self._last = (stamp, x)
+        if self._last is None:
+            raise ScenarioError("neighbour channel: receive() before any send()")
+        stamp, x = self._last
+        self.age = max(0.0, float(t) - stamp)
+        return predict_rover(x, self.age)
+
+    @property
+    def max_age_steps(self) -> int:
+        """Age of the current estimate in sim periods (rounded)."""
+        return int(round(self.age / self.dt))
+
+
+def state_noise(x: np.ndarray, rng: np.random.Generator, sigma: float, kind: str) -> np.ndarray:
+    """``x`` plus N(0, (sigma * scale)^2) per component; ``kind`` is "quad" (12) or "rover" (5).
+
+    Returns a copy; with ``sigma == 0`` it returns ``x`` unchanged and draws nothing.
+    """
+    if kind == "quad":
+        scale = QUAD_NOISE_SCALE
+    elif kind == "rover":
+        scale = ROVER_NOISE_SCALE
+    else:
+        raise ScenarioError(f"noise kind must be 'quad' or 'rover', got {kind!r}")
+    x = _check_state(x, scale.size, kind)
+    if sigma < 0 or not math.isfinite(sigma):
+        raise ScenarioError(f"noise sigma must be finite and >= 0, got {sigma}")
+    if sigma == 0:
+        return x.copy()
+    return x + sigma * scale * rng.standard_normal(scale.size)
+
+
+class WindGust:
+    """Inertial force [N] on the quad (z down): a mean wind plus a Dryden-like gust, |F| <= wind_n.
+
+    Mean: 0.5 wind_n horizontal, random azimuth.  Gust: per axis a sum of ``n_modes`` sines with
+    log-spaced frequencies in [0.1, 3] rad/s, random phases, and amplitudes following the Dryden
+    longitudinal spectrum Phi(w) ~ 1 / (1 + (L w / V)^2) (L / V = 2 s), scaled so that the
+    horizontal axes' amplitudes sum to 0.5 wind_n and the vertical to 0.15 wind_n.  The norm is
+    then clipped to ``wind_n``.  ``force(t)`` is a pure function of ``t`` (any call order).
+    """
+
+    def __init__(self, faults: FaultConfig, rng: np.random.Generator, n_modes: int = 8) -> None:
+        self.bound = faults.wind_n
+        w = np.geomspace(0.1, 3.0, n_modes)
+        dw = np.gradient(w)
+        amp = np.sqrt(dw / (1.0 + (2.0 * w) ** 2))
+        amp /= amp.sum()
+        self.omega = w
+        self.amp = np.outer(np.array([0.5, 0.5, 0.15]), amp) * self.bound  # (3, n_modes)
+        self.phase = rng.uniform(0.0, 2 * np.pi, size=(3, n_modes))
+        az = rng.uniform(0.0, 2 * np.pi)
+        self.mean = 0.5 * self.bound * np.array([math.cos(az), math.sin(az), 0.0])
+
+    def force(self, t: float) -> np.ndarray:
+        """Wind force at time ``t`` [s], shape (3,), [N]."""
+        if self.bound == 0:
+            return np.zeros(3)
+        f = self.mean + np.sum(self.amp * np.sin(self.omega * float(t) + self.phase), axis=1)
+        n = float(np.linalg.norm(f))
+        return f * (self.bound / n) if n > self.bound else f
+
+
+class RoverManoeuvre:
+    """Seeded speed and turn profile of the leader rover, and the traction forces that track it.
+
+    Segments of random length in [3, 8] s: each picks a target speed in [0.2, v_max] (ramped at
+    ``rover_accel`` [m/s^2]) and a yaw rate in {-w, 0, +w} with w = ``rover_yaw_rate`` [rad/s].
+    With both zero the profile holds ``v0`` and ``yaw_rate0``.  The first ``hold_s`` seconds keep
+    the initial motion.  Profiles are precomputed up to ``horizon_s`` and then held.
+    """
+
+    def __init__(self, faults: FaultConfig, rng: np.random.Generator, v0: float = 0.0,
+                 yaw_rate0: float = 0.0, v_max: float = 1.0, horizon_s: float = 600.0,
+                 hold_s: float = 2.0, k_v: float = 2.0, k_w: float = 5.0) -> None:
+        self.a = faults.rover_accel
+        self.w = faults.rover_yaw_rate
+        self.v0, self.w0, self.k_v, self.k_w = float(v0), float(yaw_rate0), k_v, k_w
+        starts, vt, wt = [0.0, hold_s], [self.v0, self.v0], [self.w0, self.w0]
+        t = hold_s
+        while t < horizon_s and (self.a > 0 or self.w > 0):
+            t += rng.uniform(3.0, 8.0)
+            starts.append(t)
+            vt.append(rng.uniform(0.2, v_max) if self.a > 0 else self.v0)
+            wt.append(self.w * rng.choice([-1.0, 0.0, 1.0]) if self.w > 0 else self.w0)
+        self._t = np.array(starts)
+        self._vt = np.array(vt)
+        self._wt = np.array(wt)
+        # speed at each segment start, ramping at rate a toward the segment's target
+        v = [self.v0]
+        for i in range(1, len(starts)):
+            dur = starts[i] - starts[i - 1]
+            v.append(self._ramp(v[-1], vt[i - 1], dur))
+        self._v_start = np.array(v)
+
+    def _ramp(self, v: float, target: float, tau: float) -> float:
+        if self.a == 0:
+            return target
+        step = self.a * tau
+        return target if abs(target - v) <= step else v + math.copysign(step, target - v)
+
+    def reference(self, t: float) -> tuple[float, float, float]:
+        """(speed [m/s], acceleration [m/s^2], yaw rate [rad/s]) references at time ``t`` [s]."""
+        i = int(np.searchsorted(self._t, t, side="right")) - 1
+        i = min(max(i, 0), len(self._t) - 1)
+        v_s, target = self._v_start[i], self._vt[i]
+        v = self._ramp(v_s, target, t - self._t[i])
+        acc = 0.0 if v == target else math.copysign(self.a, target - v)
+        return v, acc, float(self._wt[i])
+
+    def traction(self, t: float, x_rover: np.ndarray, m_r: float, j_r: float,
+                 track_width: float, yaw_sign: float = 1.0) -> np.ndarray:
+        """Traction forces (f_right, f_left) [N] that track ``reference(t)``, eq. (61) inverted.
+
+        Assumes vx' = (f_r + f_l) / m_r and wz' = yaw_sign (track_width / 2) (f_r - f_l) / j_r.
+        yaw_sign = +1: right wheels at -track_width/2 on a y-left body axis, yaw about +z up;
+        yaw_sign = -1: y-right / z-down body frame (right wheels at +track_width/2).
+        """
+        x = _check_state(x_rover, NR, "rover")
+        v_ref, a_ref, w_ref = self.reference(t)
+        acc = a_ref + self.k_v * (v_ref - x[3])
+        wdot = self.k_w * (w_ref - x[4])
+        fsum = m_r * acc
+        fdiff = yaw_sign * j_r * wdot / (0.5 * track_width)
+        return np.array([0.5 * (fsum + fdiff), 0.5 * (fsum - fdiff)])

@@ -1,0 +1,128 @@
+"""Quadcopter (60) and rover (61) dynamics, in numpy (simulation) and CasADi (MPC).
+
+Conventions (as the paper): world NED, z DOWN; body FRD.
+* Quad state x_q (12) = [p (3) [m], v (3) [m/s] inertial, e = (roll, pitch, yaw) [rad] of the
+  z-y-x sequence C = Rz(yaw) Ry(pitch) Rx(roll) (body -> world), w (3) [rad/s] body rates];
+  input u_q = [f [N] total thrust along -u3, t (3) [N m] body torques].
+  p' = v, v' = g u3 - (f / m) C u3 + F_ext / m, e' = E(e)^-1 w, w' = J^-1 (t - w x J w).
+* Rover state x_r (5) = [px, py [m], psi [rad], vx [m/s] body forward speed, wz [rad/s]];
+  input u_r = [f_right, f_left] [N] traction forces at body y = +b/2 and -b/2.
+  px' = vx cos psi, py' = vx sin psi, psi' = wz, vx' = (f_r + f_l) / m_r,
+  wz' = (b / 2) (f_l - f_r) / J_r  (z down: the right track pushing harder turns LEFT, wz < 0).
+  The rover is non-holonomic: the wheels supply the lateral force m_r vx wz that keeps the body's
+  lateral speed zero (``rover_lateral_force``); the tests apply it to Pinocchio's planar model.
+The CasADi expressions are built from the URDF inertials parsed by ``params`` (no
+``pinocchio.casadi`` in the pip wheel) and proven equal to Pinocchio's ABA in tests/test_models.py.
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+
+from .params import QuadParams, RoverParams
+
+NXQ, NUQ, NXR, NUR = 12, 4, 5, 2
+
+
+def rot_zyx(e: np.ndarray) -> np.ndarray:
+    """C = Rz(yaw) Ry(pitch) Rx(roll), body -> world, for e = (roll, pitch, yaw) [rad]."""
+    cr, sr = np.cos(e[0]), np.sin(e[0])
+    cp, sp = np.cos(e[1]), np.sin(e[1])
+    cy, sy = np.cos(e[2]), np.sin(e[2])
+    return np.array([
+        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+        [-sp, cp * sr, cp * cr],
+    ])
+
+
+def euler_rate_map_inv(e: np.ndarray) -> np.ndarray:
+    """E(e)^-1 with w = E(e) e' for the z-y-x sequence (singular at pitch = +-pi/2)."""
+    cr, sr = np.cos(e[0]), np.sin(e[0])
+    cp, tp = np.cos(e[1]), np.tan(e[1])
+    return np.array([[1.0, sr * tp, cr * tp], [0.0, cr, -sr], [0.0, sr / cp, cr / cp]])
+
+
+def quad_dynamics(x: np.ndarray, u: np.ndarray, qp: QuadParams,
+                  f_ext: np.ndarray | None = None) -> np.ndarray:
+    """x_q' of eq. (60) [SI]; ``f_ext`` an extra inertial force on the CoM [N] (e.g. wind)."""
+    e, w = x[6:9], x[9:12]
+    c = rot_zyx(e)
+    acc = np.array([0.0, 0.0, qp.g]) - (u[0] / qp.mass) * c[:, 2]
+    if f_ext is not None:
+        acc = acc + np.asarray(f_ext) / qp.mass
+    j = qp.inertia
+    wdot = np.linalg.solve(j, u[1:4] - np.cross(w, j @ w))
+    return np.concatenate([x[3:6], acc, euler_rate_map_inv(e) @ w, wdot])
+
+
+def rover_dynamics(x: np.ndarray, u: np.ndarray, rp: RoverParams) -> np.ndarray:
+    """x_r' of eq. (61) [SI] (z down, right wheels at +b/2)."""
+    psi, vx, wz = x[2], x[3], x[4]
+    return np.array([vx * np.cos(psi), vx * np.sin(psi), wz, (u[0] + u[1]) / rp.mass,
+                     0.5 * rp.track_width * (u[1] - u[0]) / rp.j_z])
+
+
+def rover_lateral_force(x: np.ndarray, rp: RoverParams) -> float:
+    """Lateral (body y) wheel force [N] that enforces zero side slip: m_r vx wz."""
+    return float(rp.mass * x[3] * x[4])
+
+
+def rk4(f, x: np.ndarray, u: np.ndarray, dt: float, *args, substeps: int = 1) -> np.ndarray:
+    """Classic Runge-Kutta 4 of x' = f(x, u, *args) over ``dt`` [s] with zero-order-hold u."""
+    h = dt / substeps
+    for _ in range(substeps):
+        k1 = f(x, u, *args)
+        k2 = f(x + 0.5 * h * k1, u, *args)
+        k3 = f(x + 0.5 * h * k2, u, *args)
+        k4 = f(x + h * k3, u, *args)
+        x = x + (h / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4)
+    return x
+
+
+# ----------------------------------------------------------------------------- CasADi
+def _ca_rot_zyx(e: ca.SX) -> ca.SX:
+    cr, sr, cp, sp = ca.cos(e[0]), ca.sin(e[0]), ca.cos(e[1]), ca.sin(e[1])
+    cy, sy = ca.cos(e[2]), ca.sin(e[2])
+    return ca.vertcat(
+        ca.horzcat(cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr),
+        ca.horzcat(sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr),
+        ca.horzcat(-sp, cp * sr, cp * cr),
+    )
+
+
+def quad_casadi(qp: QuadParams) -> ca.Function:
+    """CasADi SX function ``f_quad(x[12], u[4], f_ext[3]) -> x'[12]`` of eq. (60).
+
+    Newton-Euler of the single rigid body of ``urdf/quadcopter.urdf`` (CoM at the origin).
+    """
+    if np.linalg.norm(qp.com) > 0:
+        raise ValueError("quad model assumes the CoM at the body origin")
+    x, u, fe = ca.SX.sym("x", NXQ), ca.SX.sym("u", NUQ), ca.SX.sym("f_ext", 3)
+    e, w = x[6:9], x[9:12]
+    c = _ca_rot_zyx(e)
+    acc = ca.vertcat(0, 0, qp.g) - (u[0] / qp.mass) * c[:, 2] + fe / qp.mass
+    j = ca.DM(qp.inertia)
+    wdot = ca.solve(j, u[1:4] - ca.cross(w, ca.mtimes(j, w)))
+    cr, sr, cp, tp = ca.cos(e[0]), ca.sin(e[0]), ca.cos(e[1]), ca.tan(e[1])
+    einv = ca.vertcat(ca.horzcat(1, sr * tp, cr * tp), ca.horzcat(0, cr, -sr),
+                      ca.horzcat(0, sr / cp, cr / cp))
+    xdot = ca.vertcat(x[3:6], acc, ca.mtimes(einv, w), wdot)
+    return ca.Function("f_quad", [x, u, fe], [xdot], ["x", "u", "f_ext"], ["xdot"])
+
+
+def rover_casadi(rp: RoverParams) -> ca.Function:
+    """CasADi SX function ``f_rover(x[5], u[2]) -> x'[5]`` of eq. (61)."""
+    x, u = ca.SX.sym("x", NXR), ca.SX.sym("u", NUR)
+    xdot = ca.vertcat(x[3] * ca.cos(x[2]), x[3] * ca.sin(x[2]), x[4], (u[0] + u[1]) / rp.mass,
+                      0.5 * rp.track_width * (u[1] - u[0]) / rp.j_z)
+    return ca.Function("f_rover", [x, u], [xdot], ["x", "u"], ["xdot"])
+
+
+def quad_jacobians(qp: QuadParams) -> ca.Function:
+    """``jac(x, u) -> (f, df/dx, df/du)`` of eq. (60) without external force (for the LMPC)."""
+    f = quad_casadi(qp)
+    x, u = ca.SX.sym("x", NXQ), ca.SX.sym("u", NUQ)
+    xd = f(x, u, ca.DM.zeros(3))
+    return ca.Function("quad_jac", [x, u], [xd, ca.jacobian(xd, x), ca.jacobian(xd, u)])

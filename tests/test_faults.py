@@ -234,3 +234,24 @@ def test_manoeuvre_tracks_profile_within_bounds():
     assert np.mean(np.abs(xs[:, 4] - refs[:, 2])) < 0.03
     man2 = RoverManoeuvre(f, fault_rngs(f.seed)["rover"], v0=0.5)
     assert [man2.reference(t) for t in (1, 9, 33)] == [man.reference(t) for t in (1, 9, 33)]
+
+
+def test_manoeuvre_with_the_sim_rover_model():
+    """Same tracking through ``models.rover_dynamics`` (FRD, yaw_sign = -1) and RK4."""
+    from uav_ugv.models import rk4, rover_dynamics
+    from uav_ugv.params import RoverParams
+
+    rp = RoverParams.from_urdf()
+    f = FaultConfig(rover_accel=0.3, rover_yaw_rate=0.2, seed=1)
+    man = RoverManoeuvre(f, fault_rngs(f.seed)["rover"], v0=0.4)
+    x, dt = np.array([0.0, 0.0, 0.0, 0.4, 0.0]), 0.02
+    werr = []
+    for k in range(2000):
+        t = k * dt
+        u = man.traction(t, x, rp.mass, rp.j_z, rp.track_width, yaw_sign=-1.0, f_max=rp.f_max)
+        assert np.all(np.abs(u) <= rp.f_max)
+        x = rk4(rover_dynamics, x, u, dt, rp)
+        v_ref, _, w_ref = man.reference(t + dt)
+        assert abs(x[3] - v_ref) < 0.05
+        werr.append(abs(x[4] - w_ref))
+    assert np.mean(werr) < 0.03

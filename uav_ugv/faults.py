@@ -28,7 +28,9 @@ Usage in a sim loop (``dt`` the control period [s])::
         x_r_est = chan.receive(t)                        # delayed / lost / predicted forward
         x_q_est = state_noise(x_q, rngs["noise"], faults.noise_sigma, "quad")
         u_q = controller(x_q_est, x_r_est)               # must be finite (fallback otherwise)
-        u_r = man.traction(t, x_r, m_r, J_r, track_width)  # (f_right, f_left) [N]
+        # (f_right, f_left) [N]; yaw_sign=-1 for the FRD rover of models.rover_dynamics
+        u_r = man.traction(t, x_r, rp.mass, rp.j_z, rp.track_width, yaw_sign=-1.0,
+                           f_max=rp.f_max)
         x_q = integrate_quad(x_q, u_q, extra_force=wind.force(t))   # inertial force [N]
         x_r = integrate_rover(x_r, u_r)
 
@@ -309,12 +311,14 @@ class RoverManoeuvre:
         return v, acc, float(self._wt[i])
 
     def traction(self, t: float, x_rover: np.ndarray, m_r: float, j_r: float,
-                 track_width: float, yaw_sign: float = 1.0) -> np.ndarray:
+                 track_width: float, yaw_sign: float = 1.0,
+                 f_max: float | None = None) -> np.ndarray:
         """Traction forces (f_right, f_left) [N] that track ``reference(t)``, eq. (61) inverted.
 
         Assumes vx' = (f_r + f_l) / m_r and wz' = yaw_sign (track_width / 2) (f_r - f_l) / j_r.
         yaw_sign = +1: right wheels at -track_width/2 on a y-left body axis, yaw about +z up;
-        yaw_sign = -1: y-right / z-down body frame (right wheels at +track_width/2).
+        yaw_sign = -1: y-right / z-down body frame (right wheels at +track_width/2), as
+        ``models.rover_dynamics``.  ``f_max`` [N]: clip each force to [-f_max, f_max].
         """
         x = _check_state(x_rover, NR, "rover")
         v_ref, a_ref, w_ref = self.reference(t)
@@ -322,4 +326,5 @@ class RoverManoeuvre:
         wdot = self.k_w * (w_ref - x[4])
         fsum = m_r * acc
         fdiff = yaw_sign * j_r * wdot / (0.5 * track_width)
-        return np.array([0.5 * (fsum + fdiff), 0.5 * (fsum - fdiff)])
+        f = np.array([0.5 * (fsum + fdiff), 0.5 * (fsum - fdiff)])
+        return f if f_max is None else np.clip(f, -f_max, f_max)

@@ -1,4 +1,4 @@
-"""``aslb-coop bench`` (not implemented yet)."""
+"""``aslb-coop bench``: lumped vs distributed EoM cost, coupled dynamics, walking QPs, docking MPCs."""
 
 from __future__ import annotations
 
@@ -6,8 +6,53 @@ import argparse
 
 
 def configure(p: argparse.ArgumentParser) -> None:
-    pass
+    p.add_argument("--robots", metavar="NAMES", default=None,
+                   help="comma-separated robot names or URDF paths "
+                        "(default: aslb,bolt,solo12,talos,g1)")
+    p.add_argument("--quick", action="store_true",
+                   help="smaller chains and fewer repeats: finishes within a minute")
+    p.add_argument("--json", action="store_true",
+                   help="print one JSON object with every figure instead of the table")
+    p.add_argument("--out", metavar="DIR", default=None,
+                   help="also write bench.json, bench.txt and PNG plots into DIR")
+    p.add_argument("--calls", type=int, default=None,
+                   help="calls per timed function (median; at least 1000)")
 
 
 def run(args: argparse.Namespace) -> int:
-    raise NotImplementedError("bench")
+    import json
+    import shlex
+    import sys
+
+    from ..bench.runner import BenchConfig, run_all
+    from ..exceptions import InputError
+    from ..robots import resolve_urdf
+
+    robots = None
+    if args.robots is not None:
+        robots = [r.strip() for r in args.robots.split(",") if r.strip()]
+        if not robots:
+            raise InputError("--robots needs at least one robot name or URDF path")
+        for r in robots:  # bad names fail up front, before minutes of benchmarking
+            resolve_urdf(r)
+    cfg = BenchConfig.make(robots, args.quick)
+    if args.calls is not None:
+        if args.calls < 1000:
+            raise InputError(f"--calls must be at least 1000 (got {args.calls})")
+        cfg.calls = args.calls
+    command = "aslb-coop bench " + " ".join(shlex.quote(a) for a in sys.argv[2:])
+
+    def say(msg: str) -> None:
+        print(f"[bench] {msg}", file=sys.stderr, flush=True)
+
+    res = run_all(cfg, command=command.strip(), progress=say)
+    from ..bench.report import text_report, write_outputs
+
+    if args.out is not None:
+        files = write_outputs(res, args.out)
+        say(f"wrote {', '.join(files)} to {args.out}")
+    if args.json:
+        print(json.dumps(res, default=float))
+    else:
+        print(text_report(res))
+    return 0

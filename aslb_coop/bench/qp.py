@@ -1,0 +1,73 @@
+"""Coupled forward dynamics (the split core's QP, :mod:`aslb_coop.coupled`) vs ``pinocchio.aba``.
+
+For each robot and each method of :data:`aslb_coop.coupled.METHODS` (ProxSuite sparse, ProxSuite
+dense, direct sparse KKT by ``scipy.sparse.linalg.splu``, dense KKT), over random states
+``(q, v, tau)``: the median time of a whole ``CoupledSolver.solve`` (assembly of the agents' M_i,
+h_i and consensus rows + solve) [us], of the solver call alone (``solve_ms``) [us], and the
+accuracy ``max |a_coop - a_aba|`` [rad/s^2, m/s^2]. ``aba_us`` is ``pinocchio.aba`` on the lumped
+model (median over ``calls`` calls).
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+import numpy as np
+
+from .timing import time_calls
+
+
+def coupled_entry(model, repeats: int, calls: int, seed: int = 0) -> dict[str, Any]:
+    """Timings and accuracy of every coupled-dynamics method on one lumped model."""
+    import pinocchio as pin
+
+    from ..coupled import METHODS, CoupledSolver
+    from ..split import split_model
+
+    rng = np.random.default_rng(seed)
+    split = split_model(model)
+    data = model.createData()
+    states = []
+    for _ in range(max(1, repeats)):
+        q = pin.integrate(model, pin.neutral(model), rng.standard_normal(model.nv))
+        states.append((q, rng.standard_normal(model.nv), rng.standard_normal(model.nv)))
+    ref = [pin.aba(model, data, q, v, tau).copy() for q, v, tau in states]
+    q0, v0, t0 = states[0]
+    out: dict[str, Any] = {
+        "lumped_nv": int(model.nv),
+        "agents_nv": [int(a.nv) for a in split.agents],
+        "n_constraints": 6 * len(split.cuts),
+        "aba_us": time_calls(pin.aba, (model, data, q0, v0, t0), n=calls).median_us,
+        "states": len(states),
+        "methods": {},
+    }
+    for method in METHODS:
+        solver = CoupledSolver(split, method)
+        solver.solve(*states[0])  # warm-up (first call builds the QP)
+        total, solve, err = [], [], 0.0
+        for (q, v, tau), a_ref in zip(states, ref, strict=True):
+            t = time.perf_counter()
+            res = solver.solve(q, v, tau)
+            total.append(1e6 * (time.perf_counter() - t))
+            solve.append(1e3 * res.solve_ms)
+            err = max(err, float(np.max(np.abs(res.a - a_ref))))
+        out["methods"][method] = {
+            "total_us": float(np.median(total)),
+            "solve_us": float(np.median(solve)),
+            "max_accel_error": err,
+            "status": res.status,
+        }
+    return out
+
+
+def run(cfg) -> dict[str, Any]:
+    """Coupled-dynamics section over ``cfg.robots`` (robots that fail are reported unavailable)."""
+    from ..model_loading import load_model
+    from .runner import guarded
+
+    out: dict[str, Any] = {}
+    for name in cfg.robots:
+        out[name] = guarded(lambda n=name: coupled_entry(load_model(n), cfg.qp_repeats,
+                                                         cfg.calls, cfg.seed))
+    return out

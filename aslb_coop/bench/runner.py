@@ -1,0 +1,170 @@
+"""Run every benchmark section into ONE result dict (one run, one machine, every figure).
+
+Sections: ``overhead``, ``robots`` (EoM time + symbolic size, lumped vs agents), ``chain``
+(growth with DoF), ``coupled`` (split-core QP vs ``pinocchio.aba``), ``walking`` (ASLB QPs),
+``docking`` (NMPC / LMPC). A section whose dependency is missing or fails is reported as
+``{"unavailable": "<reason>"}`` instead of failing the run.
+"""
+
+from __future__ import annotations
+
+import time
+import traceback
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+DEFAULT_ROBOTS = ("aslb", "bolt", "solo12", "talos", "g1")
+
+
+@dataclass
+class BenchConfig:
+    """What to run and how hard [calls are per timed function]."""
+
+    robots: list[str] = field(default_factory=lambda: list(DEFAULT_ROBOTS))
+    quick: bool = False
+    calls: int = 2000
+    chain_ns: list[int] = field(default_factory=lambda: [6, 12, 18, 24, 36, 48, 60])
+    chain_ks: list[int] = field(default_factory=lambda: [3, 6])
+    qp_repeats: int = 200
+    walking_steps: int = 4
+    docking_duration_s: float | None = None  # None: the scenario's own duration
+    seed: int = 0
+
+    @classmethod
+    def make(cls, robots: list[str] | None = None, quick: bool = False) -> BenchConfig:
+        """Full or ``--quick`` settings (quick: smaller chains, fewer repeats; still >= 1000 calls)."""
+        c = cls(quick=quick)
+        if robots:
+            c.robots = list(robots)
+        if quick:
+            c.calls = 1000
+            c.chain_ns = [6, 12, 24]
+            c.chain_ks = [3]
+            c.qp_repeats = 30
+            c.walking_steps = 2
+            c.docking_duration_s = 3.0
+        return c
+
+
+def unavailable(err: BaseException) -> dict[str, str]:
+    """A section that could not run, with the reason (one line) and where it failed."""
+    tb = traceback.extract_tb(err.__traceback__)
+    where = f"{tb[-1].filename.split('/')[-1]}:{tb[-1].lineno}" if tb else ""
+    msg = " ".join(str(err).split())[:300]
+    return {"unavailable": f"{type(err).__name__}: {msg}", "where": where}
+
+
+def guarded(fn: Callable[[], Any]) -> Any:
+    """``fn()`` or :func:`unavailable` of what it raised."""
+    try:
+        return fn()
+    except Exception as err:  # noqa: BLE001 - a broken section is reported, not fatal
+        return unavailable(err)
+
+
+def robot_entry(case, calls: int, seed: int, disp) -> dict[str, Any]:
+    """EoM timings and symbolic sizes of one case (the per-robot JSON object)."""
+    from .eom import eom_cost
+    from .symbolic import case_size
+
+    out = eom_cost(case, calls, seed, disp)
+    out["cuts"] = case.cuts
+    out["agent_names"] = [a.name for a in case.agents]
+    try:
+        lumped = case_size(case.lumped)
+        agents = [case_size(a) for a in case.agents]
+        out["symbolic"] = {"lumped": lumped.as_dict(), "agents": [a.as_dict() for a in agents]}
+        out["lumped_instructions"] = lumped.total
+        out["agents_max_instructions"] = max(a.total for a in agents)
+        out["agents_sum_instructions"] = sum(a.total for a in agents)
+        for term in ("M", "Cv", "G"):
+            out[f"lumped_{term}_instructions"] = getattr(lumped, term)
+            out[f"agents_max_{term}_instructions"] = max(getattr(a, term) for a in agents)
+    except Exception as err:  # noqa: BLE001
+        out["symbolic"] = unavailable(err)
+        out["lumped_instructions"] = None
+        out["agents_max_instructions"] = None
+    out["split_core"] = guarded(lambda: split_core_check(case))
+    return out
+
+
+def split_core_check(case) -> dict[str, Any]:
+    """Do the split core's agents (``aslb_coop.split``) have the same sizes as the bench's?"""
+    from ..split import split_model
+
+    s = split_model(case.lumped.model, case.cuts)
+    nv = [int(a.nv) for a in s.agents]
+    return {"agents_nv": nv, "agrees": sorted(nv) == sorted(int(a.model.nv) for a in case.agents)}
+
+
+def run_robots(cfg: BenchConfig, disp) -> dict[str, Any]:
+    """Per-robot section; robots that fail to load are reported unavailable."""
+    from .cases import robot_case
+
+    out: dict[str, Any] = {}
+    for name in cfg.robots:
+        try:
+            case = robot_case(name)
+        except Exception as err:  # noqa: BLE001
+            out[name] = unavailable(err)
+            continue
+        out[name] = guarded(lambda c=case: robot_entry(c, cfg.calls, cfg.seed, disp))
+    return out
+
+
+def run_chain(cfg: BenchConfig, disp) -> dict[str, Any]:
+    """Serial chains: time and instruction counts vs DoF, for each number of agents k."""
+    from .cases import chain_bench_case
+
+    points = []
+    for k in cfg.chain_ks:
+        for n in cfg.chain_ns:
+            if k > n:
+                continue
+            e = robot_entry(chain_bench_case(n, k), cfg.calls, cfg.seed, disp)
+            keep = ("lumped_nv", "agents_nv", "lumped_us", "agents_sum_us", "agents_max_us",
+                    "lumped_net_us", "agents_sum_net_us", "agents_max_net_us",
+                    "lumped_instructions", "agents_max_instructions", "agents_sum_instructions",
+                    "per_function", "symbolic")
+            points.append({"n": n, "k": k, **{key: e.get(key) for key in keep}})
+    return {"ks": cfg.chain_ks, "ns": cfg.chain_ns, "points": points}
+
+
+def run_all(cfg: BenchConfig, command: str = "", progress: Callable[[str], None] | None = None
+            ) -> dict[str, Any]:
+    """Every section, in one run; ``progress`` gets a line per section (e.g. print to stderr)."""
+    from .eom import dispatch_overhead
+    from .timing import machine_info, python_overhead, versions
+
+    say = progress or (lambda _m: None)
+    t0 = time.perf_counter()
+    result: dict[str, Any] = {
+        "command": command,
+        "started_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+        "machine": machine_info(),
+        "versions": versions(),
+        "config": asdict(cfg),
+    }
+    say("overhead")
+    disp = dispatch_overhead(max(cfg.calls, 2000))
+    result["overhead"] = {
+        "python_call_us": python_overhead().median_us,
+        "dispatch_us": {k: v.median_us for k, v in disp.items()},
+    }
+    say("robots: EoM time and symbolic size")
+    result["robots"] = run_robots(cfg, disp)
+    say("chain: growth with DoF")
+    result["chain"] = guarded(lambda: run_chain(cfg, disp))
+    for name, mod in (("coupled", "qp"), ("walking", "walking"), ("docking", "docking")):
+        say(name)
+        result[name] = guarded(lambda m=mod: _section(m).run(cfg))
+    result["elapsed_s"] = time.perf_counter() - t0
+    result["machine"]["loadavg_end"] = machine_info()["loadavg"]
+    return result
+
+
+def _section(mod: str):
+    import importlib
+
+    return importlib.import_module(f"aslb_coop.bench.{mod}")

@@ -29,7 +29,8 @@ def _inertial(li: LinkInertial) -> str:
 
 
 def _rod_visual(length: float, material: str, radius: float = 0.008) -> str:
-    return (f'    <visual>\n      <origin xyz="{length / 2:.9g} 0 0" rpy="0 1.5707963267948966 0"/>\n'
+    return (f'    <visual>\n      <origin xyz="{length / 2:.9g} 0 0" '
+            'rpy="0 1.5707963267948966 0"/>\n'
             f'      <geometry><cylinder radius="{radius}" length="{length:.9g}"/></geometry>\n'
             f'      <material name="{material}"/>\n    </visual>\n')
 

@@ -50,7 +50,8 @@ def loop_constraint_models(model: pin.Model | None = None) -> list[pin.RigidCons
     model = model or tree_model()
     out = []
     for lc in LOOP_CLOSURES:
-        fa, fb = model.frames[model.getFrameId(lc.frame_a)], model.frames[model.getFrameId(lc.frame_b)]
+        fa = model.frames[model.getFrameId(lc.frame_a)]
+        fb = model.frames[model.getFrameId(lc.frame_b)]
         cm = pin.RigidConstraintModel(pin.ContactType.CONTACT_3D, model,
                                       fa.parentJoint, fa.placement,
                                       fb.parentJoint, fb.placement, pin.ReferenceFrame.LOCAL)

@@ -1,4 +1,4 @@
-"""Benchmark cases: a lumped Pinocchio model and its agents, each with the URDF text it came from."""
+"""Benchmark cases: a lumped Pinocchio model and its agents, each with its URDF text."""
 
 from __future__ import annotations
 
@@ -41,7 +41,8 @@ def build_model(xml: str, floating: bool, where: str = "<xml>"):
             return pin.buildModelFromXML(xml, pin.JointModelFreeFlyer())
         return pin.buildModelFromXML(xml)
     except (ValueError, RuntimeError) as err:
-        raise UrdfError(where, str(err).splitlines()[0] if str(err) else type(err).__name__) from None
+        msg = str(err).splitlines()[0] if str(err) else type(err).__name__
+        raise UrdfError(where, msg) from None
 
 
 def default_cuts(model) -> list[str]:

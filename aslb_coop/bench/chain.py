@@ -49,7 +49,7 @@ def chain_urdf(n: int) -> str:
 
 
 def chain_cuts(n: int, k: int) -> list[str]:
-    """Cut joints splitting ``j1..jn`` into ``k`` consecutive segments (root agent = base + seg 0)."""
+    """Cut joints splitting ``j1..jn`` into ``k`` consecutive segments (root: base + 1st)."""
     if not 1 <= k <= n:
         raise InputError(f"cannot split a chain of {n} links into {k} agents (need 1 <= k <= n)")
     segs = np.array_split(np.arange(1, n + 1), k)

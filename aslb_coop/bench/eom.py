@@ -1,4 +1,4 @@
-"""Numeric EoM cost, lumped vs distributed: Pinocchio's M, C, G and h on the lumped model and per agent.
+"""Numeric EoM cost, lumped vs distributed: Pinocchio's M, C, G and h, lumped and per agent.
 
 Timed functions (each at one random state, ``n`` calls, median [us]): ``crba`` (M),
 ``computeCoriolisMatrix`` (C), ``computeGeneralizedGravity`` (G), and ``nonLinearEffects``
@@ -68,7 +68,7 @@ def _model_row(mc: ModelCase, t: dict[str, Timing], disp: dict[str, Timing]) -> 
 
 def eom_cost(case: BenchCase, n: int = 1000, seed: int = 0,
              disp: dict[str, Timing] | None = None) -> dict[str, Any]:
-    """Lumped vs per-agent timings of one case; totals ``lumped_us``, ``agents_sum_us``, ``agents_max_us``."""
+    """Lumped vs per-agent timings; totals ``lumped_us``, ``agents_sum_us``, ``agents_max_us``."""
     rng = np.random.default_rng(seed)
     if disp is None:
         disp = dispatch_overhead(n)

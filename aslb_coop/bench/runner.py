@@ -33,7 +33,7 @@ class BenchConfig:
 
     @classmethod
     def make(cls, robots: list[str] | None = None, quick: bool = False) -> BenchConfig:
-        """Full or ``--quick`` settings (quick: smaller chains, fewer repeats; still >= 1000 calls)."""
+        """Full or ``--quick`` settings (quick: small chains, few repeats; >= 1000 calls)."""
         c = cls(quick=quick)
         if robots:
             c.robots = list(robots)

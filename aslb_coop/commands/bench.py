@@ -1,4 +1,4 @@
-"""``aslb-coop bench``: lumped vs distributed EoM cost, coupled dynamics, walking QPs, docking MPCs."""
+"""``aslb-coop bench``: lumped vs distributed EoM, coupled dynamics, walking QPs, docking MPCs."""
 
 from __future__ import annotations
 

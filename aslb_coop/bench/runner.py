@@ -15,6 +15,7 @@ from dataclasses import asdict, dataclass, field
 from typing import Any
 
 DEFAULT_ROBOTS = ("aslb", "bolt", "solo12", "talos", "g1")
+SECTIONS = ("robots", "chain", "coupled", "walking", "docking")
 
 
 @dataclass
@@ -30,6 +31,7 @@ class BenchConfig:
     walking_steps: int = 4
     docking_duration_s: float | None = None  # None: the scenario's own duration
     seed: int = 0
+    sections: list[str] = field(default_factory=lambda: list(SECTIONS))
 
     @classmethod
     def make(cls, robots: list[str] | None = None, quick: bool = False) -> BenchConfig:
@@ -152,13 +154,16 @@ def run_all(cfg: BenchConfig, command: str = "", progress: Callable[[str], None]
         "python_call_us": python_overhead().median_us,
         "dispatch_us": {k: v.median_us for k, v in disp.items()},
     }
-    say("robots: EoM time and symbolic size")
-    result["robots"] = run_robots(cfg, disp)
-    say("chain: growth with DoF")
-    result["chain"] = guarded(lambda: run_chain(cfg, disp))
+    if "robots" in cfg.sections:
+        say("robots: EoM time and symbolic size")
+        result["robots"] = run_robots(cfg, disp)
+    if "chain" in cfg.sections:
+        say("chain: growth with DoF")
+        result["chain"] = guarded(lambda: run_chain(cfg, disp))
     for name, mod in (("coupled", "qp"), ("walking", "walking"), ("docking", "docking")):
-        say(name)
-        result[name] = guarded(lambda m=mod: _section(m).run(cfg))
+        if name in cfg.sections:
+            say(name)
+            result[name] = guarded(lambda m=mod: _section(m).run(cfg))
     result["elapsed_s"] = time.perf_counter() - t0
     result["machine"]["loadavg_end"] = machine_info()["loadavg"]
     return result

@@ -15,6 +15,8 @@ def configure(p: argparse.ArgumentParser) -> None:
                    help="print one JSON object with every figure instead of the table")
     p.add_argument("--out", metavar="DIR", default=None,
                    help="also write bench.json, bench.txt and PNG plots into DIR")
+    p.add_argument("--only", metavar="SECTIONS", default=None,
+                   help="comma-separated subset of robots,chain,coupled,walking,docking")
     p.add_argument("--calls", type=int, default=None,
                    help="calls per timed function (median; at least 1000)")
 
@@ -24,7 +26,7 @@ def run(args: argparse.Namespace) -> int:
     import shlex
     import sys
 
-    from ..bench.runner import BenchConfig, run_all
+    from ..bench.runner import SECTIONS, BenchConfig, run_all
     from ..exceptions import InputError
     from ..robots import resolve_urdf
 
@@ -40,6 +42,13 @@ def run(args: argparse.Namespace) -> int:
         if args.calls < 1000:
             raise InputError(f"--calls must be at least 1000 (got {args.calls})")
         cfg.calls = args.calls
+    if args.only is not None:
+        only = [x.strip() for x in args.only.split(",") if x.strip()]
+        bad = [x for x in only if x not in SECTIONS]
+        if bad or not only:
+            raise InputError(f"--only: unknown section(s) {', '.join(bad) or '(none)'}; "
+                             f"choose from {', '.join(SECTIONS)}")
+        cfg.sections = only
     command = "aslb-coop bench " + " ".join(shlex.quote(a) for a in sys.argv[2:])
 
     def say(msg: str) -> None:

@@ -1,0 +1,162 @@
+"""The benchmark harness: real properties only (no timing assertions)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from conftest import assert_one_line_error
+
+from aslb_coop.bench.cases import case_from_urdf, chain_bench_case, robot_case
+from aslb_coop.bench.chain import chain_cuts, chain_urdf
+from aslb_coop.bench.eom import FUNCTIONS, dispatch_overhead, eom_cost
+from aslb_coop.bench.symbolic import case_size, eom_functions, pin_state_to_adam
+from aslb_coop.bench.timing import Timing, python_overhead, time_calls
+from aslb_coop.bench.urdf_agents import split_urdf
+
+ROBOT_KEYS = ("lumped_us", "agents_sum_us", "agents_max_us", "lumped_instructions",
+              "agents_max_instructions")
+
+
+def _full(mat: np.ndarray) -> np.ndarray:
+    """crba fills the upper triangle only."""
+    return np.triu(mat) + np.triu(mat, 1).T
+
+
+def test_timing_harness_on_tiny_model():
+    case = chain_bench_case(3, 1)
+    m = case.lumped.model
+    d = m.createData()
+    q = pin.neutral(m)
+    t = time_calls(pin.crba, (m, d, q), n=1000)
+    assert isinstance(t, Timing) and t.calls == 1000
+    assert 0 < t.min_us <= t.p10_us <= t.median_us <= t.p90_us
+    ov = python_overhead(n=1000)
+    assert ov.median_us > 0
+    disp = dispatch_overhead(1000)
+    assert set(disp) == set(FUNCTIONS) and all(x.median_us > 0 for x in disp.values())
+    with pytest.raises(ValueError):
+        time_calls(pin.crba, (m, d, q), n=0)
+
+
+def test_chain_split_sizes_and_split_core_agree():
+    n, k = 10, 3
+    case = chain_bench_case(n, k)
+    assert case.lumped.model.nv == 6 + n
+    assert case.cuts == chain_cuts(n, k) == ["j5", "j8"]
+    nvs = [a.model.nv for a in case.agents]
+    assert sum(nvs) == case.lumped.model.nv + 6 * len(case.cuts)
+    assert sorted(nvs) == [9, 9, 10]
+    from aslb_coop.split import split_model
+
+    core = split_model(case.lumped.model, case.cuts)
+    assert sorted(a.nv for a in core.agents) == sorted(nvs)
+
+
+def test_agent_urdf_keeps_the_dynamics():
+    """The agent below a cut, at the state it inherits, has the lumped subtree's inertia:
+    its M block for its own joints equals the lumped M block of those joints (the subtree's
+    composite inertias do not depend on anything above the cut)."""
+    xml = chain_urdf(6)
+    agents = split_urdf(xml, ["j4"], "chain")
+    assert [a.cut_joint for a in agents] == [None, "j4"]
+    assert agents[1].joints == ["j4", "j5", "j6"]
+    lumped = pin.buildModelFromXML(xml, pin.JointModelFreeFlyer())
+    agent = pin.buildModelFromXML(agents[1].xml, pin.JointModelFreeFlyer())
+    rng = np.random.default_rng(3)
+    q = pin.integrate(lumped, pin.neutral(lumped), rng.standard_normal(lumped.nv))
+    qa = pin.neutral(agent)
+    qa[7:] = q[7 + 3:]
+    ml = _full(pin.crba(lumped, lumped.createData(), q))
+    ma = _full(pin.crba(agent, agent.createData(), qa))
+    np.testing.assert_allclose(ma[6:, 6:], ml[9:, 9:], atol=1e-12)
+
+
+@pytest.mark.parametrize("which", ["chain", "bolt"])
+def test_adam_equals_pinocchio(which, rng):
+    """adam's M, C v and G (CasADi) equal Pinocchio's crba, nle - G and G, lumped and per agent."""
+    case = chain_bench_case(7, 2) if which == "chain" else robot_case("bolt")
+    for mc in [case.lumped, *case.agents]:
+        m = mc.model
+        d = m.createData()
+        inertia = None if mc.joints else np.asarray(m.inertias[1].matrix())
+        f = eom_functions(mc.urdf, mc.joints, mc.floating, inertia)
+        for _ in range(3):
+            q = pin.integrate(m, pin.neutral(m), rng.standard_normal(m.nv))
+            v = rng.standard_normal(m.nv)
+            H, s = pin_state_to_adam(m, q)
+            g = pin.computeGeneralizedGravity(m, d, q)
+            cv = pin.nonLinearEffects(m, d, q, v) - g
+            args = (H, s) if mc.joints else (H,)
+            vargs = (H, s, v[:6], v[6:]) if mc.joints else (H, v)
+            np.testing.assert_allclose(np.array(f["M"](*args)), _full(pin.crba(m, d, q)),
+                                       atol=1e-10)
+            np.testing.assert_allclose(np.array(f["G"](*args)).ravel(), g, atol=1e-9)
+            np.testing.assert_allclose(np.array(f["Cv"](*vargs)).ravel(), cv, atol=1e-9)
+
+
+def test_adam_fixed_base_equals_pinocchio(rng):
+    xml = chain_urdf(4)
+    case = case_from_urdf("arm", xml, floating=False, cuts=[])
+    m = case.lumped.model
+    assert m.nv == 4
+    f = eom_functions(case.lumped.urdf, case.lumped.joints, floating=False)
+    q, v = rng.standard_normal(4), rng.standard_normal(4)
+    d = m.createData()
+    np.testing.assert_allclose(np.array(f["M"](q)), _full(pin.crba(m, d, q)), atol=1e-10)
+    g = pin.computeGeneralizedGravity(m, d, q)
+    np.testing.assert_allclose(np.array(f["G"](q)).ravel(), g, atol=1e-9)
+    np.testing.assert_allclose(np.array(f["Cv"](q, v)).ravel(),
+                               pin.nonLinearEffects(m, d, q, v) - g, atol=1e-9)
+
+
+def test_instruction_counts_agents_smaller_on_chain():
+    for n, k in ((12, 3), (24, 4)):
+        case = chain_bench_case(n, k)
+        lumped = case_size(case.lumped)
+        agents = [case_size(a) for a in case.agents]
+        assert min(lumped.M, lumped.Cv, lumped.G) > 0
+        assert all(min(a.M, a.Cv, a.G) > 0 for a in agents)
+        assert max(a.total for a in agents) < lumped.total
+        assert max(a.M for a in agents) < lumped.M
+
+
+def test_robot_entry_json_keys():
+    from aslb_coop.bench.runner import robot_entry
+
+    case = chain_bench_case(6, 2)
+    e = robot_entry(case, 1000, 0, dispatch_overhead(1000))
+    for key in ROBOT_KEYS:
+        assert key in e and e[key] > 0, key
+    assert e["agents_max_us"] <= e["agents_sum_us"]
+    assert e["agents_max_instructions"] < e["lumped_instructions"]
+    assert len(e["agents"]) == 2 and e["split_core"]["agrees"] is True
+    json.dumps(e)
+    assert eom_cost(case, 1000)["calls"] == 1000
+
+
+def test_cli_bench_json_and_plots(aslb_cli, tmp_path):
+    out = tmp_path / "res"
+    res = aslb_cli("bench", "--quick", "--robots", "bolt", "--only", "robots,chain", "--json",
+                   "--out", out)
+    assert res.returncode == 0, res.stderr
+    data = json.loads(res.stdout)
+    bolt = data["robots"]["bolt"]
+    for key in ROBOT_KEYS:
+        assert bolt[key] > 0, key
+    assert bolt["lumped_nv"] == 12 and sorted(bolt["agents_nv"]) == [6, 9, 9]
+    assert data["machine"]["nproc"] >= 1 and data["overhead"]["python_call_us"] > 0
+    assert data["chain"]["points"]
+    names = {p.name for p in out.iterdir()}
+    assert {"bench.json", "bench.txt", "chain_time_vs_dof.png",
+            "robots_lumped_vs_agents.png"} <= names
+
+
+def test_cli_bench_bad_input(aslb_cli, tmp_path):
+    res = aslb_cli("bench", "--robots", "no_such_robot", "--out", tmp_path / "x")
+    assert_one_line_error(res, 2, "no_such_robot")
+    assert not (tmp_path / "x").exists()
+    assert_one_line_error(aslb_cli("bench", "--only", "nonsense"), 2, "section")
+    assert_one_line_error(aslb_cli("bench", "--calls", "10"), 2, "calls")

@@ -162,6 +162,10 @@ def _local(specs: list[ScenarioSpec], workers: int, on_row: Callable[[dict], Non
             for fut in done:
                 spec = pending.pop(fut)
                 on_row(_future_row(fut.result, spec))
+    except KeyboardInterrupt:
+        for proc in list(getattr(ex, "_processes", {}).values()):  # do not wait for them
+            proc.terminate()
+        raise
     finally:
         ex.shutdown(wait=False, cancel_futures=True)
 
@@ -193,7 +197,7 @@ def _dask(specs: list[ScenarioSpec], scheduler: str, workers: int,
                                    dashboard_address=None)
             client = Client(cluster)
         else:
-            client = Client(scheduler, timeout="10s")
+            client = Client(scheduler, timeout="5s")
     except (OSError, TimeoutError, ValueError) as exc:
         if cluster is not None:
             cluster.close()

@@ -22,6 +22,8 @@ TOL_XY_M, TOL_Z_M = 0.02, 0.01
 
 
 def _fmt(v) -> str:
+    if isinstance(v, np.generic):
+        v = v.item()
     if isinstance(v, bool):
         return "true" if v else "false"
     if isinstance(v, float):

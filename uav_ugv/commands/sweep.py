@@ -86,14 +86,27 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise ScenarioError(f"--out '{out}' exists and is not a folder")
+    created = not out.exists()
     out.mkdir(parents=True, exist_ok=True)
     journal_path = out / "results.partial.csv"
     journal = CsvJournal(journal_path)
+    written = []
+
+    def on_row(row: dict) -> None:
+        journal.write(row)
+        written.append(row["index"])
+
     try:
         res = run_sweep(specs, workers=args.workers, scheduler=args.scheduler,
-                        on_row=journal.write, progress=Progress(len(specs)))
-    finally:
+                        on_row=on_row, progress=Progress(len(specs)))
+    except BaseException:
         journal.close()
+        if not written:  # nothing to keep: leave no trace
+            journal_path.unlink(missing_ok=True)
+            if created:
+                out.rmdir()
+        raise
+    journal.close()
 
     meta = {
         "interrupted": res.interrupted, "backend": res.backend, "seed": args.seed,

@@ -58,7 +58,30 @@ def coupled_entry(model, repeats: int, calls: int, seed: int = 0) -> dict[str, A
             "max_accel_error": err,
             "status": res.status,
         }
+    out["kkt_breakdown"] = kkt_breakdown(CoupledSolver(split, "kkt_sparse"), states[0], calls)
     return out
+
+
+def kkt_breakdown(solver, state, calls: int) -> dict[str, float]:
+    """Linear algebra only, on the KKT system of one state [us]: ``sp.bmat`` assembly of
+    ``[[H, A^T], [A, 0]]``, ``splu`` factor + solve, ``spsolve``, dense ``numpy.linalg.solve``."""
+    import scipy.sparse as sp
+    from scipy.sparse.linalg import splu, spsolve
+
+    H, g, A, b, _ = solver.assemble(*state)
+    rhs = np.concatenate([-g, b])
+    build = lambda: sp.bmat([[H, A.T], [A, None]], format="csc")  # noqa: E731
+    kkt = build()
+    dense = kkt.toarray()
+    n = max(100, calls // 10)
+    return {
+        "size": int(kkt.shape[0]),
+        "nnz": int(kkt.nnz),
+        "bmat_us": time_calls(build, n=n).median_us,
+        "splu_solve_us": time_calls(lambda: splu(kkt).solve(rhs), n=n).median_us,
+        "spsolve_us": time_calls(lambda: spsolve(kkt, rhs), n=n).median_us,
+        "dense_solve_us": time_calls(np.linalg.solve, (dense, rhs), n=n).median_us,
+    }
 
 
 def run(cfg) -> dict[str, Any]:

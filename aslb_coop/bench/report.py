@@ -99,6 +99,14 @@ def _coupled_lines(sec: dict[str, Any]) -> list[str]:
                          f"{x['max_accel_error']:.1e}"])
     if rows:
         out += _table(["robot", "nv", "aba", "method", "total", "solve", "max err"], rows)
+    kk = [[n, r["kkt_breakdown"]["size"], r["kkt_breakdown"]["nnz"], r["kkt_breakdown"]["bmat_us"],
+           r["kkt_breakdown"]["splu_solve_us"], r["kkt_breakdown"]["spsolve_us"],
+           r["kkt_breakdown"]["dense_solve_us"]]
+          for n, r in sec.items() if "kkt_breakdown" in r]
+    if kk:
+        out += ["", "KKT linear algebra only, one state [us]"]
+        out += _table(["robot", "size", "nnz", "sp.bmat", "splu+solve", "spsolve",
+                       "dense solve"], kk)
     return out
 
 

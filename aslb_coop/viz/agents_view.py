@@ -1,0 +1,130 @@
+"""Any robot split into cooperative agents: each agent's links in its own colour, nodes marked.
+
+The split is :func:`aslb_coop.split.split_model` (paper Sec. 4.3): agent ``k`` owns the lumped
+joints listed in ``split.agents[k].joints``; a visual attached to joint ``j`` takes the colour
+of ``j``'s agent.  Each cut carries two graph nodes (parent side, child side) that coincide at
+the cut joint's placement (like nodes 1/3 and 2/4 of the paper's Fig. 5): they are drawn as one
+gold sphere attached to the parent body.  The page animates a slow joint-space sway (each joint
+``q_j = q0_j + A sin(2 pi t / T + phi_j)`` within its limits) so the agents' boundaries show.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .robot_layer import NODE_COLOUR, RobotLayer, agent_colour, rgba, robot_scale, visual_geometry
+from .scene import LOOP_REPETITIONS, Scene, frame_scene
+
+SWAY_PERIOD_S = 3.0
+SWAY_AMPLITUDE_RAD = 0.35
+FPS = 30
+
+
+@dataclass
+class AgentsView:
+    """What the agents page shows (for the CLI summary and tests)."""
+
+    robot: str
+    agents: list[str]
+    colours: list[int]
+    nodes: list[list[int]]
+    cuts: list[str]
+    geometry: str  # "meshes" or "primitives"
+    scene: Scene
+
+
+def joint_owner(model: Any, split: Any) -> np.ndarray:
+    """Agent index of every lumped joint (universe and unlisted joints inherit the parent's)."""
+    owner = np.full(model.njoints, -1, int)
+    owner[0] = 0
+    for k, a in enumerate(split.agents):
+        for name in a.joints:
+            if model.existJointName(name):
+                owner[model.getJointId(name)] = k
+    for j in range(1, model.njoints):
+        if owner[j] < 0:
+            owner[j] = owner[model.parents[j]]
+    return owner
+
+
+def sway(model: Any, q0: np.ndarray, t: float) -> np.ndarray:
+    """Joint-space sway at time ``t`` [s] around ``q0``; free-flyer roots stay put."""
+    q = q0.copy()
+    for j in range(1, model.njoints):
+        jm = model.joints[j]
+        if jm.nq != 1 or jm.nv != 1:
+            continue
+        i = jm.idx_q
+        lo, hi = model.lowerPositionLimit[i], model.upperPositionLimit[i]
+        amp = SWAY_AMPLITUDE_RAD
+        if np.isfinite(lo) and np.isfinite(hi) and hi > lo:
+            amp = min(amp, 0.45 * (hi - lo))
+            centre = float(np.clip(q0[i], lo + amp, hi - amp))
+        else:
+            centre = float(q0[i])
+        q[i] = centre + amp * np.sin(2 * np.pi * t / SWAY_PERIOD_S + 0.7 * j)
+    return q
+
+
+def standing_q(model: Any) -> np.ndarray:
+    """Neutral posture; a free-flyer base is lifted so the lowest joint sits on z = 0."""
+    import pinocchio as pin
+
+    q = pin.neutral(model)
+    if model.njoints > 1 and model.joints[1].shortname() == "JointModelFreeFlyer":
+        data = model.createData()
+        pin.forwardKinematics(model, data, q)
+        zmin = min(data.oMi[j].translation[2] for j in range(1, model.njoints))
+        q[2] -= min(zmin, 0.0) - 0.02 * robot_scale(model)
+    return q
+
+
+def build_agents_view(robot: str, cuts: list[str] | None = None, fixed_base: bool | None = None,
+                      scene: Scene | None = None, duration_s: float = 2 * SWAY_PERIOD_S
+                      ) -> AgentsView:
+    """Load ``robot`` (name or URDF), split it at ``cuts`` and draw it into ``scene``."""
+    import coal
+    import meshcat.animation as ma
+    import pinocchio as pin
+
+    from ..model_loading import load_robot
+    from ..split import split_model
+
+    loaded = load_robot(robot, fixed_base)
+    model = loaded.model
+    split = split_model(model, cuts)
+    owner = joint_owner(model, split)
+    geom, source = visual_geometry(model, loaded.path)
+    colours = [rgba(agent_colour(int(owner[o.parentJoint]))) for o in geom.geometryObjects]
+    r_node = 0.045 * robot_scale(model)
+    for k, cut in enumerate(split.cuts):
+        c = cut.lumped_joint
+        geom.addGeometryObject(pin.GeometryObject(
+            f"node_{cut.parent_node}_{cut.child_node}", int(model.parents[c]),
+            model.jointPlacements[c], coal.Sphere(r_node)))
+        colours.append(rgba(NODE_COLOUR))
+        del k
+    names = [a.name for a in split.agents]
+    if scene is None:
+        scene = Scene.offline(title=f"{loaded.name}: {len(names)} agents")
+    layer = RobotLayer(scene.vis, model, geom, "robot", colours)
+    q0 = standing_q(model)
+    layer.display(q0)
+    pts = np.array([T[:3, 3] for T in layer.placements(q0).values()])
+    frame_scene(scene.vis, pts.min(axis=0), pts.max(axis=0))
+    anim = ma.Animation(default_framerate=FPS)
+    for i in range(int(duration_s * FPS) + 1):
+        with anim.at_frame(scene.vis, i) as frame:
+            layer.record(frame, sway(model, q0, i / FPS))
+    scene.vis.set_animation(anim, play=True, repetitions=LOOP_REPETITIONS)
+    nodes = [list(a.nodes) for a in split.agents]
+    scene.legend = [(f"agent {k + 1}: {n} (nodes {', '.join(str(x + 1) for x in nodes[k])})",
+                     agent_colour(k)) for k, n in enumerate(names)]
+    scene.legend.append(("graph nodes (pairs coincide at each cut)", NODE_COLOUR))
+    scene.notes = [f"cuts: {', '.join(c.joint for c in split.cuts) or 'none'}",
+                   f"geometry: {source}"]
+    return AgentsView(loaded.name, names, [agent_colour(k) for k in range(len(names))], nodes,
+                      [c.joint for c in split.cuts], source, scene)

@@ -1,0 +1,166 @@
+"""Replay an ASLB walk (``walk.npz``, format ``aslb-walk/1``) as a self-contained page.
+
+Shows the robot (urdf/aslb.urdf, each agent of the paper's split in its colour: body, right
+leg, left leg), the base trail, the contact force of the stance foot as an arrow and the
+planned footholds as discs.  With simulated trajectories (keys ``sim_*``: at least
+``sim_q_tree``, optionally ``sim_t``, ``sim_contact_force``) a second robot replays the
+simulation beside the plan, offset by :data:`SIM_OFFSET_M` along world -y.
+
+Conventions: ``q_tree`` is Pinocchio's configuration of urdf/aslb.urdf (free flyer first, z-up
+world); ``contact_force`` [N] is expressed in F_B (the URDF base frame: x forward, y up,
+z lateral right), so the world force is ``R_WB f`` with ``R_WB`` from the base quaternion of
+``q_tree``.  Arrows start at the stance foot frame (``right_foot``/``left_foot``) placed from
+``q_tree`` and are drawn at :data:`FORCE_SCALE_M_PER_N` (at most ``MAX_ARROW_M`` long).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ..exceptions import InputError
+from .markers import arrow, disc, line, record_arrow
+from .npz_input import frame_indices, load_result
+
+WALK_FORMAT = "aslb-walk/1"
+WALK_KEYS = {"t": 1, "base_pose": 2, "q_tree": 2, "contact_leg": 1, "contact_force": 2,
+             "footholds": 2}
+SIM_OFFSET_M = 0.8
+MAX_ARROW_M = 0.3
+FORCE_SCALE_M_PER_N = 0.01
+FPS = 30
+FORCE_COLOUR = 0xD62728
+SIM_FORCE_COLOUR = 0xFF7F0E
+FOOTHOLD_COLOUR = 0x222222
+TRAIL_COLOUR = 0x1F77B4
+
+
+def load_walk(path: str | Path) -> dict[str, np.ndarray]:
+    """The arrays of a walk result; InputError for anything else."""
+    z = load_result(path, WALK_FORMAT, WALK_KEYS)
+    K = z["t"].shape[0]
+    for key in ("base_pose", "q_tree", "contact_leg", "contact_force"):
+        if z[key].shape[0] != K:
+            raise InputError(f"cannot replay '{path}': '{key}' has {z[key].shape[0]} samples, "
+                             f"'t' has {K}")
+    if z["contact_force"].shape[1] != 3 or z["footholds"].shape[-1] != 3:
+        raise InputError(f"cannot replay '{path}': contact_force and footholds must be (., 3)")
+    if "sim_q_tree" in z and z["sim_q_tree"].ndim != 2:
+        raise InputError(f"cannot replay '{path}': 'sim_q_tree' must be (K, nq)")
+    return z
+
+
+def stance_legs(contact_leg: np.ndarray) -> list[str | None]:
+    """'right', 'left' or None per sample from names ('right'/'left'/'none') or numbers.
+
+    Numbers follow the paper's agents (2 = right, 3 = left) or 0 = right, 1 = left;
+    anything else (e.g. -1) means no stance foot.
+    """
+    out: list[str | None] = []
+    for v in np.asarray(contact_leg).tolist():
+        s = str(v).strip().lower()
+        if s.startswith("r") or s in ("0", "2"):
+            out.append("right")
+        elif s.startswith("l") or s in ("1", "3"):
+            out.append("left")
+        else:
+            out.append(None)
+    return out
+
+
+def world_force(q: np.ndarray, f_body: np.ndarray) -> np.ndarray:
+    """R_WB f [N] with R_WB from the free-flyer quaternion [qx, qy, qz, qw] = q[3:7]."""
+    import pinocchio as pin
+
+    R = pin.Quaternion(np.asarray(q[3:7], float)).normalized().toRotationMatrix()
+    return R @ np.asarray(f_body, float)
+
+
+def _force_scale(f: np.ndarray) -> float:
+    fmax = float(np.max(np.linalg.norm(f, axis=1))) if f.size else 0.0
+    return min(FORCE_SCALE_M_PER_N, MAX_ARROW_M / fmax) if fmax > 0 else FORCE_SCALE_M_PER_N
+
+
+def build_walk_scene(z: dict[str, np.ndarray], title: str = "ASLB walk"):
+    """A :class:`Scene` replaying the walk arrays ``z`` (see :func:`load_walk`)."""
+    import meshcat.animation as ma
+
+    from ..model_loading import load_robot
+    from ..split import split_model
+    from .agents_view import joint_owner
+    from .robot_layer import RobotLayer, agent_colour, rgba, visual_geometry
+    from .scene import LOOP_REPETITIONS, Scene, frame_scene
+
+    loaded = load_robot("aslb", fixed_base=False)
+    model = loaded.model
+    if z["q_tree"].shape[1] != model.nq:
+        raise InputError(f"walk q_tree has {z['q_tree'].shape[1]} coordinates, "
+                         f"urdf/aslb.urdf needs {model.nq}")
+    split = split_model(model)
+    owner = joint_owner(model, split)
+    scene = Scene.offline(title=title)
+    vis = scene.vis
+    runs = [("plan", z["t"], z["q_tree"], z["contact_force"], z["contact_leg"], 0.0,
+             FORCE_COLOUR)]
+    if "sim_q_tree" in z and z["sim_q_tree"].shape[1] == model.nq:
+        st = z.get("sim_t", z["t"])
+        if st.shape[0] == z["sim_q_tree"].shape[0]:
+            runs.append(("sim", st, z["sim_q_tree"], z.get("sim_contact_force"),
+                         z.get("sim_contact_leg", z["contact_leg"]), -SIM_OFFSET_M,
+                         SIM_FORCE_COLOUR))
+    feet = {leg: model.getFrameId(f"{leg}_foot") for leg in ("right", "left")}
+    anim = ma.Animation(default_framerate=FPS)
+    pts = [z["footholds"].reshape(-1, 3)]
+    dur = max(float(r[1][-1] - r[1][0]) for r in runs) if z["t"].size else 0.0
+    fps = min(FPS, 3000 / dur) if dur > 0 else FPS
+    anim.default_framerate = fps
+    for name, t, Q, F, legs, dy, fcol in runs:
+        geom, source = visual_geometry(model, loaded.path)
+        cols = [rgba(agent_colour(int(owner[o.parentJoint])), 1.0 if name == "plan" else 0.6)
+                for o in geom.geometryObjects]
+        layer = RobotLayer(vis, model, geom, name, cols)
+        T = np.eye(4)
+        T[1, 3] = dy
+        vis[name].set_transform(T)
+        base = Q[:, :3] + np.array([0.0, dy, 0.0])
+        line(vis, f"{name}_trail", base, TRAIL_COLOUR)
+        pts.append(base)
+        has_f = F is not None and F.shape == (Q.shape[0], 3)
+        if has_f:
+            arrow(vis, f"{name}_force", fcol, radius=0.012)
+            scale = _force_scale(F)
+            stance = stance_legs(legs) if len(legs) == Q.shape[0] else [None] * Q.shape[0]
+        idx, _ = frame_indices(t, fps, max_frames=10**9)
+        for i, k in enumerate(idx):
+            with anim.at_frame(vis, i) as frame:
+                layer.record(frame, Q[k])
+                if has_f:
+                    leg = stance[k]
+                    if leg is None:
+                        record_arrow(frame, f"{name}_force", np.zeros(3), np.zeros(3))
+                    else:
+                        foot = layer.data.oMf[feet[leg]].translation + np.array([0.0, dy, 0.0])
+                        record_arrow(frame, f"{name}_force", foot,
+                                     scale * world_force(Q[k], F[k]))
+        del source
+    for s, p in enumerate(z["footholds"].reshape(-1, 3)):
+        disc(vis, f"footholds/{s}", p, 0.03, FOOTHOLD_COLOUR)
+    allp = np.vstack(pts)
+    frame_scene(vis, allp.min(axis=0) - 0.2, allp.max(axis=0) + 0.2)
+    vis.set_animation(anim, play=True, repetitions=LOOP_REPETITIONS)
+    scene.legend = [(f"agent {k + 1}: {a.name}", agent_colour(k))
+                    for k, a in enumerate(split.agents)]
+    scene.legend += [("contact force (plan)", FORCE_COLOUR), ("base trail", TRAIL_COLOUR),
+                     ("planned footholds", FOOTHOLD_COLOUR)]
+    if len(runs) > 1:
+        scene.legend.append(("contact force (simulation)", SIM_FORCE_COLOUR))
+        scene.notes.append(f"simulation: translucent robot, {SIM_OFFSET_M} m to the right")
+    scene.notes.append(f"{len(z['footholds'])} footholds, {dur:.2f} s")
+    return scene
+
+
+def export_walk_html(npz_path: str | Path, html_path: str | Path) -> Path:
+    """Write the walk replay of ``npz_path`` to ``html_path`` (one self-contained page)."""
+    z = load_walk(npz_path)
+    return build_walk_scene(z, title=f"ASLB walk: {Path(npz_path).name}").save_html(html_path)

@@ -17,21 +17,21 @@ URDF_PATH = Path(__file__).resolve().parent.parent / "urdf" / "aslb.urdf"
 
 
 def _v(x) -> str:
-    return " ".join(f"{float(c):.9g}" for c in x)
+    return " ".join(f"{float(c):.17g}" for c in x)
 
 
 def _inertial(li: LinkInertial) -> str:
     ixx, iyy, izz = li.inertia
     return (f'    <inertial>\n      <origin xyz="{_v(li.com)}" rpy="0 0 0"/>\n'
-            f'      <mass value="{li.mass:.9g}"/>\n'
-            f'      <inertia ixx="{ixx:.9g}" ixy="0" ixz="0" iyy="{iyy:.9g}" iyz="0" '
-            f'izz="{izz:.9g}"/>\n    </inertial>\n')
+            f'      <mass value="{li.mass:.17g}"/>\n'
+            f'      <inertia ixx="{ixx:.17g}" ixy="0" ixz="0" iyy="{iyy:.17g}" iyz="0" '
+            f'izz="{izz:.17g}"/>\n    </inertial>\n')
 
 
 def _rod_visual(length: float, material: str, radius: float = 0.008) -> str:
-    return (f'    <visual>\n      <origin xyz="{length / 2:.9g} 0 0" '
+    return (f'    <visual>\n      <origin xyz="{length / 2:.17g} 0 0" '
             'rpy="0 1.5707963267948966 0"/>\n'
-            f'      <geometry><cylinder radius="{radius}" length="{length:.9g}"/></geometry>\n'
+            f'      <geometry><cylinder radius="{radius}" length="{length:.17g}"/></geometry>\n'
             f'      <material name="{material}"/>\n    </visual>\n')
 
 
@@ -55,8 +55,8 @@ def _joint(name: str, kind: str, parent: str, child: str, xyz, axis=None,
         s += f'    <axis xyz="{_v(axis)}"/>\n'
     if limit is not None:
         lo, hi, eff, vel = limit
-        s += (f'    <limit lower="{lo:.9g}" upper="{hi:.9g}" effort="{eff:.9g}" '
-              f'velocity="{vel:.9g}"/>\n')
+        s += (f'    <limit lower="{lo:.17g}" upper="{hi:.17g}" effort="{eff:.17g}" '
+              f'velocity="{vel:.17g}"/>\n')
     return s + "  </joint>\n"
 
 

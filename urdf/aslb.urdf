@@ -7,41 +7,41 @@
   <link name="base_link">
     <inertial>
       <origin xyz="0 0 0" rpy="0 0 0"/>
-      <mass value="2.2"/>
-      <inertia ixx="0.0183333333" ixy="0" ixz="0" iyy="0.01914" iyz="0" izz="0.00447333333"/>
+      <mass value="2.2000000000000002"/>
+      <inertia ixx="0.018333333333333337" ixy="0" ixz="0" iyy="0.019140000000000001" iyz="0" izz="0.0044733333333333335"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0" rpy="0 0 0"/>
-      <geometry><box size="0.12 0.1 0.3"/></geometry>
+      <geometry><box size="0.12 0.10000000000000001 0.29999999999999999"/></geometry>
       <material name="body"/>
     </visual>
   </link>
   <link name="right_hip">
     <inertial>
       <origin xyz="0 0 0" rpy="0 0 0"/>
-      <mass value="0.2"/>
-      <inertia ixx="8.33333333e-05" ixy="0" ixz="0" iyy="8.33333333e-05" iyz="0" izz="8.33333333e-05"/>
+      <mass value="0.20000000000000001"/>
+      <inertia ixx="8.3333333333333358e-05" ixy="0" ixz="0" iyy="8.3333333333333358e-05" iyz="0" izz="8.3333333333333358e-05"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0" rpy="0 0 0"/>
-      <geometry><box size="0.05 0.05 0.05"/></geometry>
+      <geometry><box size="0.050000000000000003 0.050000000000000003 0.050000000000000003"/></geometry>
       <material name="motor"/>
     </visual>
   </link>
   <joint name="right_hip_mount" type="fixed">
     <parent link="base_link"/>
     <child link="right_hip"/>
-    <origin xyz="0 -0.03 0.12" rpy="0 0 0"/>
+    <origin xyz="0 -0.029999999999999999 0.12" rpy="0 0 0"/>
   </joint>
   <link name="right_shoulder">
     <inertial>
-      <origin xyz="0 -0.03 0" rpy="0 0 0"/>
-      <mass value="0.35"/>
-      <inertia ixx="0.000177916667" ixy="0" ixz="0" iyy="0.000364583333" iyz="0" izz="0.000396666667"/>
+      <origin xyz="0 -0.029999999999999999 0" rpy="0 0 0"/>
+      <mass value="0.34999999999999998"/>
+      <inertia ixx="0.00017791666666666669" ixy="0" ixz="0" iyy="0.00036458333333333335" iyz="0" izz="0.0003966666666666667"/>
     </inertial>
     <visual>
-      <origin xyz="0 -0.03 0" rpy="0 0 0"/>
-      <geometry><box size="0.1 0.06 0.05"/></geometry>
+      <origin xyz="0 -0.029999999999999999 0" rpy="0 0 0"/>
+      <geometry><box size="0.10000000000000001 0.059999999999999998 0.050000000000000003"/></geometry>
       <material name="motor"/>
     </visual>
   </link>
@@ -54,28 +54,28 @@
   </joint>
   <link name="right_link2">
     <inertial>
-      <origin xyz="0.045 0 0" rpy="0 0 0"/>
-      <mass value="0.03"/>
-      <inertia ixx="9.6e-07" ixy="0" ixz="0" iyy="2.073e-05" iyz="0" izz="2.073e-05"/>
+      <origin xyz="0.044999999999999998 0 0" rpy="0 0 0"/>
+      <mass value="0.029999999999999999"/>
+      <inertia ixx="9.5999999999999991e-07" ixy="0" ixz="0" iyy="2.0729999999999996e-05" iyz="0" izz="2.0729999999999996e-05"/>
     </inertial>
     <visual>
-      <origin xyz="0.045 0 0" rpy="0 1.5707963267948966 0"/>
-      <geometry><cylinder radius="0.008" length="0.09"/></geometry>
+      <origin xyz="0.044999999999999998 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.008" length="0.089999999999999997"/></geometry>
       <material name="link"/>
     </visual>
   </link>
   <joint name="right_theta1" type="revolute">
     <parent link="right_shoulder"/>
     <child link="right_link2"/>
-    <origin xyz="0.03 -0.03 0.03" rpy="0 0 0"/>
+    <origin xyz="0.029999999999999999 -0.029999999999999999 0.029999999999999999" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-3.14159265" upper="3.14159265" effort="12" velocity="20"/>
+    <limit lower="-3.1415926535897931" upper="3.1415926535897931" effort="12" velocity="20"/>
   </joint>
   <link name="right_link3">
     <inertial>
       <origin xyz="0.11 0 0" rpy="0 0 0"/>
-      <mass value="0.05"/>
-      <inertia ixx="1.6e-06" ixy="0" ixz="0" iyy="0.000202466667" iyz="0" izz="0.000202466667"/>
+      <mass value="0.050000000000000003"/>
+      <inertia ixx="1.5999999999999999e-06" ixy="0" ixz="0" iyy="0.00020246666666666666" iyz="0" izz="0.00020246666666666666"/>
     </inertial>
     <visual>
       <origin xyz="0.11 0 0" rpy="0 1.5707963267948966 0"/>
@@ -86,9 +86,9 @@
   <joint name="right_theta2" type="revolute">
     <parent link="right_link2"/>
     <child link="right_link3"/>
-    <origin xyz="0.09 0 0" rpy="0 0 0"/>
+    <origin xyz="0.089999999999999997 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-3.14159265" upper="3.14159265" effort="0" velocity="20"/>
+    <limit lower="-3.1415926500000002" upper="3.1415926500000002" effort="0" velocity="20"/>
   </joint>
   <link name="right_v1"/>
   <joint name="right_v1_joint" type="fixed">
@@ -98,47 +98,47 @@
   </joint>
   <link name="right_link4">
     <inertial>
-      <origin xyz="0.075 0 0" rpy="0 0 0"/>
-      <mass value="0.06"/>
-      <inertia ixx="1.92e-06" ixy="0" ixz="0" iyy="0.00011346" iyz="0" izz="0.00011346"/>
+      <origin xyz="0.074999999999999997 0 0" rpy="0 0 0"/>
+      <mass value="0.059999999999999998"/>
+      <inertia ixx="1.9199999999999998e-06" ixy="0" ixz="0" iyy="0.00011346" iyz="0" izz="0.00011346"/>
     </inertial>
     <visual>
-      <origin xyz="0.075 0 0" rpy="0 1.5707963267948966 0"/>
-      <geometry><cylinder radius="0.008" length="0.15"/></geometry>
+      <origin xyz="0.074999999999999997 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.008" length="0.14999999999999999"/></geometry>
       <material name="link"/>
     </visual>
   </link>
   <joint name="right_theta3" type="revolute">
     <parent link="right_shoulder"/>
     <child link="right_link4"/>
-    <origin xyz="-0.03 -0.03 0.03" rpy="0 0 0"/>
+    <origin xyz="-0.029999999999999999 -0.029999999999999999 0.029999999999999999" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-3.14159265" upper="3.14159265" effort="12" velocity="20"/>
+    <limit lower="-3.1415926535897931" upper="3.1415926535897931" effort="12" velocity="20"/>
   </joint>
   <link name="right_link5">
     <inertial>
       <origin xyz="0.105 0 0" rpy="0 0 0"/>
-      <mass value="0.07"/>
-      <inertia ixx="2.24e-06" ixy="0" ixz="0" iyy="0.00025837" iyz="0" izz="0.00025837"/>
+      <mass value="0.070000000000000007"/>
+      <inertia ixx="2.2400000000000002e-06" ixy="0" ixz="0" iyy="0.00025837000000000001" iyz="0" izz="0.00025837000000000001"/>
     </inertial>
     <visual>
-      <origin xyz="0.105 0 0" rpy="0 1.5707963267948966 0"/>
-      <geometry><cylinder radius="0.008" length="0.21"/></geometry>
+      <origin xyz="0.10500000000000001 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.008" length="0.21000000000000002"/></geometry>
       <material name="link"/>
     </visual>
   </link>
   <joint name="right_theta4" type="revolute">
     <parent link="right_link4"/>
     <child link="right_link5"/>
-    <origin xyz="0.15 0 0" rpy="0 0 0"/>
+    <origin xyz="0.14999999999999999 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-3.14159265" upper="3.14159265" effort="0" velocity="20"/>
+    <limit lower="-3.1415926500000002" upper="3.1415926500000002" effort="0" velocity="20"/>
   </joint>
   <link name="right_v2"/>
   <joint name="right_v2_joint" type="fixed">
     <parent link="right_link5"/>
     <child link="right_v2"/>
-    <origin xyz="0.14 0 0" rpy="0 0 0"/>
+    <origin xyz="0.14000000000000001 0 0" rpy="0 0 0"/>
   </joint>
   <link name="right_foot">
     <visual>
@@ -150,34 +150,34 @@
   <joint name="right_foot_joint" type="fixed">
     <parent link="right_link5"/>
     <child link="right_foot"/>
-    <origin xyz="0.21 0 0" rpy="0 0 0"/>
+    <origin xyz="0.21000000000000002 0 0" rpy="0 0 0"/>
   </joint>
   <link name="left_hip">
     <inertial>
       <origin xyz="0 0 0" rpy="0 0 0"/>
-      <mass value="0.2"/>
-      <inertia ixx="8.33333333e-05" ixy="0" ixz="0" iyy="8.33333333e-05" iyz="0" izz="8.33333333e-05"/>
+      <mass value="0.20000000000000001"/>
+      <inertia ixx="8.3333333333333358e-05" ixy="0" ixz="0" iyy="8.3333333333333358e-05" iyz="0" izz="8.3333333333333358e-05"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0" rpy="0 0 0"/>
-      <geometry><box size="0.05 0.05 0.05"/></geometry>
+      <geometry><box size="0.050000000000000003 0.050000000000000003 0.050000000000000003"/></geometry>
       <material name="motor"/>
     </visual>
   </link>
   <joint name="left_hip_mount" type="fixed">
     <parent link="base_link"/>
     <child link="left_hip"/>
-    <origin xyz="0 -0.03 -0.12" rpy="0 0 0"/>
+    <origin xyz="0 -0.029999999999999999 -0.12" rpy="0 0 0"/>
   </joint>
   <link name="left_shoulder">
     <inertial>
-      <origin xyz="0 -0.03 0" rpy="0 0 0"/>
-      <mass value="0.35"/>
-      <inertia ixx="0.000177916667" ixy="0" ixz="0" iyy="0.000364583333" iyz="0" izz="0.000396666667"/>
+      <origin xyz="0 -0.029999999999999999 0" rpy="0 0 0"/>
+      <mass value="0.34999999999999998"/>
+      <inertia ixx="0.00017791666666666669" ixy="0" ixz="0" iyy="0.00036458333333333335" iyz="0" izz="0.0003966666666666667"/>
     </inertial>
     <visual>
-      <origin xyz="0 -0.03 0" rpy="0 0 0"/>
-      <geometry><box size="0.1 0.06 0.05"/></geometry>
+      <origin xyz="0 -0.029999999999999999 0" rpy="0 0 0"/>
+      <geometry><box size="0.10000000000000001 0.059999999999999998 0.050000000000000003"/></geometry>
       <material name="motor"/>
     </visual>
   </link>
@@ -190,28 +190,28 @@
   </joint>
   <link name="left_link2">
     <inertial>
-      <origin xyz="0.045 0 0" rpy="0 0 0"/>
-      <mass value="0.03"/>
-      <inertia ixx="9.6e-07" ixy="0" ixz="0" iyy="2.073e-05" iyz="0" izz="2.073e-05"/>
+      <origin xyz="0.044999999999999998 0 0" rpy="0 0 0"/>
+      <mass value="0.029999999999999999"/>
+      <inertia ixx="9.5999999999999991e-07" ixy="0" ixz="0" iyy="2.0729999999999996e-05" iyz="0" izz="2.0729999999999996e-05"/>
     </inertial>
     <visual>
-      <origin xyz="0.045 0 0" rpy="0 1.5707963267948966 0"/>
-      <geometry><cylinder radius="0.008" length="0.09"/></geometry>
+      <origin xyz="0.044999999999999998 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.008" length="0.089999999999999997"/></geometry>
       <material name="link"/>
     </visual>
   </link>
   <joint name="left_theta1" type="revolute">
     <parent link="left_shoulder"/>
     <child link="left_link2"/>
-    <origin xyz="0.03 -0.03 -0.03" rpy="0 0 0"/>
+    <origin xyz="0.029999999999999999 -0.029999999999999999 -0.029999999999999999" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-3.14159265" upper="3.14159265" effort="12" velocity="20"/>
+    <limit lower="-3.1415926535897931" upper="3.1415926535897931" effort="12" velocity="20"/>
   </joint>
   <link name="left_link3">
     <inertial>
       <origin xyz="0.11 0 0" rpy="0 0 0"/>
-      <mass value="0.05"/>
-      <inertia ixx="1.6e-06" ixy="0" ixz="0" iyy="0.000202466667" iyz="0" izz="0.000202466667"/>
+      <mass value="0.050000000000000003"/>
+      <inertia ixx="1.5999999999999999e-06" ixy="0" ixz="0" iyy="0.00020246666666666666" iyz="0" izz="0.00020246666666666666"/>
     </inertial>
     <visual>
       <origin xyz="0.11 0 0" rpy="0 1.5707963267948966 0"/>
@@ -222,9 +222,9 @@
   <joint name="left_theta2" type="revolute">
     <parent link="left_link2"/>
     <child link="left_link3"/>
-    <origin xyz="0.09 0 0" rpy="0 0 0"/>
+    <origin xyz="0.089999999999999997 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-3.14159265" upper="3.14159265" effort="0" velocity="20"/>
+    <limit lower="-3.1415926500000002" upper="3.1415926500000002" effort="0" velocity="20"/>
   </joint>
   <link name="left_v1"/>
   <joint name="left_v1_joint" type="fixed">
@@ -234,47 +234,47 @@
   </joint>
   <link name="left_link4">
     <inertial>
-      <origin xyz="0.075 0 0" rpy="0 0 0"/>
-      <mass value="0.06"/>
-      <inertia ixx="1.92e-06" ixy="0" ixz="0" iyy="0.00011346" iyz="0" izz="0.00011346"/>
+      <origin xyz="0.074999999999999997 0 0" rpy="0 0 0"/>
+      <mass value="0.059999999999999998"/>
+      <inertia ixx="1.9199999999999998e-06" ixy="0" ixz="0" iyy="0.00011346" iyz="0" izz="0.00011346"/>
     </inertial>
     <visual>
-      <origin xyz="0.075 0 0" rpy="0 1.5707963267948966 0"/>
-      <geometry><cylinder radius="0.008" length="0.15"/></geometry>
+      <origin xyz="0.074999999999999997 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.008" length="0.14999999999999999"/></geometry>
       <material name="link"/>
     </visual>
   </link>
   <joint name="left_theta3" type="revolute">
     <parent link="left_shoulder"/>
     <child link="left_link4"/>
-    <origin xyz="-0.03 -0.03 -0.03" rpy="0 0 0"/>
+    <origin xyz="-0.029999999999999999 -0.029999999999999999 -0.029999999999999999" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-3.14159265" upper="3.14159265" effort="12" velocity="20"/>
+    <limit lower="-3.1415926535897931" upper="3.1415926535897931" effort="12" velocity="20"/>
   </joint>
   <link name="left_link5">
     <inertial>
       <origin xyz="0.105 0 0" rpy="0 0 0"/>
-      <mass value="0.07"/>
-      <inertia ixx="2.24e-06" ixy="0" ixz="0" iyy="0.00025837" iyz="0" izz="0.00025837"/>
+      <mass value="0.070000000000000007"/>
+      <inertia ixx="2.2400000000000002e-06" ixy="0" ixz="0" iyy="0.00025837000000000001" iyz="0" izz="0.00025837000000000001"/>
     </inertial>
     <visual>
-      <origin xyz="0.105 0 0" rpy="0 1.5707963267948966 0"/>
-      <geometry><cylinder radius="0.008" length="0.21"/></geometry>
+      <origin xyz="0.10500000000000001 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.008" length="0.21000000000000002"/></geometry>
       <material name="link"/>
     </visual>
   </link>
   <joint name="left_theta4" type="revolute">
     <parent link="left_link4"/>
     <child link="left_link5"/>
-    <origin xyz="0.15 0 0" rpy="0 0 0"/>
+    <origin xyz="0.14999999999999999 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-3.14159265" upper="3.14159265" effort="0" velocity="20"/>
+    <limit lower="-3.1415926500000002" upper="3.1415926500000002" effort="0" velocity="20"/>
   </joint>
   <link name="left_v2"/>
   <joint name="left_v2_joint" type="fixed">
     <parent link="left_link5"/>
     <child link="left_v2"/>
-    <origin xyz="0.14 0 0" rpy="0 0 0"/>
+    <origin xyz="0.14000000000000001 0 0" rpy="0 0 0"/>
   </joint>
   <link name="left_foot">
     <visual>
@@ -286,6 +286,6 @@
   <joint name="left_foot_joint" type="fixed">
     <parent link="left_link5"/>
     <child link="left_foot"/>
-    <origin xyz="0.21 0 0" rpy="0 0 0"/>
+    <origin xyz="0.21000000000000002 0 0" rpy="0 0 0"/>
   </joint>
 </robot>

@@ -119,3 +119,16 @@ def test_jacobians_match_finite_differences():
         du[k] = h
         fd = (models.quad_dynamics(x, u + du, QP) - models.quad_dynamics(x, u - du, QP)) / (2 * h)
         np.testing.assert_allclose(b[:, k], fd, atol=1e-6)
+
+
+def test_closed_form_linearization_matches_casadi():
+    jac = models.quad_jacobians(QP)
+    rng = np.random.default_rng(11)
+    for _ in range(5):
+        x = rng.normal(scale=0.5, size=12)
+        u = np.array([rng.uniform(0, 12), *rng.normal(scale=0.2, size=3)])
+        f, a, b = models.quad_linearization(x, u, QP)
+        fc, ac, bc = (np.array(m) for m in jac(x, u))
+        np.testing.assert_allclose(f, fc.ravel(), atol=1e-12)
+        np.testing.assert_allclose(a, ac, atol=1e-12)
+        np.testing.assert_allclose(b, bc, atol=1e-12)

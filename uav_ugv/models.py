@@ -126,3 +126,43 @@ def quad_jacobians(qp: QuadParams) -> ca.Function:
     x, u = ca.SX.sym("x", NXQ), ca.SX.sym("u", NUQ)
     xd = f(x, u, ca.DM.zeros(3))
     return ca.Function("quad_jac", [x, u], [xd, ca.jacobian(xd, x), ca.jacobian(xd, u)])
+
+
+def quad_linearization(x: np.ndarray, u: np.ndarray, qp: QuadParams):
+    """(f, df/dx, df/du) of eq. (60) in closed form (numpy; checked against CasADi in tests)."""
+    r, p, y = x[6:9]
+    w = x[9:12]
+    cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
+    tp = sp / cp
+    c3 = np.array([cy * sp * cr + sy * sr, sy * sp * cr - cy * sr, cp * cr])  # C u3
+    dc3 = np.array([  # columns: d(C u3)/d roll, pitch, yaw
+        [-cy * sp * sr + sy * cr, cy * cp * cr, -sy * sp * cr + cy * sr],
+        [-sy * sp * sr - cy * cr, sy * cp * cr, cy * sp * cr + sy * sr],
+        [-cp * sr, -sp * cr, 0.0],
+    ])
+    einv = np.array([[1.0, sr * tp, cr * tp], [0.0, cr, -sr], [0.0, sr / cp, cr / cp]])
+    sec2 = 1.0 / (cp * cp)
+    de_dr = np.array([[0.0, cr * tp, -sr * tp], [0.0, -sr, -cr], [0.0, cr / cp, -sr / cp]]) @ w
+    de_dp = np.array([[0.0, sr * sec2, cr * sec2], [0.0, 0.0, 0.0],
+                      [0.0, sr * tp / cp, cr * tp / cp]]) @ w
+    j = qp.inertia
+    jinv = np.linalg.inv(j)
+    jw = j @ w
+    wdot = jinv @ (u[1:4] - np.cross(w, jw))
+
+    def skew(v):
+        return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+
+    f = np.concatenate([x[3:6], np.array([0.0, 0.0, qp.g]) - (u[0] / qp.mass) * c3,
+                        einv @ w, wdot])
+    a = np.zeros((NXQ, NXQ))
+    a[0:3, 3:6] = np.eye(3)
+    a[3:6, 6:9] = -(u[0] / qp.mass) * dc3
+    a[6:9, 6] = de_dr
+    a[6:9, 7] = de_dp
+    a[6:9, 9:12] = einv
+    a[9:12, 9:12] = -jinv @ (skew(w) @ j - skew(jw))
+    b = np.zeros((NXQ, NUQ))
+    b[3:6, 0] = -c3 / qp.mass
+    b[9:12, 1:4] = jinv
+    return f, a, b

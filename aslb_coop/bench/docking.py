@@ -1,0 +1,114 @@
+"""Docking MPC solve times vs the paper (Sec. 9.2, Fig. 25: 0.05-0.1 s per NMPC trigger, 13.91 s
+in total, MATLAB on an i7-4720HQ).
+
+Source of the figures, in order of preference: ``benchmarks/bench_docking.py`` (the docking
+engineer's benchmark, reused not duplicated) if it defines ``run_benchmark(quick: bool) -> dict``,
+else the documented ``uav-ugv dock --scenario NAME --json`` output (``nmpc_solve_ms``
+{median, max, total, count}, ``lmpc_solve_ms`` {median, max, count}, ``docked``), run in a
+subprocess so that a crash there cannot take the benchmark down.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+PAPER = {"nmpc_per_trigger_s": [0.05, 0.1], "nmpc_total_s": 13.91,
+         "machine": "Intel Core i7-4720HQ @ 2.60 GHz, MATLAB 2019b"}
+SCENARIOS = ("proximity", "long-range")
+BENCH_FILE = Path(__file__).resolve().parents[2] / "benchmarks" / "bench_docking.py"
+
+
+def _their_benchmark():
+    """``run_benchmark`` of ``benchmarks/bench_docking.py``, or None."""
+    if not BENCH_FILE.is_file():
+        return None
+    spec = importlib.util.spec_from_file_location("bench_docking", BENCH_FILE)
+    if spec is None or spec.loader is None:
+        return None
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return getattr(mod, "run_benchmark", None)
+
+
+def dock_cli(scenario: str, duration: float | None, timeout: float = 900) -> dict[str, Any]:
+    """``uav-ugv dock --scenario S --json`` in a subprocess; its JSON plus the wall time."""
+    cmd = [sys.executable, "-m", "uav_ugv", "dock", "--scenario", scenario, "--json"]
+    if duration is not None:
+        cmd += ["--duration", str(duration)]
+    import time
+
+    t0 = time.perf_counter()
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
+    wall = time.perf_counter() - t0
+    if proc.returncode not in (0, 1):  # 1 = ran but did not dock: still timed
+        last = (proc.stderr.strip().splitlines() or ["no output"])[-1]
+        raise RuntimeError(f"uav-ugv dock exited {proc.returncode}: {last}")
+    res = json.loads(proc.stdout)
+    res["wall_s"] = wall
+    return res
+
+
+def summarise(name: str, res: dict[str, Any]) -> dict[str, Any]:
+    """The figures compared with the paper, from one dock result."""
+    n = res.get("nmpc_solve_ms") or {}
+    lm = res.get("lmpc_solve_ms") or {}
+    out = {
+        "scenario": name,
+        "docked": res.get("docked"),
+        "dock_time_s": res.get("dock_time_s"),
+        "nmpc_median_ms": n.get("median"),
+        "nmpc_max_ms": n.get("max"),
+        "nmpc_total_s": None if n.get("total") is None else n["total"] / 1e3,
+        "nmpc_count": n.get("count"),
+        "lmpc_median_ms": lm.get("median"),
+        "lmpc_max_ms": lm.get("max"),
+        "lmpc_count": lm.get("count"),
+        "wall_s": res.get("wall_s"),
+    }
+    med = out["nmpc_median_ms"]
+    if med:
+        out["paper_over_ours_per_trigger"] = [1e3 * PAPER["nmpc_per_trigger_s"][0] / med,
+                                              1e3 * PAPER["nmpc_per_trigger_s"][1] / med]
+    return out
+
+
+def table(sec: dict[str, Any]) -> list[str]:
+    from .report import _table
+
+    rows = [[s["scenario"], s["docked"], s["nmpc_count"], s["nmpc_median_ms"], s["nmpc_max_ms"],
+             s["nmpc_total_s"], s["lmpc_count"], s["lmpc_median_ms"], s["lmpc_max_ms"]]
+            for s in sec["scenarios"] if "unavailable" not in s]
+    out = ["docking MPC solve time (paper: NMPC 50-100 ms per trigger, 13.91 s total, MATLAB)"]
+    if rows:
+        out += _table(["scenario", "docked", "nmpc n", "nmpc med ms", "nmpc max ms", "nmpc total s",
+                   "lmpc n", "lmpc med ms", "lmpc max ms"], rows)
+    out += [f"  {s['scenario']}: unavailable ({s['unavailable']})" for s in sec["scenarios"]
+            if "unavailable" in s]
+    return out
+
+
+def run(cfg) -> dict[str, Any]:
+    """Docking section: both paper scenarios (``--quick`` shortens them)."""
+    from .runner import guarded
+
+    theirs = _their_benchmark()
+    if theirs is not None:
+        sec = dict(theirs(quick=cfg.quick))
+        sec["source"] = "benchmarks/bench_docking.py"
+    else:
+        sec = {"source": "uav-ugv dock --json",
+               "scenarios": [guarded(lambda s=s: summarise(s, dock_cli(s, cfg.docking_duration_s)))
+                             for s in SCENARIOS]}
+        for s, r in zip(SCENARIOS, sec["scenarios"], strict=True):
+            r.setdefault("scenario", s)
+    sec["paper"] = PAPER
+    if "table" not in sec and "scenarios" in sec:
+        sec["table"] = guarded(lambda: table(sec))
+        if isinstance(sec["table"], dict):
+            sec["table"] = [f"docking: {json.dumps(sec)[:300]}"]
+    return sec

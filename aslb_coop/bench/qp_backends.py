@@ -1,0 +1,168 @@
+"""Record the QPs a planner solves, and re-solve each with ProxSuite (dense, sparse) and OSQP.
+
+Problem form (that of :func:`aslb_coop.walking.qp.solve_qp`)::
+
+    min 1/2 x'Hx + g'x   s.t.   A x = b,   l <= C x <= u
+
+OSQP gets the same problem as ``l_all <= [A; C] x <= u_all`` with ``l = u = b`` on the equality
+rows and ``P = triu(H)``. Each backend is timed on setup + solve (what a planner pays per QP,
+since every QP of a step is new) [us]; accuracy is measured against the recorded solution.
+"""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import scipy.sparse as sp
+
+from .timing import time_repeated
+
+_INF = 1e20
+
+
+@dataclass
+class RecordedQp:
+    """One QP as the planner posed it, and what the planner's solver returned."""
+
+    name: str  # "<module>.<calling function>"
+    args: tuple
+    kwargs: dict[str, Any]
+    x: np.ndarray
+    status: str
+    solve_ms: float
+
+
+@dataclass
+class QpRecorder:
+    """What :func:`record_qps` captured."""
+
+    qps: list[RecordedQp] = field(default_factory=list)
+
+
+@contextmanager
+def record_qps(module_prefix: str = "aslb_coop.walking") -> Iterator[QpRecorder]:
+    """Wrap ``solve_qp`` wherever a loaded module under ``module_prefix`` imported it."""
+    from ..walking import qp as wqp
+
+    original = wqp.solve_qp
+    rec = QpRecorder()
+
+    def wrapper(*args, **kwargs):
+        res = original(*args, **kwargs)
+        f = sys._getframe(1)
+        mod = f.f_globals.get("__name__", "?").rsplit(".", 1)[-1]
+        rec.qps.append(RecordedQp(f"{mod}.{f.f_code.co_name}", args, dict(kwargs),
+                                  np.array(res.x, float), res.status, float(res.solve_ms)))
+        return res
+
+    patched = [m for name, m in list(sys.modules.items())
+               if name.startswith(module_prefix) and getattr(m, "solve_qp", None) is original]
+    for m in patched:
+        m.solve_qp = wrapper
+    try:
+        yield rec
+    finally:
+        for m in patched:
+            m.solve_qp = original
+
+
+def unpack(q: RecordedQp) -> dict[str, Any]:
+    """(H, g, A, b, C, l, u, eps) of a recorded call, dense arrays or None."""
+    names = ("H", "g", "A", "b", "C", "l", "u")
+    vals = dict(zip(names, q.args, strict=False))
+    for k in names:
+        if k in q.kwargs:
+            vals[k] = q.kwargs[k]
+    out: dict[str, Any] = {k: vals.get(k) for k in names}
+    for k in ("H", "A", "C"):
+        if out[k] is not None and sp.issparse(out[k]):
+            out[k] = out[k].toarray()
+    out["eps"] = q.kwargs.get("eps", 1e-10)
+    return out
+
+
+def osqp_solve(p: dict[str, Any], eps: float = 1e-8, max_iter: int = 200000):
+    """Setup + solve with OSQP; returns (x, status)."""
+    import osqp
+
+    n = p["g"].shape[0]
+    blocks, lo, hi = [], [], []
+    if p["A"] is not None and p["A"].shape[0]:
+        blocks.append(p["A"])
+        lo.append(p["b"])
+        hi.append(p["b"])
+    if p["C"] is not None and p["C"].shape[0]:
+        blocks.append(p["C"])
+        m = p["C"].shape[0]
+        lo.append(np.full(m, -np.inf) if p["l"] is None else np.asarray(p["l"], float))
+        hi.append(np.full(m, np.inf) if p["u"] is None else np.asarray(p["u"], float))
+    A = sp.csc_matrix(np.vstack(blocks)) if blocks else sp.csc_matrix((0, n))
+    lo_ = np.concatenate(lo) if lo else np.zeros(0)
+    hi_ = np.concatenate(hi) if hi else np.zeros(0)
+    lo_ = np.where(lo_ <= -_INF, -np.inf, lo_)
+    hi_ = np.where(hi_ >= _INF, np.inf, hi_)
+    solver = osqp.OSQP()
+    solver.setup(sp.triu(sp.csc_matrix(p["H"]), format="csc"), np.asarray(p["g"], float), A, lo_,
+                 hi_, eps_abs=eps, eps_rel=0.0, max_iter=max_iter, polishing=True, verbose=False)
+    res = solver.solve()
+    return np.asarray(res.x, float), str(res.info.status)
+
+
+def proxsuite_solve(p: dict[str, Any], sparse: bool):
+    """Setup + solve with ProxSuite through the planner's own wrapper; returns (x, status)."""
+    from ..walking.qp import solve_qp
+
+    r = solve_qp(p["H"], p["g"], p["A"], p["b"], p["C"], p["l"], p["u"], sparse=sparse,
+                 eps=p["eps"])
+    return r.x, r.status
+
+
+def violation(p: dict[str, Any], x: np.ndarray) -> float:
+    """Largest equality or inequality violation at ``x``."""
+    v = 0.0
+    if p["A"] is not None and p["A"].shape[0]:
+        v = max(v, float(np.max(np.abs(p["A"] @ x - p["b"]))))
+    if p["C"] is not None and p["C"].shape[0]:
+        y = p["C"] @ x
+        if p["l"] is not None:
+            v = max(v, float(np.max(np.asarray(p["l"]) - y, initial=0.0)))
+        if p["u"] is not None:
+            v = max(v, float(np.max(y - np.asarray(p["u"]), initial=0.0)))
+    return v
+
+
+BACKENDS = {
+    "proxqp_dense": lambda p: proxsuite_solve(p, False),
+    "proxqp_sparse": lambda p: proxsuite_solve(p, True),
+    "osqp": osqp_solve,
+}
+
+
+def _solved(status: str) -> bool:
+    return status in ("PROXQP_SOLVED", "solved")
+
+
+def compare(q: RecordedQp, repeats: int) -> dict[str, Any]:
+    """Every backend on one recorded QP: median setup+solve [us], accuracy vs the recording."""
+    p = unpack(q)
+    obj = lambda x: float(0.5 * x @ p["H"] @ x + p["g"] @ x)  # noqa: E731
+    ref = obj(q.x)
+    out: dict[str, Any] = {"name": q.name, "n": int(p["g"].shape[0]),
+                           "n_eq": 0 if p["A"] is None else int(p["A"].shape[0]),
+                           "n_in": 0 if p["C"] is None else int(p["C"].shape[0]),
+                           "planner_status": q.status, "planner_solve_ms": q.solve_ms}
+    for name, fn in BACKENDS.items():
+        x, status = fn(p)
+        t = time_repeated(lambda f=fn: f(p), repeats=repeats)
+        solved = _solved(status) and _solved(q.status) and bool(np.all(np.isfinite(x)))
+        out[name] = {"us": t.median_us, "status": status,
+                     "max_dx": float(np.max(np.abs(x - q.x), initial=0.0)) if solved else None,
+                     "objective_rel_err": abs(obj(x) - ref) / max(1.0, abs(ref)) if solved
+                     else None,
+                     "violation": violation(p, x) if solved else None}
+    return out

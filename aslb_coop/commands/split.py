@@ -1,13 +1,56 @@
-"""``aslb-coop split`` (not implemented yet)."""
+"""``aslb-coop split ROBOT --out DIR [--cut JOINT ...] [--fixed-base]``: URDFs + graph.json."""
 
 from __future__ import annotations
 
 import argparse
 
 
+def add_robot_args(p: argparse.ArgumentParser) -> None:
+    """ROBOT, --cut, --fixed-base (shared by ``split`` and ``check``)."""
+    p.add_argument("robot", metavar="ROBOT",
+                   help="robot name (see `aslb-coop robots`) or URDF path")
+    p.add_argument("--cut", metavar="JOINT", action="extend", nargs="+", default=None,
+                   help="cut joint(s); default: every joint hanging from the root body")
+    p.add_argument("--fixed-base", action="store_true", default=None,
+                   help="no free-flyer root (default: fixed only for arms such as panda, ur5)")
+
+
+def load_split(args: argparse.Namespace):
+    """(LoadedRobot, CoopSplit) from the shared arguments; mesh warnings are silenced."""
+    import warnings
+
+    from ..model_loading import MeshWarning, load_robot
+    from ..split import split_model
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", MeshWarning)
+        robot = load_robot(args.robot, args.fixed_base)
+    return robot, split_model(robot.model, args.cut)
+
+
 def configure(p: argparse.ArgumentParser) -> None:
-    pass
+    add_robot_args(p)
+    p.add_argument("--out", metavar="DIR", required=True, help="output folder (created)")
 
 
 def run(args: argparse.Namespace) -> int:
-    raise NotImplementedError("split")
+    from pathlib import Path
+
+    from ..agent_urdf import write_split
+    from ..exceptions import InputError
+
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise InputError(f"--out '{out}' exists and is not a folder")
+    robot, split = load_split(args)
+    try:
+        write_split(split, out, robot.path)
+    except OSError as err:
+        raise InputError(f"cannot write '{out}': {err.strerror or err}") from None
+    print(f"{robot.name}: lumped nq={split.lumped_nq} nv={split.lumped_nv}, "
+          f"{len(split.agents)} agents, {len(split.cuts)} cuts -> {out}")
+    for a in split.agents:
+        root = "free-flyer root" if a.has_free_flyer_root else "lumped root"
+        print(f"  {a.name:24s} nq={a.nq:3d} nv={a.nv:3d} nodes={a.nodes} ({root}; "
+              f"{len(a.joints)} joints, {len(a.bodies)} bodies)")
+    return 0

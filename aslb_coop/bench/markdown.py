@@ -1,0 +1,105 @@
+"""``docs/performance.md`` from ONE benchmark result (every figure of a table from the same run)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from .report import _f
+
+
+def _md(header: list[str], rows: list[list[Any]]) -> list[str]:
+    out = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
+    out += ["| " + " | ".join(_f(c) for c in r) + " |" for r in rows]
+    return out + [""]
+
+
+def _ratio(a: float | None, b: float | None) -> str:
+    return "-" if not a or not b else f"{a / b:.2f}"
+
+
+def performance_md(res: dict[str, Any], note: str = "") -> str:
+    """The README Performance section, rendered from ``res`` (the JSON of ``aslb-coop bench``)."""
+    m, cfg, ov = res["machine"], res["config"], res["overhead"]
+    out = ["# Performance", "",
+           f"Produced by `{res.get('command') or 'aslb-coop bench'}` (started "
+           f"{res['started_utc']}, {res['elapsed_s']:.0f} s), on **{m['cpu_model']}**, "
+           f"`nproc` = {m['nproc']}, Python {m['python']}, pin {res['versions'].get('pinocchio')}, "
+           f"casadi {res['versions'].get('casadi')}, proxsuite {res['versions'].get('proxsuite')}, "
+           f"osqp {res['versions'].get('osqp')}. Load average at start / end: "
+           f"{', '.join(f'{x:.2f}' for x in m['loadavg'])} / "
+           f"{', '.join(f'{x:.2f}' for x in m.get('loadavg_end', []))}.", ""]
+    if note:
+        out += [note, ""]
+    out += ["Timings are medians of individually timed calls "
+            f"({cfg['calls']} calls per function per model). The Python call overhead (an empty "
+            f"Python function in the same loop) is {ov['python_call_us']:.3f} us; Pinocchio's "
+            "dispatch overhead (the same function on an empty model, nv = 0) is "
+            + ", ".join(f"`{k}` {v:.3f} us" for k, v in ov["dispatch_us"].items())
+            + ". *net* columns subtract it (an estimate of the C++ cost).", ""]
+    out += ["## EoM: lumped robot vs cooperative agents", "",
+            "EoM = `crba` (M) + `computeCoriolisMatrix` (C) + `computeGeneralizedGravity` (G) "
+            "[us]. *sum* = all agents one after the other; *max* = the slowest agent (critical "
+            "path if the agents run in parallel). *instr* = CasADi `n_instructions()` of M, C v "
+            "and G built by adam-robotics (CasADi backend) from the same URDF text "
+            "(checked equal to Pinocchio in `tests/test_bench.py`). Default split: the root "
+            "body is one agent, every subtree hanging from it is one agent (each with a 6-DoF "
+            "interface root).", ""]
+    rows = []
+    for name, r in res.get("robots", {}).items():
+        if "unavailable" in r:
+            rows.append([name, "unavailable: " + r["unavailable"]] + ["-"] * 9)
+            continue
+        rows.append([name, r["lumped_nv"], " + ".join(map(str, r["agents_nv"])), r["lumped_us"],
+                     r["agents_sum_us"], r["agents_max_us"],
+                     _ratio(r["lumped_us"], r["agents_max_us"]), r["lumped_net_us"],
+                     r["agents_max_net_us"], r.get("lumped_instructions"),
+                     r.get("agents_max_instructions"), r.get("agents_sum_instructions")])
+    out += _md(["robot", "nv", "agents nv", "lumped us", "agents sum us", "agents max us",
+                "lumped / max", "net lumped", "net max", "instr lumped", "instr max",
+                "instr sum"], [r[:12] for r in rows])
+    ch = res.get("chain", {})
+    if ch and "unavailable" not in ch:
+        out += ["## Growth with DoF: a floating serial chain of n links in k agents", "",
+                "nv = 6 + n; agents are consecutive segments, each with a 6-DoF root. Plots: "
+                "`chain_time_vs_dof.png`, `chain_instructions_vs_dof.png`.", ""]
+        out += _md(["n", "k", "nv", "lumped us", "agents sum us", "agents max us",
+                    "instr lumped", "instr max", "instr sum", "instr lumped / max"],
+                   [[p["n"], p["k"], p["lumped_nv"], p["lumped_us"], p["agents_sum_us"],
+                     p["agents_max_us"], p["lumped_instructions"], p["agents_max_instructions"],
+                     p["agents_sum_instructions"],
+                     _ratio(p["lumped_instructions"], p["agents_max_instructions"])]
+                    for p in ch["points"]])
+    out += _coupled_md(res.get("coupled", {}))
+    for key, title in (("walking", "ASLB walking QPs"), ("docking", "Docking MPC")):
+        sec = res.get(key) or {}
+        out += [f"## {title}", ""]
+        if "unavailable" in sec:
+            out += [f"Unavailable in this run: {sec['unavailable']}", ""]
+        else:
+            out += ["```"] + list(sec.get("table", [])) + ["```", ""]
+    return "\n".join(out)
+
+
+def _coupled_md(sec: dict[str, Any]) -> list[str]:
+    out = ["## Coupled forward dynamics (the split core's QP) vs `pinocchio.aba`", ""]
+    if "unavailable" in sec:
+        return out + [f"Unavailable in this run: {sec['unavailable']}", ""]
+    out += ["Whole `CoupledSolver.solve` (agents' M_i, h_i, consensus rows, solve) and the solver "
+            "call alone, median over random states [us]; accuracy max |a - a_aba|.", ""]
+    rows = []
+    for name, r in sec.items():
+        if "unavailable" in r:
+            continue
+        for meth, x in r["methods"].items():
+            rows.append([name, r["lumped_nv"], r["aba_us"], meth, x["total_us"], x["solve_us"],
+                         f"{x['max_accel_error']:.1e}"])
+    out += _md(["robot", "nv", "aba us", "method", "total us", "solve us", "max error"], rows)
+    kk = [[n, r["kkt_breakdown"]["size"], r["kkt_breakdown"]["nnz"],
+           r["kkt_breakdown"]["bmat_us"], r["kkt_breakdown"]["splu_solve_us"],
+           r["kkt_breakdown"]["spsolve_us"], r["kkt_breakdown"]["dense_solve_us"]]
+          for n, r in sec.items() if "kkt_breakdown" in r]
+    if kk:
+        out += ["KKT linear algebra alone, one state [us]:", ""]
+        out += _md(["robot", "KKT size", "nnz", "sp.bmat", "splu + solve", "spsolve",
+                    "dense solve"], kk)
+    return out

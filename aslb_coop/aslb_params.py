@@ -1,8 +1,9 @@
 """ASLB biped parameters: dimensions, masses, inertias, branches and the loop-closure declaration.
 
-The paper (Sec. 4) gives no numbers; these are a plausible bench-top prototype (legs ~0.36 m)
-chosen so that the initial feet of Sec. 6, r2(0) = [0.01, -0.344, 0.063] (right) and
-r3(0) = [0.045, -0.344, -0.239] (left) [m, F_B], lie well inside both workspaces.
+The paper (Sec. 4) gives no numbers; these are a plausible bench-top prototype (legs 0.40 m at
+full stretch, ~0.34 m in stance) chosen so that the initial feet of Sec. 6,
+r2(0) = [0.01, -0.344, 0.063] (right) and r3(0) = [0.045, -0.344, -0.239] (left) [m, F_B], lie
+well inside both workspaces (every point within 9 cm of them is reachable).
 
 Conventions
 -----------
@@ -149,6 +150,7 @@ class AslbParams:
 HIP_HALF_WIDTH = 0.12   # |a0_z| [m]
 PLANE_OFFSET = 0.03     # |d| [m], outward
 HIP_DROP = -0.03        # a0_y [m]
+A2, A3, A4, A5, A6 = 0.10, 0.24, 0.17, 0.16, 0.07  # link lengths [m]
 
 
 def _leg(name: str, side: float) -> LegGeometry:
@@ -157,7 +159,7 @@ def _leg(name: str, side: float) -> LegGeometry:
         a0=(0.0, HIP_DROP, side * HIP_HALF_WIDTH),
         a12=(0.03, -0.03, side * PLANE_OFFSET),
         a14=(-0.03, -0.03, side * PLANE_OFFSET),
-        a2=0.09, a3=0.22, a4=0.15, a5=0.14, a6=0.07,
+        a2=A2, a3=A3, a4=A4, a5=A5, a6=A6,
     )
 
 
@@ -167,10 +169,10 @@ PARAMS = AslbParams(
     body=box(2.2, 0.12, 0.10, 0.30),
     hip=box(0.20, 0.05, 0.05, 0.05),
     shoulder=box(0.35, 0.10, 0.06, 0.05, com=(0.0, -0.03, 0.0)),
-    link2=rod(0.03, 0.09),
-    link3=rod(0.05, 0.22),
-    link4=rod(0.06, 0.15),
-    link5=rod(0.07, 0.21),
+    link2=rod(0.03, A2),
+    link3=rod(0.05, A3),
+    link4=rod(0.06, A4),
+    link5=rod(0.07, A5 + A6),
 )
 
 #: Initial feet of Sec. 6 [m, F_B].

@@ -212,7 +212,7 @@ def inverse_kinematics(r_c, leg: str | LegGeometry, branch: Branch | None = None
     t2 = br.elbow * np.arccos(np.clip(c2, -1.0, 1.0))
     t1 = np.arctan2(rcl[1], rcl[0]) - np.arctan2(g.a3 * np.sin(t2), g.a2 + g.a3 * np.cos(t2))
     # assembly mode of the 5R must match the one passive_angles uses
-    cross = float(np.cross(_u(t1 + t2), _u(t34)))
+    cross = float(np.sin(t34 - (t1 + t2)))  # cross(u12, u34)_z
     if np.sign(cross) != g.assembly:
         raise UnreachableTargetError(g.name, abs(cross) * min(g.a3, g.a5),
                                      "beyond the parallel singularity of the 5R")

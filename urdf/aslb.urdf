@@ -54,13 +54,13 @@
   </joint>
   <link name="right_link2">
     <inertial>
-      <origin xyz="0.044999999999999998 0 0" rpy="0 0 0"/>
+      <origin xyz="0.050000000000000003 0 0" rpy="0 0 0"/>
       <mass value="0.029999999999999999"/>
-      <inertia ixx="9.5999999999999991e-07" ixy="0" ixz="0" iyy="2.0729999999999996e-05" iyz="0" izz="2.0729999999999996e-05"/>
+      <inertia ixx="9.5999999999999991e-07" ixy="0" ixz="0" iyy="2.5480000000000003e-05" iyz="0" izz="2.5480000000000003e-05"/>
     </inertial>
     <visual>
-      <origin xyz="0.044999999999999998 0 0" rpy="0 1.5707963267948966 0"/>
-      <geometry><cylinder radius="0.008" length="0.089999999999999997"/></geometry>
+      <origin xyz="0.050000000000000003 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.008" length="0.10000000000000001"/></geometry>
       <material name="link"/>
     </visual>
   </link>
@@ -73,20 +73,20 @@
   </joint>
   <link name="right_link3">
     <inertial>
-      <origin xyz="0.11 0 0" rpy="0 0 0"/>
+      <origin xyz="0.12 0 0" rpy="0 0 0"/>
       <mass value="0.050000000000000003"/>
-      <inertia ixx="1.5999999999999999e-06" ixy="0" ixz="0" iyy="0.00020246666666666666" iyz="0" izz="0.00020246666666666666"/>
+      <inertia ixx="1.5999999999999999e-06" ixy="0" ixz="0" iyy="0.0002408" iyz="0" izz="0.0002408"/>
     </inertial>
     <visual>
-      <origin xyz="0.11 0 0" rpy="0 1.5707963267948966 0"/>
-      <geometry><cylinder radius="0.008" length="0.22"/></geometry>
+      <origin xyz="0.12 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.008" length="0.23999999999999999"/></geometry>
       <material name="link"/>
     </visual>
   </link>
   <joint name="right_theta2" type="revolute">
     <parent link="right_link2"/>
     <child link="right_link3"/>
-    <origin xyz="0.089999999999999997 0 0" rpy="0 0 0"/>
+    <origin xyz="0.10000000000000001 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
     <limit lower="-3.1415926500000002" upper="3.1415926500000002" effort="0" velocity="20"/>
   </joint>
@@ -94,17 +94,17 @@
   <joint name="right_v1_joint" type="fixed">
     <parent link="right_link3"/>
     <child link="right_v1"/>
-    <origin xyz="0.22 0 0" rpy="0 0 0"/>
+    <origin xyz="0.23999999999999999 0 0" rpy="0 0 0"/>
   </joint>
   <link name="right_link4">
     <inertial>
-      <origin xyz="0.074999999999999997 0 0" rpy="0 0 0"/>
+      <origin xyz="0.085000000000000006 0 0" rpy="0 0 0"/>
       <mass value="0.059999999999999998"/>
-      <inertia ixx="1.9199999999999998e-06" ixy="0" ixz="0" iyy="0.00011346" iyz="0" izz="0.00011346"/>
+      <inertia ixx="1.9199999999999998e-06" ixy="0" ixz="0" iyy="0.00014546000000000003" iyz="0" izz="0.00014546000000000003"/>
     </inertial>
     <visual>
-      <origin xyz="0.074999999999999997 0 0" rpy="0 1.5707963267948966 0"/>
-      <geometry><cylinder radius="0.008" length="0.14999999999999999"/></geometry>
+      <origin xyz="0.085000000000000006 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.008" length="0.17000000000000001"/></geometry>
       <material name="link"/>
     </visual>
   </link>
@@ -117,20 +117,20 @@
   </joint>
   <link name="right_link5">
     <inertial>
-      <origin xyz="0.105 0 0" rpy="0 0 0"/>
+      <origin xyz="0.115 0 0" rpy="0 0 0"/>
       <mass value="0.070000000000000007"/>
-      <inertia ixx="2.2400000000000002e-06" ixy="0" ixz="0" iyy="0.00025837000000000001" iyz="0" izz="0.00025837000000000001"/>
+      <inertia ixx="2.2400000000000002e-06" ixy="0" ixz="0" iyy="0.00030970333333333336" iyz="0" izz="0.00030970333333333336"/>
     </inertial>
     <visual>
-      <origin xyz="0.10500000000000001 0 0" rpy="0 1.5707963267948966 0"/>
-      <geometry><cylinder radius="0.008" length="0.21000000000000002"/></geometry>
+      <origin xyz="0.115 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.008" length="0.23000000000000001"/></geometry>
       <material name="link"/>
     </visual>
   </link>
   <joint name="right_theta4" type="revolute">
     <parent link="right_link4"/>
     <child link="right_link5"/>
-    <origin xyz="0.14999999999999999 0 0" rpy="0 0 0"/>
+    <origin xyz="0.17000000000000001 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
     <limit lower="-3.1415926500000002" upper="3.1415926500000002" effort="0" velocity="20"/>
   </joint>
@@ -138,7 +138,7 @@
   <joint name="right_v2_joint" type="fixed">
     <parent link="right_link5"/>
     <child link="right_v2"/>
-    <origin xyz="0.14000000000000001 0 0" rpy="0 0 0"/>
+    <origin xyz="0.16 0 0" rpy="0 0 0"/>
   </joint>
   <link name="right_foot">
     <visual>
@@ -150,7 +150,7 @@
   <joint name="right_foot_joint" type="fixed">
     <parent link="right_link5"/>
     <child link="right_foot"/>
-    <origin xyz="0.21000000000000002 0 0" rpy="0 0 0"/>
+    <origin xyz="0.23000000000000001 0 0" rpy="0 0 0"/>
   </joint>
   <link name="left_hip">
     <inertial>
@@ -190,13 +190,13 @@
   </joint>
   <link name="left_link2">
     <inertial>
-      <origin xyz="0.044999999999999998 0 0" rpy="0 0 0"/>
+      <origin xyz="0.050000000000000003 0 0" rpy="0 0 0"/>
       <mass value="0.029999999999999999"/>
-      <inertia ixx="9.5999999999999991e-07" ixy="0" ixz="0" iyy="2.0729999999999996e-05" iyz="0" izz="2.0729999999999996e-05"/>
+      <inertia ixx="9.5999999999999991e-07" ixy="0" ixz="0" iyy="2.5480000000000003e-05" iyz="0" izz="2.5480000000000003e-05"/>
     </inertial>
     <visual>
-      <origin xyz="0.044999999999999998 0 0" rpy="0 1.5707963267948966 0"/>
-      <geometry><cylinder radius="0.008" length="0.089999999999999997"/></geometry>
+      <origin xyz="0.050000000000000003 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.008" length="0.10000000000000001"/></geometry>
       <material name="link"/>
     </visual>
   </link>
@@ -209,20 +209,20 @@
   </joint>
   <link name="left_link3">
     <inertial>
-      <origin xyz="0.11 0 0" rpy="0 0 0"/>
+      <origin xyz="0.12 0 0" rpy="0 0 0"/>
       <mass value="0.050000000000000003"/>
-      <inertia ixx="1.5999999999999999e-06" ixy="0" ixz="0" iyy="0.00020246666666666666" iyz="0" izz="0.00020246666666666666"/>
+      <inertia ixx="1.5999999999999999e-06" ixy="0" ixz="0" iyy="0.0002408" iyz="0" izz="0.0002408"/>
     </inertial>
     <visual>
-      <origin xyz="0.11 0 0" rpy="0 1.5707963267948966 0"/>
-      <geometry><cylinder radius="0.008" length="0.22"/></geometry>
+      <origin xyz="0.12 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.008" length="0.23999999999999999"/></geometry>
       <material name="link"/>
     </visual>
   </link>
   <joint name="left_theta2" type="revolute">
     <parent link="left_link2"/>
     <child link="left_link3"/>
-    <origin xyz="0.089999999999999997 0 0" rpy="0 0 0"/>
+    <origin xyz="0.10000000000000001 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
     <limit lower="-3.1415926500000002" upper="3.1415926500000002" effort="0" velocity="20"/>
   </joint>
@@ -230,17 +230,17 @@
   <joint name="left_v1_joint" type="fixed">
     <parent link="left_link3"/>
     <child link="left_v1"/>
-    <origin xyz="0.22 0 0" rpy="0 0 0"/>
+    <origin xyz="0.23999999999999999 0 0" rpy="0 0 0"/>
   </joint>
   <link name="left_link4">
     <inertial>
-      <origin xyz="0.074999999999999997 0 0" rpy="0 0 0"/>
+      <origin xyz="0.085000000000000006 0 0" rpy="0 0 0"/>
       <mass value="0.059999999999999998"/>
-      <inertia ixx="1.9199999999999998e-06" ixy="0" ixz="0" iyy="0.00011346" iyz="0" izz="0.00011346"/>
+      <inertia ixx="1.9199999999999998e-06" ixy="0" ixz="0" iyy="0.00014546000000000003" iyz="0" izz="0.00014546000000000003"/>
     </inertial>
     <visual>
-      <origin xyz="0.074999999999999997 0 0" rpy="0 1.5707963267948966 0"/>
-      <geometry><cylinder radius="0.008" length="0.14999999999999999"/></geometry>
+      <origin xyz="0.085000000000000006 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.008" length="0.17000000000000001"/></geometry>
       <material name="link"/>
     </visual>
   </link>
@@ -253,20 +253,20 @@
   </joint>
   <link name="left_link5">
     <inertial>
-      <origin xyz="0.105 0 0" rpy="0 0 0"/>
+      <origin xyz="0.115 0 0" rpy="0 0 0"/>
       <mass value="0.070000000000000007"/>
-      <inertia ixx="2.2400000000000002e-06" ixy="0" ixz="0" iyy="0.00025837000000000001" iyz="0" izz="0.00025837000000000001"/>
+      <inertia ixx="2.2400000000000002e-06" ixy="0" ixz="0" iyy="0.00030970333333333336" iyz="0" izz="0.00030970333333333336"/>
     </inertial>
     <visual>
-      <origin xyz="0.10500000000000001 0 0" rpy="0 1.5707963267948966 0"/>
-      <geometry><cylinder radius="0.008" length="0.21000000000000002"/></geometry>
+      <origin xyz="0.115 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.008" length="0.23000000000000001"/></geometry>
       <material name="link"/>
     </visual>
   </link>
   <joint name="left_theta4" type="revolute">
     <parent link="left_link4"/>
     <child link="left_link5"/>
-    <origin xyz="0.14999999999999999 0 0" rpy="0 0 0"/>
+    <origin xyz="0.17000000000000001 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
     <limit lower="-3.1415926500000002" upper="3.1415926500000002" effort="0" velocity="20"/>
   </joint>
@@ -274,7 +274,7 @@
   <joint name="left_v2_joint" type="fixed">
     <parent link="left_link5"/>
     <child link="left_v2"/>
-    <origin xyz="0.14000000000000001 0 0" rpy="0 0 0"/>
+    <origin xyz="0.16 0 0" rpy="0 0 0"/>
   </joint>
   <link name="left_foot">
     <visual>
@@ -286,6 +286,6 @@
   <joint name="left_foot_joint" type="fixed">
     <parent link="left_link5"/>
     <child link="left_foot"/>
-    <origin xyz="0.21000000000000002 0 0" rpy="0 0 0"/>
+    <origin xyz="0.23000000000000001 0 0" rpy="0 0 0"/>
   </joint>
 </robot>

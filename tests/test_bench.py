@@ -74,10 +74,11 @@ def test_agent_urdf_keeps_the_dynamics():
     np.testing.assert_allclose(ma[6:, 6:], ml[9:, 9:], atol=1e-12)
 
 
-@pytest.mark.parametrize("which", ["chain", "bolt"])
+@pytest.mark.parametrize("which", ["chain", "bolt", "panda"])
 def test_adam_equals_pinocchio(which, rng):
-    """adam's M, C v and G (CasADi) equal Pinocchio's crba, nle - G and G, lumped and per agent."""
-    case = chain_bench_case(7, 2) if which == "chain" else robot_case("bolt")
+    """adam's M, C v and G (CasADi) equal Pinocchio's crba, nle - G and G, lumped and per agent
+    (bolt: a root agent without joints; panda: fixed base and prismatic fingers)."""
+    case = chain_bench_case(7, 2) if which == "chain" else robot_case(which)
     for mc in [case.lumped, *case.agents]:
         m = mc.model
         d = m.createData()
@@ -89,8 +90,12 @@ def test_adam_equals_pinocchio(which, rng):
             H, s = pin_state_to_adam(m, q)
             g = pin.computeGeneralizedGravity(m, d, q)
             cv = pin.nonLinearEffects(m, d, q, v) - g
-            args = (H, s) if mc.joints else (H,)
-            vargs = (H, s, v[:6], v[6:]) if mc.joints else (H, v)
+            if not mc.floating:
+                args, vargs = (s,), (s, v)
+            elif mc.joints:
+                args, vargs = (H, s), (H, s, v[:6], v[6:])
+            else:
+                args, vargs = (H,), (H, v)
             np.testing.assert_allclose(np.array(f["M"](*args)), _full(pin.crba(m, d, q)),
                                        atol=1e-10)
             np.testing.assert_allclose(np.array(f["G"](*args)).ravel(), g, atol=1e-9)

@@ -35,11 +35,32 @@ class EomSize:
         return {**asdict(self), "total": self.total}
 
 
+def _patch_adam_prismatic() -> None:
+    """adam 0.5 builds a prismatic joint's motion subspace as a 12-vector (three 3-vectors of zeros
+    after the axis instead of three zeros): make it ``[axis; 0, 0, 0]``. Idempotent."""
+    from adam.model.std_factories.std_joint import StdJoint
+
+    if getattr(StdJoint, "_aslb_patched", False):
+        return
+    original = StdJoint.motion_subspace
+
+    def motion_subspace(self):
+        if self.type == "prismatic":
+            z = self.math.zeros(1)
+            a = self.axis
+            return self.math.vertcat(a[0], a[1], a[2], z, z, z)
+        return original(self)
+
+    StdJoint.motion_subspace = motion_subspace
+    StdJoint._aslb_patched = True
+
+
 def kindyn(urdf_xml: str, joints: list[str]):
     """adam ``KinDynComputations`` on URDF text, in Pinocchio's conventions (see module doc)."""
     from adam import Representations
     from adam.casadi import KinDynComputations
 
+    _patch_adam_prismatic()
     kd = KinDynComputations(urdf_xml, list(joints), gravity=GRAVITY)
     kd.set_frame_velocity_representation(Representations.BODY_FIXED_REPRESENTATION)
     return kd

@@ -1,9 +1,9 @@
 """Certificate that a split's coupled agents reproduce the lumped dynamics (ABA and RNEA).
 
-For ``samples`` random states (q from ``pin.randomConfiguration`` within finite limits, v, tau
-normal) the coupled QP of :mod:`aslb_coop.coupled` is solved and compared with
-``pinocchio.aba`` (accelerations) and with the lumped RNEA joint wrenches moved to each cut's
-interface frame (interface wrenches).
+For ``samples`` random states (q from ``pin.randomConfiguration`` within finite limits, seeded
+with ``pin.seed(seed)``; v, tau standard normal from ``numpy`` with ``seed``) the coupled QP of
+:mod:`aslb_coop.coupled` is solved and compared with ``pinocchio.aba`` (accelerations) and with
+the lumped RNEA joint wrenches moved to each cut's interface frame (interface wrenches).
 """
 
 from __future__ import annotations
@@ -72,7 +72,7 @@ def certify(model_or_name, cuts: list[str] | None = None, fixed_base: bool | Non
 
     from .coupled import CoupledSolver
     from .model_loading import load_robot
-    from .split import split_model
+    from .split import massless_subtrees, split_model
 
     if int(samples) < 1:
         raise InputError(f"--samples must be >= 1, got {samples}")
@@ -81,9 +81,15 @@ def certify(model_or_name, cuts: list[str] | None = None, fixed_base: bool | Non
     else:
         r = load_robot(model_or_name, fixed_base)
         model, name = r.model, r.name if not isinstance(model_or_name, Path) else r.path.stem
+    light = massless_subtrees(model)
+    if light:
+        more = f" and {len(light) - 3} more" if len(light) > 3 else ""
+        raise InputError(f"{name}: singular mass matrix, joints {', '.join(light[:3])}{more} move "
+                         "massless subtrees (forward dynamics undefined)")
     split = split_model(model, cuts)
     solver = CoupledSolver(split, method)
     rng = np.random.default_rng(seed)
+    pin.seed(int(seed))  # randomConfiguration draws from Pinocchio's own generator
     lo, hi = finite_limits(model)
     data = model.createData()
     e_acc = e_w = e_c = 0.0

@@ -216,6 +216,17 @@ def default_cuts(model: pin.Model) -> list[str]:
     return [model.names[j] for j in range(1, model.njoints) if model.parents[j] == r and j != r]
 
 
+def massless_subtrees(model: pin.Model, tol: float = 1e-12) -> list[str]:
+    """Joints whose whole subtree has no mass and no rotational inertia (singular M)."""
+    weight = np.zeros(model.njoints)
+    for j in range(model.njoints - 1, 0, -1):
+        ine = model.inertias[j]
+        weight[j] += ine.mass + float(np.trace(ine.inertia))
+        weight[model.parents[j]] += weight[j]
+    return [model.names[j] for j in range(1, model.njoints)
+            if weight[j] <= tol and model.joints[j].nv > 0]
+
+
 def _validate_cuts(model: pin.Model, cuts: list[str]) -> list[int]:
     names = list(model.names)
     r = root_joint(model)

@@ -1,0 +1,164 @@
+"""Fast-slow governor of Sec. 8.4 (Fig. 16): NMPC + LMPC far away, LMPC alone close by.
+
+e = |p_j - p_i|^2 with p_j the rover's docking point and p_i the quad position.  e > E_d: the NMPC
+(triggered every Mu NMPC intervals) plans toward the rover flying ``approach_height`` above the
+platform; its plan x_nmpc is turned into line segments sampled at the LMPC's horizon.  e <= E_d:
+the LMPC tracks x_j(t-1), the latest rover state received, predicted along its horizon (a line /
+arc), and the approach funnel is enforced.  Leader-follower: the rover leads.
+
+Safety: an NMPC failure keeps the last feasible plan (while it lasts), else the LMPC tracks the
+rover directly; an LMPC failure (status or NaN) applies ``hover_brake``.  Every failure is counted;
+the command returned is always finite and inside the input bounds.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .lmpc import Lmpc, LmpcConfig
+from .nmpc import Nmpc, NmpcConfig
+from .params import QuadParams, RoverParams
+
+
+@dataclass
+class GovernorConfig:
+    """E_d [m^2] (Fig. 18b), hysteresis factor, heights [m], NMPC trigger every Mu steps."""
+
+    e_d: float = 2.0
+    hysteresis: float = 1.5
+    approach_height: float = 0.9
+    hover_offset: float = 0.005
+    lmpc: LmpcConfig = field(default_factory=LmpcConfig)
+    nmpc: NmpcConfig = field(default_factory=NmpcConfig)
+    priorities: dict[str, int] | None = None
+
+
+def wrap(a):
+    """Angle(s) wrapped to [-pi, pi)."""
+    return (np.asarray(a) + np.pi) % (2 * np.pi) - np.pi
+
+
+def predict_rover_many(x_r: np.ndarray, taus: np.ndarray) -> np.ndarray:
+    """Rover states (n, 5) at times ``taus`` ahead (constant vx, wz: unicycle arcs)."""
+    px, py, psi, vx, wz = x_r
+    taus = np.asarray(taus, float)
+    if abs(wz) < 1e-9:
+        dx, dy = vx * taus * np.cos(psi), vx * taus * np.sin(psi)
+    else:
+        dx = vx / wz * (np.sin(psi + wz * taus) - np.sin(psi))
+        dy = -vx / wz * (np.cos(psi + wz * taus) - np.cos(psi))
+    n = taus.size
+    return np.column_stack([px + dx, py + dy, psi + wz * taus, np.full(n, vx), np.full(n, wz)])
+
+
+def rover_to_quad_ref(xr: np.ndarray, z: float, yaw_now: float) -> np.ndarray:
+    """Quad reference states (n, 12) over rover states (n, 5): same p_xy, v, yaw, yaw rate, at
+    height z (NED); yaw unwrapped near ``yaw_now``; roll = pitch = 0."""
+    n = xr.shape[0]
+    ref = np.zeros((n, 12))
+    ref[:, 0], ref[:, 1], ref[:, 2] = xr[:, 0], xr[:, 1], z
+    ref[:, 3], ref[:, 4] = xr[:, 3] * np.cos(xr[:, 2]), xr[:, 3] * np.sin(xr[:, 2])
+    ref[:, 8] = yaw_now + wrap(xr[:, 2] - yaw_now)
+    ref[:, 11] = xr[:, 4]
+    return ref
+
+
+def hover_brake(x: np.ndarray, qp: QuadParams) -> np.ndarray:
+    """Fallback law: level the attitude, brake the velocity, hold altitude; clipped to bounds."""
+    v, e, w = x[3:6], x[6:9], x[9:12]
+    kv, kp, kd = 1.5, 4.0, 1.0
+    acc = -kv * v  # desired inertial acceleration (z down)
+    f = qp.mass * (qp.g - acc[2]) / max(np.cos(e[0]) * np.cos(e[1]), 0.5)
+    # desired roll/pitch for horizontal braking (small-angle, yaw-rotated)
+    cy, sy = np.cos(e[2]), np.sin(e[2])
+    ax, ay = cy * acc[0] + sy * acc[1], -sy * acc[0] + cy * acc[1]
+    pitch_d = np.clip(-ax / qp.g, -0.3, 0.3)
+    roll_d = np.clip(ay / qp.g, -0.3, 0.3)
+    err = np.array([e[0] - roll_d, e[1] - pitch_d, 0.0])
+    t = np.diag(qp.inertia) * (-kp * kp * err - 2 * kp * kd * w)
+    u = np.array([f, *t])
+    u = np.where(np.isfinite(u), u, [qp.hover_thrust, 0, 0, 0])
+    return np.clip(u, qp.u_min(), qp.u_max())
+
+
+@dataclass
+class StepInfo:
+    """What the governor did at one sample."""
+
+    mode: int  # 0 = NMPC + LMPC, 1 = LMPC only
+    lmpc_ms: float
+    nmpc_ms: float | None  # set when the NMPC was triggered
+    failures: int
+    fallback: str
+
+
+class Governor:
+    """Selector between NMPC+LMPC and LMPC-only tracking (Fig. 16)."""
+
+    def __init__(self, qp: QuadParams, rp: RoverParams, cfg: GovernorConfig | None = None,
+                 a_ij: float = 1.0) -> None:
+        self.qp, self.rp, self.cfg = qp, rp, cfg or GovernorConfig()
+        self.z_dock = -rp.dock_height
+        self.lmpc = Lmpc(qp, self.cfg.lmpc, self.cfg.priorities, a_ij)
+        self.nmpc = Nmpc(qp, self.cfg.nmpc, self.cfg.priorities, a_ij,
+                         z_max=self.z_dock - 0.05)
+        self.mode: int | None = None
+        self.plan_t: np.ndarray | None = None  # times of the plan points
+        self.plan_x: np.ndarray | None = None
+        self.next_trigger = -np.inf
+        self.failures = {"nmpc": 0, "lmpc": 0}
+
+    def distance_sq(self, x_q: np.ndarray, x_r: np.ndarray) -> float:
+        """e of Sec. 8.4 [m^2]."""
+        d = np.array([x_r[0], x_r[1], self.z_dock]) - x_q[:3]
+        return float(d @ d)
+
+    def step(self, t: float, x_q: np.ndarray, u_prev: np.ndarray,
+             x_r: np.ndarray) -> tuple[np.ndarray, StepInfo]:
+        """Command u [N, N m] at time t [s] from the quad estimate and the rover estimate."""
+        cfg, lc = self.cfg, self.cfg.lmpc
+        e = self.distance_sq(x_q, x_r)
+        if self.mode is None:
+            self.mode = 0 if e > cfg.e_d else 1
+        elif self.mode == 1 and e > cfg.e_d * cfg.hysteresis:
+            self.mode = 0
+        elif self.mode == 0 and e <= cfg.e_d:
+            self.mode = 1
+        taus = lc.dt * np.arange(1, lc.horizon + 1)
+        xr_pred = predict_rover_many(x_r, taus)
+        dock = np.column_stack([xr_pred[:, :2], np.full(lc.horizon, self.z_dock)])
+        nmpc_ms, fallback = None, ""
+        if self.mode == 0:
+            if t >= self.next_trigger - 1e-9:
+                nc = cfg.nmpc
+                xr_n = predict_rover_many(x_r, nc.dt * np.arange(1, nc.horizon + 1))
+                ref_n = rover_to_quad_ref(xr_n, self.z_dock - cfg.approach_height, x_q[8])
+                sol = self.nmpc.solve(x_q, ref_n)
+                nmpc_ms = sol.solve_ms
+                self.next_trigger = t + nc.control_horizon * nc.dt
+                if sol.ok:
+                    self.plan_t = t + nc.dt * np.arange(nc.horizon + 1)
+                    self.plan_x = sol.x_plan
+                else:
+                    self.failures["nmpc"] += 1
+                    fallback = "nmpc-failed"
+            if self.plan_x is not None and t + taus[-1] <= self.plan_t[-1]:
+                ref = np.column_stack([np.interp(t + taus, self.plan_t, self.plan_x[:, k])
+                                       for k in range(12)])
+            else:  # no feasible plan left: LMPC tracks the rover at the approach height
+                ref = rover_to_quad_ref(xr_pred, self.z_dock - cfg.approach_height, x_q[8])
+                fallback = fallback or "no-plan"
+            sol_l = self.lmpc.solve(x_q, u_prev, ref, dock, cone=False)
+        else:
+            ref = rover_to_quad_ref(xr_pred, self.z_dock - cfg.hover_offset, x_q[8])
+            sol_l = self.lmpc.solve(x_q, u_prev, ref, dock, cone=True)
+        u = sol_l.u
+        if not sol_l.ok or not np.all(np.isfinite(u)):
+            self.failures["lmpc"] += 1
+            u = hover_brake(x_q, self.qp)
+            fallback = "hover-brake"
+        info = StepInfo(self.mode, sol_l.solve_ms, nmpc_ms,
+                        self.failures["nmpc"] + self.failures["lmpc"], fallback)
+        return u, info

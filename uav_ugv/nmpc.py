@@ -1,0 +1,210 @@
+"""Nonlinear MPC of the quadcopter, paper Sec. 8.1, eq. (64)-(65), Fig. 18b.
+
+Direct transcription with explicit Euler over M = 10 intervals of t_f / M = 0.1 s; control
+horizon Mu = 3 (u_k = u_{Mu-1} for k >= Mu).  Decision z = (X_1..X_M, U_0..U_{Mu-1}).
+Cost (65): sum_{k=1}^{M} |X_k - Xref_k|^2_W + |X_k - x_c|^2_Q + |U_k - u_hover|^2_R, with
+W = priority.state_error_weight(Qs) (79), Q = 5 I, R = I, Qs = 40 I.
+Constraints: X_{k+1} = X_k + dt f(X_k, U_k) (X_0 = x_c), input bounds (0 <= f <= 12 N),
+|roll|, |pitch| <= tilt_max, |v| <= v_max, |w| <= w_max, z <= z_max (above the platform).
+
+Solvers (``NmpcConfig.solver``): "ipopt" (default, warm-started primal-dual), "sqpmethod"
+(CasADi SQP, QP plugin ``qpsol``, e.g. "qrqp", "osqp", "proxqp"), "fatrop", or "gn-proxqp":
+our Gauss-Newton SQP (cost is least squares) whose QPs ProxSuite solves, with CasADi-generated
+residual and constraint Jacobians -- the fast path.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from .models import NUQ, NXQ, quad_casadi
+from .params import QuadParams
+from .priority import state_error_weight
+
+SOLVERS = ("ipopt", "sqpmethod", "fatrop", "gn-proxqp")
+
+
+@dataclass
+class NmpcConfig:
+    """Fig. 18b parameters plus solver choice."""
+
+    horizon: int = 10
+    control_horizon: int = 3
+    t_f: float = 1.0
+    q: float = 5.0
+    r: float = 1.0
+    qs: float = 40.0
+    solver: str = "ipopt"
+    qpsol: str = "qrqp"
+    max_iter: int = 50
+    gn_iters: int = 2
+
+    @property
+    def dt(self) -> float:
+        return self.t_f / self.horizon
+
+
+@dataclass
+class NmpcSolution:
+    """x_plan (M+1, 12) including x_c, u_plan (M, 4), solve time [ms], success, status."""
+
+    x_plan: np.ndarray
+    u_plan: np.ndarray
+    solve_ms: float
+    ok: bool
+    status: str
+
+
+class Nmpc:
+    """NMPC producing x_nmpc toward the neighbour (Sec. 8.4)."""
+
+    def __init__(self, qp: QuadParams, cfg: NmpcConfig | None = None,
+                 priorities: dict[str, int] | None = None, a_ij: float = 1.0,
+                 z_max: float = -0.15) -> None:
+        self.qp, self.cfg = qp, cfg or NmpcConfig()
+        if self.cfg.solver not in SOLVERS:
+            from .exceptions import ScenarioError
+
+            raise ScenarioError(f"unknown NMPC solver '{self.cfg.solver}' (choose {SOLVERS})")
+        self.w = state_error_weight(self.cfg.qs * np.eye(NXQ), a_ij, priorities)
+        self.u_hover = np.array([qp.hover_thrust, 0, 0, 0])
+        self.z_max = z_max
+        self._build()
+        self._warm: np.ndarray | None = None
+        self._lam_x = self._lam_g = None
+
+    # ------------------------------------------------------------------ problem
+    def _build(self) -> None:
+        cfg, qp = self.cfg, self.qp
+        m, mu, dt = cfg.horizon, cfg.control_horizon, cfg.dt
+        f = quad_casadi(qp)
+        x = ca.SX.sym("X", NXQ, m)
+        u = ca.SX.sym("U", NUQ, mu)
+        x_c = ca.SX.sym("x_c", NXQ)
+        xref = ca.SX.sym("xref", NXQ, m)
+        lw = np.linalg.cholesky(self.w + 1e-12 * np.eye(NXQ)).T  # |r|^2 = |e|^2_W
+        res, gs = [], []
+        prev = x_c
+        for k in range(m):
+            uk = u[:, min(k, mu - 1)]
+            gs.append(x[:, k] - (prev + dt * f(prev, uk, ca.DM.zeros(3))))
+            prev = x[:, k]
+            res.append(ca.mtimes(ca.DM(lw), x[:, k] - xref[:, k]))
+            res.append(np.sqrt(cfg.q) * (x[:, k] - x_c))
+            res.append(np.sqrt(cfg.r) * (uk - self.u_hover))
+        z = ca.vertcat(ca.vec(x), ca.vec(u))
+        r = ca.vertcat(*res)
+        g = ca.vertcat(*gs)
+        p = ca.vertcat(x_c, ca.vec(xref))
+        self.nz, self.ng = z.shape[0], g.shape[0]
+        self._nx_all = NXQ * m
+        # bounds on z
+        inf = np.inf
+        xl = np.tile([-inf, -inf, -inf, -qp.v_max, -qp.v_max, -qp.v_max, -qp.tilt_max,
+                      -qp.tilt_max, -inf, -qp.w_max, -qp.w_max, -qp.w_max], m)
+        xu = np.tile([inf, inf, self.z_max, qp.v_max, qp.v_max, qp.v_max, qp.tilt_max,
+                      qp.tilt_max, inf, qp.w_max, qp.w_max, qp.w_max], m)
+        self.lbz = np.concatenate([xl, np.tile(qp.u_min(), mu)])
+        self.ubz = np.concatenate([xu, np.tile(qp.u_max(), mu)])
+        if cfg.solver == "gn-proxqp":
+            self._gn_fun = ca.Function("gn", [z, p], [r, ca.jacobian(r, z), g,
+                                                      ca.jacobian(g, z)])
+            return
+        nlp = {"x": z, "p": p, "f": 0.5 * ca.dot(r, r), "g": g}
+        if cfg.solver == "ipopt":
+            opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
+                    "ipopt.max_iter": cfg.max_iter, "ipopt.warm_start_init_point": "yes",
+                    "ipopt.mu_init": 1e-3, "ipopt.tol": 1e-6, "ipopt.acceptable_tol": 1e-4}
+        elif cfg.solver == "sqpmethod":
+            opts = {"qpsol": cfg.qpsol, "print_time": False, "print_header": False,
+                    "print_iteration": False, "print_status": False, "max_iter": cfg.max_iter,
+                    "qpsol_options": {"print_iter": False, "print_header": False}
+                    if cfg.qpsol == "qrqp" else {}, "error_on_fail": False}
+        else:  # fatrop
+            opts = {"print_time": False, "structure_detection": "auto",
+                    "equality": [True] * self.ng,
+                    "fatrop.print_level": 0, "error_on_fail": False}
+        self._solver = ca.nlpsol("nmpc", cfg.solver, nlp, opts)
+
+    # ------------------------------------------------------------------ solve
+    def initial_guess(self, x_c: np.ndarray) -> np.ndarray:
+        """Hover at x_c: X_k = x_c, U = u_hover."""
+        m, mu = self.cfg.horizon, self.cfg.control_horizon
+        return np.concatenate([np.tile(x_c, m), np.tile(self.u_hover, mu)])
+
+    def solve(self, x_c: np.ndarray, x_ref: np.ndarray) -> NmpcSolution:
+        """Plan from x_c tracking x_ref (M, 12) (the neighbour predicted at t + k dt)."""
+        t0 = time.perf_counter()
+        m, mu = self.cfg.horizon, self.cfg.control_horizon
+        p = np.concatenate([x_c, x_ref.ravel()])  # column-major vec of (12, M) == row ravel
+        z0 = self._shifted_warm(x_c)
+        status, ok = "ok", True
+        try:
+            if self.cfg.solver == "gn-proxqp":
+                z, ok, status = self._gauss_newton(z0, p)
+            else:
+                kw = {}
+                if self._lam_x is not None and self.cfg.solver == "ipopt":
+                    kw = {"lam_x0": self._lam_x, "lam_g0": self._lam_g}
+                sol = self._solver(x0=z0, p=p, lbx=self.lbz, ubx=self.ubz, lbg=0, ubg=0, **kw)
+                st = self._solver.stats()
+                status = str(st.get("return_status", "unknown"))
+                ok = bool(st.get("success", False))
+                z = np.array(sol["x"]).ravel()
+                if ok:
+                    self._lam_x = np.array(sol["lam_x"]).ravel()
+                    self._lam_g = np.array(sol["lam_g"]).ravel()
+        except RuntimeError as err:  # CasADi raises on hard solver errors
+            z, ok, status = z0, False, f"error: {err}".splitlines()[0][:120]
+        if not np.all(np.isfinite(z)):
+            z, ok, status = z0, False, "nan"
+        if ok:
+            self._warm = z
+        else:
+            self._warm = None
+            self._lam_x = self._lam_g = None
+        xs = z[: NXQ * m].reshape(m, NXQ)
+        us = z[NXQ * m:].reshape(mu, NUQ)
+        u_plan = np.vstack([us, np.repeat(us[-1:], m - mu, axis=0)])
+        ms = 1e3 * (time.perf_counter() - t0)
+        return NmpcSolution(np.vstack([x_c, xs]), u_plan, ms, ok, status)
+
+    def _shifted_warm(self, x_c: np.ndarray) -> np.ndarray:
+        """Previous solution shifted by Mu intervals (the trigger period), else hover."""
+        m, mu = self.cfg.horizon, self.cfg.control_horizon
+        if self._warm is None:
+            return self.initial_guess(x_c)
+        xs = self._warm[: NXQ * m].reshape(m, NXQ)
+        us = self._warm[NXQ * m:].reshape(mu, NUQ)
+        xs = np.vstack([xs[mu:], np.repeat(xs[-1:], mu, axis=0)])
+        us = np.repeat(us[-1:], mu, axis=0)
+        return np.concatenate([xs.ravel(), us.ravel()])
+
+    def _gauss_newton(self, z: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, bool, str]:
+        """Gauss-Newton SQP: min |r + J dz|^2 s.t. g + G dz = 0, bounds; QPs by ProxSuite."""
+        import proxsuite
+
+        for it in range(self.cfg.gn_iters):
+            r, jr, g, jg = (np.array(v) for v in self._gn_fun(z, p))
+            r, g = r.ravel(), g.ravel()
+            h = jr.T @ jr + 1e-8 * np.eye(self.nz)
+            q = jr.T @ r
+            qp = proxsuite.proxqp.dense.QP(self.nz, self.ng, 0, True)
+            qp.settings.eps_abs = 1e-7
+            qp.settings.verbose = False
+            lb = np.maximum(self.lbz - z, -1e20)
+            ub = np.minimum(self.ubz - z, 1e20)
+            qp.init(h, q, jg, -g, None, None, None, lb, ub)
+            qp.solve()
+            dz = np.asarray(qp.results.x)
+            status = str(qp.results.info.status).split(".")[-1]
+            if not np.all(np.isfinite(dz)) or "SOLVED" not in status.upper():
+                return z, False, f"gn qp {status} at iteration {it}"
+            z = z + dz
+            if np.linalg.norm(dz) < 1e-6:
+                break
+        return z, True, "ok"

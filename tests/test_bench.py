@@ -144,14 +144,20 @@ def test_robot_entry_json_keys():
 
 def test_cli_bench_json_and_plots(aslb_cli, tmp_path):
     out = tmp_path / "res"
-    res = aslb_cli("bench", "--quick", "--robots", "bolt", "--only", "robots,chain", "--json",
-                   "--out", out)
+    urdf = tmp_path / "chain5.urdf"
+    urdf.write_text(chain_urdf(5))
+    res = aslb_cli("bench", "--quick", "--robots", f"bolt,{urdf}", "--only", "robots,chain",
+                   "--json", "--out", out)
     assert res.returncode == 0, res.stderr
     data = json.loads(res.stdout)
     bolt = data["robots"]["bolt"]
     for key in ROBOT_KEYS:
         assert bolt[key] > 0, key
     assert bolt["lumped_nv"] == 12 and sorted(bolt["agents_nv"]) == [6, 9, 9]
+    by_path = data["robots"][str(urdf)]
+    # default split of a chain by path: the base | the whole chain (6 + 5)
+    assert by_path["lumped_nv"] == 11 and by_path["agents_nv"] == [6, 11]
+    assert 0 < by_path["agents_max_instructions"] <= by_path["lumped_instructions"]
     assert data["machine"]["nproc"] >= 1 and data["overhead"]["python_call_us"] > 0
     assert data["chain"]["points"]
     names = {p.name for p in out.iterdir()}

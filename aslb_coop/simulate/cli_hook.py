@@ -1,0 +1,93 @@
+"""Hook of ``aslb-coop walk --simulate [--control ff|ff+pd]`` (wired in aslb_coop/commands/walk.py).
+
+How to wire it (H3's command file)::
+
+    from aslb_coop.simulate.cli_hook import add_simulate_arguments, simulate_walk  # cheap import
+
+    def configure(p):
+        ...
+        add_simulate_arguments(p)
+
+    def run(args):
+        ...                              # plan, write DIR/walk.npz, build the JSON summary
+        summary.update(simulate_walk(args, out_dir / "walk.npz"))   # {} without --simulate
+        ...                              # print / save the summary
+
+``simulate_walk`` rolls the plan out (``aslb_coop.simulate.rollout``), adds the ``sim_*``
+trajectories to the given walk.npz (atomically, plan keys untouched) and returns the keys to
+merge into the JSON summary: simulated_mean_body_velocity [vx, vy, vz], plan_tracking_rmse,
+max_foot_slip_m, fell, min_normal_force_n and ``simulation`` (every SimResult scalar).
+Failures raise package exceptions (one-line CLI errors), never tracebacks.
+This module imports nothing heavy at import time.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+SUMMARY_KEYS = ("simulated_mean_body_velocity", "plan_tracking_rmse", "max_foot_slip_m", "fell",
+                "min_normal_force_n", "loop_closure_residual_max", "forward_speed_ratio",
+                "steps_completed")
+
+
+def add_simulate_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add --simulate, --control, --sim-dt, --kp, --kd to the ``walk`` parser."""
+    g = parser.add_argument_group("forward-dynamics simulation of the plan (issue 9)")
+    g.add_argument("--simulate", action="store_true",
+                   help="roll the plan out in constrained forward dynamics (Pinocchio)")
+    g.add_argument("--control", choices=("ff", "ff+pd"), default="ff+pd",
+                   help="planned torques alone (ff) or plus joint PD on the plan (default ff+pd)")
+    g.add_argument("--sim-dt", type=float, default=1e-3, metavar="H",
+                   help="simulation time step [s], at most dt/10 (default 0.001)")
+    g.add_argument("--kp", type=float, default=None,
+                   help="PD stiffness for every active joint [N m/rad] (default 30)")
+    g.add_argument("--kd", type=float, default=None,
+                   help="PD damping for every active joint [N m s/rad] (default 1)")
+
+
+def _write_sim_arrays(npz_path: Path, arrays: dict) -> None:
+    import numpy as np
+
+    from aslb_coop.io import atomic_output_file
+
+    with np.load(npz_path, allow_pickle=False) as z:
+        data = {k: z[k] for k in z.files if not k.startswith("sim_")}
+    data.update(arrays)
+    with atomic_output_file(npz_path) as tmp:
+        with open(tmp, "wb") as fh:
+            np.savez_compressed(fh, **data)
+
+
+def simulate_walk(args: argparse.Namespace, walk_result_or_npz_path, npz_path=None) -> dict:
+    """Run the rollout if ``args.simulate``; return the summary keys (``{}`` otherwise).
+
+    ``walk_result_or_npz_path``: path to walk.npz (its ``sim_*`` keys are then (re)written) or
+    an in-memory plan (mapping/result object; give ``npz_path`` to also write the arrays).
+    """
+    if not getattr(args, "simulate", False):
+        return {}
+    import numpy as np
+
+    from aslb_coop.exceptions import InputError
+    from aslb_coop.simulate.rollout import RolloutConfig, rollout
+
+    h = float(getattr(args, "sim_dt", 1e-3))
+    if not np.isfinite(h) or h <= 0:
+        raise InputError(f"--sim-dt must be > 0, got {h}")
+    for name in ("kp", "kd"):
+        val = getattr(args, name, None)
+        if val is not None and not (np.isfinite(val) and val >= 0):
+            raise InputError(f"--{name} must be finite and >= 0, got {val}")
+    src = walk_result_or_npz_path
+    if isinstance(src, str | Path):
+        npz_path = Path(src) if npz_path is None else npz_path
+    cfg = RolloutConfig(h=h, mu=getattr(args, "mu", None), kp=getattr(args, "kp", None),
+                        kd=getattr(args, "kd", None))
+    res = rollout(src, getattr(args, "control", "ff+pd"), config=cfg)
+    if npz_path is not None:
+        _write_sim_arrays(Path(npz_path), res.npz_arrays())
+    summary = res.summary()
+    out = {k: summary[k] for k in SUMMARY_KEYS}
+    out["simulation"] = summary
+    return out

@@ -1,0 +1,122 @@
+"""Unilateral Coulomb point contact of a foot with the ground plane z = ground_z.
+
+Modes: ``free`` (no force), ``stick`` (3 rows: the foot point held at its anchor), ``slide``
+(1 row: normal velocity/acceleration; the force is f_n (e_z + mu d) with d the unit horizontal
+friction direction, opposite to the slip velocity). A contact holds only while f_n >= 0 and,
+when sticking, |f_t| <= mu f_n (Coulomb circle); otherwise it lifts (free) or slides.
+Forces are the ground's force on the robot, world frame [N] (impulses [N s] at impacts).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+FREE, STICK, SLIDE = "free", "stick", "slide"
+E_Z = np.array([0.0, 0.0, 1.0])
+
+
+@dataclass
+class FootContact:
+    """State of one foot: mode, stick anchor [m], friction direction, stance bookkeeping."""
+
+    mode: str = FREE
+    anchor: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    fdir: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    touchdown: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    stance_slip: float = 0.0
+
+    def make_stick(self, p: np.ndarray, ground_z: float) -> None:
+        self.mode = STICK
+        self.anchor = np.array([p[0], p[1], ground_z])
+
+    def start_stance(self, p: np.ndarray, ground_z: float) -> None:
+        self.make_stick(p, ground_z)
+        self.touchdown = self.anchor.copy()
+        self.stance_slip = 0.0
+
+
+@dataclass
+class RowBlock:
+    """Constraint rows: ``Jc x = gamma`` with force ``Jf^T lam`` (Jf = Jc unless sliding)."""
+
+    Jc: np.ndarray
+    Jf: np.ndarray
+    gamma: np.ndarray
+    owner: str
+
+
+def contact_block(
+    leg: str,
+    c: FootContact,
+    J: np.ndarray,
+    drift: np.ndarray,
+    p: np.ndarray,
+    v: np.ndarray,
+    mu: float,
+    kp: float,
+    kd: float,
+    ground_z: float,
+    level: str,
+) -> RowBlock:
+    """Rows of one contact. ``level``: 'acc' (Baumgarte-stabilised acceleration rows, foot
+    velocity ``v`` [m/s] and position ``p`` [m]), 'vel' (impact: post-velocity zero) or
+    'pos' (position residual, for the projection)."""
+    if c.mode == STICK:
+        Jc, Jf = J, J
+        if level == "acc":
+            gamma = -drift - kd * v - kp * (p - c.anchor)
+        elif level == "vel":
+            gamma = np.zeros(3)
+        else:
+            gamma = -(p - c.anchor)
+    elif c.mode == SLIDE:
+        Jc = J[2:3]
+        Jf = ((E_Z + mu * c.fdir) @ J)[None, :]
+        if level == "acc":
+            gamma = np.array([-drift[2] - kd * v[2] - kp * (p[2] - ground_z)])
+        elif level == "vel":
+            gamma = np.zeros(1)
+        else:
+            gamma = np.array([-(p[2] - ground_z)])
+    else:
+        raise ValueError(f"contact {leg} is free")
+    return RowBlock(Jc, Jf, gamma, leg)
+
+
+def contact_force(c: FootContact, lam: np.ndarray, mu: float) -> np.ndarray:
+    """World force [N] (or impulse) of a contact from its multipliers."""
+    if c.mode == STICK:
+        return lam.copy()
+    if c.mode == SLIDE:
+        return lam[0] * (E_Z + mu * c.fdir)
+    return np.zeros(3)
+
+
+def check_mode(c: FootContact, lam: np.ndarray, mu: float, tol: float = 1e-9) -> float:
+    """Violation of this contact's mode by its multipliers (0 if consistent).
+
+    Positive values rank how badly: a negative normal force (-> lift) or a sticking tangential
+    force outside the cone (-> slide)."""
+    if c.mode == STICK:
+        fn, ft = lam[2], np.hypot(lam[0], lam[1])
+        if fn < -tol:
+            return -fn + 1.0
+        return max(0.0, ft - mu * fn - tol)
+    if c.mode == SLIDE:
+        return -lam[0] + 1.0 if lam[0] < -tol else 0.0
+    return 0.0
+
+
+def switch_mode(c: FootContact, lam: np.ndarray, mu: float) -> None:
+    """Apply the transition that ``check_mode`` flagged."""
+    if c.mode == STICK:
+        if lam[2] < 0:
+            c.mode = FREE
+        else:
+            ft = np.array([lam[0], lam[1], 0.0])
+            c.mode = SLIDE
+            c.fdir = ft / max(np.linalg.norm(ft), 1e-300)
+    elif c.mode == SLIDE:
+        c.mode = FREE

@@ -1,0 +1,140 @@
+"""Roll a walking plan out on the closed-loop ASLB in forward dynamics: ``rollout -> SimResult``.
+
+Start: the plan's first tree configuration ``q_tree[0]`` at rest (the plan starts from
+u_B(0) = 0); the ground plane passes through the lowest foot; feet within 0.1 mm of it start
+sticking. The rollout stops early when the robot falls: base height below
+``fall_height_ratio`` x its initial height or body tilt (angle between the body y axis and the
+world vertical) above ``fall_tilt_deg``, or when the contact solver fails.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import pinocchio as pin
+
+from aslb_coop.exceptions import CoopError, InputError
+from aslb_coop.simulate.contact import FREE, SLIDE, STICK
+from aslb_coop.simulate.control import PlanController, PlanReference
+from aslb_coop.simulate.integrator import SimSettings, initial_contacts, step
+from aslb_coop.simulate.model import SimModel, build_sim_model, evaluate_positions
+from aslb_coop.simulate.plan import WalkPlan, load_plan
+from aslb_coop.simulate.result import SimResult, summarise
+
+MODE_CODE = {FREE: 0, STICK: 1, SLIDE: 2}
+
+
+@dataclass
+class RolloutConfig:
+    """Rollout options. h [s] (<= plan dt / 10), record_dt [s], fall bounds, PD gains."""
+
+    h: float = 1e-3
+    mu: float | None = None
+    kp: np.ndarray | float | None = None
+    kd: np.ndarray | float | None = None
+    fall_height_ratio: float = 0.6
+    fall_tilt_deg: float = 30.0
+    record_dt: float = 0.01
+    duration: float | None = None
+    settings: SimSettings = field(default_factory=SimSettings)
+
+
+def aslb_sim_model(ground_z: float = 0.0) -> SimModel:
+    """The ASLB tree (urdf/aslb.urdf, free-flyer) with its two loop closures, feet, actuators."""
+    from aslb_coop.aslb_params import ACTIVE_INDICES, LEGS, foot_frame, joint_names
+    from aslb_coop.closed_loop import loop_constraint_models, tree_model
+
+    m = tree_model()
+    act = [joint_names(leg)[i] for leg in LEGS for i in ACTIVE_INDICES]
+    return build_sim_model(m, loop_constraint_models(m), {leg: foot_frame(leg) for leg in LEGS},
+                           act, ground_z)
+
+
+def _tilt_deg(q: np.ndarray) -> float:
+    R = pin.Quaternion(q[6], q[3], q[4], q[5]).toRotationMatrix()
+    return float(np.degrees(np.arccos(np.clip(R[2, 1], -1.0, 1.0))))
+
+
+def rollout(plan_src, control: str = "ff+pd", *, config: RolloutConfig | None = None,
+            sim: SimModel | None = None) -> SimResult:
+    """Simulate ``plan_src`` (walk.npz path, mapping or result object) under ``control``."""
+    cfg = config or RolloutConfig()
+    plan: WalkPlan = load_plan(plan_src)
+    sim = sim or aslb_sim_model()
+    if plan.q_tree.shape[1] != sim.nq:
+        raise InputError(f"plan q_tree has nq {plan.q_tree.shape[1]}, the model {sim.nq}")
+    dt_plan = float(np.min(np.diff(plan.t)))
+    if not (0 < cfg.h <= dt_plan / 10 + 1e-12):
+        raise InputError(f"time step h = {cfg.h} s must be in (0, dt/10 = {dt_plan / 10} s]")
+    s = SimSettings(**{**cfg.settings.__dict__, "h": cfg.h})
+    s.mu = float(cfg.mu if cfg.mu is not None else (plan.mu if plan.mu is not None else s.mu))
+    ctrl = PlanController(PlanReference(plan.t, plan.q_active, plan.torques), sim.act_q,
+                          sim.act_v, sim.nv, control, cfg.kp, cfg.kd)
+    q = plan.q_tree[0].copy()
+    q[3:7] /= np.linalg.norm(q[3:7])
+    p_foot = evaluate_positions(sim, q)[4]
+    sim.ground_z = min(p[2] for p in p_foot.values())
+    contacts = initial_contacts(sim, q, tol=1e-4)
+    v = np.zeros(sim.nv)
+    h0 = q[2] - sim.ground_z
+    T = float(plan.t[-1] if cfg.duration is None else min(cfg.duration, plan.t[-1]))
+    n_steps = int(round(T / cfg.h))
+    every = max(1, int(round(cfg.record_dt / cfg.h)))
+    legs = list(sim.feet)
+    log = {"t": [], "q": [], "u": [], "f": [], "mode": []}
+    u_all = np.zeros((n_steps, 3))
+    fn_total = np.full(n_steps, np.nan)
+    fn_stance = np.full(n_steps, np.nan)
+    slips: list[float] = []
+    touchdowns, res_max, fell, reason, n_done = 0, 0.0, False, "", 0
+    prev_mode = {leg: c.mode for leg, c in contacts.items()}
+    leg_of = {2: "right", 3: "left"}
+    gains = ctrl.pd_gains()
+    for n in range(n_steps):
+        t = n * cfg.h
+        tau = ctrl(t, q, v)
+        try:
+            q_next, v_next, qs, vs, info = step(sim, q, v, tau, contacts, s, gains)
+        except CoopError as err:
+            fell, reason = True, f"solver: {err}"
+            break
+        if info.impulses:
+            touchdowns += sum(1 for leg in info.impulses if prev_mode[leg] == FREE)
+        for leg, c in contacts.items():
+            if prev_mode[leg] != FREE and c.mode == FREE:
+                slips.append(c.stance_slip)
+            prev_mode[leg] = c.mode
+        res_max = max(res_max, info.closure_residual)
+        u_all[n] = vs[:3]
+        fz = {leg: float(info.forces[leg][2]) if leg in info.forces else 0.0 for leg in legs}
+        fn_total[n] = sum(fz.values())
+        k = ctrl.plan.index(t)
+        fn_stance[n] = fz.get(leg_of.get(int(plan.contact_leg[k]), ""), np.nan)
+        if n % every == 0:
+            R = pin.Quaternion(qs[6], qs[3], qs[4], qs[5]).toRotationMatrix()
+            log["t"].append(t)
+            log["q"].append(qs.copy())
+            log["u"].append(vs[:3].copy())
+            log["f"].append([R.T @ info.forces.get(leg, np.zeros(3)) for leg in legs])
+            log["mode"].append([MODE_CODE[contacts[leg].mode] for leg in legs])
+        n_done = n + 1
+        if qs[2] - sim.ground_z < cfg.fall_height_ratio * h0 or _tilt_deg(qs) > cfg.fall_tilt_deg:
+            fell = True
+            reason = (f"base height {qs[2] - sim.ground_z:.3f} m (start {h0:.3f} m), "
+                      f"tilt {_tilt_deg(qs):.1f} deg at t = {t:.3f} s")
+            break
+        q, v = q_next, v_next
+    for c in contacts.values():
+        if c.mode != FREE:
+            slips.append(c.stance_slip)
+    arrays = {
+        "sim_t": np.asarray(log["t"]),
+        "sim_q": np.asarray(log["q"]).reshape(-1, sim.nq),
+        "sim_body_velocity": np.asarray(log["u"]).reshape(-1, 3),
+        "sim_contact_force": np.asarray(log["f"]).reshape(-1, len(legs), 3),
+        "sim_contact_mode": np.asarray(log["mode"], dtype=int).reshape(-1, len(legs)),
+    }
+    arrays["sim_base_pose"] = arrays["sim_q"][:, :7].copy()
+    return summarise(plan, ctrl, cfg.h, s.mu, u_all[:n_done], fn_total[:n_done],
+                     fn_stance[:n_done], slips, touchdowns, res_max, fell, reason, arrays, legs)

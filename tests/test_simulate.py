@@ -1,0 +1,219 @@
+"""Forward-dynamics simulator of the ASLB (issue 9): real properties, short rollouts."""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from scipy.linalg import cho_factor
+
+from aslb_coop import kinematics as K
+from aslb_coop.aslb_params import nominal_base_placement
+from aslb_coop.exceptions import InputError
+from aslb_coop.simulate import RolloutConfig, SimSettings, aslb_sim_model, rollout, step
+from aslb_coop.simulate.contact import FREE, STICK, FootContact, contact_block
+from aslb_coop.simulate.integrator import (
+    closure_blocks,
+    initial_contacts,
+    project_state,
+    solve_rows,
+)
+from aslb_coop.simulate.model import evaluate
+
+
+@pytest.fixture(scope="module")
+def sim():
+    return aslb_sim_model()
+
+
+def _stance(x: float, z: float = 0.14, y: float = -0.344) -> np.ndarray:
+    thr = K.inverse_kinematics(np.array([x, y, z]), "right")
+    thl = K.inverse_kinematics(np.array([x, y, -z]), "left")
+    return K.tree_configuration(nominal_base_placement(-y), thr, thl)
+
+
+@pytest.fixture(scope="module")
+def balanced(sim):
+    return balanced_stance(sim)
+
+
+def balanced_stance(sim):
+    """A symmetric double stance with the CoM above the foot line, and its static torques."""
+    x = 0.0
+    for _ in range(20):
+        q = _stance(x)
+        com = pin.centerOfMass(sim.model, sim.data, q)
+        x = com[0] - q[0]            # feet under the CoM (body x == world x here)
+    q = _stance(x)
+    kin = evaluate(sim, q, np.zeros(sim.nv))
+    S = np.zeros((sim.nv, 6))
+    S[sim.act_v, range(6)] = 1.0
+    A = np.hstack([S, kin.J_cl.T, kin.J_foot["right"].T, kin.J_foot["left"].T])
+    sol = np.linalg.lstsq(A, kin.b, rcond=None)[0]
+    assert np.abs(A @ sol - kin.b).max() < 1e-9   # static equilibrium exists
+    return q, S @ sol[:6], np.r_[sol[-6:]]
+
+
+def _free_contacts(sim):
+    return {leg: FootContact() for leg in sim.feet}
+
+
+def _constrained_velocity(sim, q, rng, contacts):
+    v = rng.normal(size=sim.nv)
+    return project_state(sim, q, v, contacts, SimSettings())[1]
+
+
+def test_accelerations_match_pinocchio_constraint_dynamics(sim, balanced, rng):
+    """Our KKT solve == pinocchio.constraintDynamics (loop closures + both feet anchored)."""
+    q = balanced[0]
+    contacts = initial_contacts(sim, q)
+    v = _constrained_velocity(sim, q, rng, contacts)
+    tau = np.zeros(sim.nv)
+    tau[sim.act_v] = rng.normal(size=6)
+    s = SimSettings(baumgarte_kp=0.0, baumgarte_kd=0.0)
+    kin = evaluate(sim, q, v)
+    blocks = closure_blocks(kin.J_cl, kin.drift_cl, kin.err_cl, v, s, "acc") + [
+        contact_block(leg, c, kin.J_foot[leg], kin.drift_foot[leg], kin.p_foot[leg],
+                      kin.v_foot[leg], s.mu, 0.0, 0.0, sim.ground_z, "acc")
+        for leg, c in contacts.items()]
+    a, _ = solve_rows(cho_factor(kin.M), tau - kin.b, blocks)
+    from aslb_coop.closed_loop import loop_constraint_models
+
+    m = sim.model
+    cms = loop_constraint_models(m)
+    for leg in ("right", "left"):
+        f = m.frames[sim.feet[leg]]
+        pin.framesForwardKinematics(m, sim.data, q)
+        cm = pin.RigidConstraintModel(pin.ContactType.CONTACT_3D, m, f.parentJoint, f.placement,
+                                      0, sim.data.oMf[sim.feet[leg]], pin.LOCAL_WORLD_ALIGNED)
+        cms.append(cm)
+    cmods = pin.StdVec_RigidConstraintModel()
+    for cm in cms:
+        cmods.append(cm)
+    cdatas = pin.StdVec_RigidConstraintData()
+    for cm in cms:
+        cdatas.append(cm.createData())
+    data = m.createData()
+    pin.initConstraintDynamics(m, data, cmods, cdatas)
+    prox = pin.ProximalSettings(1e-13, 1e-9, 200)
+    a_pin = pin.constraintDynamics(m, data, q, v, tau, cmods, cdatas, prox)
+    assert np.abs(a - a_pin).max() < 1e-8 * max(1.0, np.abs(a_pin).max())
+
+
+def test_passive_energy_conservation_without_contact(sim, rng):
+    """Zero gravity, no contact, no torque: kinetic energy conserved; first-order drift."""
+    m = pin.Model(sim.model)
+    m.gravity.linear[:] = 0.0
+    sim0 = aslb_sim_model()
+    sim0.model, sim0.data = m, m.createData()
+    q0 = _stance(0.0)
+    contacts = _free_contacts(sim0)
+    v0 = _constrained_velocity(sim0, q0, rng, contacts)
+    drift = {}
+    for h in (1e-3, 5e-4):
+        s = SimSettings(h=h)
+        q, v = q0.copy(), v0.copy()
+        E0 = pin.computeKineticEnergy(m, sim0.data, q, v)
+        for _ in range(int(round(0.3 / h))):
+            q, v, qs, vs, _ = step(sim0, q, v, np.zeros(sim0.nv), contacts, s)
+        drift[h] = abs(pin.computeKineticEnergy(m, sim0.data, qs, vs) - E0) / E0
+    # measured: ~2e-4 relative over 0.3 s at h = 1 ms, halving with h (semi-implicit Euler
+    # with the mass-orthogonal velocity projection is first order in h for this drift)
+    assert drift[1e-3] < 1e-3
+    assert 1.5 < drift[1e-3] / drift[5e-4] < 2.6
+
+
+def test_standing_with_gravity_compensation_stays_still(sim, balanced):
+    q0, tau, _ = balanced
+    contacts = initial_contacts(sim, q0)
+    assert all(c.mode == STICK for c in contacts.values())
+    q, v = q0.copy(), np.zeros(sim.nv)
+    s = SimSettings()
+    for _ in range(300):
+        q, v, qs, vs, info = step(sim, q, v, tau, contacts, s)
+    # point feet: the double stance is an unstable equilibrium (rigid tipping about the foot
+    # line), so round-off grows; over 0.3 s it stays far below these bounds
+    assert np.abs(pin.difference(sim.model, q0, q)).max() < 1e-8
+    assert np.abs(v).max() < 1e-7
+    total = sum(f[2] for f in info.forces.values())
+    mass = sum(Y.mass for Y in sim.model.inertias)
+    assert total == pytest.approx(mass * 9.81, rel=1e-9)
+
+
+def test_contact_released_when_normal_force_would_turn_negative(sim, balanced):
+    """Lift the base with a ramp force (joints held by a stiff PD): the feet hold while N > 0,
+    slide on the Coulomb cone as N shrinks, and release where N reaches 0, i.e. at lift = m g."""
+    q0, tau_static, _ = balanced
+    mass = sum(Y.mass for Y in sim.model.inertias)
+    contacts = initial_contacts(sim, q0)
+    q, v = q0.copy(), np.zeros(sim.nv)
+    s = SimSettings()
+    kp, kd = np.zeros(sim.nv), np.zeros(sim.nv)
+    kp[sim.act_v], kd[sim.act_v] = 300.0, 15.0
+    rate = 2.0 * mass * 9.81       # [N/s]: reaches m g at t = 0.5 s
+    normal, lift = [], []
+    released_at = None
+    for n in range(520):
+        t = n * s.h
+        tau = tau_static + kp * np.r_[np.zeros(6), pin.difference(sim.model, q, q0)[6:]] - kd * v
+        # body y (local) is world up at the nominal orientation; Pinocchio base force is LOCAL
+        tau[1] += rate * t
+        q, v, qs, vs, info = step(sim, q, v, tau, contacts, s, (kp, kd))
+        for leg, f in info.forces.items():
+            assert f[2] >= -1e-9                 # a unilateral contact never pulls
+            if contacts[leg].mode == "slide":    # sliding: on the cone
+                assert np.hypot(f[0], f[1]) == pytest.approx(s.mu * f[2], rel=1e-9)
+        normal.append(sum(f[2] for f in info.forces.values()))
+        lift.append(rate * t)
+        if released_at is None and all(c.mode == FREE for c in contacts.values()):
+            released_at = n
+    assert released_at is not None
+    k = released_at
+    assert normal[k] == 0.0 and normal[k - 1] > 0.0
+    assert lift[k] == pytest.approx(mass * 9.81, rel=0.02)
+    assert q[2] > q0[2] + 1e-4          # the robot then rises
+
+
+def test_loop_closure_residual_over_a_dynamic_rollout(sim):
+    """A falling, stumbling rollout (paper's initial feet held by a joint PD): closures exact."""
+    thr = K.inverse_kinematics(np.array([0.01, -0.344, 0.063]), "right")
+    thl = K.inverse_kinematics(np.array([0.045, -0.344, -0.239]), "left")
+    q = K.tree_configuration(nominal_base_placement(), thr, thl)
+    Kn = 13
+    plan = dict(t=np.arange(Kn) * 0.05, q_tree=np.tile(q, (Kn, 1)),
+                q_active=np.tile(np.r_[thr, thl], (Kn, 1)), torques=np.zeros((Kn, 6)),
+                body_velocity=np.zeros((Kn, 3)), contact_leg=np.full(Kn, 2))
+    res = rollout(plan, "ff+pd", config=RolloutConfig(fall_tilt_deg=60.0))
+    assert res.loop_closure_residual_max < 1e-8
+    m, d = sim.model, sim.data
+    worst = 0.0
+    for qk in res.arrays["sim_q"]:
+        pin.framesForwardKinematics(m, d, qk)
+        for f1, f2 in sim.closures:
+            worst = max(worst, np.linalg.norm(d.oMf[f1].translation - d.oMf[f2].translation))
+    assert worst < 1e-8
+    assert np.abs(res.arrays["sim_q"][-1, :3] - q[:3]).max() > 1e-3   # it really moved
+
+
+def test_rollout_refuses_too_large_step():
+    plan = dict(t=np.arange(3) * 0.05, q_tree=np.zeros((3, 17)), q_active=np.zeros((3, 6)),
+                torques=np.zeros((3, 6)), body_velocity=np.zeros((3, 3)),
+                contact_leg=np.full(3, 2))
+    plan["q_tree"][:, 6] = 1.0
+    with pytest.raises(InputError, match="dt/10"):
+        rollout(plan, config=RolloutConfig(h=0.01))
+    with pytest.raises(InputError, match="control mode"):
+        rollout(plan, "pd")
+
+
+def test_cli_hook_is_inert_without_flag():
+    from aslb_coop.simulate.cli_hook import add_simulate_arguments, simulate_walk
+
+    p = argparse.ArgumentParser()
+    add_simulate_arguments(p)
+    args = p.parse_args([])
+    assert simulate_walk(args, "does-not-matter.npz") == {}
+    args = p.parse_args(["--simulate", "--control", "ff"])
+    assert args.simulate and args.control == "ff"

@@ -88,7 +88,7 @@ def agent_robot(agent: AgentModel, source: yourdfpy.URDF | None = None,
                 src.collisions, source_dir)
         links[name] = link
 
-    add_link(main[root_j], _inertial(m.inertias[root_j]) if root_j else None)
+    add_link(main[root_j], _inertial(m.inertias[root_j]))
     for j in range(root_j + 1, m.njoints):
         kind, axis = _joint_kind(m.joints[j])
         add_link(main[j], _inertial(m.inertias[j]))

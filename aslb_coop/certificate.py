@@ -81,6 +81,8 @@ def certify(model_or_name, cuts: list[str] | None = None, fixed_base: bool | Non
     else:
         r = load_robot(model_or_name, fixed_base)
         model, name = r.model, r.name if not isinstance(model_or_name, Path) else r.path.stem
+    if model.nv == 0:
+        raise InputError(f"{name}: no degree of freedom, nothing to certify")
     light = massless_subtrees(model)
     if light:
         more = f" and {len(light) - 3} more" if len(light) > 3 else ""

@@ -174,6 +174,8 @@ class CoupledSolver:
     # ----------------------------------------------------------------- solve
     def _solve(self, H, g, A, b):
         n, neq = self.n, self.neq
+        if n == 0:  # nothing moves (fixed base without joints)
+            return np.zeros(0), np.zeros(neq), "solved"
         if self.method == "kkt_dense":
             kkt = np.block([[H.toarray(), A.toarray().T], [A.toarray(), np.zeros((neq, neq))]])
             sol = np.linalg.solve(kkt, np.concatenate([-g, b]))

@@ -144,7 +144,8 @@ class CoopSplit:
     def lumped_to_agents(self, q: np.ndarray, v: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
         """Agent states ``(q_i, v_i)``; free-flyer roots get their interface frame's placement and
         LOCAL spatial velocity (so velocity consensus holds by construction)."""
-        pin.forwardKinematics(self.model, self.data, q, v)  # lumped model: nv > 0 here
+        if self.model.nv > 0:  # Pinocchio algorithms are not safe on joint-less models
+            pin.forwardKinematics(self.model, self.data, q, v)
         out = []
         for a in self.agents:
             qi = pin.neutral(a.model)

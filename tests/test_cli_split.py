@@ -72,6 +72,8 @@ def test_fixed_base_default_for_arms(capsys):
         (("check", DATA / "biped3.urdf", "--cut", "root_joint"), "root"),
         (("check", DATA / "biped3.urdf", "--cut", "left_ankle"), "fixed joint"),
         (("split", DATA / "biped3.urdf", "--out", DATA / "biped3.urdf"), "not a folder"),
+        (("check", DATA / "rigid.urdf", "--fixed-base"), "no degree of freedom"),
+        (("check", DATA / "massless_finger.urdf"), "singular mass matrix"),
     ],
 )
 def test_bad_inputs_exit_2(capsys, argv, contains):

@@ -209,3 +209,17 @@ class AslbAgents:
             dyn.J_contact = rot.T @ jw[:3] @ t
             dyn.r_foot = rot.T @ (d.oMf[ag.foot_frame].translation - d.oMi[1].translation)
         return dyn
+
+    def coupled_forward_dynamics(self, q_a, v_a, tau, foot_forces=None, method="proxqp_sparse"):
+        """Coupled QP of the three agents, see :func:`aslb_coop.aslb_coupled.
+        aslb_coupled_forward_dynamics` (foot forces [N] in F_B)."""
+        from .aslb_coupled import aslb_coupled_forward_dynamics
+
+        return aslb_coupled_forward_dynamics(self, q_a, v_a, tau, foot_forces, method)
+
+
+def certify_aslb(samples: int = 20, seed: int = 0):
+    """Certificate of the ASLB agents (``aslb-coop check aslb``), see :mod:`aslb_certificate`."""
+    from .aslb_certificate import certify_aslb as _certify
+
+    return _certify(samples=samples, seed=seed)

@@ -13,6 +13,7 @@ LEG at F_B ([force N; torque N m], F_B axes); the body receives -W (action = min
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -33,6 +34,7 @@ class AslbCoupledResult:
     wrenches: dict[str, np.ndarray]    # body-on-leg wrench at F_B per leg [N; N m]
     consensus_residual: float          # max |A x - b|
     status: str
+    solve_ms: float = 0.0              # wall time of the solver call [ms]
 
 
 def _agent_taus(tau) -> list[np.ndarray]:
@@ -85,6 +87,7 @@ def aslb_coupled_forward_dynamics(agents: AslbAgents, q_a, v_a, tau,
         raise InputError(f"unknown method '{method}' (choose {', '.join(METHODS)})")
     h_mat, g, a_mat, b, off = assemble(agents, q_a, v_a, tau, foot_forces)
     n, neq = h_mat.shape[0], a_mat.shape[0]
+    t0 = time.perf_counter()
     if method == "kkt_dense":
         kkt = np.block([[h_mat.toarray(), a_mat.toarray().T],
                         [a_mat.toarray(), np.zeros((neq, neq))]])
@@ -106,6 +109,7 @@ def aslb_coupled_forward_dynamics(agents: AslbAgents, q_a, v_a, tau,
             raise SolverError("ASLB coupled dynamics QP", status,
                               f"primal residual {res.info.pri_res:.3g}")
         x, y = np.array(res.x), np.array(res.y)
+    solve_ms = 1e3 * (time.perf_counter() - t0)
     if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))):
         raise SolverError("ASLB coupled dynamics QP", "nan", "non-finite solution")
     accels = [x[off[k]:off[k + 1]].copy() for k in range(3)]
@@ -118,4 +122,4 @@ def aslb_coupled_forward_dynamics(agents: AslbAgents, q_a, v_a, tau,
     a = np.r_[accels[0], accels[1][6:], accels[2][6:]]
     return AslbCoupledResult(a=a, agent_accels=accels, wrenches=wrenches,
                              consensus_residual=float(np.max(np.abs(a_mat @ x - b))),
-                             status=status)
+                             status=status, solve_ms=solve_ms)

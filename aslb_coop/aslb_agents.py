@@ -223,3 +223,10 @@ def certify_aslb(samples: int = 20, seed: int = 0):
     from .aslb_certificate import certify_aslb as _certify
 
     return _certify(samples=samples, seed=seed)
+
+
+def write_aslb_split(out):
+    """Write the three agents (URDFs + graph.json) for ``aslb-coop split aslb --out DIR``."""
+    from .aslb_export import write_aslb_split as _write
+
+    return _write(out)

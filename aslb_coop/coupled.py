@@ -206,8 +206,7 @@ class CoupledSolver:
         status = str(res.info.status).split(".")[-1]
         if res.info.status != proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED:
             raise SolverError("coupled dynamics QP", status,
-                              f"primal residual {res.info.pri_res:.3g}, "
-                              f"dual {res.info.dua_res:.3g}")
+                              f"{res.info.iter} iterations, eps_abs {self.eps:g}")
         return np.array(res.x), np.array(res.y), status
 
     def solve(self, q, v, tau, fext=None) -> CoupledDynamics:

@@ -10,7 +10,7 @@ import pytest
 import scipy.sparse as sp
 
 from aslb_coop.coupled import METHODS, CoupledSolver, coupled_forward_dynamics
-from aslb_coop.exceptions import InputError
+from aslb_coop.exceptions import InputError, SolverError
 from aslb_coop.model_loading import load_model
 from aslb_coop.split import split_model
 
@@ -142,3 +142,10 @@ def test_bad_inputs(rng):
         coupled_forward_dynamics(s, q[:-1], v, tau)
     with pytest.raises(InputError, match="method"):
         coupled_forward_dynamics(s, q, v, tau, method="magic")
+
+
+def test_solver_failure_raises(rng):
+    model = load_model(DATA / "biped3.urdf")
+    solver = CoupledSolver(split_model(model), "proxqp_sparse", eps=1e-30)  # unreachable
+    with pytest.raises(SolverError, match="coupled dynamics QP"):
+        solver.solve(*random_state(model, rng))

@@ -29,7 +29,8 @@ class GovernorConfig:
     e_d: float = 2.0
     hysteresis: float = 1.5
     approach_height: float = 0.9
-    hover_offset: float = 0.005
+    hover_offset: float = 0.003
+    descent_tau: float = 0.6
     lmpc: LmpcConfig = field(default_factory=LmpcConfig)
     nmpc: NmpcConfig = field(default_factory=NmpcConfig)
     priorities: dict[str, int] | None = None
@@ -110,6 +111,17 @@ class Governor:
         self.next_trigger = -np.inf
         self.failures = {"nmpc": 0, "lmpc": 0}
 
+    def _shape_descent(self, ref: np.ndarray, z_now: float, taus: np.ndarray) -> None:
+        """Vertical reference from the current height to the target, first order with time
+        constant ``descent_tau`` [s] (consistent z and vz; the approach constraint bounds the
+        speed), so that the position and velocity tracking terms do not fight."""
+        tau = self.cfg.descent_tau
+        z_t = ref[0, 2]
+        dz = z_now - z_t
+        dec = np.exp(-taus / tau)
+        ref[:, 2] = z_t + dz * dec
+        ref[:, 5] = -dz * dec / tau
+
     def distance_sq(self, x_q: np.ndarray, x_r: np.ndarray) -> float:
         """e of Sec. 8.4 [m^2]."""
         d = np.array([x_r[0], x_r[1], self.z_dock]) - x_q[:3]
@@ -153,6 +165,7 @@ class Governor:
             sol_l = self.lmpc.solve(x_q, u_prev, ref, dock, cone=False)
         else:
             ref = rover_to_quad_ref(xr_pred, self.z_dock - cfg.hover_offset, x_q[8])
+            self._shape_descent(ref, x_q[2], taus)
             sol_l = self.lmpc.solve(x_q, u_prev, ref, dock, cone=True)
         u = sol_l.u
         if not sol_l.ok or not np.all(np.isfinite(u)):

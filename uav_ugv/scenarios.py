@@ -92,3 +92,14 @@ def make_scenario(name: str, quad_start=None, rover_start=None, rover_speed=None
         if val is not None:
             kw[key] = float(val)
     return replace(base, **kw)
+
+
+def custom(quad_start, rover_start, rover_speed=0.5, rover_yaw_rate=0.0,
+           duration=None) -> Scenario:
+    """A custom scenario (used by the sweep); duration defaults to 20 s + 4 s per metre."""
+    if duration is None:
+        d = float(np.hypot(quad_start[0] - rover_start[0], quad_start[1] - rover_start[1]))
+        duration = 20.0 + 4.0 * d
+    return Scenario("custom", tuple(float(v) for v in quad_start),
+                    tuple(float(v) for v in rover_start), float(rover_speed),
+                    float(rover_yaw_rate), float(duration))

@@ -58,6 +58,7 @@ class DockResult:
     switch_time: float | None
     solver_failures: dict[str, int]
     wind_force: np.ndarray
+    packets_lost: int = 0
 
     @property
     def error(self) -> np.ndarray:
@@ -93,9 +94,13 @@ class DockResult:
             "nmpc_solve_ms": stats(nm, total=True),
             "lmpc_solve_ms": stats(lm),
             "max_thrust_n": float(np.max(self.quad_input[:, 0])),
-            "solver_failures": int(sum(self.solver_failures.values())),
+            "solver_failures": int(self.solver_failures.get("nmpc", 0)
+                                   + self.solver_failures.get("lmpc", 0)),
             "solver_failures_by_kind": dict(self.solver_failures),
-            "faults": self.faults.to_dict(),
+            "nmpc_failures": int(self.solver_failures.get("nmpc", 0)),
+            "lmpc_failures": int(self.solver_failures.get("lmpc", 0)),
+            "nonfinite_commands": int(self.solver_failures.get("nonfinite_commands", 0)),
+            "faults": {**self.faults.to_dict(), "packets_lost": int(self.packets_lost)},
             "duration_s": float(self.t[-1]),
             "frame": "NED z-down",
         }
@@ -122,6 +127,7 @@ def simulate(scenario: Scenario, config: SimConfig | None = None,
     trig_t, trig_ms = [], []
     switch_time = dock_time = None
     hold_start = None
+    nonfinite = 0
     for k in range(n + 1):
         t = k * dt
         chan.send(t, state_noise(x_r, rngs["noise"], faults.noise_sigma, "rover"))
@@ -130,6 +136,7 @@ def simulate(scenario: Scenario, config: SimConfig | None = None,
         u_new, info = gov.step(t, x_q_est, u_q, x_r_est)
         if not np.all(np.isfinite(u_new)):  # never a NaN command (governor already guards)
             u_new = np.array([qp.hover_thrust, 0.0, 0.0, 0.0])
+            nonfinite += 1
         u_q = u_new
         if info.mode == 1 and switch_time is None and k > 0 and rec["mode"] and \
                 rec["mode"][-1] == 0:
@@ -169,4 +176,6 @@ def simulate(scenario: Scenario, config: SimConfig | None = None,
         dock_point=arr["dock"], mode=arr["mode"].astype(np.int8),
         nmpc_trigger_t=np.array(trig_t), nmpc_solve_ms=np.array(trig_ms),
         lmpc_solve_ms=arr["lm"], docked=dock_time is not None, dock_time=dock_time,
-        switch_time=switch_time, solver_failures=dict(gov.failures), wind_force=arr["wind"])
+        switch_time=switch_time,
+        solver_failures={**gov.failures, "nonfinite_commands": nonfinite},
+        wind_force=arr["wind"], packets_lost=chan.lost)

@@ -129,6 +129,14 @@ class CoopGraph:
             inc[r, j] = -np.sqrt(w)
         return expand(inc, p).tocsr()
 
+    def node_selection(self, p: int) -> sp.csr_matrix:
+        """``E (x) I_p`` with ``E[node, agent] = 1`` when the agent owns the node: it stacks one
+        per-agent signal per node, e.g. ``[x1, x1, x2, x3]`` from ``[x1, x2, x3]`` in eq. (26)."""
+        e = np.zeros((self.num_nodes, len(self.agents)))
+        for k, a in enumerate(self.agents):
+            e[a.nodes, k] = 1.0
+        return expand(e, p)
+
     # ------------------------------------------------------------------ I/O
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dict: agents, edges ({from, to, weight}), adjacency, laplacian."""

@@ -48,6 +48,7 @@ def test_consensus_eq26_zero_iff_linked_nodes_agree(rng):
     rows = g.consensus_matrix(p)
     # L x = 0 with x = [x1, x1, x2, x3] fails unless the linked nodes share the signal
     x = np.concatenate([x1, x1, x2, x3])
+    np.testing.assert_array_equal(g.node_selection(p) @ np.concatenate([x1, x2, x3]), x)
     assert np.linalg.norm(full @ x) > 1e-3
     agree = np.concatenate([x1, x2, x1, x2])  # node1 = node3, node2 = node4
     assert np.linalg.norm(full @ agree) < 1e-14

@@ -188,3 +188,17 @@ def test_missing_mesh_only_warns():
         r = load_robot(DATA / "missing_mesh.urdf")
     assert any(issubclass(x.category, MeshWarning) for x in w)
     assert r.model.nv == 12 and not r.fixed_base
+
+
+def test_limits_copied_to_agents(humanoid):
+    s = split_model(humanoid, NESTED)
+    for a in s.agents:
+        for name in a.joints:
+            lj, aj = humanoid.joints[humanoid.getJointId(name)], a.model.joints[
+                a.model.getJointId(name)]
+            for attr in ("lowerPositionLimit", "upperPositionLimit"):
+                np.testing.assert_array_equal(
+                    getattr(a.model, attr)[aj.idx_q:aj.idx_q + aj.nq],
+                    getattr(humanoid, attr)[lj.idx_q:lj.idx_q + lj.nq])
+            np.testing.assert_array_equal(a.model.upperEffortLimit[aj.idx_v:aj.idx_v + aj.nv],
+                                          humanoid.upperEffortLimit[lj.idx_v:lj.idx_v + lj.nv])

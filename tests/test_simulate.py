@@ -217,3 +217,75 @@ def test_cli_hook_is_inert_without_flag():
     assert simulate_walk(args, "does-not-matter.npz") == {}
     args = p.parse_args(["--simulate", "--control", "ff"])
     assert args.simulate and args.control == "ff"
+
+
+def test_plan_consistency_is_zero_for_a_static_stance(sim, balanced):
+    """The full-model residual of a plan vanishes for a consistent (static) plan and sees a
+    missing body force when the contact force is wrong."""
+    from aslb_coop.simulate.diagnose import plan_consistency
+
+    q, tau, lam = balanced
+    Kn = 5
+    plan = dict(t=np.arange(Kn) * 0.05, q_tree=np.tile(q, (Kn, 1)),
+                q_active=np.tile(q[sim.act_q], (Kn, 1)), torques=np.tile(tau[sim.act_v], (Kn, 1)),
+                body_velocity=np.zeros((Kn, 3)), contact_leg=np.full(Kn, 2))
+    forces = np.tile(lam.reshape(2, 3), (Kn, 1, 1))
+    ok = plan_consistency(plan, sim, forces_world=forces)
+    assert ok.base_force_max_n < 1e-9 and ok.base_moment_max_nm < 1e-9
+    assert ok.torque_mismatch_rms_nm < 1e-9
+    bad = plan_consistency(plan, sim, forces_world=0.9 * forces)
+    assert bad.base_force_max_n == pytest.approx(0.1 * ok.weight_n, rel=1e-6)
+
+
+def test_touchdown_is_a_plastic_impact(sim, balanced):
+    """Dropped from 1 cm: at touchdown the feet stop dead (no bounce, no slip), the impulse is
+    compressive, kinetic energy drops, and the closures still hold."""
+    q0, tau, _ = balanced
+    q = q0.copy()
+    q[2] += 0.01
+    contacts = initial_contacts(sim, q)
+    assert all(c.mode == FREE for c in contacts.values())
+    v = np.zeros(sim.nv)
+    s = SimSettings()
+    m, d = sim.model, sim.data
+    for _ in range(80):
+        v_before = v.copy()
+        q, v, qs, vs, info = step(sim, q, v, tau, contacts, s)
+        if info.impulses:
+            break
+    assert info.impulses, "no touchdown within 80 ms"
+    for leg, P in info.impulses.items():
+        assert P[2] > 0.0
+        assert np.hypot(P[0], P[1]) <= s.mu * P[2] + 1e-12
+        vf = evaluate(sim, qs, vs).v_foot[leg]
+        assert np.abs(vf).max() < 1e-9
+    E_before = pin.computeKineticEnergy(m, d, qs, v_before)
+    assert pin.computeKineticEnergy(m, d, qs, vs) < E_before
+    assert info.closure_residual < 1e-10
+
+
+def test_cli_hook_writes_sim_arrays_next_to_the_plan(tmp_path, balanced, sim):
+    from aslb_coop.simulate.cli_hook import add_simulate_arguments, simulate_walk
+
+    q, tau, _ = balanced
+    Kn = 5
+    plan = dict(format=np.array("aslb-walk/1"), t=np.arange(Kn) * 0.05,
+                q_tree=np.tile(q, (Kn, 1)), q_active=np.tile(q[sim.act_q], (Kn, 1)),
+                torques=np.tile(tau[sim.act_v], (Kn, 1)), body_velocity=np.zeros((Kn, 3)),
+                contact_leg=np.full(Kn, 2))
+    path = tmp_path / "walk.npz"
+    np.savez(path, **plan)
+    p = argparse.ArgumentParser()
+    add_simulate_arguments(p)
+    out = simulate_walk(p.parse_args(["--simulate"]), path)
+    for key in ("simulated_mean_body_velocity", "plan_tracking_rmse", "max_foot_slip_m", "fell",
+                "min_normal_force_n"):
+        assert key in out
+    assert out["fell"] is False and len(out["simulated_mean_body_velocity"]) == 3
+    with np.load(path) as z:
+        assert str(z["format"]) == "aslb-walk/1"
+        assert np.array_equal(z["q_tree"], plan["q_tree"])
+        assert z["sim_q"].shape[1] == q.shape[0] and z["sim_t"].shape[0] == z["sim_q"].shape[0]
+        assert z["sim_contact_force"].shape == (z["sim_t"].shape[0], 3)
+        # a standing plan with its static torques: the base stays put over 0.2 s
+        assert np.abs(z["sim_base_pose"][-1, :3] - q[:3]).max() < 1e-6

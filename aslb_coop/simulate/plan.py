@@ -2,7 +2,7 @@
 
 Keys used: ``t`` (K,) [s], ``q_tree`` (K, nq), ``q_active`` (K, 6) [rad], ``torques`` (K, 6)
 [N m], ``body_velocity`` (K, 3) [m/s, F_B], ``contact_leg`` (K,) (2 right, 3 left); optional
-``mu``, ``config`` (JSON with ``mu``), ``dt``. Keys starting with ``sim_`` are ignored.
+``mu``, ``config`` (JSON with ``mu``), ``contact_force`` (K, 3) [N, F_B]; ``sim_*`` keys ignored.
 """
 
 from __future__ import annotations
@@ -30,6 +30,7 @@ class WalkPlan:
     body_velocity: np.ndarray
     contact_leg: np.ndarray
     mu: float | None = None
+    contact_force: np.ndarray | None = None
 
     @property
     def K(self) -> int:
@@ -92,6 +93,10 @@ def load_plan(src) -> WalkPlan:
             mu = json.loads(str(np.asarray(_get(src, "config")))).get("mu")
         except (ValueError, AttributeError):
             mu = None
+    fc = _get(src, "contact_force")
+    fc = None if fc is None else np.asarray(fc, dtype=float)
+    if fc is not None and (fc.shape != (K, 3) or not np.all(np.isfinite(fc))):
+        raise InputError(f"walk plan 'contact_force' must be finite (K, 3), got {fc.shape}")
     return WalkPlan(arr["t"], arr["q_tree"], arr["q_active"], arr["torques"],
                     arr["body_velocity"], arr["contact_leg"].astype(int),
-                    None if mu is None else float(np.asarray(mu)))
+                    None if mu is None else float(np.asarray(mu)), fc)

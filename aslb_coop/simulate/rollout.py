@@ -128,13 +128,29 @@ def rollout(plan_src, control: str = "ff+pd", *, config: RolloutConfig | None = 
     for c in contacts.values():
         if c.mode != FREE:
             slips.append(c.stance_slip)
-    arrays = {
-        "sim_t": np.asarray(log["t"]),
-        "sim_q": np.asarray(log["q"]).reshape(-1, sim.nq),
-        "sim_body_velocity": np.asarray(log["u"]).reshape(-1, 3),
-        "sim_contact_force": np.asarray(log["f"]).reshape(-1, len(legs), 3),
-        "sim_contact_mode": np.asarray(log["mode"], dtype=int).reshape(-1, len(legs)),
-    }
-    arrays["sim_base_pose"] = arrays["sim_q"][:, :7].copy()
+    arrays = _arrays(log, sim.nq, legs)
     return summarise(plan, ctrl, cfg.h, s.mu, u_all[:n_done], fn_total[:n_done],
                      fn_stance[:n_done], slips, touchdowns, res_max, fell, reason, arrays, legs)
+
+
+def _arrays(log: dict, nq: int, legs: list[str]) -> dict[str, np.ndarray]:
+    """The recorded trajectories, keys ``sim_*`` (see :mod:`aslb_coop.simulate.cli_hook`)."""
+    forces = np.asarray(log["f"]).reshape(-1, len(legs), 3)
+    q = np.asarray(log["q"]).reshape(-1, nq)
+    main = np.argmax(forces[:, :, 1], axis=1) if forces.size else np.zeros(0, dtype=int)
+    airborne = forces[:, :, 1].max(axis=1) <= 0.0 if forces.size else np.zeros(0, dtype=bool)
+    code = {"right": 2, "left": 3}
+    leg_code = np.array([code.get(legs[i], -1) for i in main], dtype=int)
+    leg_code[airborne] = -1
+    return {
+        "sim_t": np.asarray(log["t"]),
+        "sim_q": q,
+        "sim_q_tree": q.copy(),
+        "sim_base_pose": q[:, :7].copy(),
+        "sim_body_velocity": np.asarray(log["u"]).reshape(-1, 3),
+        "sim_contact_force": forces[np.arange(forces.shape[0]), main] if forces.size
+        else np.zeros((0, 3)),
+        "sim_contact_leg": leg_code,
+        "sim_contact_forces": forces,
+        "sim_contact_mode": np.asarray(log["mode"], dtype=int).reshape(-1, len(legs)),
+    }

@@ -6,9 +6,10 @@ alone after), the docking point (its trail and a moving marker) and the NMPC -> 
 (a sphere where the quadcopter was at ``switch_time``).
 
 Conventions: the npz is NED, z DOWN, body FRD (``uav_ugv.models``).  meshcat is z UP, so every
-pose is mapped with ``Rx(pi)``: p_up = diag(1, -1, -1) p_ned and R_up = Rx(pi) R_ned Rx(pi)
-applied to the FRD-authored URDF geometry.  The rover pose is (px, py, psi) on the ground
-(NED z = 0).
+pose is mapped with ``Rx(pi)`` = diag(1, -1, -1): a point x of the FRD-authored URDF geometry
+sits at p_ned + R_ned x in NED, i.e. at Rx(pi) p_ned + Rx(pi) R_ned x in z-up, so the meshcat
+placement is (R_up, p_up) = (Rx(pi) R_ned, Rx(pi) p_ned) (a proper rotation: det Rx(pi) = 1).
+The rover pose is (px, py, psi) on the ground (NED z = 0).
 """
 
 from __future__ import annotations
@@ -40,7 +41,7 @@ def ned_to_up(p: np.ndarray) -> np.ndarray:
 def pose_up(p_ned: np.ndarray, R_ned: np.ndarray) -> np.ndarray:
     """4x4 z-up placement of a body at ``p_ned`` with attitude ``R_ned`` (FRD body -> NED)."""
     T = np.eye(4)
-    T[:3, :3] = FLIP @ R_ned @ FLIP
+    T[:3, :3] = FLIP @ R_ned
     T[:3, 3] = FLIP @ p_ned
     return T
 
@@ -81,7 +82,7 @@ def _body(vis, urdf: Path, root: str, colour: int):
     return layer
 
 
-def build_dock_scene(z: dict[str, np.ndarray], title: str = "UAV-UGV docking"):
+def build_dock_scene(z: dict[str, np.ndarray], title: str = "UAV-UGV docking", scene=None):
     """A :class:`aslb_coop.viz.scene.Scene` replaying the docking arrays ``z``."""
     import meshcat.animation as ma
 
@@ -92,7 +93,7 @@ def build_dock_scene(z: dict[str, np.ndarray], title: str = "UAV-UGV docking"):
     from .models import rot_zyx
     from .params import URDF_DIR
 
-    scene = Scene.offline(title=title)
+    scene = Scene.offline(title=title) if scene is None else scene
     vis = scene.vis
     _body(vis, URDF_DIR / "quadcopter.urdf", "quad", QUAD_COLOUR)
     _body(vis, URDF_DIR / "rover.urdf", "rover", ROVER_COLOUR)

@@ -50,7 +50,7 @@ def _segment_capsule(a: np.ndarray, b: np.ndarray, radius: float):
     d = b - a
     L = float(np.linalg.norm(d))
     R = pin.Quaternion.FromTwoVectors(np.array([0.0, 0.0, 1.0]), d / L).toRotationMatrix()
-    return coal.Capsule(radius, 0.5 * L), pin.SE3(R, 0.5 * (a + b))
+    return coal.Capsule(radius, L), pin.SE3(R, 0.5 * (a + b))  # coal: (radius, full length)
 
 
 def robot_scale(model: Any) -> float:
@@ -133,7 +133,7 @@ class RobotLayer:
         from pinocchio.visualize.meshcat_visualizer import applyScalingOnHomegeneousTransform
 
         pin = self._pin
-        pin.forwardKinematics(self.model, self.data, q)
+        pin.framesForwardKinematics(self.model, self.data, q)  # oMi and oMf
         pin.updateGeometryPlacements(self.model, self.data, self.geom, self.viz.visual_data)
         out = {}
         for k, obj in enumerate(self.geom.geometryObjects):

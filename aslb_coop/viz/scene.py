@@ -18,6 +18,7 @@ from __future__ import annotations
 import base64
 import html as html_mod
 import json
+import os
 import subprocess
 import sys
 from dataclasses import dataclass, field
@@ -166,7 +167,7 @@ class LocalServer:
     @classmethod
     def start(cls) -> LocalServer:
         proc = subprocess.Popen(
-            [sys.executable, "-u", "-m", "aslb_coop.viz.server"],
+            [sys.executable, "-u", "-m", "aslb_coop.viz.server", "--parent", str(os.getpid())],
             stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, start_new_session=True,
         )
         urls: dict[str, str] = {}
@@ -204,7 +205,9 @@ class Scene:
     def offline(cls, title: str = "MeshCat") -> Scene:
         import meshcat
 
-        return cls(meshcat.Visualizer(window=RecordingWindow()), title=title)
+        vis = meshcat.Visualizer(window=RecordingWindow())
+        neutral_backdrop(vis)
+        return cls(vis, title=title)
 
     @classmethod
     def live(cls, title: str = "MeshCat") -> Scene:
@@ -216,6 +219,7 @@ class Scene:
         server = LocalServer.start()
         with contextlib.redirect_stdout(io.StringIO()):  # meshcat prints the URL itself
             vis = meshcat.Visualizer(zmq_url=server.zmq_url)
+        neutral_backdrop(vis)
         return cls(vis, title=title, server=server)
 
     @property
@@ -236,12 +240,25 @@ class Scene:
         path = Path(path)
         with atomic_output_file(path) as tmp:
             tmp.write_text(self.html(), encoding="utf-8")
+            tmp.chmod(0o644)
         return path
 
     def close(self) -> None:
         if self.server is not None:
             self.server.stop()
             self.server = None
+
+
+BACKDROP_TOP = [1.0, 1.0, 1.0]
+BACKDROP_BOTTOM = [0.80, 0.81, 0.83]
+
+
+def neutral_backdrop(vis: Any) -> None:
+    """Light grey background and no RGB axes triad, so agent colours stand out (and can be
+    found in screenshots without confusing them with meshcat's blue sky or its axes)."""
+    vis["/Background"].set_property("top_color", BACKDROP_TOP)
+    vis["/Background"].set_property("bottom_color", BACKDROP_BOTTOM)
+    vis["/Axes"].set_property("visible", False)
 
 
 def set_camera(vis: Any, eye: np.ndarray, zoom: float | None = None) -> None:

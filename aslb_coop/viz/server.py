@@ -3,7 +3,8 @@
 meshcat 0.3.2 binds its ZMQ socket to 127.0.0.1 but its web server with ``app.listen(port)``,
 i.e. on ALL interfaces.  Here the tornado application always listens on 127.0.0.1.  Prints
 ``zmq_url=...`` and ``web_url=...`` (one line each, like meshcat's server) and serves until
-terminated.
+terminated, or until the process that started it (``--parent PID``) is gone: a server
+never outlives its command, even one killed with SIGKILL.
 """
 
 from __future__ import annotations
@@ -11,7 +12,22 @@ from __future__ import annotations
 HOST = "127.0.0.1"
 
 
-def main() -> None:
+def _alive(pid: int) -> bool:
+    import os
+
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # pragma: no cover - exists, owned by someone else
+        return True
+    return True
+
+
+def main(argv: list[str] | None = None) -> None:
+    import argparse
+
+    import tornado.ioloop
     import tornado.web
     from meshcat.servers import zmqserver as zs
 
@@ -27,7 +43,16 @@ def main() -> None:
                 (r"/", zs.WebSocketHandler, {"bridge": self}),
             ])
 
+    ap = argparse.ArgumentParser(prog="python -m aslb_coop.viz.server")
+    ap.add_argument("--parent", type=int, default=None, help="exit when this PID is gone")
+    args = ap.parse_args(argv)
     bridge = LocalBridge(host=HOST)
+    if args.parent is not None:
+        def check() -> None:
+            if not _alive(args.parent):
+                bridge.ioloop.stop()
+
+        tornado.ioloop.PeriodicCallback(check, 500).start()
     print(f"zmq_url={bridge.zmq_url}", flush=True)
     print(f"web_url={bridge.web_url}", flush=True)
     try:

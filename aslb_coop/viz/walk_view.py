@@ -82,7 +82,7 @@ def _force_scale(f: np.ndarray) -> float:
     return min(FORCE_SCALE_M_PER_N, MAX_ARROW_M / fmax) if fmax > 0 else FORCE_SCALE_M_PER_N
 
 
-def build_walk_scene(z: dict[str, np.ndarray], title: str = "ASLB walk"):
+def build_walk_scene(z: dict[str, np.ndarray], title: str = "ASLB walk", scene=None):
     """A :class:`Scene` replaying the walk arrays ``z`` (see :func:`load_walk`)."""
     import meshcat.animation as ma
 
@@ -99,7 +99,7 @@ def build_walk_scene(z: dict[str, np.ndarray], title: str = "ASLB walk"):
                          f"urdf/aslb.urdf needs {model.nq}")
     split = split_model(model)
     owner = joint_owner(model, split)
-    scene = Scene.offline(title=title)
+    scene = Scene.offline(title=title) if scene is None else scene
     vis = scene.vis
     runs = [("plan", z["t"], z["q_tree"], z["contact_force"], z["contact_leg"], 0.0,
              FORCE_COLOUR)]

@@ -123,6 +123,11 @@ class CoupledSolver:
             ac.extend(self.off[cut.child_agent] + np.arange(6))
         self.A = _Pattern(np.array(ar, int), np.array(ac, int), (self.neq, self.n))
         self._qp = None
+        hc, ac = self.H.csc.tocoo(), self.A.csc.tocoo()  # csc data order
+        n = self.n
+        self.KKT = _Pattern(np.concatenate([hc.row, ac.row + n, ac.col]),
+                            np.concatenate([hc.col, ac.col, ac.row + n]),
+                            (n + self.neq, n + self.neq))
 
     # ----------------------------------------------------------------- assembly
     def assemble(self, q, v, tau, fext=None):
@@ -183,7 +188,7 @@ class CoupledSolver:
         if self.method == "kkt_sparse":
             from scipy.sparse.linalg import splu
 
-            kkt = sp.bmat([[H, A.T], [A, None]], format="csc")
+            kkt = self.KKT.fill(np.concatenate([H.data, A.data, A.data]))
             sol = splu(kkt).solve(np.concatenate([-g, b]))
             return sol[:n], sol[n:], "solved"
         import proxsuite

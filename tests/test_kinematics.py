@@ -200,3 +200,20 @@ def test_loop_that_cannot_close_raises_no_nan():
         kin.foot_position([0.0, *bad], "right")
     with pytest.raises(InputError):
         kin.foot_position([0.0, np.inf, 0.0], "left")
+
+
+def test_committed_urdf_matches_parameters():
+    from aslb_coop.aslb_urdf import URDF_PATH, urdf_xml
+
+    assert URDF_PATH.read_text() == urdf_xml()
+
+
+def test_every_link_inertia_is_physical():
+    model = tree_model()
+    for k in range(1, model.njoints):
+        inertia = model.inertias[k]
+        assert inertia.mass > 0
+        ev = np.linalg.eigvalsh(inertia.inertia)
+        assert ev.min() > 0
+        assert ev[0] + ev[1] >= ev[2] - 1e-15  # triangle inequality of principal moments
+    assert pin.computeTotalMass(model) == pytest.approx(PARAMS.total_mass, abs=1e-12)

@@ -6,7 +6,8 @@ B = dt df/du, c = dt f(x_c, u_c)  (the printed (63) drops the drift c, which is 
 from hover).  dx_m = x_{k+m} - x_c, du = u - u_c; du is held after the control horizon Mu.
 
 Cost (67), decision du (Mu x 4) and one slack s >= 0 of the approach constraints:
-  sum_{m=1}^{M} |xref_m - x_m|^2_W + |dx_m|^2_Q + |du_m|^2_R  +  |xref_M - x_M|^2_Qs  + rho s
+  sum_{m=1}^{M} |xref_m - x_m|^2_W + |dx_m|^2_Q + |du_m|^2_R + |xref_M - x_M|^2_Qs
+  + rho s + rho_q s^2
 with W = priority.state_error_weight(Qs) (79), Qs the DARE solution at hover (Fig. 18a).
 Constraints: u_min <= u_c + du <= u_max (0 <= f <= 12 N) and, on every predicted state, the
 approach constraint (``ApproachConstraint``).  Solved with ProxSuite (dense).
@@ -52,7 +53,8 @@ class LmpcConfig:
     control_horizon: int = 1
     q: float = 3.0
     r: float = 3.0
-    rho: float = 1e4
+    rho: float = 100.0  # linear slack penalty (ProxQP misreports infeasibility at 1e4)
+    rho_quad: float = 1e4  # quadratic slack penalty
     eps_abs: float = 1e-6
     constraint_steps: int = 5  # predicted steps (evenly spread) carrying the approach rows
     approach: ApproachConstraint = field(default_factory=ApproachConstraint)
@@ -158,7 +160,7 @@ class Lmpc:
         nv = mu * NUQ
         hq = np.zeros((nv + 1, nv + 1))
         hq[:nv, :nv] = 2 * (hb.T @ (self.wq @ hb) + self.rbar)
-        hq[nv, nv] = 2.0
+        hq[nv, nv] = 2.0 * cfg.rho_quad
         gq = np.zeros(nv + 1)
         gq[:nv] = 2 * (-hb.T @ (self.wbar @ e0) + hb.T @ (self.qbar @ g))
         gq[nv] = cfg.rho

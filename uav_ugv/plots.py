@@ -69,7 +69,8 @@ def plot_all(d: dict, out: str | Path) -> list[Path]:
     step = max(1, len(t) // 25)
     yaw = xq[::step, 8]
     ax.quiver(xq[::step, 0], xq[::step, 1], -xq[::step, 2], np.cos(yaw), np.sin(yaw),
-              np.zeros_like(yaw), length=0.3, color="C3", label="heading u1")
+              np.zeros_like(yaw), length=0.08 * float(np.ptp(xq[:, :2]) + 1.0), color="C3",
+              label="heading u1")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.set_zlabel("height [m]")

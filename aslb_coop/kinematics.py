@@ -95,13 +95,18 @@ def _wrap(t: float) -> float:
 
 def closure_jacobians(theta_active, theta_passive,
                       leg: str | LegGeometry) -> tuple[np.ndarray, np.ndarray]:
-    """J_a, J_p of eq. (3): d(r_v1 - r_v2)/d[theta1, theta3] and /d[theta2, theta4] (2x2)."""
+    """J_a, J_p of eq. (3): d(r_v1 - r_v2)/d[theta1, theta3] and /d[theta2, theta4] (2x2).
+
+    Raises ClosureFailure at the parallel singularity (links a3, a5 aligned: J_p singular).
+    """
     g = _geom(leg)
     t1, t3 = float(theta_active[1]), float(theta_active[2])
     t12, t34 = t1 + float(theta_passive[0]), t3 + float(theta_passive[1])
     j_a = np.column_stack([g.a2 * _perp(t1) + g.a3 * _perp(t12),
                            -(g.a4 * _perp(t3) + g.a5 * _perp(t34))])
     j_p = np.column_stack([g.a3 * _perp(t12), -g.a5 * _perp(t34)])
+    if abs(np.sin(t34 - t12)) < 1e-12:  # det J_p = -a3 a5 sin(th34 - th12)
+        raise ClosureFailure(g.name, 0.0, "at the parallel singularity of the 5R (J_p singular)")
     return j_a, j_p
 
 

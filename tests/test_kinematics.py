@@ -217,3 +217,10 @@ def test_every_link_inertia_is_physical():
         assert ev.min() > 0
         assert ev[0] + ev[1] >= ev[2] - 1e-15  # triangle inequality of principal moments
     assert pin.computeTotalMass(model) == pytest.approx(PARAMS.total_mass, abs=1e-12)
+
+
+def test_parallel_singularity_raises_instead_of_nan():
+    g = PARAMS.right
+    th = np.array([0.0, -0.5, -2.0])
+    with pytest.raises(UnreachableTargetError):
+        kin.closure_jacobians(th, (0.3, np.pi + (th[1] + 0.3) - th[2]), g)  # u34 = -u12

@@ -42,6 +42,15 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise InputError(f"--out '{out}' exists and is not a folder")
+    if args.robot == "aslb" and not args.cut:  # the paper's three agents, passive joints reduced
+        from ..aslb_agents import write_aslb_split
+
+        try:
+            write_aslb_split(out)
+        except OSError as err:
+            raise InputError(f"cannot write '{out}': {err.strerror or err}") from None
+        print(f"aslb: 3 agents (body nv=6, right_leg nv=9, left_leg nv=9), adjacency (23) -> {out}")
+        return 0
     robot, split = load_split(args)
     try:
         write_split(split, out, robot.path)

@@ -10,6 +10,9 @@ into the full closed-loop multibody model, projected on the independent coordina
 
 Its base rows are the wrench [N, N m] (F_B, Pinocchio LOCAL) that the plan lacks to realise its
 own motion: what a simulation must miss; its joint rows are the torque mismatch [N m].
+``best_*``: the same base residual with the stance force re-chosen in least squares (the best
+any point-foot force could do for this motion): what remains is infeasible for the MOTION
+itself (e.g. a non-rotating body over a point foot), whatever the planner's forces.
 """
 
 from __future__ import annotations
@@ -43,6 +46,8 @@ class PlanConsistency:
     base_moment_rms_nm: float
     base_moment_max_nm: float
     torque_mismatch_rms_nm: float
+    best_base_force_rms_n: float
+    best_base_moment_rms_nm: float
     weight_n: float
     base_angular_speed_max: float
     residual: np.ndarray  # (K-2, 12)
@@ -74,7 +79,7 @@ def plan_consistency(plan_src, sim: SimModel, forces_world: np.ndarray | None = 
     for k in range(K - 1):
         dt = plan.t[k + 1] - plan.t[k]
         vs.append(pin.difference(m, plan.q_tree[k], plan.q_tree[k + 1]) / dt)
-    res, wmax = [], 0.0
+    res, best, wmax = [], [], 0.0
     for k in range(K - 2):
         dt = plan.t[k + 1] - plan.t[k]
         a = (vs[k + 1] - vs[k]) / dt
@@ -86,12 +91,22 @@ def plan_consistency(plan_src, sim: SimModel, forces_world: np.ndarray | None = 
         r = T.T @ gen
         r[6:] -= plan.torques[k]
         res.append(r)
+        leg = {2: "right", 3: "left"}.get(int(plan.contact_leg[k]))
+        if leg in legs:
+            B = (T.T @ kin.J_foot[leg].T)[:6]
+            df = np.linalg.lstsq(B, r[:6], rcond=None)[0]
+            best.append(r[:6] - B @ df)
+        else:
+            best.append(r[:6])
         wmax = max(wmax, float(np.linalg.norm(vs[k][3:6])))
     R = np.asarray(res).reshape(-1, 12)
     fn = np.linalg.norm(R[:, :3], axis=1) if R.size else np.zeros(1)
     mn = np.linalg.norm(R[:, 3:6], axis=1) if R.size else np.zeros(1)
     tn = np.linalg.norm(R[:, 6:], axis=1) if R.size else np.zeros(1)
+    Bst = np.asarray(best).reshape(-1, 6)
+    bf = np.linalg.norm(Bst[:, :3], axis=1) if Bst.size else np.zeros(1)
+    bm = np.linalg.norm(Bst[:, 3:], axis=1) if Bst.size else np.zeros(1)
     weight = float(sum(Y.mass for Y in m.inertias) * np.linalg.norm(m.gravity.linear))
     rms = lambda x: float(np.sqrt(np.mean(x**2)))  # noqa: E731
-    return PlanConsistency(rms(fn), float(fn.max()), rms(mn), float(mn.max()), rms(tn), weight,
-                           wmax, R)
+    return PlanConsistency(rms(fn), float(fn.max()), rms(mn), float(mn.max()), rms(tn), rms(bf),
+                           rms(bm), weight, wmax, R)

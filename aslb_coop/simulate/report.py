@@ -1,0 +1,100 @@
+"""Plan-vs-simulation report: both control modes, the plan's full-model residual, a figure.
+
+``python -m aslb_coop.simulate.report WALK_NPZ [--out DIR]`` prints a JSON object and writes
+``DIR/simulation.png`` (u_B plan vs simulation, body tilt, ground normal forces).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from aslb_coop.simulate.diagnose import plan_consistency
+from aslb_coop.simulate.plan import load_plan
+from aslb_coop.simulate.rollout import RolloutConfig, aslb_sim_model, rollout
+
+
+def tilt_series(q: np.ndarray) -> np.ndarray:
+    """Body tilt [deg]: angle between F_B's y axis and the world vertical, per configuration."""
+    out = np.empty(q.shape[0])
+    for i, qk in enumerate(q):
+        R = pin.Quaternion(qk[6], qk[3], qk[4], qk[5]).toRotationMatrix()
+        out[i] = np.degrees(np.arccos(np.clip(R[2, 1], -1.0, 1.0)))
+    return out
+
+
+def compare(plan_src, modes=("ff", "ff+pd"), config: RolloutConfig | None = None) -> dict:
+    """Run every mode on the plan; returns {'plan': ..., 'consistency': ..., mode: summary}."""
+    plan = load_plan(plan_src)
+    sim = aslb_sim_model()
+    out: dict = {"plan": {"duration_s": float(plan.t[-1]),
+                          "steps": int(plan.phase_starts().size),
+                          "mean_body_velocity": [float(x) for x in
+                                                 plan.body_velocity[plan.averaging_window()]
+                                                 .mean(axis=0)]}}
+    out["consistency"] = plan_consistency(plan, sim).summary()
+    results = {}
+    for mode in modes:
+        res = rollout(plan, mode, config=config, sim=aslb_sim_model())
+        results[mode] = res
+        s = res.summary()
+        s["max_tilt_deg"] = float(tilt_series(res.arrays["sim_q"]).max()) \
+            if res.arrays["sim_q"].size else None
+        out[mode] = s
+    return out, plan, results
+
+
+def figure(plan, results: dict, path: Path) -> None:
+    """u_B (x, z) plan vs simulations, tilt, normal forces."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
+    ax[0].step(plan.t, plan.body_velocity[:, 0], where="post", color="k", label="plan u_x")
+    ax[0].step(plan.t, plan.body_velocity[:, 2], where="post", color="0.5", label="plan u_z")
+    for mode, res in results.items():
+        a = res.arrays
+        ax[0].plot(a["sim_t"], a["sim_body_velocity"][:, 0], label=f"{mode} u_x")
+        ax[0].plot(a["sim_t"], a["sim_body_velocity"][:, 2], ls="--", label=f"{mode} u_z")
+        ax[1].plot(a["sim_t"], tilt_series(a["sim_q"]), label=mode)
+        ax[2].plot(a["sim_t"], a["sim_contact_forces"][:, :, 1].sum(axis=1), label=mode)
+    ax[0].set_ylabel("u_B [m/s] (F_B)")
+    ax[1].set_ylabel("body tilt [deg]")
+    ax[2].set_ylabel("total normal force [N]")
+    ax[2].set_xlabel("t [s]")
+    for a in ax:
+        a.grid(True, alpha=0.3)
+        a.legend(fontsize=7, ncol=3)
+    fig.tight_layout()
+    from aslb_coop.io import atomic_output_file
+
+    with atomic_output_file(path) as tmp:
+        fig.savefig(tmp, dpi=110, format="png")
+    plt.close(fig)
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(prog="python -m aslb_coop.simulate.report")
+    p.add_argument("walk_npz")
+    p.add_argument("--out", default=None, help="folder for simulation.png")
+    p.add_argument("--kp", type=float, default=None)
+    p.add_argument("--kd", type=float, default=None)
+    args = p.parse_args(argv)
+    cfg = RolloutConfig(kp=args.kp, kd=args.kd)
+    out, plan, results = compare(args.walk_npz, config=cfg)
+    if args.out:
+        figure(plan, results, Path(args.out) / "simulation.png")
+    json.dump(out, sys.stdout, indent=1)
+    print()
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -128,3 +128,157 @@ def test_cli_unreachable_scheduler(uav_cli, tmp_path):
     res = uav_cli("sweep", "--n", "1", "--scheduler", "tcp://127.0.0.1:9", "--out", tmp_path / "o")
     assert_one_line_error(res, 2, "scheduler")
     assert not (tmp_path / "o").exists()
+
+
+# ---------------------------------------------------------------- with the real docking sim
+def _near_spec(index=0, duration=8.0, **fault_kw):
+    """A close start (LMPC only, docks in ~4 s of simulated time)."""
+    from uav_ugv.faults import FaultConfig
+    from uav_ugv.sweep_space import ScenarioSpec
+
+    return ScenarioSpec(index, (0.3, 0.5, -1.0), (0.0, 0.0, 0.2), 0.4, 0.0, duration,
+                        FaultConfig(**fault_kw))
+
+
+def test_run_one_real_sim_row_matches_simulate():
+    from uav_ugv.scenarios import custom
+    from uav_ugv.sim import simulate
+    from uav_ugv.sweep import run_one
+
+    spec = _near_spec(delay_s=0.1, loss_prob=0.2, seed=3)
+    row = run_one(spec)
+    assert row["status"] == "docked" and row["docked"] is True and row["error"] == ""
+    ref = simulate(custom(spec.quad_start, spec.rover_start, spec.rover_speed,
+                          spec.rover_yaw_rate, spec.duration_s), None, spec.faults).summary()
+    assert row["dock_time_s"] == ref["dock_time_s"]
+    assert [row["final_ex"], row["final_ey"], row["final_ez"]] == ref["final_position_error"]
+    assert row["final_error_m"] == pytest.approx(np.linalg.norm(ref["final_position_error"]))
+    assert row["packets_lost"] == ref["faults"]["packets_lost"] > 0
+    assert row["lmpc_count"] == ref["lmpc_solve_ms"]["count"] > 0
+    assert row["delay_s"] == 0.1 and row["loss_prob"] == 0.2 and row["fault_seed"] == 3
+    assert within_tolerance(row)
+
+
+def test_run_one_records_a_scenario_that_raises():
+    from uav_ugv.sweep import run_one
+    from uav_ugv.sweep_space import ScenarioSpec
+
+    bad = ScenarioSpec(5, (0.0, 0.0, 0.5), (0.0, 0.0, 0.0), 0.5, 0.0, 5.0)  # quad underground
+    row = run_one(bad)
+    assert row["status"] == "error" and row["docked"] is False
+    assert row["error"].startswith("ScenarioError") and "\n" not in row["error"]
+    assert row["index"] == 5 and row["solver_failures"] == 0
+
+
+def test_failing_solvers_never_reach_the_vehicle(monkeypatch):
+    """NMPC raising / returning NaN and LMPC returning NaN / failing: commands stay finite and
+    inside the bounds, and every injected failure is counted."""
+    import casadi as ca
+
+    from uav_ugv import lmpc, nmpc
+    from uav_ugv.params import QuadParams
+    from uav_ugv.scenarios import custom
+    from uav_ugv.sim import simulate
+
+    injected = {"nmpc": 0, "lmpc": 0}
+
+    class FlakyNlp:
+        def __init__(self, real):
+            self.real, self.calls = real, 0
+
+        def __call__(self, **kw):
+            self.calls += 1
+            if self.calls % 3 == 0:
+                injected["nmpc"] += 1
+                raise RuntimeError("injected NLP failure")
+            sol = self.real(**kw)
+            if self.calls % 3 == 2:
+                injected["nmpc"] += 1
+                sol = dict(sol, x=ca.DM.nan(sol["x"].shape[0], 1))
+            return sol
+
+        def stats(self):
+            return self.real.stats()
+
+    build = nmpc.Nmpc._build
+
+    def flaky_build(self):
+        build(self)
+        self._solver = FlakyNlp(self._solver)
+
+    solve = lmpc.Lmpc.solve
+    calls = {"n": 0}
+
+    def flaky_solve(self, *a, **kw):
+        sol = solve(self, *a, **kw)
+        calls["n"] += 1
+        if calls["n"] % 4 == 0:  # a lying solver: "solved" but NaN
+            injected["lmpc"] += 1
+            sol.u = np.full_like(sol.u, np.nan)
+        elif calls["n"] % 4 == 1 and calls["n"] > 1:
+            injected["lmpc"] += 1
+            sol.ok, sol.status = False, "MAX_ITER_REACHED"
+        return sol
+
+    monkeypatch.setattr(nmpc.Nmpc, "_build", flaky_build)
+    monkeypatch.setattr(lmpc.Lmpc, "solve", flaky_solve)
+    res = simulate(custom((0.0, 0.0, -1.5), (4.0, 0.0, 0.0), 0.3, 0.0, 3.0), None)
+    qp = QuadParams.from_urdf()
+    assert np.all(np.isfinite(res.quad_input)) and np.all(np.isfinite(res.quad_state))
+    assert np.all(res.quad_input >= qp.u_min() - 1e-12)
+    assert np.all(res.quad_input <= qp.u_max() + 1e-12)
+    assert injected["nmpc"] >= 4 and injected["lmpc"] >= 20
+    assert res.solver_failures["nmpc"] == injected["nmpc"]
+    assert res.solver_failures["lmpc"] == injected["lmpc"]
+    s = res.summary()
+    assert s["solver_failures"] == injected["nmpc"] + injected["lmpc"]
+
+
+def test_sweep_interrupted_keeps_finished_rows():
+    from uav_ugv.sweep import run_sweep
+
+    seen = []
+
+    def on_row(row):
+        seen.append(row)
+        if len(seen) == 2:
+            raise KeyboardInterrupt  # Ctrl-C while the third scenario would start
+
+    res = run_sweep([_near_spec(i, duration=1.0) for i in range(5)], workers=1, on_row=on_row)
+    assert res.interrupted and len(res.rows) == 2 and [r["index"] for r in res.rows] == [0, 1]
+
+
+def test_sweep_on_dask_local_cluster():
+    from dask.distributed import LocalCluster
+
+    from uav_ugv.sweep import run_sweep
+
+    specs = [_near_spec(0, duration=1.0), _near_spec(1, duration=1.0, loss_prob=0.3)]
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
+                      dashboard_address=None) as cluster:
+        res = run_sweep(specs, scheduler=cluster.scheduler_address)
+    assert not res.interrupted and res.backend.startswith("dask:")
+    assert sorted(r["index"] for r in res.rows) == [0, 1]
+    assert all(r["status"] == "not_docked" and r["error"] == "" for r in res.rows)  # 1 s: too short
+    assert all(r["lmpc_count"] == 51 for r in res.rows)
+
+
+def test_cli_sweep_end_to_end_processes(uav_cli, tmp_path):
+    out = tmp_path / "sweep"
+    res = uav_cli("sweep", "--n", "3", "--workers", "2", "--max-range", "1.5", "--duration",
+                  "8", "--delay", "0,0.1", "--out", out, "--json")
+    assert res.returncode == 0, res.stderr
+    s = json.loads(res.stdout)
+    for key in ("n", "docked", "success_rate", "final_error_p95_m", "solver_failures"):
+        assert key in s
+    assert s["n"] == 3 and s["errors"] == 0 and s["backend"] == "processes:2"
+    rows = read_csv(out / "results.csv")
+    assert [r["index"] for r in rows] == [0, 1, 2]
+    assert s["docked"] == sum(r["docked"] for r in rows)
+    assert len({r["worker"] for r in rows}) >= 1
+    assert {r["delay_s"] for r in rows} <= {0.0, 0.1}
+    assert json.loads((out / "summary.json").read_text())["n"] == 3
+    for name in ("success_vs_delay.png", "success_vs_loss.png", "specs.json"):
+        assert (out / name).stat().st_size > 0
+    assert not (out / "results.partial.csv").exists()
+    assert res.stderr == ""  # no progress bar when stderr is not a terminal

@@ -70,7 +70,8 @@ def performance_md(res: dict[str, Any], note: str = "") -> str:
                      _ratio(p["lumped_instructions"], p["agents_max_instructions"])]
                     for p in ch["points"]])
     out += _coupled_md(res.get("coupled", {}))
-    for key, title in (("walking", "ASLB walking QPs"), ("docking", "Docking MPC")):
+    for key, title in (("aslb_closed_loop", "The paper's case: closed-loop ASLB, lumped vs agents"),
+                       ("walking", "ASLB walking QPs"), ("docking", "Docking MPC")):
         sec = res.get(key) or {}
         out += [f"## {title}", ""]
         if "unavailable" in sec:

@@ -15,7 +15,7 @@ from dataclasses import asdict, dataclass, field
 from typing import Any
 
 DEFAULT_ROBOTS = ("aslb", "bolt", "solo12", "talos", "g1")
-SECTIONS = ("robots", "chain", "coupled", "walking", "docking")
+SECTIONS = ("robots", "chain", "aslb_closed_loop", "coupled", "walking", "docking")
 
 
 @dataclass
@@ -160,7 +160,8 @@ def run_all(cfg: BenchConfig, command: str = "", progress: Callable[[str], None]
     if "chain" in cfg.sections:
         say("chain: growth with DoF")
         result["chain"] = guarded(lambda: run_chain(cfg, disp))
-    for name, mod in (("coupled", "qp"), ("walking", "walking"), ("docking", "docking")):
+    for name, mod in (("aslb_closed_loop", "aslb_closed"), ("coupled", "qp"),
+                      ("walking", "walking"), ("docking", "docking")):
         if name in cfg.sections:
             say(name)
             result[name] = guarded(lambda m=mod: _section(m).run(cfg))

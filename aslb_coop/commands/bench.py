@@ -16,7 +16,8 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", metavar="DIR", default=None,
                    help="also write bench.json, bench.txt and PNG plots into DIR")
     p.add_argument("--only", metavar="SECTIONS", default=None,
-                   help="comma-separated subset of robots,chain,coupled,walking,docking")
+                   help="comma-separated subset of robots, chain, aslb_closed_loop, coupled, "
+                        "walking, docking")
     p.add_argument("--calls", type=int, default=None,
                    help="calls per timed function (median; at least 1000)")
 

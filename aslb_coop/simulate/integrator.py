@@ -59,6 +59,7 @@ class StepInfo:
     impulses: dict[str, np.ndarray] = field(default_factory=dict)
     closure_residual: float = 0.0
     accel: np.ndarray | None = None
+    assist: np.ndarray | None = None
 
 
 def _chol(M: np.ndarray):
@@ -106,7 +107,8 @@ def closure_blocks(J_cl, drift_cl, err_cl, v, s: SimSettings, level: str) -> lis
 def solve_active_set(sim, Mf, f, cl_blocks, contacts, rows_of, s: SimSettings):
     """Solve with the contacts' modes, switching the worst-violating contact until consistent.
 
-    ``rows_of(leg, c)`` builds a contact's RowBlock. Returns (x, {leg: force or impulse})."""
+    ``rows_of(leg, c)`` builds a contact's RowBlock. Returns (x, {leg: force or impulse},
+    multipliers of ``cl_blocks``)."""
     for _ in range(s.active_set_iter):
         legs = [leg for leg, c in contacts.items() if c.mode != FREE]
         blocks = cl_blocks + [rows_of(leg, contacts[leg]) for leg in legs]
@@ -118,7 +120,8 @@ def solve_active_set(sim, Mf, f, cl_blocks, contacts, rows_of, s: SimSettings):
             if viol > worst:
                 worst, worst_leg = viol, leg
         if worst_leg is None:
-            return x, {leg: contact_force(contacts[leg], lam_of[leg], s.mu) for leg in legs}
+            forces = {leg: contact_force(contacts[leg], lam_of[leg], s.mu) for leg in legs}
+            return x, forces, lams[:len(cl_blocks)]
         switch_mode(contacts[worst_leg], lam_of[worst_leg], s.mu)
     raise SolverError("simulation contact active set", "no consistent contact modes",
                       f"after {s.active_set_iter} switches")
@@ -161,14 +164,17 @@ def project_state(sim: SimModel, q, v, contacts, s: SimSettings):
 
 
 def step(sim: SimModel, q, v, tau, contacts: dict[str, FootContact], s: SimSettings,
-         pd_gains: tuple[np.ndarray, np.ndarray] | None = None):
+         pd_gains: tuple[np.ndarray, np.ndarray] | None = None, assist=None):
     """Advance (q, v) by one time step h under generalized force ``tau`` (nv) [N, N m].
 
     ``pd_gains`` = (Kp, Kd), diagonal per velocity index [N m/rad, N m s/rad], declares the
     joint PD already contained in ``tau`` (evaluated at the step start); it is then integrated
     linearly implicitly, (M + h Kd + h^2 Kp) a = tau - b - h Kp v + J^T lam, which keeps stiff
     gains stable at any h. Returns (q+, v+, q_start, v_start, info); (q_start, v_start) is the
-    state after impacts and projection, i.e. the state the step starts from (log this one)."""
+    state after impacts and projection, i.e. the state the step starts from (log this one).
+    ``assist(q, v, kin) -> [RowBlock]``: extra bilateral acceleration rows (a diagnostic
+    "puppet" on the base); their multipliers (the assisting generalized force) go to
+    ``info.assist``."""
     if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v)) and np.all(np.isfinite(tau))):
         raise SolverError("simulation step", "non-finite", "state or torque is NaN/inf")
     info = StepInfo()
@@ -192,7 +198,7 @@ def step(sim: SimModel, q, v, tau, contacts: dict[str, FootContact], s: SimSetti
             if c.mode == SLIDE:
                 vt = (J_foot[leg] @ v) * np.array([1.0, 1.0, 0.0])
                 c.fdir = -vt / max(np.linalg.norm(vt), 1e-300)
-        dv, info.impulses = solve_active_set(sim, Mf, np.zeros(sim.nv), cl, contacts,
+        dv, info.impulses, _ = solve_active_set(sim, Mf, np.zeros(sim.nv), cl, contacts,
                                              lambda leg, c: _impact_rows(leg, c, v, rows_vel),
                                              s)
         v = v + dv
@@ -222,7 +228,10 @@ def step(sim: SimModel, q, v, tau, contacts: dict[str, FootContact], s: SimSetti
                              kin.v_foot[leg], s.mu, s.baumgarte_kp, s.baumgarte_kd,
                              sim.ground_z, "acc")
 
-    a, info.forces = solve_active_set(sim, Mf, f, cl, contacts, rows_acc, s)
+    extra = assist(q, v, kin) if assist is not None else []
+    a, info.forces, lam_fixed = solve_active_set(sim, Mf, f, cl + extra, contacts, rows_acc, s)
+    if extra:
+        info.assist = np.concatenate(lam_fixed[len(cl):])
     info.accel = a
     v_next = v + s.h * a
     q_next = pin.integrate(sim.model, q, s.h * v_next)

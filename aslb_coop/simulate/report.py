@@ -28,8 +28,13 @@ def tilt_series(q: np.ndarray) -> np.ndarray:
     return out
 
 
-def compare(plan_src, modes=("ff", "ff+pd"), config: RolloutConfig | None = None) -> dict:
-    """Run every mode on the plan; returns {'plan': ..., 'consistency': ..., mode: summary}."""
+RUNS = (("ff", "none"), ("ff+pd", "none"), ("ff+pd", "rotation"), ("ff+pd", "pose"))
+
+
+def compare(plan_src, runs=RUNS, config: RolloutConfig | None = None):
+    """Run every (control, assist) pair on the plan.
+
+    Returns ({'plan', 'consistency', '<control>[/<assist>]': summary}, plan, {name: SimResult})."""
     plan = load_plan(plan_src)
     sim = aslb_sim_model()
     out: dict = {"plan": {"duration_s": float(plan.t[-1]),
@@ -39,13 +44,16 @@ def compare(plan_src, modes=("ff", "ff+pd"), config: RolloutConfig | None = None
                                                  .mean(axis=0)]}}
     out["consistency"] = plan_consistency(plan, sim).summary()
     results = {}
-    for mode in modes:
-        res = rollout(plan, mode, config=config, sim=aslb_sim_model())
-        results[mode] = res
+    base = config or RolloutConfig()
+    for mode, assist in runs:
+        name = mode if assist == "none" else f"{mode}/{assist}"
+        cfg = RolloutConfig(**{**base.__dict__, "assist": assist})
+        res = rollout(plan, mode, config=cfg, sim=aslb_sim_model())
+        results[name] = res
         s = res.summary()
         s["max_tilt_deg"] = float(tilt_series(res.arrays["sim_q"]).max()) \
             if res.arrays["sim_q"].size else None
-        out[mode] = s
+        out[name] = s
     return out, plan, results
 
 

@@ -10,7 +10,8 @@ Definitions (all body velocities are u_B: the F_B origin's velocity expressed in
 * ``min_normal_force_n``: minimum over time of the total ground normal force (0 = airborne);
   ``min_stance_normal_force_n``: minimum of the normal force on the plan's stance foot over the
   middle 80 % of each planned stance (0 there = the planned stance foot lost contact);
-* ``loop_closure_residual_max``: largest |v1 - v2| [m] of the loop closures over the rollout.
+* ``loop_closure_residual_max``: largest |v1 - v2| [m] of the loop closures over the rollout;
+* ``assist_*``: rms/max of the diagnostic base wrench [N, N m] (0 without an assist).
 """
 
 from __future__ import annotations
@@ -45,6 +46,11 @@ class SimResult:
     min_normal_force_n: float
     min_stance_normal_force_n: float
     loop_closure_residual_max: float
+    assist: str = "none"
+    assist_force_rms_n: float = 0.0
+    assist_moment_rms_nm: float = 0.0
+    assist_force_max_n: float = 0.0
+    assist_moment_max_nm: float = 0.0
     arrays: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
 
     def summary(self) -> dict:

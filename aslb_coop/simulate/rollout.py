@@ -15,6 +15,7 @@ import numpy as np
 import pinocchio as pin
 
 from aslb_coop.exceptions import CoopError, InputError
+from aslb_coop.simulate.assist import BaseAssist
 from aslb_coop.simulate.contact import FREE, SLIDE, STICK
 from aslb_coop.simulate.control import PlanController, PlanReference
 from aslb_coop.simulate.integrator import SimSettings, initial_contacts, step
@@ -27,7 +28,8 @@ MODE_CODE = {FREE: 0, STICK: 1, SLIDE: 2}
 
 @dataclass
 class RolloutConfig:
-    """Rollout options. h [s] (<= plan dt / 10), record_dt [s], fall bounds, PD gains."""
+    """Rollout options. h [s] (<= plan dt / 10), record_dt [s], fall bounds, PD gains;
+    ``assist`` ("none", "rotation", "pose"): diagnostic base constraint, see :mod:`.assist`."""
 
     h: float = 1e-3
     mu: float | None = None
@@ -37,6 +39,7 @@ class RolloutConfig:
     fall_tilt_deg: float = 30.0
     record_dt: float = 0.01
     duration: float | None = None
+    assist: str = "none"
     settings: SimSettings = field(default_factory=SimSettings)
 
 
@@ -91,11 +94,14 @@ def rollout(plan_src, control: str = "ff+pd", *, config: RolloutConfig | None = 
     prev_mode = {leg: c.mode for leg, c in contacts.items()}
     leg_of = {2: "right", 3: "left"}
     gains = ctrl.pd_gains()
+    helper = BaseAssist(cfg.assist, plan.t, plan.q_tree[:, :7], sim.nv)
+    assist_log: list[np.ndarray] = []
     for n in range(n_steps):
         t = n * cfg.h
         tau = ctrl(t, q, v)
         try:
-            q_next, v_next, qs, vs, info = step(sim, q, v, tau, contacts, s, gains)
+            q_next, v_next, qs, vs, info = step(sim, q, v, tau, contacts, s, gains,
+                                                helper.rows(t))
         except CoopError as err:
             fell, reason = True, f"solver: {err}"
             break
@@ -106,6 +112,8 @@ def rollout(plan_src, control: str = "ff+pd", *, config: RolloutConfig | None = 
                 slips.append(c.stance_slip)
             prev_mode[leg] = c.mode
         res_max = max(res_max, info.closure_residual)
+        if info.assist is not None:
+            assist_log.append(info.assist if info.assist.size == 6 else np.r_[0, 0, 0, info.assist])
         u_all[n] = vs[:3]
         fz = {leg: float(info.forces[leg][2]) if leg in info.forces else 0.0 for leg in legs}
         fn_total[n] = sum(fz.values())
@@ -129,8 +137,17 @@ def rollout(plan_src, control: str = "ff+pd", *, config: RolloutConfig | None = 
         if c.mode != FREE:
             slips.append(c.stance_slip)
     arrays = _arrays(log, sim.nq, legs)
-    return summarise(plan, ctrl, cfg.h, s.mu, u_all[:n_done], fn_total[:n_done],
-                     fn_stance[:n_done], slips, touchdowns, res_max, fell, reason, arrays, legs)
+    res = summarise(plan, ctrl, cfg.h, s.mu, u_all[:n_done], fn_total[:n_done],
+                    fn_stance[:n_done], slips, touchdowns, res_max, fell, reason, arrays, legs)
+    res.assist = cfg.assist
+    if assist_log:
+        W = np.asarray(assist_log)
+        fnorm, mnorm = np.linalg.norm(W[:, :3], axis=1), np.linalg.norm(W[:, 3:], axis=1)
+        res.assist_force_rms_n = float(np.sqrt(np.mean(fnorm**2)))
+        res.assist_moment_rms_nm = float(np.sqrt(np.mean(mnorm**2)))
+        res.assist_force_max_n, res.assist_moment_max_nm = float(fnorm.max()), float(mnorm.max())
+        res.arrays["sim_assist_wrench"] = W[::every].copy()
+    return res
 
 
 def _arrays(log: dict, nq: int, legs: list[str]) -> dict[str, np.ndarray]:

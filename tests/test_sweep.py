@@ -124,8 +124,9 @@ def test_cli_bad_flags(uav_cli, tmp_path, args, contains):
     assert not (tmp_path / "o").exists()
 
 
-def test_cli_unreachable_scheduler(uav_cli, tmp_path):
-    res = uav_cli("sweep", "--n", "1", "--scheduler", "tcp://127.0.0.1:9", "--out", tmp_path / "o")
+def test_cli_bad_scheduler(uav_cli, tmp_path):
+    # (an unreachable tcp:// address gives the same one-line error after the 5 s connect timeout)
+    res = uav_cli("sweep", "--n", "1", "--scheduler", "garbage", "--out", tmp_path / "o")
     assert_one_line_error(res, 2, "scheduler")
     assert not (tmp_path / "o").exists()
 

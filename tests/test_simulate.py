@@ -289,3 +289,18 @@ def test_cli_hook_writes_sim_arrays_next_to_the_plan(tmp_path, balanced, sim):
         assert z["sim_contact_force"].shape == (z["sim_t"].shape[0], 3)
         # a standing plan with its static torques: the base stays put over 0.2 s
         assert np.abs(z["sim_base_pose"][-1, :3] - q[:3]).max() < 1e-6
+
+
+def test_base_assist_is_idle_on_a_consistent_plan_and_holds_an_inconsistent_one(sim, balanced):
+    q, tau, _ = balanced
+    Kn = 5
+    plan = dict(t=np.arange(Kn) * 0.05, q_tree=np.tile(q, (Kn, 1)),
+                q_active=np.tile(q[sim.act_q], (Kn, 1)), torques=np.tile(tau[sim.act_v], (Kn, 1)),
+                body_velocity=np.zeros((Kn, 3)), contact_leg=np.full(Kn, 2))
+    ok = rollout(plan, "ff+pd", config=RolloutConfig(assist="pose"))
+    assert ok.assist_force_max_n < 1e-6 and ok.assist_moment_max_nm < 1e-6
+    limp = dict(plan, torques=np.zeros((Kn, 6)))
+    held = rollout(limp, "ff", config=RolloutConfig(assist="pose"))
+    assert not held.fell and held.plan_tracking_rmse < 1e-9
+    weight = sum(Y.mass for Y in sim.model.inertias) * 9.81
+    assert 0.05 * weight < held.assist_force_max_n < 2.0 * weight   # it carries the limp robot

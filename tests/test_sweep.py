@@ -283,3 +283,27 @@ def test_cli_sweep_end_to_end_processes(uav_cli, tmp_path):
         assert (out / name).stat().st_size > 0
     assert not (out / "results.partial.csv").exists()
     assert res.stderr == ""  # no progress bar when stderr is not a terminal
+
+
+def test_progress_bar_only_on_a_terminal():
+    import io
+
+    from uav_ugv.sweep import Progress
+
+    class Tty(io.StringIO):
+        def isatty(self):
+            return True
+
+    quiet = io.StringIO()
+    p = Progress(4, stream=quiet)
+    p.update({"docked": True, "status": "docked"})
+    p.close()
+    assert quiet.getvalue() == ""
+    tty = Tty()
+    p = Progress(4, stream=tty)
+    for row in ({"docked": True, "status": "docked"}, {"docked": False, "status": "error"}):
+        p.update(row)
+    p.close()
+    frames = tty.getvalue().split("\r")[1:]
+    assert frames[0].startswith("[" + "#" * 7 + " ") and " 1/4 docked 1 errors 0" in frames[0]
+    assert " 2/4 docked 1 errors 1" in frames[1] and tty.getvalue().endswith("\n")

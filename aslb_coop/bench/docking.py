@@ -35,9 +35,12 @@ def _their_benchmark():
     return getattr(mod, "run_benchmark", None)
 
 
-def dock_cli(scenario: str, duration: float | None, timeout: float = 900) -> dict[str, Any]:
-    """``uav-ugv dock --scenario S --json`` in a subprocess; its JSON plus the wall time."""
+def dock_cli(scenario: str, duration: float | None, solver: str | None = None,
+             timeout: float = 900) -> dict[str, Any]:
+    """``uav-ugv dock --scenario S --json [--solver X]`` in a subprocess; its JSON + wall time."""
     cmd = [sys.executable, "-m", "uav_ugv", "dock", "--scenario", scenario, "--json"]
+    if solver is not None:
+        cmd += ["--solver", solver]
     if duration is not None:
         cmd += ["--duration", str(duration)]
     import time
@@ -53,12 +56,14 @@ def dock_cli(scenario: str, duration: float | None, timeout: float = 900) -> dic
     return res
 
 
-def summarise(name: str, res: dict[str, Any]) -> dict[str, Any]:
+def summarise(name: str, res: dict[str, Any], solver: str | None = None) -> dict[str, Any]:
     """The figures compared with the paper, from one dock result."""
     n = res.get("nmpc_solve_ms") or {}
     lm = res.get("lmpc_solve_ms") or {}
     out = {
         "scenario": name,
+        "solver": solver or "default",
+        "switch_time_s": res.get("switch_time_s"),
         "docked": res.get("docked"),
         "dock_time_s": res.get("dock_time_s"),
         "nmpc_median_ms": n.get("median"),
@@ -78,17 +83,19 @@ def summarise(name: str, res: dict[str, Any]) -> dict[str, Any]:
 
 
 def table(sec: dict[str, Any]) -> list[str]:
+    """Text table of the docking section."""
     from .report import _table
 
-    rows = [[s["scenario"], s["docked"], s["nmpc_count"], s["nmpc_median_ms"], s["nmpc_max_ms"],
-             s["nmpc_total_s"], s["lmpc_count"], s["lmpc_median_ms"], s["lmpc_max_ms"]]
-            for s in sec["scenarios"] if "unavailable" not in s]
+    keys = ("scenario", "solver", "docked", "switch_time_s", "nmpc_count", "nmpc_median_ms",
+            "nmpc_max_ms", "nmpc_total_s", "lmpc_count", "lmpc_median_ms", "lmpc_max_ms")
+    rows = [[s.get(k) for k in keys] for s in sec["scenarios"] if "unavailable" not in s]
     out = ["docking MPC solve time (paper: NMPC 50-100 ms per trigger, 13.91 s total, MATLAB)"]
     if rows:
-        out += _table(["scenario", "docked", "nmpc n", "nmpc med ms", "nmpc max ms", "nmpc total s",
-                   "lmpc n", "lmpc med ms", "lmpc max ms"], rows)
-    out += [f"  {s['scenario']}: unavailable ({s['unavailable']})" for s in sec["scenarios"]
-            if "unavailable" in s]
+        out += _table(["scenario", "nlp solver", "docked", "switch s", "nmpc n", "nmpc med ms",
+                       "nmpc max ms", "nmpc total s", "lmpc n", "lmpc med ms", "lmpc max ms"],
+                      rows)
+    out += [f"  {s['scenario']} ({s.get('solver')}): unavailable ({s['unavailable']})"
+            for s in sec["scenarios"] if "unavailable" in s]
     return out
 
 
@@ -101,11 +108,14 @@ def run(cfg) -> dict[str, Any]:
         sec = dict(theirs(quick=cfg.quick))
         sec["source"] = "benchmarks/bench_docking.py"
     else:
-        sec = {"source": "uav-ugv dock --json",
-               "scenarios": [guarded(lambda s=s: summarise(s, dock_cli(s, cfg.docking_duration_s)))
-                             for s in SCENARIOS]}
-        for s, r in zip(SCENARIOS, sec["scenarios"], strict=True):
-            r.setdefault("scenario", s)
+        runs = [("proximity", None)] + [("long-range", s) for s in cfg.nmpc_solvers]
+        sec = {"source": "uav-ugv dock --json", "scenarios": []}
+        for scen, solver in runs:
+            r = guarded(lambda a=scen, b=solver: summarise(
+                a, dock_cli(a, cfg.docking_duration_s, b), b))
+            r.setdefault("scenario", scen)
+            r.setdefault("solver", solver or "default")
+            sec["scenarios"].append(r)
     sec["paper"] = PAPER
     if "table" not in sec and "scenarios" in sec:
         sec["table"] = guarded(lambda: table(sec))

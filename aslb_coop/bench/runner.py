@@ -30,6 +30,7 @@ class BenchConfig:
     qp_repeats: int = 200
     walking_steps: int = 4
     docking_duration_s: float | None = None  # None: the scenario's own duration
+    nmpc_solvers: list[str] = field(default_factory=lambda: ["ipopt", "sqpmethod", "gn-proxqp"])
     seed: int = 0
     sections: list[str] = field(default_factory=lambda: list(SECTIONS))
 
@@ -45,7 +46,7 @@ class BenchConfig:
             c.chain_ks = [3]
             c.qp_repeats = 30
             c.walking_steps = 2
-            c.docking_duration_s = 3.0
+            c.nmpc_solvers = ["ipopt"]
         return c
 
 

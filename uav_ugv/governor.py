@@ -63,6 +63,13 @@ def rover_to_quad_ref(xr: np.ndarray, z: float, yaw_now: float) -> np.ndarray:
     ref[:, 3], ref[:, 4] = xr[:, 3] * np.cos(xr[:, 2]), xr[:, 3] * np.sin(xr[:, 2])
     ref[:, 8] = yaw_now + wrap(xr[:, 2] - yaw_now)
     ref[:, 11] = xr[:, 4]
+    # feed-forward tilt of the rover's centripetal acceleration (a = vx wz n, n left normal):
+    # thrust direction C u3 ~ g u3 - a; in the heading frame Ry(pitch) Rx(roll) u3
+    a_lat = xr[:, 3] * xr[:, 4]  # [m/s^2] along the body y (right) axis of the rover
+    d = np.column_stack([np.zeros(n), -a_lat, np.full(n, 9.81)])
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    ref[:, 6] = np.arcsin(-d[:, 1])
+    ref[:, 7] = np.arctan2(d[:, 0], d[:, 2])
     return ref
 
 

@@ -78,6 +78,16 @@ def discretise(qp: QuadParams, x_c: np.ndarray, u_c: np.ndarray, dt: float):
     return np.eye(NXQ) + dt * a, dt * b, dt * f
 
 
+def heading_transform(yaw: float) -> np.ndarray:
+    """T = blkdiag(Rz(yaw)^T, Rz(yaw)^T, I, I): world p, v -> heading-frame p, v."""
+    c, s = np.cos(yaw), np.sin(yaw)
+    rz_t = np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])
+    t = np.eye(NXQ)
+    t[0:3, 0:3] = rz_t
+    t[3:6, 3:6] = rz_t
+    return t
+
+
 def paper_prediction(a: np.ndarray, b: np.ndarray, m: int):
     """F, H of eq. (69) and A^M, B_bar of eq. (70) exactly as printed (no drift)."""
     n, nu = b.shape
@@ -146,6 +156,7 @@ class Lmpc:
         self.u_min, self.u_max = qp.u_min(), qp.u_max()
         self._make_coefs()
         self._qp: dict[int, proxsuite.proxqp.dense.QP] = {}  # warm-started, by row count
+        self.retries = 0  # cold re-solves after a failed warm-started solve
 
     def solve(self, x_c: np.ndarray, u_c: np.ndarray, x_ref: np.ndarray,
               dock: np.ndarray | None = None, cone: bool = True) -> LmpcSolution:
@@ -157,12 +168,18 @@ class Lmpc:
         a, b, c = discretise(self.qp, x_c, u_c, cfg.dt)
         g, hb = prediction(a, b, c, m, mu)
         e0 = (x_ref - x_c).ravel() - g
+        # Qs (DARE) is computed at yaw 0: express p and v in the current heading frame, where
+        # the hover linearisation at yaw psi equals the one at yaw 0 (P_psi = T^T P_0 T)
+        tr = heading_transform(x_c[8])
+        hb_r = np.einsum("ij,mjv->miv", tr, hb.reshape(m, NXQ, -1)).reshape(hb.shape)
+        g_r = (g.reshape(m, NXQ) @ tr.T).ravel()
+        e0_r = (e0.reshape(m, NXQ) @ tr.T).ravel()
         nv = mu * NUQ
         hq = np.zeros((nv + 1, nv + 1))
-        hq[:nv, :nv] = 2 * (hb.T @ (self.wq @ hb) + self.rbar)
+        hq[:nv, :nv] = 2 * (hb_r.T @ (self.wq @ hb_r) + self.rbar)
         hq[nv, nv] = 2.0 * cfg.rho_quad
         gq = np.zeros(nv + 1)
-        gq[:nv] = 2 * (-hb.T @ (self.wbar @ e0) + hb.T @ (self.qbar @ g))
+        gq[:nv] = 2 * (-hb_r.T @ (self.wbar @ e0_r) + hb_r.T @ (self.qbar @ g_r))
         gq[nv] = cfg.rho
         rows, lo, hi = self._approach_rows(x_c, g, hb, dock, cone)
         lb = np.concatenate([np.tile(self.u_min - u_c, mu), [0.0]])
@@ -186,6 +203,16 @@ class Lmpc:
         z = np.asarray(qpsol.results.x)
         status = str(qpsol.results.info.status).split(".")[-1]
         ok = bool(np.all(np.isfinite(z))) and "SOLVED" in status.upper()
+        if not ok:  # ProxQP's infeasibility test misfires on some warm starts: retry cold
+            cold = proxsuite.proxqp.dense.QP(nv + 1, 0, n_in, True)
+            cold.settings.eps_abs = cfg.eps_abs
+            cold.settings.verbose = False
+            cold.init(*args, compute_preconditioner=True)
+            cold.solve()
+            z = np.asarray(cold.results.x)
+            status = str(cold.results.info.status).split(".")[-1]
+            ok = bool(np.all(np.isfinite(z))) and "SOLVED" in status.upper()
+            self.retries += 1
         if not ok:
             z = np.zeros(nv + 1)
         du = z[:nv]

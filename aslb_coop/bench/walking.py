@@ -1,0 +1,136 @@
+"""ASLB walking QPs (paper Sec. 5-6): solve time of each QP and of a whole step; ProxSuite vs OSQP.
+
+A walk of ``cfg.walking_steps`` steps runs with the planner's own solver while every
+``solve_qp`` call is recorded (:func:`aslb_coop.bench.qp_backends.record_qps`) and every
+``plan_step`` call is timed (the whole step: the contact-horizon search, swing and force QPs
+and their assembly). Each recorded QP type (named by the planner function that posed it) then
+gets its planner solve times, and a sample of its problems is re-solved by ProxSuite dense,
+ProxSuite sparse and OSQP (setup + solve each) to compare time and accuracy on the SAME problems.
+The issue's target: planning one step in less than one sample period (50 ms).
+"""
+
+from __future__ import annotations
+
+import inspect
+import time
+from typing import Any
+
+import numpy as np
+
+from .qp_backends import BACKENDS, compare, record_qps
+
+SAMPLE_PERIOD_MS = 50.0
+
+
+def _walk_callable():
+    """``aslb_coop.walking.walk.walk`` and its module."""
+    from ..walking import walk as walk_mod
+
+    return walk_mod.walk, walk_mod
+
+
+def _run_walk(steps: int):
+    """Run the walk; per-``plan_step`` wall times [ms] and the recorded QPs."""
+    walk, mod = _walk_callable()
+    from ..walking.config import WalkConfig
+
+    step_ms: list[float] = []
+    original = getattr(mod, "plan_step", None)
+
+    def timed(*a, **k):
+        t0 = time.perf_counter()
+        try:
+            return original(*a, **k)
+        finally:
+            step_ms.append(1e3 * (time.perf_counter() - t0))
+
+    params = inspect.signature(walk).parameters
+    kwargs = {"steps": steps} if "steps" in params else {}
+    args = (WalkConfig(),) if params and next(iter(params)) in ("cfg", "config") else ()
+    if original is not None:
+        mod.plan_step = timed
+    try:
+        with record_qps() as rec:
+            t0 = time.perf_counter()
+            walk(*args, **kwargs)
+            total_ms = 1e3 * (time.perf_counter() - t0)
+    finally:
+        if original is not None:
+            mod.plan_step = original
+    return step_ms, total_ms, rec.qps
+
+
+def run(cfg) -> dict[str, Any]:
+    """Walking section."""
+    step_ms, total_ms, qps = _run_walk(cfg.walking_steps)
+    by_type: dict[str, list] = {}
+    for q in qps:
+        by_type.setdefault(q.name, []).append(q)
+    per_sample = 3 if cfg.quick else 8
+    repeats = 3 if cfg.quick else 7
+    types: dict[str, Any] = {}
+    for name, lst in by_type.items():
+        solved = [q for q in lst if q.status == "PROXQP_SOLVED"]
+        pick = (solved or lst)
+        idx = np.linspace(0, len(pick) - 1, min(per_sample, len(pick))).round().astype(int)
+        comps = [compare(pick[i], repeats) for i in sorted(set(idx))]
+        entry: dict[str, Any] = {
+            "count": len(lst),
+            "solved": len(solved),
+            "n": comps[0]["n"], "n_eq": comps[0]["n_eq"], "n_in": comps[0]["n_in"],
+            "planner_solve_ms_median": float(np.median([q.solve_ms for q in lst])),
+            "planner_solve_ms_max": float(np.max([q.solve_ms for q in lst])),
+            "planner_solve_ms_total": float(np.sum([q.solve_ms for q in lst])),
+            "compared": len(comps),
+        }
+        for b in BACKENDS:
+            entry[b] = {
+                "us_median": float(np.median([c[b]["us"] for c in comps])),
+                "statuses": sorted({c[b]["status"] for c in comps}),
+                "max_dx": _max([c[b]["max_dx"] for c in comps]),
+                "max_violation": _max([c[b]["violation"] for c in comps]),
+                "max_objective_rel_err": _max([c[b]["objective_rel_err"] for c in comps]),
+            }
+        types[name] = entry
+    out = {
+        "steps": cfg.walking_steps,
+        "plan_step_ms": step_ms,
+        "step_ms_median": float(np.median(step_ms)) if step_ms else None,
+        "step_ms_max": float(np.max(step_ms)) if step_ms else None,
+        "walk_total_ms": total_ms,
+        "qp_calls": len(qps),
+        "sample_period_ms": SAMPLE_PERIOD_MS,
+        "qp_types": types,
+    }
+    out["table"] = table(out)
+    return out
+
+
+def _max(xs) -> float | None:
+    xs = [x for x in xs if x is not None]
+    return float(max(xs)) if xs else None
+
+
+def table(sec: dict[str, Any]) -> list[str]:
+    """Text table of the walking section."""
+    from .report import _f, _table
+
+    out = [f"ASLB walking: {sec['steps']} steps, {sec['qp_calls']} QPs; whole step (plan_step) "
+           f"median {_f(sec['step_ms_median'])} ms, max {_f(sec['step_ms_max'])} ms "
+           f"(target < {sec['sample_period_ms']:.0f} ms); walk total {_f(sec['walk_total_ms'])} ms",
+           "per QP type: planner's ProxSuite solve [ms]; re-solve of the same problems "
+           "(setup + solve) [us], max |x - x_planner|"]
+    rows = []
+    for name, e in sec["qp_types"].items():
+        rows.append([name, e["count"], e["solved"], f"{e['n']}/{e['n_eq']}/{e['n_in']}",
+                     e["planner_solve_ms_median"], e["planner_solve_ms_max"],
+                     e["proxqp_dense"]["us_median"], e["proxqp_sparse"]["us_median"],
+                     e["osqp"]["us_median"], _e(e["osqp"]["max_dx"]),
+                     ",".join(e["osqp"]["statuses"])])
+    out += _table(["QP", "calls", "solved", "n/eq/in", "med ms", "max ms", "dense us",
+                   "sparse us", "osqp us", "osqp dx", "osqp status"], rows)
+    return out
+
+
+def _e(x: float | None) -> str:
+    return "-" if x is None else f"{x:.1e}"

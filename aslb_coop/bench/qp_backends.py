@@ -5,8 +5,10 @@ Problem form (that of :func:`aslb_coop.walking.qp.solve_qp`)::
     min 1/2 x'Hx + g'x   s.t.   A x = b,   l <= C x <= u
 
 OSQP gets the same problem as ``l_all <= [A; C] x <= u_all`` with ``l = u = b`` on the equality
-rows and ``P = triu(H)``. Each backend is timed on setup + solve (what a planner pays per QP,
-since every QP of a step is new) [us]; accuracy is measured against the recorded solution.
+rows and ``P = triu(H)``, at eps_abs 1e-8 (``osqp``) and 1e-5 (``osqp_1e-5``), eps_rel 0,
+polishing on; ProxSuite runs at the planner's own eps. Each backend is timed on setup + solve
+(what a planner pays per QP, since every QP of a step is new) [us]; accuracy is measured
+against the recorded solution.
 """
 
 from __future__ import annotations
@@ -139,7 +141,8 @@ def violation(p: dict[str, Any], x: np.ndarray) -> float:
 BACKENDS = {
     "proxqp_dense": lambda p: proxsuite_solve(p, False),
     "proxqp_sparse": lambda p: proxsuite_solve(p, True),
-    "osqp": osqp_solve,
+    "osqp": osqp_solve,  # eps 1e-8 + polishing: close to ProxSuite's accuracy
+    "osqp_1e-5": lambda p: osqp_solve(p, eps=1e-5),  # a typical OSQP setting, + polishing
 }
 
 

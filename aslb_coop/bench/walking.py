@@ -126,9 +126,11 @@ def table(sec: dict[str, Any]) -> list[str]:
                      e["planner_solve_ms_median"], e["planner_solve_ms_max"],
                      e["proxqp_dense"]["us_median"], e["proxqp_sparse"]["us_median"],
                      e["osqp"]["us_median"], _e(e["osqp"]["max_dx"]),
+                     e["osqp_1e-5"]["us_median"], _e(e["osqp_1e-5"]["max_dx"]),
                      ",".join(e["osqp"]["statuses"])])
     out += _table(["QP", "calls", "solved", "n/eq/in", "med ms", "max ms", "dense us",
-                   "sparse us", "osqp us", "osqp dx", "osqp status"], rows)
+                   "sparse us", "osqp us", "osqp dx", "osqp5 us", "osqp5 dx", "osqp status"],
+                  rows)
     return out
 
 

@@ -11,6 +11,7 @@ Definitions (all body velocities are u_B: the F_B origin's velocity expressed in
   ``min_stance_normal_force_n``: minimum of the normal force on the plan's stance foot over the
   middle 80 % of each planned stance (0 there = the planned stance foot lost contact);
 * ``loop_closure_residual_max``: largest |v1 - v2| [m] of the loop closures over the rollout;
+* ``torque_saturation_fraction``: share of steps with an active torque clamped at its limit;
 * ``assist_*``: rms/max of the diagnostic base wrench [N, N m] (0 without an assist).
 """
 
@@ -51,6 +52,7 @@ class SimResult:
     assist_moment_rms_nm: float = 0.0
     assist_force_max_n: float = 0.0
     assist_moment_max_nm: float = 0.0
+    torque_saturation_fraction: float = 0.0
     arrays: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
 
     def summary(self) -> dict:

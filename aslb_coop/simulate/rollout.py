@@ -29,7 +29,8 @@ MODE_CODE = {FREE: 0, STICK: 1, SLIDE: 2}
 @dataclass
 class RolloutConfig:
     """Rollout options. h [s] (<= plan dt / 10), record_dt [s], fall bounds, PD gains;
-    ``assist`` ("none", "rotation", "pose"): diagnostic base constraint, see :mod:`.assist`."""
+    ``assist`` ("none", "rotation", "pose"): diagnostic base constraint, see :mod:`.assist`;
+    ``torque_limit`` [N m]: clamp of the active torques (-1: the URDF effort limits, None: off)."""
 
     h: float = 1e-3
     mu: float | None = None
@@ -40,6 +41,7 @@ class RolloutConfig:
     record_dt: float = 0.01
     duration: float | None = None
     assist: str = "none"
+    torque_limit: float | None = -1.0
     settings: SimSettings = field(default_factory=SimSettings)
 
 
@@ -94,11 +96,21 @@ def rollout(plan_src, control: str = "ff+pd", *, config: RolloutConfig | None = 
     prev_mode = {leg: c.mode for leg, c in contacts.items()}
     leg_of = {2: "right", 3: "left"}
     gains = ctrl.pd_gains()
+    if cfg.torque_limit is None:
+        limit = np.full(sim.nv, np.inf)
+    elif cfg.torque_limit < 0:
+        limit = np.where(sim.model.effortLimit > 0, sim.model.effortLimit, np.inf)
+    else:
+        limit = np.full(sim.nv, float(cfg.torque_limit))
+    saturated = 0
     helper = BaseAssist(cfg.assist, plan.t, plan.q_tree[:, :7], sim.nv)
     assist_log: list[np.ndarray] = []
     for n in range(n_steps):
         t = n * cfg.h
         tau = ctrl(t, q, v)
+        if np.any(np.abs(tau) > limit):
+            saturated += 1
+            tau = np.clip(tau, -limit, limit)
         try:
             q_next, v_next, qs, vs, info = step(sim, q, v, tau, contacts, s, gains,
                                                 helper.rows(t))
@@ -140,6 +152,7 @@ def rollout(plan_src, control: str = "ff+pd", *, config: RolloutConfig | None = 
     res = summarise(plan, ctrl, cfg.h, s.mu, u_all[:n_done], fn_total[:n_done],
                     fn_stance[:n_done], slips, touchdowns, res_max, fell, reason, arrays, legs)
     res.assist = cfg.assist
+    res.torque_saturation_fraction = saturated / max(n_done, 1)
     if assist_log:
         W = np.asarray(assist_log)
         fnorm, mnorm = np.linalg.norm(W[:, :3], axis=1), np.linalg.norm(W[:, 3:], axis=1)

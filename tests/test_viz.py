@@ -118,13 +118,15 @@ def test_agent_colours_follow_split(bolt_view):
         if c["type"] == "set_object" and "/robot/visuals/" in c["path"]:
             colour_of[c["path"].rsplit("/", 1)[-1]] = c["object"]["materials"][0]["color"]
     names = [o.name for o in geom.geometryObjects]
-    assert set(names) <= set(colour_of)
+    assert set(names) == set(colour_of)
     for o in geom.geometryObjects:
         assert colour_of[o.name] == PALETTE[owner[o.parentJoint]], o.name
     assert len(bolt_view.agents) == 3 and len({owner[o.parentJoint] for o in
                                                geom.geometryObjects}) == 3
-    nodes = [n for n in colour_of if n.startswith("node_")]
-    assert len(nodes) == len(split.cuts) == 2 and colour_of[nodes[0]] == NODE_COLOUR
+    nodes = [c for c in cmds if c["type"] == "set_object" and "/meshcat/nodes/" in c["path"]]
+    assert len(nodes) == len(split.cuts) == 2
+    assert {n["object"]["materials"][0]["color"] for n in nodes} == {NODE_COLOUR}
+    assert nodes[0]["object"]["materials"][0]["depthTest"] is False  # drawn over the meshes
 
 
 def test_node_markers_and_keyframes_equal_pinocchio(bolt_view):
@@ -143,7 +145,7 @@ def test_node_markers_and_keyframes_equal_pinocchio(bolt_view):
         for cut in split.cuts:
             c = cut.lumped_joint
             p = (data.oMi[model.parents[c]] * model.jointPlacements[c]).translation
-            tr = tracks[f"/meshcat/robot/visuals/node_{cut.parent_node}_{cut.child_node}"]
+            tr = tracks[f"/meshcat/nodes/node_{cut.parent_node}_{cut.child_node}"]
             assert np.allclose(tr[".position"][i][1], p, atol=1e-6)
             assert np.allclose(p, data.oMi[c].translation, atol=1e-9)  # nodes sit on the cut
         geom, _ = visual_geometry(model, __import__("aslb_coop.robots").robots.resolve_urdf("bolt"))
@@ -169,20 +171,30 @@ def test_primitives_from_model_alone():
     pin.forwardKinematics(model, data, q)
     gdata = geom.createData()
     pin.updateGeometryPlacements(model, data, geom, gdata)
+    targets = {j: [data.oMi[c].translation for c in range(model.njoints)
+                   if c > 0 and model.parents[c] == j] for j in range(1, model.njoints)}
+    pin.updateFramePlacements(model, data)
+    for f, fr in enumerate(model.frames):
+        if fr.parentJoint > 0 and fr.type != pin.FrameType.JOINT:
+            targets[fr.parentJoint].append(data.oMf[f].translation)
     n_caps = 0
     for k, o in enumerate(geom.geometryObjects):
         if o.name.startswith("link_"):
-            j, c = map(int, o.name.split("_")[1:])
+            j = int(o.name.split("_")[1])
             half = o.geometry.halfLength
             M = gdata.oMg[k]
-            ends = [M.act(np.array([0, 0, s * half])) for s in (-1, 1)]
-            got = sorted(ends, key=lambda e: np.linalg.norm(e - data.oMi[j].translation))
-            assert np.allclose(got[0], data.oMi[j].translation, atol=1e-9)
-            assert np.allclose(got[1], data.oMi[c].translation, atol=1e-9)
+            a, b = (M.act(np.array([0, 0, s * half])) for s in (-1, 1))
+            o_j = data.oMi[j].translation
+            if np.linalg.norm(b - o_j) < np.linalg.norm(a - o_j):
+                a, b = b, a
+            assert np.allclose(a, o_j, atol=1e-9)  # starts at the joint
+            assert min(np.linalg.norm(b - t) for t in targets[j]) < 1e-9  # ends at child/frame
             n_caps += 1
         if o.name.startswith("body_"):
             j = int(o.name.split("_")[1])
             assert np.allclose(gdata.oMg[k].translation, data.oMi[j].act(model.inertias[j].lever))
+    feet = [f for f in model.frames if f.name.endswith("_FOOT")]
+    assert len(feet) == 4
     assert n_caps >= 12
 
 

@@ -4,8 +4,9 @@ The split is :func:`aslb_coop.split.split_model` (paper Sec. 4.3): agent ``k`` o
 joints listed in ``split.agents[k].joints``; a visual attached to joint ``j`` takes the colour
 of ``j``'s agent.  Each cut carries two graph nodes (parent side, child side) that coincide at
 the cut joint's placement (like nodes 1/3 and 2/4 of the paper's Fig. 5): they are drawn as one
-gold sphere attached to the parent body.  The page animates a slow joint-space sway (each joint
-``q_j = q0_j + A sin(2 pi t / T + phi_j)`` within its limits) so the agents' boundaries show.
+gold sphere, on top of the meshes (no depth test), moving with the parent body.  The page
+animates a slow joint-space sway (each joint ``q_j = q0_j + A sin(2 pi t / T + phi_j)``
+within its limits) so the agents' boundaries show.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from .markers import sphere
 from .robot_layer import NODE_COLOUR, RobotLayer, agent_colour, rgba, robot_scale, visual_geometry
 from .scene import LOOP_REPETITIONS, Scene, frame_scene
 
@@ -69,6 +71,17 @@ def sway(model: Any, q0: np.ndarray, t: float) -> np.ndarray:
     return q
 
 
+def _node_path(cut: Any) -> str:
+    return f"nodes/node_{cut.parent_node}_{cut.child_node}"
+
+
+def node_placement(model: Any, data: Any, cut: Any) -> np.ndarray:
+    """4x4 world placement of a cut's node pair: oMi[parent] * jointPlacement[cut] (the cut
+    joint's frame before its own motion; its origin is the joint's, ``data.oMi[cut]``)."""
+    c = cut.lumped_joint
+    return (data.oMi[int(model.parents[c])] * model.jointPlacements[c]).homogeneous
+
+
 def standing_q(model: Any) -> np.ndarray:
     """Neutral posture; a free-flyer base is lifted so the lowest joint sits on z = 0."""
     import pinocchio as pin
@@ -86,9 +99,7 @@ def build_agents_view(robot: str, cuts: list[str] | None = None, fixed_base: boo
                       scene: Scene | None = None, duration_s: float = 2 * SWAY_PERIOD_S
                       ) -> AgentsView:
     """Load ``robot`` (name or URDF), split it at ``cuts`` and draw it into ``scene``."""
-    import coal
     import meshcat.animation as ma
-    import pinocchio as pin
 
     from ..model_loading import load_robot
     from ..split import split_model
@@ -99,14 +110,6 @@ def build_agents_view(robot: str, cuts: list[str] | None = None, fixed_base: boo
     owner = joint_owner(model, split)
     geom, source = visual_geometry(model, loaded.path)
     colours = [rgba(agent_colour(int(owner[o.parentJoint]))) for o in geom.geometryObjects]
-    r_node = 0.045 * robot_scale(model)
-    for k, cut in enumerate(split.cuts):
-        c = cut.lumped_joint
-        geom.addGeometryObject(pin.GeometryObject(
-            f"node_{cut.parent_node}_{cut.child_node}", int(model.parents[c]),
-            model.jointPlacements[c], coal.Sphere(r_node)))
-        colours.append(rgba(NODE_COLOUR))
-        del k
     names = [a.name for a in split.agents]
     if scene is None:
         scene = Scene.offline(title=f"{loaded.name}: {len(names)} agents")
@@ -114,11 +117,17 @@ def build_agents_view(robot: str, cuts: list[str] | None = None, fixed_base: boo
     q0 = standing_q(model)
     layer.display(q0)
     pts = np.array([T[:3, 3] for T in layer.placements(q0).values()])
+    r_node = 0.045 * robot_scale(model)
+    for cut in split.cuts:
+        sphere(scene.vis, _node_path(cut), node_placement(model, layer.data, cut)[:3, 3], r_node,
+               NODE_COLOUR, on_top=True)
     frame_scene(scene.vis, pts.min(axis=0), pts.max(axis=0))
     anim = ma.Animation(default_framerate=FPS)
     for i in range(int(duration_s * FPS) + 1):
         with anim.at_frame(scene.vis, i) as frame:
             layer.record(frame, sway(model, q0, i / FPS))
+            for cut in split.cuts:
+                frame[_node_path(cut)].set_transform(node_placement(model, layer.data, cut))
     scene.vis.set_animation(anim, play=True, repetitions=LOOP_REPETITIONS)
     nodes = [list(a.nodes) for a in split.agents]
     scene.legend = [(f"agent {k + 1}: {n} (nodes {', '.join(str(x + 1) for x in nodes[k])})",

@@ -2,9 +2,10 @@
 
 Visual geometry comes from the URDF's meshes when every mesh resolves (``package://`` looked up
 in the repo, example-robot-data and its share folder), otherwise from primitives built from the
-model alone: a capsule from each joint to each child joint and a sphere at each body's centre of
-mass (radius from its mass at 1000 kg/m^3, clamped).  Placements are Pinocchio's world frame
-(z up, metres), the same as meshcat's.
+model alone: a capsule from each joint to each child joint and to each frame it carries (feet,
+tips; a leaf body without frames reaches twice its centre-of-mass offset), and a sphere at each
+body's centre of mass (radius from its mass at 1000 kg/m^3, clamped).  Placements are in
+Pinocchio's world frame (z up, metres), the same as meshcat's.
 """
 
 from __future__ import annotations
@@ -72,19 +73,26 @@ def primitive_geometry(model: Any) -> Any:
     s = robot_scale(model)
     r_link = 0.025 * s
     for j in range(1, model.njoints):
-        kids = [c for c in range(j + 1, model.njoints) if model.parents[c] == j]
-        for c in kids:
-            b = model.jointPlacements[c].translation
-            if np.linalg.norm(b) > 1e-6:
-                shape, M = _segment_capsule(np.zeros(3), b, r_link)
-                gm.addGeometryObject(pin.GeometryObject(f"link_{j}_{c}", j, M, shape))
+        ends = [model.jointPlacements[c].translation for c in range(j + 1, model.njoints)
+                if model.parents[c] == j]
+        ends += [f.placement.translation for f in model.frames
+                 if f.parentJoint == j and f.type != pin.FrameType.JOINT]
         inert = model.inertias[j]
+        if not ends and inert.mass > 1e-9:
+            ends = [2.0 * inert.lever]  # a leaf body: reach past its centre of mass
+        seen: list[np.ndarray] = []
+        for b in ends:
+            if np.linalg.norm(b) < 1e-6 or any(np.linalg.norm(b - e) < 1e-6 for e in seen):
+                continue
+            seen.append(b)
+            shape, M = _segment_capsule(np.zeros(3), b, r_link)
+            gm.addGeometryObject(pin.GeometryObject(f"link_{j}_{len(seen)}", j, M, shape))
         if inert.mass > 1e-9:
             r = float(np.clip((3 * inert.mass / (4 * np.pi * 1000.0)) ** (1 / 3), 0.5 * r_link,
                               0.15 * s))
             gm.addGeometryObject(pin.GeometryObject(
                 f"body_{j}", j, pin.SE3(np.eye(3), inert.lever.copy()), coal.Sphere(r)))
-        if not kids and inert.mass <= 1e-9:
+        if not seen and inert.mass <= 1e-9:
             gm.addGeometryObject(pin.GeometryObject(f"tip_{j}", j, pin.SE3.Identity(),
                                                     coal.Sphere(r_link)))
     return gm

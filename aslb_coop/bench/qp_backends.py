@@ -111,7 +111,7 @@ def osqp_solve(p: dict[str, Any], eps: float = 1e-8, max_iter: int = 200000):
     solver = osqp.OSQP()
     solver.setup(sp.triu(sp.csc_matrix(p["H"]), format="csc"), np.asarray(p["g"], float), A, lo_,
                  hi_, eps_abs=eps, eps_rel=0.0, max_iter=max_iter, polishing=True, verbose=False)
-    res = solver.solve()
+    res = solver.solve(raise_error=False)  # a failure is a status here, not an exception
     return np.asarray(res.x, float), str(res.info.status)
 
 

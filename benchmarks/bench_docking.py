@@ -1,0 +1,79 @@
+#!/usr/bin/env python
+"""NMPC / LMPC solve times of the docking controller (issue 4 targets: NMPC median <= 5 ms per
+trigger, LMPC median <= 0.5 ms).
+
+``python benchmarks/bench_docking.py [--solvers ipopt,sqpmethod] [--repeat 3] [--json]``
+
+Closed-loop timings: the long-range scenario (NMPC triggers + LMPC) and proximity (LMPC only)
+are simulated ``--repeat`` times per NMPC solver; the medians of the per-call times are reported
+(first NMPC trigger, a cold start, included).  Run it on an idle machine, with ``nice`` if shared.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import time
+
+import numpy as np
+
+
+def bench(solvers: list[str], repeat: int) -> dict:
+    from uav_ugv.governor import GovernorConfig
+    from uav_ugv.nmpc import NmpcConfig
+    from uav_ugv.scenarios import make_scenario
+    from uav_ugv.sim import SimConfig, simulate
+
+    out: dict = {"machine": {"cpus": os.cpu_count(), "python": platform.python_version(),
+                             "processor": platform.processor() or platform.machine()},
+                 "nmpc": {}, "lmpc": {}}
+    lm_all = []
+    for solver in solvers:
+        nm, sw, dt = [], [], []
+        for _ in range(repeat):
+            cfg = SimConfig(governor=GovernorConfig(nmpc=NmpcConfig(solver=solver)))
+            t0 = time.perf_counter()
+            res = simulate(make_scenario("long-range"), cfg)
+            wall = time.perf_counter() - t0
+            nm.append(res.nmpc_solve_ms)
+            lm_all.append(res.lmpc_solve_ms)
+            sw.append(res.switch_time)
+            dt.append(res.dock_time)
+        allnm = np.concatenate(nm)
+        out["nmpc"][solver] = {
+            "median_ms": float(np.median(allnm)), "p90_ms": float(np.percentile(allnm, 90)),
+            "max_ms": float(allnm.max()), "total_ms_per_run": float(allnm.sum() / repeat),
+            "triggers_per_run": int(allnm.size // repeat), "switch_time_s": sw[0],
+            "dock_time_s": dt[0], "sim_wall_s_last_run": wall}
+    for _ in range(repeat):
+        lm_all.append(simulate(make_scenario("proximity")).lmpc_solve_ms)
+    lm = np.concatenate(lm_all)
+    out["lmpc"] = {"median_ms": float(np.median(lm)), "p90_ms": float(np.percentile(lm, 90)),
+                   "max_ms": float(lm.max()), "count": int(lm.size)}
+    return out
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--solvers", default="ipopt,sqpmethod")
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--json", action="store_true")
+    a = ap.parse_args()
+    res = bench([s for s in a.solvers.split(",") if s], a.repeat)
+    if a.json:
+        print(json.dumps(res, indent=2))
+    else:
+        for s, r in res["nmpc"].items():
+            print(f"NMPC {s:>10}: median {r['median_ms']:.2f} ms, p90 {r['p90_ms']:.2f} ms, "
+                  f"max {r['max_ms']:.2f} ms, {r['triggers_per_run']} triggers, total "
+                  f"{r['total_ms_per_run']:.0f} ms per run")
+        r = res["lmpc"]
+        print(f"LMPC: median {r['median_ms']:.3f} ms, p90 {r['p90_ms']:.3f} ms, "
+              f"max {r['max_ms']:.2f} ms over {r['count']} solves")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

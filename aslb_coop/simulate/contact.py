@@ -26,15 +26,36 @@ class FootContact:
     fdir: np.ndarray = field(default_factory=lambda: np.zeros(3))
     touchdown: np.ndarray = field(default_factory=lambda: np.zeros(3))
     stance_slip: float = 0.0
+    free_steps: int = 0
+    in_stance: bool = False
+    history: list[float] = field(default_factory=list)
 
     def make_stick(self, p: np.ndarray, ground_z: float) -> None:
         self.mode = STICK
         self.anchor = np.array([p[0], p[1], ground_z])
 
     def start_stance(self, p: np.ndarray, ground_z: float) -> None:
+        """A new stance (touchdown): the previous one's slip goes to ``history``."""
+        if self.in_stance:
+            self.history.append(self.stance_slip)
         self.make_stick(p, ground_z)
         self.touchdown = self.anchor.copy()
         self.stance_slip = 0.0
+        self.in_stance = True
+        self.free_steps = 0
+
+    def recontact(self, p: np.ndarray, ground_z: float, steps_same_stance: int) -> None:
+        """Back on the ground: the same stance if it left less than ``steps_same_stance`` steps
+        ago (a bounce or rocking, not a step), else a new one."""
+        if self.in_stance and self.free_steps < steps_same_stance:
+            self.make_stick(p, ground_z)
+            self.free_steps = 0
+        else:
+            self.start_stance(p, ground_z)
+
+    def slips(self) -> list[float]:
+        """Slip [m] of every stance so far (the current one included)."""
+        return self.history + ([self.stance_slip] if self.in_stance else [])
 
 
 @dataclass

@@ -39,7 +39,10 @@ from aslb_coop.simulate.model import SimModel, evaluate, evaluate_positions
 
 @dataclass
 class SimSettings:
-    """Integrator settings. h [s]; Baumgarte kp [1/s^2], kd [1/s]; mu [-]; slip_eps [m/s]."""
+    """Integrator settings. h [s]; Baumgarte kp [1/s^2], kd [1/s]; mu [-]; slip_eps [m/s];
+    a free foot at the ground (gap <= gap_tol [m]) approaching faster than v_impact [m/s] lands
+    with an impact, slower it rests (acceleration-level active set); a foot back on the ground
+    within same_stance_s [s] of leaving it continues the same stance (rocking, not a step)."""
 
     h: float = 1e-3
     baumgarte_kp: float = 400.0
@@ -47,6 +50,9 @@ class SimSettings:
     mu: float = 0.7
     slip_eps: float = 1e-4
     proj_tol: float = 1e-11
+    v_impact: float = 1e-3
+    gap_tol: float = 1e-6
+    same_stance_s: float = 0.02
     proj_iter: int = 6
     active_set_iter: int = 8
 
@@ -180,11 +186,20 @@ def step(sim: SimModel, q, v, tau, contacts: dict[str, FootContact], s: SimSetti
     info = StepInfo()
     pos = evaluate_positions(sim, q)
     M, J_cl, err_cl, J_foot, p_foot = pos
-    landing = [leg for leg, c in contacts.items()
-               if c.mode == FREE and p_foot[leg][2] <= sim.ground_z and (J_foot[leg] @ v)[2] < 0]
+    landing = []
+    same = max(1, int(round(s.same_stance_s / s.h)))
+    for leg, c in contacts.items():
+        if c.mode != FREE:
+            continue
+        c.free_steps += 1
+        gap, vz = p_foot[leg][2] - sim.ground_z, (J_foot[leg] @ v)[2]
+        if gap <= 0.0 and vz < -s.v_impact:
+            landing.append(leg)
+            c.recontact(p_foot[leg], sim.ground_z, same)
+        elif gap <= s.gap_tol and vz <= s.v_impact:
+            c.recontact(p_foot[leg], sim.ground_z, same)   # resting: no impact, the
+            # acceleration-level active set decides (it lifts again if N would be < 0)
     if landing:
-        for leg in landing:
-            contacts[leg].start_stance(p_foot[leg], sim.ground_z)
         Mf = _chol(M)
         cl = closure_blocks(J_cl, None, err_cl, v, s, "vel")
         for b in cl:

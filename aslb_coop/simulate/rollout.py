@@ -92,8 +92,8 @@ def rollout(plan_src, control: str = "ff+pd", *, config: RolloutConfig | None = 
     fn_total = np.full(n_steps, np.nan)
     fn_stance = np.full(n_steps, np.nan)
     slips: list[float] = []
-    touchdowns, res_max, fell, reason, n_done = 0, 0.0, False, "", 0
-    prev_mode = {leg: c.mode for leg, c in contacts.items()}
+    res_max, fell, reason, n_done = 0.0, False, "", 0
+    initial_stances = sum(int(c.in_stance) for c in contacts.values())
     leg_of = {2: "right", 3: "left"}
     gains = ctrl.pd_gains()
     if cfg.torque_limit is None:
@@ -117,12 +117,6 @@ def rollout(plan_src, control: str = "ff+pd", *, config: RolloutConfig | None = 
         except CoopError as err:
             fell, reason = True, f"solver: {err}"
             break
-        if info.impulses:
-            touchdowns += sum(1 for leg in info.impulses if prev_mode[leg] == FREE)
-        for leg, c in contacts.items():
-            if prev_mode[leg] != FREE and c.mode == FREE:
-                slips.append(c.stance_slip)
-            prev_mode[leg] = c.mode
         res_max = max(res_max, info.closure_residual)
         if info.assist is not None:
             assist_log.append(info.assist if info.assist.size == 6 else np.r_[0, 0, 0, info.assist])
@@ -146,8 +140,8 @@ def rollout(plan_src, control: str = "ff+pd", *, config: RolloutConfig | None = 
             break
         q, v = q_next, v_next
     for c in contacts.values():
-        if c.mode != FREE:
-            slips.append(c.stance_slip)
+        slips.extend(c.slips())
+    touchdowns = len(slips) - initial_stances
     arrays = _arrays(log, sim.nq, legs)
     res = summarise(plan, ctrl, cfg.h, s.mu, u_all[:n_done], fn_total[:n_done],
                     fn_stance[:n_done], slips, touchdowns, res_max, fell, reason, arrays, legs)

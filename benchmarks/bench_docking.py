@@ -57,7 +57,7 @@ def bench(solvers: list[str], repeat: int) -> dict:
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--solvers", default="ipopt,sqpmethod")
+    ap.add_argument("--solvers", default="ipopt,sqpmethod,gn-proxqp")
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--json", action="store_true")
     a = ap.parse_args()

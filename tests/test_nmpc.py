@@ -61,3 +61,17 @@ def test_ipopt_and_sqp_agree():
 def test_unknown_solver():
     with pytest.raises(ScenarioError):
         Nmpc(QP, NmpcConfig(solver="nope"))
+
+
+def test_condensed_gauss_newton_matches_ipopt():
+    x0 = np.zeros(12)
+    x0[2] = -1.0
+    a = Nmpc(QP, NmpcConfig(solver="ipopt")).solve(x0, _ref())
+    b = Nmpc(QP, NmpcConfig(solver="gn-proxqp", gn_iters=30)).solve(x0, _ref())
+    assert b.ok, b.status
+    np.testing.assert_allclose(b.x_plan, a.x_plan, atol=1e-5)
+    np.testing.assert_allclose(b.u_plan, a.u_plan, atol=1e-5)
+    # and its plan is an exact Euler rollout of its inputs (single shooting)
+    for k in range(10):
+        pred = b.x_plan[k] + 0.1 * models.quad_dynamics(b.x_plan[k], b.u_plan[k], QP)
+        np.testing.assert_allclose(b.x_plan[k + 1], pred, atol=1e-9)

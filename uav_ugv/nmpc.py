@@ -8,9 +8,11 @@ Constraints: X_{k+1} = X_k + dt f(X_k, U_k) (X_0 = x_c), input bounds (0 <= f <=
 |roll|, |pitch| <= tilt_max, |v| <= v_max, |w| <= w_max, z <= z_max (above the platform).
 
 Solvers (``NmpcConfig.solver``): "ipopt" (default, warm-started primal-dual), "sqpmethod"
-(CasADi SQP, QP plugin ``qpsol``, e.g. "qrqp", "osqp", "proxqp"), "fatrop", or "gn-proxqp":
-our Gauss-Newton SQP (cost is least squares) whose QPs ProxSuite solves, with CasADi-generated
-residual and constraint Jacobians -- the fast path.
+(CasADi SQP, QP plugin ``qpsol``, e.g. "qrqp", "osqp", "proxqp"), or "gn-proxqp": our condensed
+(single-shooting, 12 decision variables) Gauss-Newton SQP -- the cost is a sum of squares --
+with CasADi-generated residual and state-bound Jacobians and warm-started ProxSuite QPs, 2
+iterations per trigger by default (real-time iteration style); it converges to IPOPT's optimum.
+("fatrop" needs the interleaved x/u ordering of its structure detection: not offered.)
 """
 
 from __future__ import annotations
@@ -25,7 +27,7 @@ from .models import NUQ, NXQ, quad_casadi
 from .params import QuadParams
 from .priority import state_error_weight
 
-SOLVERS = ("ipopt", "sqpmethod", "fatrop", "gn-proxqp")
+SOLVERS = ("ipopt", "sqpmethod", "gn-proxqp")
 
 
 @dataclass
@@ -111,23 +113,18 @@ class Nmpc:
         self.lbz = np.concatenate([xl, np.tile(qp.u_min(), mu)])
         self.ubz = np.concatenate([xu, np.tile(qp.u_max(), mu)])
         if cfg.solver == "gn-proxqp":
-            self._gn_fun = ca.Function("gn", [z, p], [r, ca.jacobian(r, z), g,
-                                                      ca.jacobian(g, z)])
+            self._build_condensed(f, p)
             return
         nlp = {"x": z, "p": p, "f": 0.5 * ca.dot(r, r), "g": g}
         if cfg.solver == "ipopt":
             opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
                     "ipopt.max_iter": cfg.max_iter, "ipopt.warm_start_init_point": "yes",
                     "ipopt.mu_init": 1e-3, "ipopt.tol": 1e-6, "ipopt.acceptable_tol": 1e-4}
-        elif cfg.solver == "sqpmethod":
+        else:  # sqpmethod
             opts = {"qpsol": cfg.qpsol, "print_time": False, "print_header": False,
                     "print_iteration": False, "print_status": False, "max_iter": cfg.max_iter,
                     "qpsol_options": {"print_iter": False, "print_header": False}
                     if cfg.qpsol == "qrqp" else {}, "error_on_fail": False}
-        else:  # fatrop
-            opts = {"print_time": False, "structure_detection": "auto",
-                    "equality": [True] * self.ng,
-                    "fatrop.print_level": 0, "error_on_fail": False}
         self._solver = ca.nlpsol("nmpc", cfg.solver, nlp, opts)
 
     # ------------------------------------------------------------------ solve
@@ -184,27 +181,70 @@ class Nmpc:
         us = np.repeat(us[-1:], mu, axis=0)
         return np.concatenate([xs.ravel(), us.ravel()])
 
+    def _build_condensed(self, f: ca.Function, p: ca.SX) -> None:
+        """Single-shooting (condensed) residuals r(U), bounded states h(U) and Jacobians."""
+        cfg, qp = self.cfg, self.qp
+        m, mu, dt = cfg.horizon, cfg.control_horizon, cfg.dt
+        u = ca.SX.sym("U", NUQ, mu)
+        x_c = p[:NXQ]
+        xref = ca.reshape(p[NXQ:], NXQ, m)
+        lw = np.linalg.cholesky(self.w + 1e-12 * np.eye(NXQ)).T
+        res, hs, xs = [], [], []
+        x = x_c
+        bounded = [2, 3, 4, 5, 6, 7, 9, 10, 11]  # z, v, roll, pitch, w
+        for k in range(m):
+            uk = u[:, min(k, mu - 1)]
+            x = x + dt * f(x, uk, ca.DM.zeros(3))
+            xs.append(x)
+            res += [ca.mtimes(ca.DM(lw), x - xref[:, k]), np.sqrt(cfg.q) * (x - x_c),
+                    np.sqrt(cfg.r) * (uk - self.u_hover)]
+            hs.append(x[bounded])
+        uv = ca.vec(u)
+        r, h = ca.vertcat(*res), ca.vertcat(*hs)
+        self._cond = ca.Function("cond", [uv, p], [r, ca.jacobian(r, uv), h,
+                                                   ca.jacobian(h, uv), ca.vertcat(*xs)])
+        self._h_lb = np.tile(self.lbz[bounded], m)
+        self._h_ub = np.tile(self.ubz[bounded], m)
+        self._u_lb = np.tile(qp.u_min(), mu)
+        self._u_ub = np.tile(qp.u_max(), mu)
+        self._gn_qp = None
+
     def _gauss_newton(self, z: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, bool, str]:
-        """Gauss-Newton SQP: min |r + J dz|^2 s.t. g + G dz = 0, bounds; QPs by ProxSuite."""
+        """Condensed Gauss-Newton SQP on U (Mu x 4): QP min |r + J dU|^2 + reg |dU|^2 subject to
+        the linearised state bounds and the input box, solved by ProxSuite (warm-started)."""
         import proxsuite
 
+        m = self.cfg.horizon
+        uv = z[NXQ * m:].copy()
+        nu = uv.size
+        status = "ok"
         for it in range(self.cfg.gn_iters):
-            r, jr, g, jg = (np.array(v) for v in self._gn_fun(z, p))
-            r, g = r.ravel(), g.ravel()
-            h = jr.T @ jr + 1e-8 * np.eye(self.nz)
-            q = jr.T @ r
-            qp = proxsuite.proxqp.dense.QP(self.nz, self.ng, 0, True)
-            qp.settings.eps_abs = 1e-7
-            qp.settings.verbose = False
-            lb = np.maximum(self.lbz - z, -1e20)
-            ub = np.minimum(self.ubz - z, 1e20)
-            qp.init(h, q, jg, -g, None, None, None, lb, ub)
-            qp.solve()
-            dz = np.asarray(qp.results.x)
+            r, jr, h, jh, _ = (v.full() for v in self._cond.call([uv, p]))
+            r, h = r.ravel(), h.ravel()
+            hq = jr.T @ jr + 1e-6 * np.eye(nu)
+            gq = jr.T @ r
+            lo = np.maximum(self._h_lb - h, -1e20)
+            hi = np.minimum(self._h_ub - h, 1e20)
+            lb, ub = self._u_lb - uv, self._u_ub - uv
+            qp = self._gn_qp
+            if qp is None:
+                qp = proxsuite.proxqp.dense.QP(nu, 0, h.size, True)
+                qp.settings.eps_abs = 1e-6
+                qp.settings.verbose = False
+                qp.init(hq, gq, None, None, jh, lo, hi, lb, ub)
+                qp.solve()
+                qp.settings.initial_guess = (
+                    proxsuite.proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT)
+                self._gn_qp = qp
+            else:
+                qp.update(hq, gq, None, None, jh, lo, hi, lb, ub)
+                qp.solve()
+            du = np.asarray(qp.results.x)
             status = str(qp.results.info.status).split(".")[-1]
-            if not np.all(np.isfinite(dz)) or "SOLVED" not in status.upper():
+            if not np.all(np.isfinite(du)) or "SOLVED" not in status.upper():
                 return z, False, f"gn qp {status} at iteration {it}"
-            z = z + dz
-            if np.linalg.norm(dz) < 1e-6:
+            uv = uv + du
+            if np.linalg.norm(du) < 1e-5:
                 break
-        return z, True, "ok"
+        xs = self._cond.call([uv, p])[4].full().ravel()
+        return np.concatenate([xs, uv]), True, status

@@ -2,7 +2,7 @@
 
 Keys used: ``t`` (K,) [s], ``q_tree`` (K, nq), ``q_active`` (K, 6) [rad], ``torques`` (K, 6)
 [N m], ``body_velocity`` (K, 3) [m/s, F_B], ``contact_leg`` (K,) (2 right, 3 left); optional
-``mu``, ``config`` (JSON with ``mu``), ``contact_force`` (K, 3) [N, F_B]; ``sim_*`` keys ignored.
+``mu``, ``config_json`` (JSON with ``mu``), ``contact_force`` (K, 3) [N, F_B]; ``sim_*`` ignored.
 """
 
 from __future__ import annotations
@@ -88,11 +88,12 @@ def load_plan(src) -> WalkPlan:
         if not np.all(np.isfinite(a)):
             raise InputError(f"walk plan '{k}' contains NaN or inf")
     mu = _get(src, "mu")
-    if mu is None and _get(src, "config") is not None:
-        try:
-            mu = json.loads(str(np.asarray(_get(src, "config")))).get("mu")
-        except (ValueError, AttributeError):
-            mu = None
+    for key in ("config_json", "config"):
+        if mu is None and _get(src, key) is not None:
+            try:
+                mu = json.loads(str(np.asarray(_get(src, key)))).get("mu")
+            except (ValueError, AttributeError):
+                mu = None
     fc = _get(src, "contact_force")
     fc = None if fc is None else np.asarray(fc, dtype=float)
     if fc is not None and (fc.shape != (K, 3) or not np.all(np.isfinite(fc))):

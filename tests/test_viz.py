@@ -267,6 +267,19 @@ def test_dock_ned_to_zup(tmp_path):
     cmds2 = page_commands(build_dock_scene(load_dock(synth_dock(tmp_path / "d2.npz",
                                                                 switch=None))).html())
     assert not [c for c in cmds2 if c["path"] == "/meshcat/switch"]
+    paths = [c["path"] for c in cmds2 if c["type"] == "set_object" and "/paths/quad" in c["path"]]
+    assert paths == ["/meshcat/paths/quad_lmpc_0"]  # LMPC throughout
+
+
+def test_dock_phases():
+    from uav_ugv.viz import lmpc_only, phase_runs
+
+    t = np.arange(6.0)
+    assert lmpc_only({"t": t, "mode": np.array([0, 0, 1, 1, 0, 1], np.int8)}).tolist() == [
+        False, False, True, True, False, True]
+    assert lmpc_only({"t": t, "switch_time": np.array(2.5)}).tolist() == [False] * 3 + [True] * 3
+    assert lmpc_only({"t": t, "mode": np.array(["nmpc"] * 2 + ["lmpc"] * 4)}).sum() == 4
+    assert phase_runs(np.array([0, 0, 1, 1, 0])) == [(0, 2, False), (2, 4, True), (4, 4, False)]
 
 
 # ----------------------------------------------------------------------------- CLI

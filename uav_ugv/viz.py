@@ -30,6 +30,7 @@ LMPC_COLOUR = 0x911EB4
 ROVER_PATH_COLOUR = 0x2E7D32
 DOCK_COLOUR = 0xE6194B
 SWITCH_COLOUR = 0xFFD700
+BEACON_SCENE_M = 5.0
 FLIP = np.diag([1.0, -1.0, -1.0])  # Rx(pi): NED <-> z-up
 
 
@@ -70,6 +71,32 @@ def switch_time(z: dict[str, np.ndarray]) -> float | None:
     return s
 
 
+def lmpc_only(z: dict[str, np.ndarray]) -> np.ndarray:
+    """Per sample: True where the LMPC runs alone (``mode`` 1 or 'lmpc...'), False where the
+    NMPC plans and the LMPC tracks (``mode`` 0 or 'nmpc...'); without ``mode``, from
+    ``switch_time`` (LMPC alone from the switch on, throughout if there is none)."""
+    t = z["t"]
+    mode = z.get("mode")
+    if mode is not None and mode.shape == t.shape:
+        if mode.dtype.kind in "iub":
+            return mode.astype(int) == 1
+        if mode.dtype.kind in "US":
+            return np.char.startswith(np.char.lower(mode.astype(str)), "l")
+    ts = switch_time(z)
+    return np.ones(t.shape, bool) if ts is None else t >= ts
+
+
+def phase_runs(flags: np.ndarray) -> list[tuple[int, int, bool]]:
+    """Maximal runs (start, stop inclusive, flag) of equal ``flags``; adjacent runs share their
+    boundary sample so the drawn polyline has no gap."""
+    runs, start = [], 0
+    for k in range(1, len(flags) + 1):
+        if k == len(flags) or flags[k] != flags[start]:
+            runs.append((start, min(k, len(flags) - 1), bool(flags[start])))
+            start = k
+    return runs
+
+
 def _body(vis, urdf: Path, root: str, colour: int):
     import pinocchio as pin
 
@@ -103,14 +130,19 @@ def build_dock_scene(z: dict[str, np.ndarray], title: str = "UAV-UGV docking", s
     dock_up = ned_to_up(z["dock_point"])
     ts = switch_time(z)
     k_sw = int(np.searchsorted(t, ts)) if ts is not None else len(t)
-    line(vis, "paths/quad_nmpc", quad_up[: k_sw + 1], NMPC_COLOUR, 3)
-    line(vis, "paths/quad_lmpc", quad_up[k_sw:], LMPC_COLOUR, 3)
+    for n, (a, b, alone) in enumerate(phase_runs(lmpc_only(z))):
+        line(vis, f"paths/quad_{'lmpc' if alone else 'nmpc'}_{n}", quad_up[a: b + 1],
+             LMPC_COLOUR if alone else NMPC_COLOUR, 3)
     line(vis, "paths/rover", rover_up, ROVER_PATH_COLOUR, 3)
     line(vis, "paths/dock_point", dock_up, DOCK_COLOUR, 1)
     allp = np.vstack([quad_up, rover_up, dock_up])
     size = float(max(np.max(allp.max(axis=0) - allp.min(axis=0)), 1.0))
     r_mark = 0.02 * size + 0.03
-    sphere(vis, "dock_marker", dock_up[0], r_mark, DOCK_COLOUR, on_top=True)
+    sphere(vis, "dock_marker", dock_up[0], 0.5 * r_mark, DOCK_COLOUR, on_top=True)
+    beacons = size > BEACON_SCENE_M  # bodies would be a few pixels: mark them too
+    if beacons:
+        sphere(vis, "beacons/quad", quad_up[0], 0.8 * r_mark, QUAD_COLOUR, on_top=True)
+        sphere(vis, "beacons/rover", rover_up[0], 0.8 * r_mark, ROVER_COLOUR, on_top=True)
     if ts is not None:
         sphere(vis, "switch", quad_up[min(k_sw, len(t) - 1)], 1.5 * r_mark, SWITCH_COLOUR,
                on_top=True)
@@ -124,12 +156,21 @@ def build_dock_scene(z: dict[str, np.ndarray], title: str = "UAV-UGV docking", s
             T = np.eye(4)
             T[:3, 3] = dock_up[k]
             frame["dock_marker"].set_transform(T)
+            if beacons:
+                T = np.eye(4)
+                T[:3, 3] = quad_up[k]
+                frame["beacons/quad"].set_transform(T)
+                T = np.eye(4)
+                T[:3, 3] = rover_up[k]
+                frame["beacons/rover"].set_transform(T)
     frame_scene(vis, allp.min(axis=0), allp.max(axis=0))
     vis.set_animation(anim, play=True, repetitions=LOOP_REPETITIONS)
     scene.legend = [("quadcopter", QUAD_COLOUR), ("rover", ROVER_COLOUR),
                     ("quadcopter path, NMPC + LMPC", NMPC_COLOUR),
                     ("quadcopter path, LMPC only", LMPC_COLOUR),
                     ("rover path", ROVER_PATH_COLOUR), ("docking point", DOCK_COLOUR)]
+    if beacons:
+        scene.notes.append("scene > 5 m: bodies also marked by spheres (drawn on top)")
     if ts is not None:
         scene.legend.append((f"NMPC -> LMPC switch at t = {ts:.2f} s", SWITCH_COLOUR))
     else:

@@ -249,6 +249,7 @@ class Scene:
             self.server = None
 
 
+GRID_SIZE_M = 10.0  # meshcat's default ground grid (10 m x 10 m, centred on the origin)
 BACKDROP_TOP = [1.0, 1.0, 1.0]
 BACKDROP_BOTTOM = [0.80, 0.81, 0.83]
 
@@ -287,6 +288,8 @@ def frame_scene(vis: Any, lo: np.ndarray, hi: np.ndarray, root: str = "/meshcat"
     T[:3, 3] = shift
     vis[root].set_transform(T)
     size = float(max(np.max(hi - lo), 0.2))
-    d = 1.0 * size + 0.2
+    k = max(1.0, 1.2 * size / GRID_SIZE_M)  # ground grid under all the content
+    vis["/Grid"].set_transform(np.diag([k, k, 1.0, 1.0]))
+    d = 0.8 * size + 0.25
     set_camera(vis, np.array([0.9 * d, 0.9 * d, 0.55 * d + centre[2]]))
     return shift

@@ -108,9 +108,9 @@ def test_agent_colours_follow_split(bolt_view):
     model = load_model("bolt")
     split = split_model(model)
     owner = av.joint_owner(model, split)
-    geom, source = visual_geometry(model, None if bolt_view.geometry != "meshes" else
+    geom, source = visual_geometry(model, None if bolt_view.geometry != "urdf" else
                                    __import__("aslb_coop.robots").robots.resolve_urdf("bolt"))
-    assert source == bolt_view.geometry == "meshes"
+    assert source == bolt_view.geometry == "urdf"
     cmds = page_commands(bolt_view.scene.html())
     assert cmds[-1]["options"]["repetitions"] == LOOP_REPETITIONS  # the page loops
     colour_of = {}

@@ -6,7 +6,8 @@ of ``j``'s agent.  Each cut carries two graph nodes (parent side, child side) th
 the cut joint's placement (like nodes 1/3 and 2/4 of the paper's Fig. 5): they are drawn as one
 gold sphere, on top of the meshes (no depth test), moving with the parent body.  The page
 animates a slow joint-space sway (each joint ``q_j = q0_j + A sin(2 pi t / T + phi_j)``
-within its limits) so the agents' boundaries show.
+within its limits) so the agents' boundaries show; the ASLB instead steps in place with its
+5R loops closed (feet targets -> inverse kinematics -> passive angles).
 """
 
 from __future__ import annotations
@@ -34,7 +35,7 @@ class AgentsView:
     colours: list[int]
     nodes: list[list[int]]
     cuts: list[str]
-    geometry: str  # "meshes" or "primitives"
+    geometry: str  # "urdf" (the URDF visuals) or "primitives" (built from the model)
     scene: Scene
 
 
@@ -95,6 +96,30 @@ def standing_q(model: Any) -> np.ndarray:
     return q
 
 
+def is_aslb(model: Any) -> bool:
+    """Whether ``model`` is urdf/aslb.urdf's tree (5R legs with passive theta2/theta4)."""
+    return all(model.existJointName(f"{leg}_theta{k}") for leg in ("right", "left")
+               for k in range(5))
+
+
+def aslb_posture(model: Any, t: float | None) -> np.ndarray:
+    """ASLB standing (``t=None``) or stepping in place at time ``t`` [s]: feet at the paper's
+    r2(0), r3(0) [m, F_B] (plus a swing offset), active angles by inverse kinematics, passive
+    angles closing both 5R loops, base at ``nominal_base_placement()``."""
+    from ..aslb_params import INITIAL_FEET, nominal_base_placement
+    from ..kinematics import inverse_kinematics, tree_configuration
+
+    base = nominal_base_placement()
+    th = {}
+    for leg, phase in (("right", 0.0), ("left", np.pi)):
+        r = np.array(INITIAL_FEET[leg], float)
+        if t is not None:
+            w = 2 * np.pi * t / SWAY_PERIOD_S + phase
+            r = r + np.array([0.04 * np.sin(w), 0.03 * max(0.0, np.sin(w)), 0.0])
+        th[leg] = inverse_kinematics(r, leg)
+    return tree_configuration(base, th["right"], th["left"], model)
+
+
 def build_agents_view(robot: str, cuts: list[str] | None = None, fixed_base: bool | None = None,
                       scene: Scene | None = None, duration_s: float = 2 * SWAY_PERIOD_S
                       ) -> AgentsView:
@@ -114,7 +139,8 @@ def build_agents_view(robot: str, cuts: list[str] | None = None, fixed_base: boo
     if scene is None:
         scene = Scene.offline(title=f"{loaded.name}: {len(names)} agents")
     layer = RobotLayer(scene.vis, model, geom, "robot", colours)
-    q0 = standing_q(model)
+    aslb = is_aslb(model)
+    q0 = aslb_posture(model, None) if aslb else standing_q(model)
     layer.display(q0)
     pts = np.array([T[:3, 3] for T in layer.placements(q0).values()])
     r_node = 0.045 * robot_scale(model)
@@ -125,7 +151,8 @@ def build_agents_view(robot: str, cuts: list[str] | None = None, fixed_base: boo
     anim = ma.Animation(default_framerate=FPS)
     for i in range(int(duration_s * FPS) + 1):
         with anim.at_frame(scene.vis, i) as frame:
-            layer.record(frame, sway(model, q0, i / FPS))
+            layer.record(frame, aslb_posture(model, i / FPS) if aslb else
+                         sway(model, q0, i / FPS))
             for cut in split.cuts:
                 frame[_node_path(cut)].set_transform(node_placement(model, layer.data, cut))
     scene.vis.set_animation(anim, play=True, repetitions=LOOP_REPETITIONS)
@@ -134,6 +161,7 @@ def build_agents_view(robot: str, cuts: list[str] | None = None, fixed_base: boo
                      agent_colour(k)) for k, n in enumerate(names)]
     scene.legend.append(("graph nodes (pairs coincide at each cut)", NODE_COLOUR))
     scene.notes = [f"cuts: {', '.join(c.joint for c in split.cuts) or 'none'}",
-                   f"geometry: {source}"]
+                   "geometry: " + ("URDF visuals" if source == "urdf" else
+                                   "primitives from the model")]
     return AgentsView(loaded.name, names, [agent_colour(k) for k in range(len(names))], nodes,
                       [c.joint for c in split.cuts], source, scene)

@@ -99,7 +99,7 @@ def primitive_geometry(model: Any) -> Any:
 
 
 def visual_geometry(model: Any, urdf_path: Path | None) -> tuple[Any, str]:
-    """(GeometryModel, "meshes"|"primitives"): the URDF visuals if they all load."""
+    """(GeometryModel, "urdf"|"primitives"): the URDF visuals if they all load."""
     import pinocchio as pin
 
     if urdf_path is not None:
@@ -109,7 +109,7 @@ def visual_geometry(model: Any, urdf_path: Path | None) -> tuple[Any, str]:
                 gm = pin.buildGeomFromUrdf(model, str(urdf_path), pin.GeometryType.VISUAL,
                                            package_dirs=mesh_dirs(Path(urdf_path)))
             if gm.ngeoms > 0:
-                return gm, "meshes"
+                return gm, "urdf"
         except (RuntimeError, ValueError, OSError):
             pass
     return primitive_geometry(model), "primitives"

@@ -34,7 +34,7 @@ def _unicycle_truth(x0: np.ndarray, tau: float) -> np.ndarray:
 @pytest.mark.parametrize("kw", [
     {"delay_s": -0.1}, {"loss_prob": 1.0}, {"loss_prob": -0.01}, {"noise_sigma": -1},
     {"wind_n": float("nan")}, {"rover_accel": -1}, {"rover_yaw_rate": 5.0}, {"seed": -3},
-    {"seed": 1.5}, {"delay_s": "abc"}, {"delay_s": 11.0},
+    {"seed": 1.5}, {"delay_s": "abc"}, {"delay_s": 11.0}, {"predict": "yes"},
 ])
 def test_fault_config_rejects_bad_values(kw):
     with pytest.raises(ScenarioError):
@@ -45,7 +45,7 @@ def test_fault_config_roundtrip_and_nominal():
     f = FaultConfig(delay_s=0.1, loss_prob=0.2, noise_sigma=0.01, wind_n=1, seed=7)
     d = f.to_dict()
     assert d == {"delay_s": 0.1, "loss_prob": 0.2, "noise_sigma": 0.01, "wind_n": 1.0,
-                 "rover_accel": 0.0, "rover_yaw_rate": 0.0, "seed": 7}
+                 "rover_accel": 0.0, "rover_yaw_rate": 0.0, "seed": 7, "predict": True}
     assert FaultConfig.from_dict(d) == f
     assert not f.nominal and FaultConfig(seed=4).nominal
     with pytest.raises(ScenarioError):
@@ -117,6 +117,12 @@ def test_channel_prediction_removes_delay_for_constant_velocity():
     err = max(np.max(np.abs(est - x)) for x, est, _ in rows)
     assert err < 1e-9
     assert max(age for *_, age in rows) > 0.3  # losses made the estimate older than the delay
+    # without prediction the estimate lags by exactly (age x speed) along the path
+    f_hold = FaultConfig(delay_s=0.3, loss_prob=0.4, seed=3, predict=False)
+    chan = NeighbourChannel(dt, f_hold, fault_rngs(f_hold.seed)["channel"])
+    x0 = np.array([3.0, -1.0, 0.4, 0.8, 0.0])
+    for x, est, age in _drive(chan, x0, dt, 200)[1:]:
+        assert np.linalg.norm(x[:2] - est[:2]) == pytest.approx(0.8 * age, abs=1e-9)
 
 
 def test_channel_loss_statistics():

@@ -66,6 +66,8 @@ class FaultConfig:
     (scaled per component by ``QUAD_NOISE_SCALE`` / ``ROVER_NOISE_SCALE``).  wind_n [N]: bound on
     the gust force on the quad.  rover_accel [m/s^2]: magnitude of the rover's speed changes.
     rover_yaw_rate [rad/s]: magnitude of the rover's turns.  seed: seed of every fault stream.
+    predict: the receiver predicts the rover forward from the newest message (default); False
+    holds the newest message as it is (zero-order hold, for comparison).
     """
 
     delay_s: float = 0.0
@@ -75,6 +77,7 @@ class FaultConfig:
     rover_accel: float = 0.0
     rover_yaw_rate: float = 0.0
     seed: int = 0
+    predict: bool = True
 
     def __post_init__(self) -> None:
         for name in ("delay_s", "loss_prob", "noise_sigma", "wind_n", "rover_accel",
@@ -101,12 +104,15 @@ class FaultConfig:
         if self.seed < 0:
             raise ScenarioError(f"fault seed must be >= 0, got {self.seed}")
         object.__setattr__(self, "seed", int(self.seed))
+        if not isinstance(self.predict, (bool, np.bool_)):
+            raise ScenarioError(f"fault predict must be a boolean, got {self.predict!r}")
+        object.__setattr__(self, "predict", bool(self.predict))
 
     @property
     def nominal(self) -> bool:
         """True when no fault is active (the seed does not matter then)."""
         d = self.to_dict()
-        d.pop("seed")
+        d.pop("seed"), d.pop("predict")
         return all(v == 0.0 for v in d.values())
 
     def to_dict(self) -> dict:
@@ -160,8 +166,9 @@ class NeighbourChannel:
     ``send(t, x)`` stamps the message with ``t``; it is lost with probability ``loss_prob`` (one
     uniform draw per send) or arrives at ``t + delay_s``.  ``receive(t)`` delivers every arrived
     message, keeps the newest stamp, and returns that state predicted forward to ``t`` with
-    ``predict_rover``.  The very first message is the mission prior (the quad knows where the
-    rover starts): it is never lost and is available immediately, unless ``prior`` is given.
+    ``predict_rover`` (or as it is when ``faults.predict`` is False).  The very first message
+    is the mission prior (the quad knows where the rover starts): it is never lost and is
+    available immediately, unless ``prior`` is given.
 
     Counters: ``sent``, ``lost``, ``delivered``; ``age`` [s] = t - stamp of the last
     ``receive``.  ``dt`` [s] is the sim period (used only for validation and ``max_age_steps``).
@@ -205,7 +212,7 @@ class NeighbourChannel:
             raise ScenarioError("neighbour channel: receive() before any send()")
         stamp, x = self._last
         self.age = max(0.0, float(t) - stamp)
-        return predict_rover(x, self.age)
+        return predict_rover(x, self.age) if self.faults.predict else x.copy()
 
     @property
     def max_age_steps(self) -> int:

@@ -14,7 +14,7 @@ from .sweep import RESULT_COLUMNS
 INPUT_COLUMNS = [
     "index", "quad_x0", "quad_y0", "quad_z0", "rover_x0", "rover_y0", "rover_psi0",
     "rover_speed", "rover_yaw_rate", "start_distance_m", "duration_s", "delay_s", "loss_prob",
-    "noise_sigma", "wind_n", "rover_accel", "rover_turn_rate", "fault_seed",
+    "noise_sigma", "wind_n", "rover_accel", "rover_turn_rate", "fault_seed", "predict",
 ]
 COLUMNS = INPUT_COLUMNS + RESULT_COLUMNS
 #: docking tolerance of issue 4: |ex|, |ey| <= 2 cm, |ez| <= 1 cm

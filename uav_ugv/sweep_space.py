@@ -69,9 +69,11 @@ class FaultSpace:
     """Distribution of the fault levels over a sweep (default: all zero, the nominal sweep)."""
 
     levels: dict[str, LevelSpec] = field(default_factory=dict)  # FaultConfig field -> spec
+    predict: bool = True  # FaultConfig.predict of every scenario
 
     @classmethod
-    def parse(cls, items: dict[str, str | None], faults_text: str | None = None) -> FaultSpace:
+    def parse(cls, items: dict[str, str | None], faults_text: str | None = None,
+              predict: bool = True) -> FaultSpace:
         """From flag values {"delay": "0:0.3", ...} plus ``--faults "delay=0:0.3 loss=0,0.5"``."""
         merged: dict[str, str] = {}
         for tok in (faults_text or "").replace(";", " ").split():
@@ -83,20 +85,21 @@ class FaultSpace:
         levels = {}
         for key, text in merged.items():
             name = FAULT_KEYS.get(key, key.replace("-", "_"))
-            if name not in FaultConfig.__dataclass_fields__ or name == "seed":
+            if name not in FaultConfig.__dataclass_fields__ or name in ("seed", "predict"):
                 raise ScenarioError(f"unknown fault '{key}' (choices: {', '.join(FAULT_KEYS)})")
             spec = LevelSpec.parse(text, f"--{key}")
             lo, hi = spec.extremes
             FaultConfig(**{name: lo}), FaultConfig(**{name: hi})  # validates the range
             levels[name] = spec
-        return cls(levels)
+        return cls(levels, bool(predict))
 
     def sample(self, rng: np.random.Generator, seed: int) -> FaultConfig:
         kw = {name: spec.sample(rng) for name, spec in sorted(self.levels.items())}
-        return FaultConfig(seed=seed, **kw)
+        return FaultConfig(seed=seed, predict=self.predict, **kw)
 
     def describe(self) -> dict[str, str]:
-        return {name: str(spec) for name, spec in sorted(self.levels.items())}
+        d = {name: str(spec) for name, spec in sorted(self.levels.items())}
+        return d if self.predict else d | {"predict": "false"}
 
 
 @dataclass(frozen=True)
@@ -128,7 +131,7 @@ class ScenarioSpec:
             "start_distance_m": self.start_distance_m, "duration_s": self.duration_s,
             "delay_s": f.delay_s, "loss_prob": f.loss_prob, "noise_sigma": f.noise_sigma,
             "wind_n": f.wind_n, "rover_accel": f.rover_accel,
-            "rover_turn_rate": f.rover_yaw_rate, "fault_seed": f.seed,
+            "rover_turn_rate": f.rover_yaw_rate, "fault_seed": f.seed, "predict": f.predict,
         }
 
     def to_dict(self) -> dict:

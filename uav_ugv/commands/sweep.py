@@ -42,6 +42,8 @@ def configure(p: argparse.ArgumentParser) -> None:
         g.add_argument(f"--{name}", metavar="SPEC", help=help_)
     g.add_argument("--faults", metavar="'NAME=SPEC ...'",
                    help="all levels in one string, e.g. 'delay=0,0.1,0.2,0.3 loss=0:0.5'")
+    g.add_argument("--no-predict", action="store_true",
+                   help="hold the newest rover message instead of predicting it forward")
     s = p.add_argument_group("random starts")
     s.add_argument("--max-range", type=float, default=20.0, help="max start distance [m] (20)")
     s.add_argument("--max-speed", type=float, default=1.0, help="max rover speed [m/s] (1)")
@@ -77,7 +79,7 @@ def run(args: argparse.Namespace) -> int:
     if args.max_range < 1.0:
         raise ScenarioError(f"--max-range must be >= 1 m, got {args.max_range}")
     space = FaultSpace.parse({n: getattr(args, n.replace("-", "_")) for n, _ in FAULT_FLAGS},
-                             args.faults)
+                             args.faults, predict=not args.no_predict)
     cfg = SamplingConfig(max_range_m=args.max_range, max_rover_speed=args.max_speed,
                          max_rover_yaw_rate=args.max_yaw_rate, duration_s=args.duration,
                          altitude_m=(1.0, min(4.0, args.max_range)))

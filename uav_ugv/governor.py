@@ -29,11 +29,12 @@ class GovernorConfig:
     e_d: float = 2.0
     hysteresis: float = 1.5
     approach_height: float = 0.9
-    hover_offset: float = 0.003
+    hover_offset: float = 0.005
     descent_tau: float = 0.6
     lmpc: LmpcConfig = field(default_factory=LmpcConfig)
     nmpc: NmpcConfig = field(default_factory=NmpcConfig)
     priorities: dict[str, int] | None = None
+    disturbance_observer: bool = True
 
 
 def wrap(a):
@@ -54,9 +55,12 @@ def predict_rover_many(x_r: np.ndarray, taus: np.ndarray) -> np.ndarray:
     return np.column_stack([px + dx, py + dy, psi + wz * taus, np.full(n, vx), np.full(n, wz)])
 
 
-def rover_to_quad_ref(xr: np.ndarray, z: float, yaw_now: float) -> np.ndarray:
+def rover_to_quad_ref(xr: np.ndarray, z: float, yaw_now: float,
+                      d_over_m: np.ndarray | None = None) -> np.ndarray:
     """Quad reference states (n, 12) over rover states (n, 5): same p_xy, v, yaw, yaw rate, at
-    height z (NED); yaw unwrapped near ``yaw_now``; roll = pitch = 0."""
+    height z (NED); yaw unwrapped near ``yaw_now``; roll/pitch the feed-forward tilt that gives
+    the rover's centripetal acceleration against the estimated external acceleration
+    ``d_over_m`` [m/s^2] (world): (f / m) C u3 = g u3 + d / m - a_ref."""
     n = xr.shape[0]
     ref = np.zeros((n, 12))
     ref[:, 0], ref[:, 1], ref[:, 2] = xr[:, 0], xr[:, 1], z
@@ -67,6 +71,11 @@ def rover_to_quad_ref(xr: np.ndarray, z: float, yaw_now: float) -> np.ndarray:
     # thrust direction C u3 ~ g u3 - a; in the heading frame Ry(pitch) Rx(roll) u3
     a_lat = xr[:, 3] * xr[:, 4]  # [m/s^2] along the body y (right) axis of the rover
     d = np.column_stack([np.zeros(n), -a_lat, np.full(n, 9.81)])
+    if d_over_m is not None:  # external acceleration, rotated into each heading frame
+        c, s_ = np.cos(ref[:, 8]), np.sin(ref[:, 8])
+        d[:, 0] += c * d_over_m[0] + s_ * d_over_m[1]
+        d[:, 1] += -s_ * d_over_m[0] + c * d_over_m[1]
+        d[:, 2] += d_over_m[2]
     d /= np.linalg.norm(d, axis=1, keepdims=True)
     ref[:, 6] = np.arcsin(-d[:, 1])
     ref[:, 7] = np.arctan2(d[:, 0], d[:, 2])
@@ -102,6 +111,31 @@ class StepInfo:
     fallback: str
 
 
+class DisturbanceObserver:
+    """External-force estimate [N] (inertial) from the velocity prediction error of eq. (60):
+    d <- d + gain (m (v_meas - v_pred) / dt), clipped to ``bound``; v_pred from the previous
+    estimate, input and d.  Gives the LMPC an integral-like action against wind."""
+
+    def __init__(self, qp: QuadParams, dt: float, gain: float = 0.05,
+                 bound: float = 6.0) -> None:
+        self.qp, self.dt, self.gain, self.bound = qp, dt, gain, bound
+        self.d = np.zeros(3)
+        self._prev: tuple[np.ndarray, np.ndarray] | None = None
+
+    def update(self, x: np.ndarray, u_applied: np.ndarray) -> np.ndarray:
+        """Feed the new state estimate and the input applied since the previous call."""
+        if self._prev is not None:
+            from .models import quad_dynamics, rk4
+
+            x0, _ = self._prev
+            pred = rk4(quad_dynamics, x0, u_applied, self.dt, self.qp, self.d)
+            r = self.qp.mass * (x[3:6] - pred[3:6]) / self.dt
+            if np.all(np.isfinite(r)):
+                self.d = np.clip(self.d + self.gain * r, -self.bound, self.bound)
+        self._prev = (np.array(x, float), np.array(u_applied, float))
+        return self.d
+
+
 class Governor:
     """Selector between NMPC+LMPC and LMPC-only tracking (Fig. 16)."""
 
@@ -117,6 +151,8 @@ class Governor:
         self.plan_x: np.ndarray | None = None
         self.next_trigger = -np.inf
         self.failures = {"nmpc": 0, "lmpc": 0}
+        self.observer = (DisturbanceObserver(qp, self.cfg.lmpc.dt)
+                         if self.cfg.disturbance_observer else None)
 
     def _shape_descent(self, ref: np.ndarray, z_now: float, taus: np.ndarray) -> None:
         """Vertical reference from the current height to the target, first order with time
@@ -138,6 +174,8 @@ class Governor:
              x_r: np.ndarray) -> tuple[np.ndarray, StepInfo]:
         """Command u [N, N m] at time t [s] from the quad estimate and the rover estimate."""
         cfg, lc = self.cfg, self.cfg.lmpc
+        d_hat = self.observer.update(x_q, u_prev) if self.observer is not None else None
+        dm = None if d_hat is None else d_hat / self.qp.mass
         e = self.distance_sq(x_q, x_r)
         if self.mode is None:
             self.mode = 0 if e > cfg.e_d else 1
@@ -153,7 +191,7 @@ class Governor:
             if t >= self.next_trigger - 1e-9:
                 nc = cfg.nmpc
                 xr_n = predict_rover_many(x_r, nc.dt * np.arange(1, nc.horizon + 1))
-                ref_n = rover_to_quad_ref(xr_n, self.z_dock - cfg.approach_height, x_q[8])
+                ref_n = rover_to_quad_ref(xr_n, self.z_dock - cfg.approach_height, x_q[8], dm)
                 sol = self.nmpc.solve(x_q, ref_n)
                 nmpc_ms = sol.solve_ms
                 self.next_trigger = t + nc.control_horizon * nc.dt
@@ -167,13 +205,14 @@ class Governor:
                 ref = np.column_stack([np.interp(t + taus, self.plan_t, self.plan_x[:, k])
                                        for k in range(12)])
             else:  # no feasible plan left: LMPC tracks the rover at the approach height
-                ref = rover_to_quad_ref(xr_pred, self.z_dock - cfg.approach_height, x_q[8])
+                ref = rover_to_quad_ref(xr_pred, self.z_dock - cfg.approach_height, x_q[8],
+                                        dm)
                 fallback = fallback or "no-plan"
-            sol_l = self.lmpc.solve(x_q, u_prev, ref, dock, cone=False)
+            sol_l = self.lmpc.solve(x_q, u_prev, ref, dock, cone=False, f_ext=d_hat)
         else:
-            ref = rover_to_quad_ref(xr_pred, self.z_dock - cfg.hover_offset, x_q[8])
+            ref = rover_to_quad_ref(xr_pred, self.z_dock - cfg.hover_offset, x_q[8], dm)
             self._shape_descent(ref, x_q[2], taus)
-            sol_l = self.lmpc.solve(x_q, u_prev, ref, dock, cone=True)
+            sol_l = self.lmpc.solve(x_q, u_prev, ref, dock, cone=True, f_ext=d_hat)
         u = sol_l.u
         if not sol_l.ok or not np.all(np.isfinite(u)):
             self.failures["lmpc"] += 1

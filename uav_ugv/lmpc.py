@@ -41,7 +41,7 @@ class ApproachConstraint:
     alpha: float = 1.5
     kappa: float = 0.5
     b: float = 0.03
-    clearance_min: float = 0.0
+    clearance_min: float = 0.002
 
 
 @dataclass
@@ -159,13 +159,18 @@ class Lmpc:
         self.retries = 0  # cold re-solves after a failed warm-started solve
 
     def solve(self, x_c: np.ndarray, u_c: np.ndarray, x_ref: np.ndarray,
-              dock: np.ndarray | None = None, cone: bool = True) -> LmpcSolution:
+              dock: np.ndarray | None = None, cone: bool = True,
+              f_ext: np.ndarray | None = None) -> LmpcSolution:
         """One LMPC step from (x_c, u_c) tracking ``x_ref`` (M, 12); ``dock`` (M, 3) the predicted
-        docking points for the approach constraint (None: no constraint)."""
+        docking points for the approach constraint (None: no constraint); ``f_ext`` [N] an
+        estimated external force on the quad (inertial), held over the horizon."""
         t0 = time.perf_counter()
         cfg, m, mu = self.cfg, self.cfg.horizon, self.cfg.control_horizon
         u_c = np.clip(u_c, self.u_min, self.u_max)
         a, b, c = discretise(self.qp, x_c, u_c, cfg.dt)
+        if f_ext is not None:
+            c = c.copy()
+            c[3:6] += cfg.dt * np.asarray(f_ext) / self.qp.mass
         g, hb = prediction(a, b, c, m, mu)
         e0 = (x_ref - x_c).ravel() - g
         # Qs (DARE) is computed at yaw 0: express p and v in the current heading frame, where

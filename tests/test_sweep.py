@@ -97,6 +97,7 @@ def test_summarise_matches_numpy(tmp_path):
     assert sum(g["n"] for g in s["by_loss"]) == 41 and len(s["by_loss"]) == 6  # binned
     assert s["within_tolerance"] == sum(within_tolerance(r) for r in rows)
     assert s["error_messages"] == ["ScenarioError: bad"]
+    assert "by_noise" not in s and "by_wind" not in s  # only varying faults get a table
     json.dumps(s, allow_nan=False)  # strict JSON: no NaN anywhere
 
     # journal round trip, row by row (what an interrupted sweep leaves behind)
@@ -279,6 +280,9 @@ def test_cli_sweep_end_to_end_processes(uav_cli, tmp_path):
     assert len({r["worker"] for r in rows}) >= 1
     assert {r["delay_s"] for r in rows} <= {0.0, 0.1}
     assert json.loads((out / "summary.json").read_text())["n"] == 3
+    md = (out / "summary.md").read_text()
+    assert f"docked {s['docked']}/3" in md and "| neighbour delay [s] |" in md
+    assert not (out / "success_vs_noise.png").exists()  # noise did not vary
     for name in ("success_vs_delay.png", "success_vs_loss.png", "specs.json"):
         assert (out / name).stat().st_size > 0
     assert not (out / "results.partial.csv").exists()

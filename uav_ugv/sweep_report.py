@@ -17,6 +17,13 @@ INPUT_COLUMNS = [
     "noise_sigma", "wind_n", "rover_accel", "rover_turn_rate", "fault_seed", "predict",
 ]
 COLUMNS = INPUT_COLUMNS + RESULT_COLUMNS
+#: fault columns that get a ``by_<name>`` table (and plot) when they vary over the sweep
+GROUPS = {"delay": ("delay_s", "neighbour delay [s]", 1.0),
+          "loss": ("loss_prob", "packet loss [%]", 100.0)}
+EXTRA_GROUPS = {"noise": ("noise_sigma", "estimate noise sigma [mm]", 1000.0),
+                "wind": ("wind_n", "wind gust bound [N]", 1.0),
+                "rover_accel": ("rover_accel", "rover acceleration [m/s^2]", 1.0),
+                "rover_turn": ("rover_turn_rate", "rover turn rate [rad/s]", 1.0)}
 #: docking tolerance of issue 4: |ex|, |ey| <= 2 cm, |ez| <= 1 cm
 TOL_XY_M, TOL_Z_M = 0.02, 0.01
 
@@ -157,6 +164,8 @@ def summarise(rows: Sequence[dict], n_planned: int | None = None, **meta) -> dic
         "scenario_wall_time_s": _pct([r["wall_time_s"] for r in rows], (50, 95)),
         "by_delay": _group_stats(rows, "delay_s") if rows else [],
         "by_loss": _group_stats(rows, "loss_prob") if rows else [],
+        **{f"by_{name}": _group_stats(rows, col) for name, (col, *_rest) in EXTRA_GROUPS.items()
+           if rows and len({r[col] for r in rows}) > 1},
         "error_messages": sorted({r["error"] for r in errors})[:20],
     }
     summary.update(meta)
@@ -184,8 +193,10 @@ def plot_success(summary: dict, out_dir: str | Path) -> list[Path]:
     import matplotlib.pyplot as plt
 
     paths = []
-    for key, col, label, scale in (("by_delay", "delay_s", "neighbour delay [s]", 1.0),
-                                   ("by_loss", "loss_prob", "packet loss [%]", 100.0)):
+    for name, (col, label, scale) in (GROUPS | EXTRA_GROUPS).items():
+        key = f"by_{name}"
+        if name in EXTRA_GROUPS and key not in summary:
+            continue
         stats = summary.get(key) or []
         fig, (a1, a2) = plt.subplots(2, 1, figsize=(6, 5), sharex=True)
         x = [s[col] * scale for s in stats]
@@ -200,12 +211,48 @@ def plot_success(summary: dict, out_dir: str | Path) -> list[Path]:
                for s in stats]
         a2.plot(x, err, "s-", color="C1")
         a2.set_ylabel("final error p95 [cm]")
+        if np.any(np.isfinite(err)):
+            a2.set_ylim(bottom=0.0)
         a2.set_xlabel(label)
         a2.grid(True, alpha=0.3)
         fig.suptitle(f"docking robustness, n = {summary['n']}")
         fig.tight_layout()
-        p = Path(out_dir) / f"success_vs_{key[3:]}.png"
+        p = Path(out_dir) / f"success_vs_{name}.png"
         fig.savefig(p, dpi=100)
         plt.close(fig)
         paths.append(p)
     return paths
+
+
+def markdown(summary: dict) -> str:
+    """The summary as Markdown: headline numbers and one table per fault level."""
+    fe, dt = summary["final_error_m"], summary["dock_time_s"]
+    sf = summary["solver_failures"]
+
+    def cm(v):
+        return "-" if v is None else f"{100 * v:.2f}"
+
+    def sec(v):
+        return "-" if v is None else f"{v:.1f}"
+
+    lines = [f"`{summary.get('command', 'uav-ugv sweep')}`", "",
+             f"- docked {summary['docked']}/{summary['n']} "
+             f"({100 * summary['success_rate']:.1f} %), errors {summary['errors']}, "
+             f"within tolerance {summary['within_tolerance']}",
+             f"- final error p50 / p95 / max: {cm(fe['p50'])} / {cm(fe['p95'])} / "
+             f"{cm(fe['max'])} cm; dock time p50 / p95: {sec(dt['p50'])} / {sec(dt['p95'])} s",
+             f"- solver failures: NMPC {sf['nmpc']}, LMPC {sf['lmpc']} "
+             f"(in {sf['scenarios_with_failures']} scenarios), non-finite commands caught "
+             f"{sf['nonfinite_commands']}; min clearance "
+             f"{cm(summary['min_clearance_m'])} cm", ""]
+    for name, (col, label, scale) in (GROUPS | EXTRA_GROUPS).items():
+        stats = summary.get(f"by_{name}") or []
+        if len(stats) < 2:
+            continue
+        lines += [f"| {label} | n | docked [%] | final error p95 [cm] | dock time p50 [s] |",
+                  "|---|---|---|---|---|"]
+        for g in stats:
+            lines.append(f"| {g[col] * scale:g} | {g['n']} | {100 * g['success_rate']:.1f} | "
+                         f"{cm(g['final_error_p95_m'])} | {sec(g['dock_time_p50_s'])} |")
+        lines.append("")
+    return "\n".join(lines)

@@ -1,9 +1,11 @@
 """``uav-ugv sweep``: Monte Carlo sweep of randomised docking scenarios with faults.
 
-Writes ``DIR/results.csv`` (one row per scenario), ``DIR/summary.json``, ``DIR/specs.json`` and
-``DIR/success_vs_delay.png`` / ``DIR/success_vs_loss.png``.  While running, every finished row is
-appended to ``DIR/results.partial.csv``, so an interrupted (Ctrl-C, killed) sweep keeps them; on
-Ctrl-C the outputs are written from the rows finished so far and the exit code is 130.
+Writes ``DIR/results.csv`` (one row per scenario), ``DIR/summary.json``, ``DIR/summary.md``,
+``DIR/specs.json`` and ``DIR/success_vs_delay.png`` / ``DIR/success_vs_loss.png`` (plus
+``success_vs_<fault>.png`` for noise, wind or rover manoeuvres when they vary).  While running,
+every finished row is appended to ``DIR/results.partial.csv``, so an interrupted (Ctrl-C,
+killed) sweep keeps them; on Ctrl-C the outputs are written from the rows finished so far and
+the exit code is 130.
 """
 
 from __future__ import annotations
@@ -65,7 +67,7 @@ def run(args: argparse.Namespace) -> int:
 
     from ..exceptions import ScenarioError
     from ..sweep import Progress, run_sweep
-    from ..sweep_report import CsvJournal, plot_success, summarise, write_csv
+    from ..sweep_report import CsvJournal, markdown, plot_success, summarise, write_csv
     from ..sweep_space import FaultSpace, SamplingConfig, sample_specs
 
     for name in ("max_range", "max_speed", "max_yaw_rate"):
@@ -123,6 +125,7 @@ def run(args: argparse.Namespace) -> int:
         write_csv(tmp / "results.csv", res.rows)
         (tmp / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
         (tmp / "specs.json").write_text(json.dumps([s.to_dict() for s in specs]) + "\n")
+        (tmp / "summary.md").write_text(markdown(summary) + "\n")
         plot_success(summary, tmp)
     journal_path.unlink(missing_ok=True)
 

@@ -44,6 +44,7 @@ class NmpcConfig:
     qpsol: str = "qrqp"
     max_iter: int = 50
     gn_iters: int = 2
+    solver_options: dict | None = None  # extra nlpsol options, e.g. {"ipopt.tol": 1e-4}
 
     @property
     def dt(self) -> float:
@@ -125,6 +126,7 @@ class Nmpc:
                     "print_iteration": False, "print_status": False, "max_iter": cfg.max_iter,
                     "qpsol_options": {"print_iter": False, "print_header": False}
                     if cfg.qpsol == "qrqp" else {}, "error_on_fail": False}
+        opts.update(cfg.solver_options or {})
         self._solver = ca.nlpsol("nmpc", cfg.solver, nlp, opts)
 
     # ------------------------------------------------------------------ solve

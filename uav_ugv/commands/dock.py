@@ -76,19 +76,25 @@ def run(args: argparse.Namespace) -> int:
     cfg = SimConfig(governor=GovernorConfig(nmpc=NmpcConfig(solver=args.solver)))
     res = simulate(scenario, cfg, faults)
     summary = res.summary()
-    if args.out or args.html:
+    if args.out:
         from ..results import read_npz, write_npz, write_summary
 
-        out = Path(args.out) if args.out else Path(tempfile.mkdtemp(prefix="uav-ugv-dock-"))
-        with atomic_output_dir(out) as tmp:
+        with atomic_output_dir(args.out) as tmp:
             write_npz(res, tmp / "dock.npz", summary)
             write_summary(summary, tmp / "summary.json")
             if not args.no_plots:
                 from ..plots import plot_all
 
                 plot_all(read_npz(tmp / "dock.npz"), tmp)
-        if viz_export is not None:
-            viz_export(out / "dock.npz", args.html)
+    if viz_export is not None:
+        if args.out:
+            viz_export(Path(args.out) / "dock.npz", args.html)
+        else:
+            from ..results import write_npz
+
+            with tempfile.TemporaryDirectory(prefix="uav-ugv-dock-") as td:
+                write_npz(res, Path(td) / "dock.npz", summary)
+                viz_export(Path(td) / "dock.npz", args.html)
     if args.json:
         print(json.dumps(summary))
     else:

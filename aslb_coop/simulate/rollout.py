@@ -69,92 +69,125 @@ def rollout(plan_src, control: str = "ff+pd", *, config: RolloutConfig | None = 
     sim = sim or aslb_sim_model()
     if plan.q_tree.shape[1] != sim.nq:
         raise InputError(f"plan q_tree has nq {plan.q_tree.shape[1]}, the model {sim.nq}")
-    dt_plan = float(np.min(np.diff(plan.t)))
-    if not (0 < cfg.h <= dt_plan / 10 + 1e-12):
-        raise InputError(f"time step h = {cfg.h} s must be in (0, dt/10 = {dt_plan / 10} s]")
-    s = SimSettings(**{**cfg.settings.__dict__, "h": cfg.h})
-    s.mu = float(cfg.mu if cfg.mu is not None else (plan.mu if plan.mu is not None else s.mu))
+    check_step(cfg.h, plan.t)
     ctrl = PlanController(PlanReference(plan.t, plan.q_active, plan.torques), sim.act_q,
                           sim.act_v, sim.nv, control, cfg.kp, cfg.kd)
-    q = plan.q_tree[0].copy()
-    q[3:7] /= np.linalg.norm(q[3:7])
-    p_foot = evaluate_positions(sim, q)[4]
-    sim.ground_z = min(p[2] for p in p_foot.values())
-    contacts = initial_contacts(sim, q, tol=1e-4)
-    v = np.zeros(sim.nv)
-    h0 = q[2] - sim.ground_z
+    run = Runner(sim, plan.q_tree[0], cfg, plan.mu)
     T = float(plan.t[-1] if cfg.duration is None else min(cfg.duration, plan.t[-1]))
-    n_steps = int(round(T / cfg.h))
-    every = max(1, int(round(cfg.record_dt / cfg.h)))
-    legs = list(sim.feet)
-    log = {"t": [], "q": [], "u": [], "f": [], "mode": []}
-    u_all = np.zeros((n_steps, 3))
-    fn_total = np.full(n_steps, np.nan)
-    fn_stance = np.full(n_steps, np.nan)
-    slips: list[float] = []
-    res_max, fell, reason, n_done = 0.0, False, "", 0
-    initial_stances = sum(int(c.in_stance) for c in contacts.values())
-    leg_of = {2: "right", 3: "left"}
-    gains = ctrl.pd_gains()
-    if cfg.torque_limit is None:
-        limit = np.full(sim.nv, np.inf)
-    elif cfg.torque_limit < 0:
-        limit = np.where(sim.model.effortLimit > 0, sim.model.effortLimit, np.inf)
-    else:
-        limit = np.full(sim.nv, float(cfg.torque_limit))
-    saturated = 0
     helper = BaseAssist(cfg.assist, plan.t, plan.q_tree[:, :7], sim.nv)
-    assist_log: list[np.ndarray] = []
-    for n in range(n_steps):
-        t = n * cfg.h
-        tau = ctrl(t, q, v)
-        if np.any(np.abs(tau) > limit):
-            saturated += 1
-            tau = np.clip(tau, -limit, limit)
-        try:
-            q_next, v_next, qs, vs, info = step(sim, q, v, tau, contacts, s, gains,
-                                                helper.rows(t))
-        except CoopError as err:
-            fell, reason = True, f"solver: {err}"
-            break
-        res_max = max(res_max, info.closure_residual)
-        if info.assist is not None:
-            assist_log.append(info.assist if info.assist.size == 6 else np.r_[0, 0, 0, info.assist])
-        u_all[n] = vs[:3]
-        fz = {leg: float(info.forces[leg][2]) if leg in info.forces else 0.0 for leg in legs}
-        fn_total[n] = sum(fz.values())
-        k = ctrl.plan.index(t)
-        fn_stance[n] = fz.get(leg_of.get(int(plan.contact_leg[k]), ""), np.nan)
-        if n % every == 0:
-            R = pin.Quaternion(qs[6], qs[3], qs[4], qs[5]).toRotationMatrix()
-            log["t"].append(t)
-            log["q"].append(qs.copy())
-            log["u"].append(vs[:3].copy())
-            log["f"].append([R.T @ info.forces.get(leg, np.zeros(3)) for leg in legs])
-            log["mode"].append([MODE_CODE[contacts[leg].mode] for leg in legs])
-        n_done = n + 1
-        if qs[2] - sim.ground_z < cfg.fall_height_ratio * h0 or _tilt_deg(qs) > cfg.fall_tilt_deg:
-            fell = True
-            reason = (f"base height {qs[2] - sim.ground_z:.3f} m (start {h0:.3f} m), "
-                      f"tilt {_tilt_deg(qs):.1f} deg at t = {t:.3f} s")
-            break
-        q, v = q_next, v_next
-    for c in contacts.values():
-        slips.extend(c.slips())
-    touchdowns = len(slips) - initial_stances
-    arrays = _arrays(log, sim.nq, legs)
-    res = summarise(plan, ctrl, cfg.h, s.mu, u_all[:n_done], fn_total[:n_done],
-                    fn_stance[:n_done], slips, touchdowns, res_max, fell, reason, arrays, legs)
-    res.assist = cfg.assist
-    res.torque_saturation_fraction = saturated / max(n_done, 1)
-    if assist_log:
-        W = np.asarray(assist_log)
-        fnorm, mnorm = np.linalg.norm(W[:, :3], axis=1), np.linalg.norm(W[:, 3:], axis=1)
-        res.assist_force_rms_n = float(np.sqrt(np.mean(fnorm**2)))
-        res.assist_moment_rms_nm = float(np.sqrt(np.mean(mnorm**2)))
-        res.assist_force_max_n, res.assist_moment_max_nm = float(fnorm.max()), float(mnorm.max())
-        res.arrays["sim_assist_wrench"] = W[::every].copy()
-    return res
+    run.advance(ctrl, helper, lambda k: int(plan.contact_leg[k]), T)
+    return run.finish(plan, ctrl)
+
+
+def check_step(h: float, t: np.ndarray) -> None:
+    """InputError unless 0 < h <= dt / 10 for the plan times ``t``."""
+    dt_plan = float(np.min(np.diff(t)))
+    if not (0 < h <= dt_plan / 10 + 1e-12):
+        raise InputError(f"time step h = {h} s must be in (0, dt/10 = {dt_plan / 10} s]")
+
+
+class Runner:
+    """The simulation state and its logs; ``advance`` it segment by segment, then ``finish``."""
+
+    def __init__(self, sim: SimModel, q0: np.ndarray, cfg: RolloutConfig, plan_mu=None):
+        self.sim, self.cfg = sim, cfg
+        s = SimSettings(**{**cfg.settings.__dict__, "h": cfg.h})
+        s.mu = float(cfg.mu if cfg.mu is not None else (plan_mu if plan_mu is not None else s.mu))
+        self.s = s
+        q = np.array(q0, dtype=float)
+        q[3:7] /= np.linalg.norm(q[3:7])
+        sim.ground_z = min(p[2] for p in evaluate_positions(sim, q)[4].values())
+        self.contacts = initial_contacts(sim, q, tol=1e-4)
+        self.q, self.v = q, np.zeros(sim.nv)
+        self.h0 = q[2] - sim.ground_z
+        self.every = max(1, int(round(cfg.record_dt / cfg.h)))
+        self.legs = list(sim.feet)
+        self.log: dict[str, list] = {"t": [], "q": [], "u": [], "f": [], "mode": []}
+        self.u_all: list[np.ndarray] = []
+        self.fn_total: list[float] = []
+        self.fn_stance: list[float] = []
+        self.assist_log: list[np.ndarray] = []
+        self.res_max, self.fell, self.reason, self.n, self.saturated = 0.0, False, "", 0, 0
+        self.initial_stances = sum(int(c.in_stance) for c in self.contacts.values())
+        eff = sim.model.effortLimit
+        if cfg.torque_limit is None:
+            self.limit = np.full(sim.nv, np.inf)
+        elif cfg.torque_limit < 0:
+            self.limit = np.where(eff > 0, eff, np.inf)
+        else:
+            self.limit = np.full(sim.nv, float(cfg.torque_limit))
+
+    @property
+    def t(self) -> float:
+        return self.n * self.cfg.h
+
+    def advance(self, ctrl: PlanController, helper: BaseAssist, stance_leg, t_end: float) -> bool:
+        """Simulate up to ``t_end`` [s] (or a fall); ``stance_leg(k)`` is the plan's contact leg
+        of plan sample k (2/3). Returns False once the robot has fallen."""
+        sim, s, cfg, legs = self.sim, self.s, self.cfg, self.legs
+        gains = ctrl.pd_gains()
+        leg_of = {2: "right", 3: "left"}
+        n_end = int(round(t_end / cfg.h))
+        while not self.fell and self.n < n_end:
+            t, q, v = self.t, self.q, self.v
+            tau = ctrl(t, q, v)
+            if np.any(np.abs(tau) > self.limit):
+                self.saturated += 1
+                tau = np.clip(tau, -self.limit, self.limit)
+            try:
+                q_next, v_next, qs, vs, info = step(sim, q, v, tau, self.contacts, s, gains,
+                                                    helper.rows(t))
+            except CoopError as err:
+                self.fell, self.reason = True, f"solver: {err}"
+                break
+            self.res_max = max(self.res_max, info.closure_residual)
+            if info.assist is not None:
+                a = info.assist
+                self.assist_log.append(a if a.size == 6 else np.r_[0.0, 0.0, 0.0, a])
+            self.u_all.append(vs[:3].copy())
+            fz = {leg: float(info.forces[leg][2]) if leg in info.forces else 0.0 for leg in legs}
+            self.fn_total.append(sum(fz.values()))
+            self.fn_stance.append(fz.get(leg_of.get(stance_leg(ctrl.plan.index(t)), ""),
+                                         np.nan))
+            if self.n % self.every == 0:
+                R = pin.Quaternion(qs[6], qs[3], qs[4], qs[5]).toRotationMatrix()
+                self.log["t"].append(t)
+                self.log["q"].append(qs.copy())
+                self.log["u"].append(vs[:3].copy())
+                self.log["f"].append([R.T @ info.forces.get(leg, np.zeros(3)) for leg in legs])
+                self.log["mode"].append([MODE_CODE[self.contacts[leg].mode] for leg in legs])
+            self.n += 1
+            height, tilt = qs[2] - sim.ground_z, _tilt_deg(qs)
+            if height < cfg.fall_height_ratio * self.h0 or tilt > cfg.fall_tilt_deg:
+                self.fell = True
+                self.reason = (f"base height {height:.3f} m (start {self.h0:.3f} m), "
+                               f"tilt {tilt:.1f} deg at t = {t:.3f} s")
+                self.q, self.v = qs, vs
+                break
+            self.q, self.v = q_next, v_next
+        return not self.fell
+
+    def finish(self, plan: WalkPlan, ctrl: PlanController) -> SimResult:
+        """Metrics against ``plan`` (the executed plan) and the recorded arrays."""
+        slips: list[float] = []
+        for c in self.contacts.values():
+            slips.extend(c.slips())
+        touchdowns = len(slips) - self.initial_stances
+        u_all = np.asarray(self.u_all).reshape(-1, 3)
+        res = summarise(plan, ctrl, self.cfg.h, self.s.mu, u_all, np.asarray(self.fn_total),
+                        np.asarray(self.fn_stance), slips, touchdowns, self.res_max, self.fell,
+                        self.reason, _arrays(self.log, self.sim.nq, self.legs), self.legs)
+        res.assist = self.cfg.assist
+        res.torque_saturation_fraction = self.saturated / max(self.n, 1)
+        if self.assist_log:
+            W = np.asarray(self.assist_log)
+            fnorm, mnorm = np.linalg.norm(W[:, :3], axis=1), np.linalg.norm(W[:, 3:], axis=1)
+            res.assist_force_rms_n = float(np.sqrt(np.mean(fnorm**2)))
+            res.assist_moment_rms_nm = float(np.sqrt(np.mean(mnorm**2)))
+            res.assist_force_max_n = float(fnorm.max())
+            res.assist_moment_max_nm = float(mnorm.max())
+            res.arrays["sim_assist_wrench"] = W[:: self.every].copy()
+        return res
 
 
 def _arrays(log: dict, nq: int, legs: list[str]) -> dict[str, np.ndarray]:

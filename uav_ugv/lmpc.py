@@ -176,7 +176,7 @@ class Lmpc:
         # Qs (DARE) is computed at yaw 0: express p and v in the current heading frame, where
         # the hover linearisation at yaw psi equals the one at yaw 0 (P_psi = T^T P_0 T)
         tr = heading_transform(x_c[8])
-        hb_r = np.einsum("ij,mjv->miv", tr, hb.reshape(m, NXQ, -1)).reshape(hb.shape)
+        hb_r = np.matmul(tr, hb.reshape(m, NXQ, -1)).reshape(hb.shape)
         g_r = (g.reshape(m, NXQ) @ tr.T).ravel()
         e0_r = (e0.reshape(m, NXQ) @ tr.T).ravel()
         nv = mu * NUQ
@@ -232,8 +232,7 @@ class Lmpc:
         if dock is None:
             return np.zeros((0, nv + 1)), np.zeros(0), np.zeros(0)
         ap, m = self.cfg.approach, self.cfg.horizon
-        steps = np.unique(np.linspace(0, m - 1, min(self.cfg.constraint_steps, m)).round()
-                          ).astype(int)
+        steps = self._steps
         coef = self._coef_cone if cone else self._coef_base  # (r, 12)
         hb3 = hb.reshape(m, NXQ, nv)[steps]
         xs = (x_c + g.reshape(m, NXQ))[steps]  # predicted states at du = 0
@@ -245,7 +244,7 @@ class Lmpc:
                 for sgn in (1.0, -1.0):  # kappa sgn (x_k - d_k) + z <= z_dock + b
                     bound.append(zd + ap.b + ap.kappa * sgn * d[:, k:k + 1])
         bound = np.hstack(bound)  # (steps, r)
-        rows = np.einsum("rk,skv->srv", coef, hb3).reshape(-1, nv)
+        rows = np.matmul(coef, hb3).reshape(-1, nv)
         rhs = (bound - xs @ coef.T).ravel()
         rows = np.hstack([rows, -np.ones((rows.shape[0], 1))])
         return rows, np.full(rhs.shape, -1e20), rhs
@@ -260,3 +259,6 @@ class Lmpc:
             cone[r, k], cone[r, 2] = ap.kappa * sgn, 1.0
         self._coef_base = base
         self._coef_cone = np.vstack([base, cone])
+        m = self.cfg.horizon
+        self._steps = np.unique(
+            np.linspace(0, m - 1, min(self.cfg.constraint_steps, m)).round()).astype(int)

@@ -86,8 +86,8 @@ class DockResult:
         return {
             "scenario": self.scenario.to_dict(),
             "docked": bool(self.docked),
-            "dock_time_s": self.dock_time,
-            "switch_time_s": self.switch_time,
+            "dock_time_s": None if self.dock_time is None else round(self.dock_time, 6),
+            "switch_time_s": None if self.switch_time is None else round(self.switch_time, 6),
             "final_position_error": [float(v) for v in err],
             "min_clearance_m": float(np.min(self.clearance)),
             "touchdown_vz_mps": float(rel_vz),
@@ -101,7 +101,7 @@ class DockResult:
             "lmpc_failures": int(self.solver_failures.get("lmpc", 0)),
             "nonfinite_commands": int(self.solver_failures.get("nonfinite_commands", 0)),
             "faults": {**self.faults.to_dict(), "packets_lost": int(self.packets_lost)},
-            "duration_s": float(self.t[-1]),
+            "duration_s": round(float(self.t[-1]), 6),
             "frame": "NED z-down",
         }
 

@@ -311,3 +311,29 @@ def test_progress_bar_only_on_a_terminal():
     frames = tty.getvalue().split("\r")[1:]
     assert frames[0].startswith("[" + "#" * 7 + " ") and " 1/4 docked 1 errors 0" in frames[0]
     assert " 2/4 docked 1 errors 1" in frames[1] and tty.getvalue().endswith("\n")
+
+
+def test_worker_crash_is_isolated_and_recorded(monkeypatch):
+    """A scenario that kills its worker process (e.g. a segfault in a solver) becomes an error
+    row; the scenarios that shared the pool with it are re-run and recorded normally."""
+    import multiprocessing
+    import os
+
+    import uav_ugv.sim  # noqa: F401 - imported once here, inherited by the forked workers
+    import uav_ugv.sweep as sweep
+
+    if multiprocessing.get_start_method() != "fork":
+        pytest.skip("the crash injection needs fork-started workers (Linux default)")
+    real = sweep.simulate_spec
+
+    def crashy(spec):
+        if spec.index == 2:
+            os._exit(3)
+        return real(spec)
+
+    monkeypatch.setattr(sweep, "simulate_spec", crashy)
+    res = sweep.run_sweep([_near_spec(i, duration=0.2) for i in range(5)], workers=2)
+    rows = {r["index"]: r for r in res.rows}
+    assert sorted(rows) == list(range(5))
+    assert rows[2]["status"] == "error" and "worker process died" in rows[2]["error"]
+    assert all(rows[i]["status"] == "not_docked" for i in (0, 1, 3, 4))  # 0.2 s: too short

@@ -18,6 +18,7 @@ import time
 import traceback
 from collections.abc import Callable, Iterable
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 
 from .exceptions import ScenarioError
@@ -149,25 +150,51 @@ class SweepRun:
     wall_time_s: float
 
 
-def _local(specs: list[ScenarioSpec], workers: int, on_row: Callable[[dict], None]) -> None:
-    if workers == 1:  # in-process: no pickling, easy debugging
-        for spec in specs:
-            on_row(run_one(spec))
-        return
+def _pool_rows(specs: list[ScenarioSpec], workers: int,
+               on_row: Callable[[dict], None]) -> list[ScenarioSpec]:
+    """Run ``specs`` with at most ``workers`` in flight; return the specs that were running when
+    a worker process died (the pool is then given up)."""
     ex = ProcessPoolExecutor(max_workers=workers)
+    todo = list(reversed(specs))
+    pending: dict = {}
     try:
-        pending = {ex.submit(run_one, s): s for s in specs}
-        while pending:
+        while todo or pending:
+            while todo and len(pending) < workers:
+                spec = todo.pop()
+                pending[ex.submit(run_one, spec)] = spec
             done, _ = wait(pending, return_when=FIRST_COMPLETED)
             for fut in done:
                 spec = pending.pop(fut)
+                if isinstance(fut.exception(), BrokenProcessPool):
+                    return [spec, *pending.values(), *reversed(todo)]
                 on_row(_future_row(fut.result, spec))
+        return []
     except KeyboardInterrupt:
         for proc in list(getattr(ex, "_processes", {}).values()):  # do not wait for them
             proc.terminate()
         raise
     finally:
         ex.shutdown(wait=False, cancel_futures=True)
+
+
+def _local(specs: list[ScenarioSpec], workers: int, on_row: Callable[[dict], None]) -> None:
+    """Process pool; after a worker crash (e.g. a segfault in a solver) the specs that were in
+    flight are re-run one by one in a fresh single-worker pool, the one that crashes again is
+    recorded as an error row, and the others go on in a fresh pool."""
+    if workers == 1:  # in-process: no pickling, easy debugging
+        for spec in specs:
+            on_row(run_one(spec))
+        return
+    todo = list(specs)
+    while todo:
+        left = _pool_rows(todo, workers, on_row)
+        if not left:
+            return
+        suspects, todo = left[:workers], left[workers:]
+        for spec in suspects:
+            if _pool_rows([spec], 1, on_row):
+                on_row(run_one(spec, simulate=_raiser(
+                    BrokenProcessPool("the worker process died running this scenario"))))
 
 
 def _future_row(get: Callable[[], dict], spec: ScenarioSpec) -> dict:

@@ -17,6 +17,8 @@ How to wire it (H3's command file)::
 trajectories to the given walk.npz (atomically, plan keys untouched) and returns the keys to
 merge into the JSON summary: simulated_mean_body_velocity [vx, vy, vz], plan_tracking_rmse,
 max_foot_slip_m, fell, min_normal_force_n and ``simulation`` (every SimResult scalar).
+With ``--replan`` the loop is closed: every step is replanned from the simulated state
+(:mod:`aslb_coop.simulate.online`) instead of replaying the open-loop plan.
 Failures raise package exceptions (one-line CLI errors), never tracebacks.
 This module imports nothing heavy at import time.
 """
@@ -44,6 +46,9 @@ def add_simulate_arguments(parser: argparse.ArgumentParser) -> None:
                    help="PD stiffness for every active joint [N m/rad] (default 30)")
     g.add_argument("--kd", type=float, default=None,
                    help="PD damping for every active joint [N m s/rad] (default 1)")
+    g.add_argument("--replan", action="store_true",
+                   help="with --simulate: close the loop, replanning every step from the "
+                        "simulated state (the sim_* arrays then belong to that closed loop)")
 
 
 def _write_sim_arrays(npz_path: Path, arrays: dict) -> None:
@@ -84,10 +89,35 @@ def simulate_walk(args: argparse.Namespace, walk_result_or_npz_path, npz_path=No
         npz_path = Path(src) if npz_path is None else npz_path
     cfg = RolloutConfig(h=h, mu=getattr(args, "mu", None), kp=getattr(args, "kp", None),
                         kd=getattr(args, "kd", None))
-    res = rollout(src, getattr(args, "control", "ff+pd"), config=cfg)
+    control = getattr(args, "control", "ff+pd")
+    if getattr(args, "replan", False):
+        res, stop = _online(src, control, cfg)
+    else:
+        res, stop = rollout(src, control, config=cfg), None
     if npz_path is not None:
         _write_sim_arrays(Path(npz_path), res.npz_arrays())
     summary = res.summary()
     out = {k: summary[k] for k in SUMMARY_KEYS}
     out["simulation"] = summary
+    if stop is not None:
+        out["simulation"]["replanned"] = True
+        out["simulation"]["replan_stop"] = stop
     return out
+
+
+def _online(src, control: str, cfg):
+    """Closed-loop replanning with the plan's own WalkConfig and number of steps."""
+    import numpy as np
+
+    from aslb_coop.simulate.online import online_rollout
+    from aslb_coop.simulate.plan import load_plan
+    from aslb_coop.walking.config import WalkConfig
+
+    if isinstance(src, str | Path):
+        with np.load(Path(src), allow_pickle=False) as z:
+            cfg_json = str(z["config_json"]) if "config_json" in z.files else None
+    else:
+        cfg_json = getattr(src, "config_json", None)
+    wc = WalkConfig.from_json(cfg_json) if cfg_json else WalkConfig()
+    steps = int(load_plan(src).phase_starts().size)
+    return online_rollout(wc, steps, control, cfg)

@@ -31,10 +31,11 @@ def tilt_series(q: np.ndarray) -> np.ndarray:
 RUNS = (("ff", "none"), ("ff+pd", "none"), ("ff+pd", "rotation"), ("ff+pd", "pose"))
 
 
-def compare(plan_src, runs=RUNS, config: RolloutConfig | None = None):
+def compare(plan_src, runs=RUNS, config: RolloutConfig | None = None, online=()):
     """Run every (control, assist) pair on the plan.
 
-    Returns ({'plan', 'consistency', '<control>[/<assist>]': summary}, plan, {name: SimResult})."""
+    ``online``: control modes also run in closed loop (replanning each step, needs the npz's
+    config_json). Returns ({'plan', 'consistency', name: summary}, plan, {name: SimResult})."""
     plan = load_plan(plan_src)
     sim = aslb_sim_model()
     out: dict = {"plan": {"duration_s": float(plan.t[-1]),
@@ -42,7 +43,10 @@ def compare(plan_src, runs=RUNS, config: RolloutConfig | None = None):
                           "mean_body_velocity": [float(x) for x in
                                                  plan.body_velocity[plan.averaging_window()]
                                                  .mean(axis=0)]}}
-    out["consistency"] = plan_consistency(plan, sim).summary()
+    try:
+        out["consistency"] = plan_consistency(plan, sim).summary()
+    except Exception as err:  # noqa: BLE001  (a diagnostic; report, do not stop)
+        out["consistency"] = {"error": str(err)}
     results = {}
     base = config or RolloutConfig()
     for mode, assist in runs:
@@ -54,6 +58,17 @@ def compare(plan_src, runs=RUNS, config: RolloutConfig | None = None):
         s["max_tilt_deg"] = float(tilt_series(res.arrays["sim_q"]).max()) \
             if res.arrays["sim_q"].size else None
         out[name] = s
+    if online:
+        from aslb_coop.simulate.cli_hook import _online
+
+        for mode in online:
+            res, stop = _online(plan_src, mode, base)
+            s = res.summary()
+            s["replan_stop"] = stop
+            s["max_tilt_deg"] = float(tilt_series(res.arrays["sim_q"]).max()) \
+                if res.arrays["sim_q"].size else None
+            results[f"{mode}/replan"] = res
+            out[f"{mode}/replan"] = s
     return out, plan, results
 
 
@@ -94,9 +109,11 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", default=None, help="folder for simulation.png")
     p.add_argument("--kp", type=float, default=None)
     p.add_argument("--kd", type=float, default=None)
+    p.add_argument("--replan", action="store_true", help="also the closed loop (ff, ff+pd)")
     args = p.parse_args(argv)
     cfg = RolloutConfig(kp=args.kp, kd=args.kd)
-    out, plan, results = compare(args.walk_npz, config=cfg)
+    out, plan, results = compare(args.walk_npz, config=cfg,
+                                 online=("ff", "ff+pd") if args.replan else ())
     if args.out:
         figure(plan, results, Path(args.out) / "simulation.png")
     json.dump(out, sys.stdout, indent=1)

@@ -196,6 +196,8 @@ class Lmpc:
         if qpsol is None:
             qpsol = proxsuite.proxqp.dense.QP(nv + 1, 0, n_in, True)
             qpsol.settings.eps_abs = cfg.eps_abs
+            qpsol.settings.eps_primal_inf = 1e-9  # default 1e-4 misreports feasible QPs
+            qpsol.settings.eps_dual_inf = 1e-9
             qpsol.settings.verbose = False
             qpsol.init(*args, compute_preconditioner=False)
             qpsol.solve()  # a previous result must exist before warm starting from it (segfault)
@@ -211,6 +213,8 @@ class Lmpc:
         if not ok:  # ProxQP's infeasibility test misfires on some warm starts: retry cold
             cold = proxsuite.proxqp.dense.QP(nv + 1, 0, n_in, True)
             cold.settings.eps_abs = cfg.eps_abs
+            cold.settings.eps_primal_inf = 1e-9
+            cold.settings.eps_dual_inf = 1e-9
             cold.settings.verbose = False
             cold.init(*args, compute_preconditioner=True)
             cold.solve()

@@ -232,6 +232,8 @@ class Nmpc:
             if qp is None:
                 qp = proxsuite.proxqp.dense.QP(nu, 0, h.size, True)
                 qp.settings.eps_abs = 1e-6
+                qp.settings.eps_primal_inf = 1e-9  # default 1e-4 misreports feasible QPs
+                qp.settings.eps_dual_inf = 1e-9
                 qp.settings.verbose = False
                 qp.init(hq, gq, None, None, jh, lo, hi, lb, ub)
                 qp.solve()

@@ -128,6 +128,11 @@ class RobotLayer:
         for obj, c in zip(geom.geometryObjects, colours, strict=True):
             obj.meshColor = np.asarray(c, float)
             obj.overrideMaterial = True
+            if obj.meshPath.lower().endswith(".dae"):
+                # Collada keeps its own materials in meshcat's loader: send the triangles
+                # Pinocchio already loaded (scale applied) so the agent colour shows
+                obj.meshPath = ""
+                obj.meshScale = np.ones(3)
         self.viz = MeshcatVisualizer(model, None, geom)
         self.viz.initViewer(viewer=vis)
         with warnings.catch_warnings():

@@ -277,19 +277,21 @@ def set_camera(vis: Any, eye: np.ndarray, zoom: float | None = None) -> None:
 
 
 def frame_scene(vis: Any, lo: np.ndarray, hi: np.ndarray, root: str = "/meshcat") -> np.ndarray:
-    """Centre the box [lo, hi] (world, m) at the origin (x, y only) and aim the camera at it.
+    """Centre the box [lo, hi] (world, m) at the origin and aim the camera at it.
 
-    Returns the offset [m] applied to ``root`` (content is shifted by ``-centre_xy``).
+    ``root`` is shifted by ``-centre`` and the ground grid by the same height (so it stays at
+    world z = 0, under the content) and scaled to cover the box.  Returns the shift [m].
     """
     lo, hi = np.asarray(lo, float), np.asarray(hi, float)
-    centre = 0.5 * (lo + hi)
-    shift = np.array([-centre[0], -centre[1], 0.0])
+    shift = -0.5 * (lo + hi)
     T = np.eye(4)
     T[:3, 3] = shift
     vis[root].set_transform(T)
     size = float(max(np.max(hi - lo), 0.2))
     k = max(1.0, 1.2 * size / GRID_SIZE_M)  # ground grid under all the content
-    vis["/Grid"].set_transform(np.diag([k, k, 1.0, 1.0]))
+    G = np.diag([k, k, 1.0, 1.0])
+    G[2, 3] = shift[2]
+    vis["/Grid"].set_transform(G)
     d = 0.8 * size + 0.25
-    set_camera(vis, np.array([0.9 * d, 0.9 * d, 0.55 * d + centre[2]]))
+    set_camera(vis, np.array([0.9 * d, 0.9 * d, 0.45 * d]))
     return shift

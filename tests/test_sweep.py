@@ -337,3 +337,32 @@ def test_worker_crash_is_isolated_and_recorded(monkeypatch):
     assert sorted(rows) == list(range(5))
     assert rows[2]["status"] == "error" and "worker process died" in rows[2]["error"]
     assert all(rows[i]["status"] == "not_docked" for i in (0, 1, 3, 4))  # 0.2 s: too short
+
+
+def test_cli_interrupted_sweep_keeps_finished_rows(tmp_path):
+    """Ctrl-C (SIGINT; SIGTERM is handled the same way) after two finished rows."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    out = tmp_path / "sweep"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "uav_ugv", "sweep", "--n", "40", "--workers", "2",
+         "--max-range", "1.5", "--duration", "4", "--out", str(out), "--json"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    journal = out / "results.partial.csv"
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and proc.poll() is None:
+        if journal.exists() and len(journal.read_text().splitlines()) >= 3:  # header + 2 rows
+            break
+        time.sleep(0.1)
+    proc.send_signal(signal.SIGINT)
+    stdout, stderr = proc.communicate(timeout=60)
+    assert proc.returncode == 130, stderr
+    assert stderr.strip().splitlines() == ["uav-ugv sweep: interrupted; kept the finished rows"]
+    s = json.loads(stdout)
+    assert s["interrupted"] is True and s["n_planned"] == 40 and 2 <= s["n"] < 40
+    rows = read_csv(out / "results.csv")
+    assert len(rows) == s["n"] and all(r["status"] != "error" for r in rows)
+    assert not journal.exists()

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 import os
+import signal
 import socket
 import sys
 import time
@@ -150,11 +151,18 @@ class SweepRun:
     wall_time_s: float
 
 
+def _ignore_sigint() -> None:
+    """Worker initializer: Ctrl-C is handled by the parent (which terminates the workers), and
+    SIGTERM kills (the parent's SIGTERM handler is inherited through fork)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
 def _pool_rows(specs: list[ScenarioSpec], workers: int,
                on_row: Callable[[dict], None]) -> list[ScenarioSpec]:
     """Run ``specs`` with at most ``workers`` in flight; return the specs that were running when
     a worker process died (the pool is then given up)."""
-    ex = ProcessPoolExecutor(max_workers=workers)
+    ex = ProcessPoolExecutor(max_workers=workers, initializer=_ignore_sigint)
     todo = list(reversed(specs))
     pending: dict = {}
     try:
@@ -239,6 +247,19 @@ def _dask(specs: list[ScenarioSpec], scheduler: str, workers: int,
             cluster.close()
 
 
+def _term_as_interrupt():
+    """SIGTERM -> KeyboardInterrupt while sweeping (main thread only); returns the old handler."""
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        return None
+
+    def handler(signum, frame):
+        raise KeyboardInterrupt
+
+    return signal.signal(signal.SIGTERM, handler)
+
+
 def run_sweep(specs: Iterable[ScenarioSpec], workers: int = 1, scheduler: str | None = None,
               on_row: Callable[[dict], None] | None = None,
               progress: Progress | None = None) -> SweepRun:
@@ -257,6 +278,7 @@ def run_sweep(specs: Iterable[ScenarioSpec], workers: int = 1, scheduler: str | 
 
     t0 = time.perf_counter()
     interrupted = False
+    restore = _term_as_interrupt()
     backend = f"dask:{scheduler}" if scheduler else f"processes:{workers}"
     try:
         if scheduler:
@@ -266,6 +288,8 @@ def run_sweep(specs: Iterable[ScenarioSpec], workers: int = 1, scheduler: str | 
     except KeyboardInterrupt:
         interrupted = True
     finally:
+        if restore is not None:
+            signal.signal(signal.SIGTERM, restore)
         if progress is not None:
             progress.close()
     return SweepRun(rows, interrupted, backend, time.perf_counter() - t0)

@@ -26,7 +26,7 @@ def test_level_spec_parse():
 
 
 def test_fault_space_parse_and_validate():
-    fs = FaultSpace.parse({"delay": "0:0.3", "loss": None}, "loss=0,0.5 rover-turn=0.2")
+    fs = FaultSpace.parse({"delay": "0:0.3", "loss": None}, "loss=0,0.5 rover-turns=0.2")
     assert fs.describe() == {"delay_s": "0:0.3", "loss_prob": "0,0.5", "rover_yaw_rate": "0.2"}
     for items, text in (({"loss": "0:1"}, None), ({"delay": "-1"}, None), ({}, "gravity=3"),
                         ({}, "delay"), ({}, "seed=3")):

@@ -19,7 +19,7 @@ from .faults import FaultConfig
 #: flag / key names of the fault levels -> FaultConfig field
 FAULT_KEYS = {
     "delay": "delay_s", "loss": "loss_prob", "noise": "noise_sigma", "wind": "wind_n",
-    "rover-accel": "rover_accel", "rover-turn": "rover_yaw_rate",
+    "rover-accel": "rover_accel", "rover-turns": "rover_yaw_rate",
 }
 
 

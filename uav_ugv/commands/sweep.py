@@ -18,7 +18,7 @@ FAULT_FLAGS = (
     ("noise", "state-estimate noise sigma [m] (angles 0.1 rad per m)"),
     ("wind", "gust force bound [N]"),
     ("rover-accel", "rover speed-change rate [m/s^2]"),
-    ("rover-turn", "rover turn-manoeuvre yaw rate [rad/s]"),
+    ("rover-turns", "rover turn-manoeuvre yaw rate [rad/s]"),
 )
 
 

@@ -6,7 +6,8 @@ trigger, LMPC median <= 0.5 ms).
 
 Closed-loop timings: the long-range scenario (NMPC triggers + LMPC) and proximity (LMPC only)
 are simulated ``--repeat`` times per NMPC solver; the medians of the per-call times are reported
-(first NMPC trigger, a cold start, included).  Run it on an idle machine, with ``nice`` if shared.
+(first NMPC trigger, a cold start, included), as wall time and as thread CPU time (the latter is
+what an idle core would see; on a shared machine wall time includes waiting for the CPU).
 """
 
 from __future__ import annotations
@@ -29,29 +30,39 @@ def bench(solvers: list[str], repeat: int) -> dict:
     out: dict = {"machine": {"cpus": os.cpu_count(), "python": platform.python_version(),
                              "processor": platform.processor() or platform.machine()},
                  "nmpc": {}, "lmpc": {}}
-    lm_all = []
+    lm_all, lmc_all = [], []
     for solver in solvers:
-        nm, sw, dt = [], [], []
+        nm, nmc, sw, dt = [], [], [], []
         for _ in range(repeat):
             cfg = SimConfig(governor=GovernorConfig(nmpc=NmpcConfig(solver=solver)))
             t0 = time.perf_counter()
             res = simulate(make_scenario("long-range"), cfg)
             wall = time.perf_counter() - t0
             nm.append(res.nmpc_solve_ms)
+            nmc.append(res.nmpc_cpu_ms)
             lm_all.append(res.lmpc_solve_ms)
+            lmc_all.append(res.lmpc_cpu_ms)
             sw.append(res.switch_time)
             dt.append(res.dock_time)
         allnm = np.concatenate(nm)
+        allc = np.concatenate(nmc)
         out["nmpc"][solver] = {
             "median_ms": float(np.median(allnm)), "p90_ms": float(np.percentile(allnm, 90)),
             "max_ms": float(allnm.max()), "total_ms_per_run": float(allnm.sum() / repeat),
+            "cpu_median_ms": float(np.median(allc)), "cpu_p90_ms": float(np.percentile(allc, 90)),
+            "cpu_total_ms_per_run": float(allc.sum() / repeat),
             "triggers_per_run": int(allnm.size // repeat), "switch_time_s": sw[0],
             "dock_time_s": dt[0], "sim_wall_s_last_run": wall}
     for _ in range(repeat):
-        lm_all.append(simulate(make_scenario("proximity")).lmpc_solve_ms)
-    lm = np.concatenate(lm_all)
+        res = simulate(make_scenario("proximity"))
+        lm_all.append(res.lmpc_solve_ms)
+        lmc_all.append(res.lmpc_cpu_ms)
+    lm, lmc = np.concatenate(lm_all), np.concatenate(lmc_all)
     out["lmpc"] = {"median_ms": float(np.median(lm)), "p90_ms": float(np.percentile(lm, 90)),
-                   "max_ms": float(lm.max()), "count": int(lm.size)}
+                   "max_ms": float(lm.max()), "count": int(lm.size),
+                   "cpu_median_ms": float(np.median(lmc)),
+                   "cpu_p90_ms": float(np.percentile(lmc, 90))}
+    out["load_average"] = os.getloadavg()
     return out
 
 
@@ -68,10 +79,13 @@ def main() -> int:
         for s, r in res["nmpc"].items():
             print(f"NMPC {s:>10}: median {r['median_ms']:.2f} ms, p90 {r['p90_ms']:.2f} ms, "
                   f"max {r['max_ms']:.2f} ms, {r['triggers_per_run']} triggers, total "
-                  f"{r['total_ms_per_run']:.0f} ms per run")
+                  f"{r['total_ms_per_run']:.0f} ms per run | CPU median {r['cpu_median_ms']:.2f}"
+                  f" ms, p90 {r['cpu_p90_ms']:.2f} ms, total {r['cpu_total_ms_per_run']:.0f} ms")
         r = res["lmpc"]
         print(f"LMPC: median {r['median_ms']:.3f} ms, p90 {r['p90_ms']:.3f} ms, "
-              f"max {r['max_ms']:.2f} ms over {r['count']} solves")
+              f"max {r['max_ms']:.2f} ms over {r['count']} solves | CPU median "
+              f"{r['cpu_median_ms']:.3f} ms, p90 {r['cpu_p90_ms']:.3f} ms")
+        print(f"load average during the run: {res['load_average']}")
     return 0
 
 

@@ -109,6 +109,8 @@ class StepInfo:
     nmpc_ms: float | None  # set when the NMPC was triggered
     failures: int
     fallback: str
+    lmpc_cpu_ms: float = float("nan")
+    nmpc_cpu_ms: float | None = None
 
 
 class DisturbanceObserver:
@@ -186,14 +188,14 @@ class Governor:
         taus = lc.dt * np.arange(1, lc.horizon + 1)
         xr_pred = predict_rover_many(x_r, taus)
         dock = np.column_stack([xr_pred[:, :2], np.full(lc.horizon, self.z_dock)])
-        nmpc_ms, fallback = None, ""
+        nmpc_ms, nmpc_cpu, fallback = None, None, ""
         if self.mode == 0:
             if t >= self.next_trigger - 1e-9:
                 nc = cfg.nmpc
                 xr_n = predict_rover_many(x_r, nc.dt * np.arange(1, nc.horizon + 1))
                 ref_n = rover_to_quad_ref(xr_n, self.z_dock - cfg.approach_height, x_q[8], dm)
                 sol = self.nmpc.solve(x_q, ref_n)
-                nmpc_ms = sol.solve_ms
+                nmpc_ms, nmpc_cpu = sol.solve_ms, sol.cpu_ms
                 self.next_trigger = t + nc.control_horizon * nc.dt
                 if sol.ok:
                     self.plan_t = t + nc.dt * np.arange(nc.horizon + 1)
@@ -219,5 +221,6 @@ class Governor:
             u = hover_brake(x_q, self.qp)
             fallback = "hover-brake"
         info = StepInfo(self.mode, sol_l.solve_ms, nmpc_ms,
-                        self.failures["nmpc"] + self.failures["lmpc"], fallback)
+                        self.failures["nmpc"] + self.failures["lmpc"], fallback,
+                        sol_l.cpu_ms, nmpc_cpu)
         return u, info

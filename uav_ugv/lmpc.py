@@ -70,6 +70,7 @@ class LmpcSolution:
     ok: bool
     status: str
     slack: float
+    cpu_ms: float = float("nan")  # thread CPU time of the solve (robust to a loaded machine)
 
 
 def discretise(qp: QuadParams, x_c: np.ndarray, u_c: np.ndarray, dt: float):
@@ -164,7 +165,7 @@ class Lmpc:
         """One LMPC step from (x_c, u_c) tracking ``x_ref`` (M, 12); ``dock`` (M, 3) the predicted
         docking points for the approach constraint (None: no constraint); ``f_ext`` [N] an
         estimated external force on the quad (inertial), held over the horizon."""
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.thread_time()
         cfg, m, mu = self.cfg, self.cfg.horizon, self.cfg.control_horizon
         u_c = np.clip(u_c, self.u_min, self.u_max)
         a, b, c = discretise(self.qp, x_c, u_c, cfg.dt)
@@ -228,7 +229,8 @@ class Lmpc:
         x_pred = (g + hb @ du).reshape(m, NXQ) + x_c
         u = np.clip(u_c + du[:NUQ], self.u_min, self.u_max)
         ms = 1e3 * (time.perf_counter() - t0)
-        return LmpcSolution(u, x_pred, ms, ok, status, float(z[nv]))
+        cpu = 1e3 * (time.thread_time() - c0)
+        return LmpcSolution(u, x_pred, ms, ok, status, float(z[nv]), cpu)
 
     def _approach_rows(self, x_c, g, hb, dock, cone):
         """Rows C dx - s <= d of the approach constraint at the steps ``constraint_steps``."""

@@ -60,6 +60,7 @@ class NmpcSolution:
     solve_ms: float
     ok: bool
     status: str
+    cpu_ms: float = float("nan")  # thread CPU time of the solve (robust to a loaded machine)
 
 
 class Nmpc:
@@ -137,7 +138,7 @@ class Nmpc:
 
     def solve(self, x_c: np.ndarray, x_ref: np.ndarray) -> NmpcSolution:
         """Plan from x_c tracking x_ref (M, 12) (the neighbour predicted at t + k dt)."""
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.thread_time()
         m, mu = self.cfg.horizon, self.cfg.control_horizon
         p = np.concatenate([x_c, x_ref.ravel()])  # column-major vec of (12, M) == row ravel
         z0 = self._shifted_warm(x_c)
@@ -170,7 +171,8 @@ class Nmpc:
         us = z[NXQ * m:].reshape(mu, NUQ)
         u_plan = np.vstack([us, np.repeat(us[-1:], m - mu, axis=0)])
         ms = 1e3 * (time.perf_counter() - t0)
-        return NmpcSolution(np.vstack([x_c, xs]), u_plan, ms, ok, status)
+        cpu = 1e3 * (time.thread_time() - c0)
+        return NmpcSolution(np.vstack([x_c, xs]), u_plan, ms, ok, status, cpu)
 
     def _shifted_warm(self, x_c: np.ndarray) -> np.ndarray:
         """Previous solution shifted by Mu intervals (the trigger period), else hover."""

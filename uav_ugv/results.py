@@ -3,7 +3,8 @@
 Keys: format, t (K,), quad_state (K,12), quad_input (K,4), rover_state (K,5), rover_input (K,2),
 dock_point (K,3), mode (K,) (0 = NMPC+LMPC, 1 = LMPC only), switch_time (nan if none),
 nmpc_trigger_t, nmpc_solve_ms, lmpc_solve_ms, frame = "NED z-down", summary_json (str), plus
-error (K,3), clearance (K,), wind_force (K,3), dock_time (nan if none).
+error (K,3), clearance (K,), wind_force (K,3), dock_time (nan if none), nmpc_cpu_ms,
+lmpc_cpu_ms (thread CPU times of the solves).
 """
 
 from __future__ import annotations
@@ -37,6 +38,7 @@ def write_npz(res: DockResult, path: str | Path, summary: dict | None = None) ->
             dock_time=_nan(res.dock_time), nmpc_trigger_t=res.nmpc_trigger_t,
             nmpc_solve_ms=res.nmpc_solve_ms, lmpc_solve_ms=res.lmpc_solve_ms,
             error=res.error, clearance=res.clearance, wind_force=res.wind_force,
+            nmpc_cpu_ms=res.nmpc_cpu_ms, lmpc_cpu_ms=res.lmpc_cpu_ms,
             frame=np.array("NED z-down"), summary_json=np.array(json.dumps(summary)))
 
 

@@ -59,6 +59,8 @@ class DockResult:
     solver_failures: dict[str, int]
     wind_force: np.ndarray
     packets_lost: int = 0
+    nmpc_cpu_ms: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    lmpc_cpu_ms: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     @property
     def error(self) -> np.ndarray:
@@ -93,6 +95,8 @@ class DockResult:
             "touchdown_vz_mps": float(rel_vz),
             "nmpc_solve_ms": stats(nm, total=True),
             "lmpc_solve_ms": stats(lm),
+            "nmpc_cpu_ms": stats(self.nmpc_cpu_ms, total=True),
+            "lmpc_cpu_ms": stats(self.lmpc_cpu_ms),
             "max_thrust_n": float(np.max(self.quad_input[:, 0])),
             "solver_failures": int(self.solver_failures.get("nmpc", 0)
                                    + self.solver_failures.get("lmpc", 0)),
@@ -124,7 +128,7 @@ def simulate(scenario: Scenario, config: SimConfig | None = None,
     u_q = np.array([qp.hover_thrust, 0.0, 0.0, 0.0])  # u_c(t=0) = [9.81 m_q, 0, 0, 0]
     n = int(round(scenario.duration / dt))
     rec = {k: [] for k in ("t", "xq", "uq", "xr", "ur", "dock", "mode", "lm", "wind")}
-    trig_t, trig_ms = [], []
+    trig_t, trig_ms, trig_cpu, lm_cpu = [], [], [], []
     switch_time = dock_time = None
     hold_start = None
     nonfinite = 0
@@ -144,6 +148,8 @@ def simulate(scenario: Scenario, config: SimConfig | None = None,
         if info.nmpc_ms is not None:
             trig_t.append(t)
             trig_ms.append(info.nmpc_ms)
+            trig_cpu.append(info.nmpc_cpu_ms)
+        lm_cpu.append(info.lmpc_cpu_ms)
         u_r = man.traction(t, x_r, rp.mass, rp.j_z, rp.track_width, yaw_sign=-1.0)
         f_w = wind.force(t)
         dock = np.array([x_r[0], x_r[1], -rp.dock_height])
@@ -178,4 +184,5 @@ def simulate(scenario: Scenario, config: SimConfig | None = None,
         lmpc_solve_ms=arr["lm"], docked=dock_time is not None, dock_time=dock_time,
         switch_time=switch_time,
         solver_failures={**gov.failures, "nonfinite_commands": nonfinite},
-        wind_force=arr["wind"], packets_lost=chan.lost)
+        wind_force=arr["wind"], packets_lost=chan.lost, nmpc_cpu_ms=np.array(trig_cpu),
+        lmpc_cpu_ms=np.array(lm_cpu))

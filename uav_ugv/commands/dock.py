@@ -47,10 +47,7 @@ def run(args: argparse.Namespace) -> int:
 
     from ..exceptions import ScenarioError
     from ..faults import FaultConfig
-    from ..governor import GovernorConfig
-    from ..nmpc import SOLVERS, NmpcConfig
     from ..scenarios import make_scenario, parse_vector
-    from ..sim import SimConfig, simulate
 
     for name in ("rover_speed", "rover_yaw_rate", "duration"):
         v = getattr(args, name)
@@ -58,8 +55,6 @@ def run(args: argparse.Namespace) -> int:
             raise ScenarioError(f"--{name.replace('_', '-')} must be finite, got {v}")
     if args.duration is not None and args.duration <= 0:
         raise ScenarioError(f"--duration must be > 0 s, got {args.duration}")
-    if args.solver not in SOLVERS:
-        raise ScenarioError(f"unknown --solver '{args.solver}' (choose {', '.join(SOLVERS)})")
     viz_export = None
     if args.html:
         try:
@@ -73,6 +68,12 @@ def run(args: argparse.Namespace) -> int:
     faults = FaultConfig(delay_s=args.delay, loss_prob=args.loss, noise_sigma=args.noise,
                          wind_n=args.wind, rover_accel=args.rover_accel,
                          rover_yaw_rate=args.rover_turns, seed=args.seed)
+    from ..governor import GovernorConfig  # heavy imports (CasADi, ProxSuite) after validation
+    from ..nmpc import SOLVERS, NmpcConfig
+    from ..sim import SimConfig, simulate
+
+    if args.solver not in SOLVERS:
+        raise ScenarioError(f"unknown --solver '{args.solver}' (choose {', '.join(SOLVERS)})")
     cfg = SimConfig(governor=GovernorConfig(nmpc=NmpcConfig(solver=args.solver)))
     res = simulate(scenario, cfg, faults)
     summary = res.summary()

@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 import scipy.sparse as sp
 
-from .timing import time_repeated
+from .timing import time_calls
 
 _INF = 1e20
 
@@ -88,8 +88,27 @@ def unpack(q: RecordedQp) -> dict[str, Any]:
     return out
 
 
-def osqp_solve(p: dict[str, Any], eps: float = 1e-8, max_iter: int = 200000):
-    """Setup + solve with OSQP; returns (x, status)."""
+@contextmanager
+def _quiet_stdout() -> Iterator[None]:
+    """Silence C-level writes to fd 1 (OSQP prints 'Polishing not needed' even when not verbose,
+    which would corrupt ``--json`` output)."""
+    import os
+
+    sys.stdout.flush()
+    saved = os.dup(1)
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, 1)
+        yield
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
+        os.close(devnull)
+
+
+def osqp_solve(p: dict[str, Any], eps: float = 1e-8, max_iter: int = 200000,
+               time_limit: float = 2.0):
+    """Setup + solve with OSQP (at most ``time_limit`` [s]); returns (x, status)."""
     import osqp
 
     n = p["g"].shape[0]
@@ -109,9 +128,11 @@ def osqp_solve(p: dict[str, Any], eps: float = 1e-8, max_iter: int = 200000):
     lo_ = np.where(lo_ <= -_INF, -np.inf, lo_)
     hi_ = np.where(hi_ >= _INF, np.inf, hi_)
     solver = osqp.OSQP()
-    solver.setup(sp.triu(sp.csc_matrix(p["H"]), format="csc"), np.asarray(p["g"], float), A, lo_,
-                 hi_, eps_abs=eps, eps_rel=0.0, max_iter=max_iter, polishing=True, verbose=False)
-    res = solver.solve(raise_error=False)  # a failure is a status here, not an exception
+    with _quiet_stdout():
+        solver.setup(sp.triu(sp.csc_matrix(p["H"]), format="csc"), np.asarray(p["g"], float), A,
+                     lo_, hi_, eps_abs=eps, eps_rel=0.0, max_iter=max_iter, polishing=True,
+                     verbose=False, time_limit=time_limit)
+        res = solver.solve(raise_error=False)  # a failure is a status here, not an exception
     return np.asarray(res.x, float), str(res.info.status)
 
 
@@ -160,8 +181,9 @@ def compare(q: RecordedQp, repeats: int) -> dict[str, Any]:
                            "n_in": 0 if p["C"] is None else int(p["C"].shape[0]),
                            "planner_status": q.status, "planner_solve_ms": q.solve_ms}
     for name, fn in BACKENDS.items():
-        x, status = fn(p)
-        t = time_repeated(lambda f=fn: f(p), repeats=repeats)
+        got: list = []
+        t = time_calls(lambda f=fn, acc=got: acc.append(f(p)), n=max(1, repeats), warmup=0)
+        x, status = got[-1]
         solved = _solved(status) and _solved(q.status) and bool(np.all(np.isfinite(x)))
         out[name] = {"us": t.median_us, "status": status,
                      "max_dx": float(np.max(np.abs(x - q.x), initial=0.0)) if solved else None,

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from .qp_backends import BACKENDS, compare, record_qps
+from .qp_backends import BACKENDS, compare, record_qps, unpack
 
 SAMPLE_PERIOD_MS = 50.0
 
@@ -66,24 +66,39 @@ def run(cfg) -> dict[str, Any]:
     by_type: dict[str, list] = {}
     for q in qps:
         by_type.setdefault(q.name, []).append(q)
-    per_sample = 3 if cfg.quick else 8
-    repeats = 3 if cfg.quick else 7
+    per_sample = 3 if cfg.quick else 6
+    budget_s = 20.0 if cfg.quick else 150.0  # re-solving stops when this is spent
+    t_start = time.perf_counter()
     types: dict[str, Any] = {}
     for name, lst in by_type.items():
         solved = [q for q in lst if q.status == "PROXQP_SOLVED"]
         pick = (solved or lst)
         idx = np.linspace(0, len(pick) - 1, min(per_sample, len(pick))).round().astype(int)
-        comps = [compare(pick[i], repeats) for i in sorted(set(idx))]
+        comps = []
+        for i in sorted(set(idx)):
+            if time.perf_counter() - t_start > budget_s:
+                break
+            n = int(np.asarray(pick[i].args[1]).size)
+            if cfg.quick and n > 200:
+                break  # --quick: large QPs keep their planner timings only
+            repeats = 1 if n > 200 else (3 if cfg.quick else 7)
+            comps.append(compare(pick[i], repeats))
+        p0 = unpack(lst[0])
         entry: dict[str, Any] = {
             "count": len(lst),
             "solved": len(solved),
-            "n": comps[0]["n"], "n_eq": comps[0]["n_eq"], "n_in": comps[0]["n_in"],
+            "n": int(p0["g"].shape[0]),
+            "n_eq": 0 if p0["A"] is None else int(p0["A"].shape[0]),
+            "n_in": 0 if p0["C"] is None else int(p0["C"].shape[0]),
             "planner_solve_ms_median": float(np.median([q.solve_ms for q in lst])),
             "planner_solve_ms_max": float(np.max([q.solve_ms for q in lst])),
             "planner_solve_ms_total": float(np.sum([q.solve_ms for q in lst])),
             "compared": len(comps),
         }
-        for b in BACKENDS:
+        if not comps:
+            entry["re_solve"] = ("skipped (--quick: n > 200)" if cfg.quick else
+                                 f"skipped: the {budget_s:.0f} s re-solve budget was spent")
+        for b in (BACKENDS if comps else ()):
             entry[b] = {
                 "us_median": float(np.median([c[b]["us"] for c in comps])),
                 "statuses": sorted({c[b]["status"] for c in comps}),
@@ -122,6 +137,10 @@ def table(sec: dict[str, Any]) -> list[str]:
            "(setup + solve) [us], max |x - x_planner|"]
     rows = []
     for name, e in sec["qp_types"].items():
+        if "osqp" not in e:
+            rows.append([name, e["count"], e["solved"], f"{e['n']}/{e['n_eq']}/{e['n_in']}",
+                         e["planner_solve_ms_median"], e["planner_solve_ms_max"]] + ["-"] * 7)
+            continue
         rows.append([name, e["count"], e["solved"], f"{e['n']}/{e['n_eq']}/{e['n_in']}",
                      e["planner_solve_ms_median"], e["planner_solve_ms_max"],
                      e["proxqp_dense"]["us_median"], e["proxqp_sparse"]["us_median"],

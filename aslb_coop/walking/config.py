@@ -1,0 +1,131 @@
+"""Walking parameters: section-6 defaults of the paper plus the few knobs we add (marked *ours*).
+
+Frames (paper): F_B is the body frame, x forward, y up, z lateral (right); every foot position
+and velocity below is in F_B [m, m/s]. Leg index 2 = right leg, 3 = left leg.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from ..exceptions import InputError
+
+GRAVITY = 9.81  # [m/s^2]
+
+@dataclass
+class WalkConfig:
+    """All walking parameters (section 6 values as defaults)."""
+
+    dt: float = 0.05                      # sampling time [s]
+    Nn: int = 20                          # nominal samples per phase
+    Np: int = 4                           # phases in the contact plan (incl. current)
+    Nn_min: int = 4                       # *ours*: shortest allowed step (swing needs time)
+    Qs: float = 5.0                       # contact cost: velocity tracking, eq. (36)
+    Qp: float = 2.0                       # contact cost: foot-to-CoM position, eq. (36)
+    Q0: float = 12.5                      # swing cost: lift-off direction, eq. (41)
+    Qf: float = 12.5                      # swing cost: touch-down direction, eq. (41)
+    Qt: float = 30.0                      # swing cost: straight line L, eq. (41)
+    Qu: float = 100.0                     # force cost: u_B tracking, eq. (56)
+    Qw: float = 5.0                       # force cost: joint accelerations, eq. (56)-(59)
+    Qomega: float = 100.0                 # *ours*: base angular velocity -> 0
+    Qvert: float = 100.0                  # *ours*: vertical body velocity -> 0
+    Qtrack: float = 10.0                  # *ours*: swing-leg rates -> Bezier nominal
+    Qreg: float = 1e-4                    # *ours*: regularisation of all corrections
+    mu: float = 0.7                       # friction coefficient, eq. (54)
+    r2_0: tuple[float, float, float] = (0.01, -0.344, 0.063)    # right foot at t=0 [m]
+    r3_0: tuple[float, float, float] = (0.045, -0.344, -0.239)  # left foot at t=0 [m]
+    u_ref: tuple[float, float, float] = (0.1, 0.0, 0.0)        # u_B,ref [m/s]
+    first_contact_leg: int = 2            # the paper starts on the right leg (Agent 2)
+    com_offset: tuple[float, float, float] = (0.0, 0.0, 0.0)  # CoM in F_B [m]
+    # Foot workspace boxes in F_B (centre of each leg's box; half-widths) [m], checked
+    # reachable by the leg IK (corners included):
+    box_center_right: tuple[float, float, float] = (0.0, -0.315, 0.14)
+    box_center_left: tuple[float, float, float] = (0.0, -0.315, -0.14)
+    box_half: tuple[float, float, float] = (0.12, 0.045, 0.11)
+    swing_height: float = 0.04            # *ours*: apex clearance of the swing [m]
+    bezier_points: int = 6                # control points of the swing Bezier (degree 5)
+    drift_gain: float = 0.5               # *ours*: lateral-drift feedback on u_ref,z [1/s]
+
+    def __post_init__(self) -> None:
+        self.validate()
+
+    def validate(self) -> None:
+        """Raise InputError on non-physical values (never assert on user input)."""
+        pos = {"dt": self.dt, "mu": self.mu}
+        for k, v in pos.items():
+            if not (np.isfinite(v) and v > 0):
+                raise InputError(f"{k} must be finite and > 0, got {v}")
+        if not (1 <= self.Nn_min <= self.Nn):
+            raise InputError(f"need 1 <= Nn_min <= Nn, got Nn_min={self.Nn_min}, Nn={self.Nn}")
+        if self.Np < 2:
+            raise InputError(f"Np must be >= 2 (the next contact is needed), got {self.Np}")
+        if self.first_contact_leg not in (2, 3):
+            raise InputError("first_contact_leg must be 2 (right) or 3 (left)")
+        if self.bezier_points < 3:
+            raise InputError("bezier_points must be >= 3")
+        vals = [*self.u_ref, *self.r2_0, *self.r3_0]
+        if not np.all(np.isfinite(vals)):
+            raise InputError("u_ref and initial foot positions must be finite")
+
+    # -- derived quantities ------------------------------------------------------------
+    @property
+    def com(self) -> np.ndarray:
+        return np.asarray(self.com_offset, float)
+
+    @property
+    def com_height(self) -> float:
+        """Height of the CoM above the ground plane of the initial feet [m]."""
+        return float(self.com[1] - 0.5 * (self.r2_0[1] + self.r3_0[1]))
+
+    @property
+    def omega0(self) -> float:
+        """LIPM natural frequency sqrt(g / h) [1/s], eq. (30)."""
+        return float(np.sqrt(GRAVITY / self.com_height))
+
+    def foot_box(self, leg: int) -> tuple[np.ndarray, np.ndarray]:
+        """(lower, upper) corners of leg ``leg``'s foot box in F_B [m] (S_i of (35), (40))."""
+        c = np.asarray(self.box_center_right if leg == 2 else self.box_center_left, float)
+        h = np.asarray(self.box_half, float)
+        return c - h, c + h
+
+    def contact_bounds(self, leg: int) -> tuple[np.ndarray, np.ndarray]:
+        """x-z bounds of Delta r = r_c - r_CoM for a leg in contact, eq. (35) [m]."""
+        lo, hi = self.foot_box(leg)
+        sel = [0, 2]
+        return lo[sel] - self.com[sel], hi[sel] - self.com[sel]
+
+    def reachable_velocity(self) -> dict[str, tuple[float, float]]:
+        """Conservative range of steady |u_B| per axis [m/s]: one box width per nominal phase.
+
+        A stance foot travels at -u_B in F_B for one nominal phase (Nn dt) and must stay in
+        its box; vertical velocity cannot be sustained while walking.
+        """
+        T = self.Nn * self.dt
+        w = 2.0 * np.asarray(self.box_half)
+        return {"x": (-w[0] / T, w[0] / T), "y": (0.0, 0.0), "z": (-w[2] / T, w[2] / T)}
+
+    def to_json(self) -> str:
+        return json.dumps(asdict(self))
+
+    @classmethod
+    def from_json(cls, s: str) -> WalkConfig:
+        d = json.loads(s)
+        for k, v in list(d.items()):
+            if isinstance(v, list):
+                d[k] = tuple(v)
+        return cls(**d)
+
+def check_vref(cfg: WalkConfig, vref: np.ndarray) -> None:
+    """Refuse a reference velocity outside :meth:`WalkConfig.reachable_velocity` (InputError)."""
+    rng = cfg.reachable_velocity()
+    for i, ax in enumerate("xyz"):
+        lo, hi = rng[ax]
+        if not (lo - 1e-12 <= vref[i] <= hi + 1e-12):
+            ranges = ", ".join(f"v{a} in [{rng[a][0]:.3g}, {rng[a][1]:.3g}]" for a in "xyz")
+            raise InputError(
+                f"--vref component v{ax}={vref[i]:.4g} m/s is outside what the legs can reach "
+                f"(reachable: {ranges} m/s)"
+            )

@@ -1,0 +1,165 @@
+"""Contact-phase optimisation, eq. (33)-(36), and the integer search on the current Nn.
+
+Decision variables (eq. 33): the initial LIPM state of every phase, z = [^1x_1; ...; ^Np x_1]
+(4 Np). Sample k of phase p is ^p x_k = Ad^(k-1) ^p x_1 (eq. 31). Constraints:
+
+* initial: the position of ^1x_1 is the measured contact point (sensor); its velocity is free
+  as in the paper ("find the initial conditions"), or the measured -u_B,xz (``fix_velocity``),
+* continuity (34): velocity of Ad ^p x_Nn (one Euler step after the last sample, so a phase
+  of Nn samples lasts Nn dt) equals the velocity of ^(p+1)x_1; the position jumps to the other
+  foot (the next foothold, free),
+* bounds (35): the position of every sample inside the contact leg's box; legs alternate.
+
+Cost (36): sum over samples of (u_ref,xz + v)' Qs (u_ref,xz + v) + dr' Qp dr (the printed second
+term repeats [0 I]; we read it as the position term it is weighted for).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .config import WalkConfig
+from .lipm import propagators
+from .qp import QpResult, solve_qp, violation
+
+FEAS_TOL = 1e-7  # [m, m/s] constraint tolerance to call a contact QP feasible
+
+
+@dataclass
+class ContactProblem:
+    """Matrices of one contact QP (for a given current-phase horizon)."""
+
+    H: np.ndarray
+    g: np.ndarray
+    A: np.ndarray
+    b: np.ndarray
+    C: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+    horizons: list[int]
+    legs: list[int]
+    families: dict[str, slice]  # row ranges of A ("initial", "continuity") and C ("bounds")
+    const: float                # constant part of the cost
+
+
+@dataclass
+class ContactPlan:
+    """Solution of the contact phase: per-phase trajectories and the chosen current Nn."""
+
+    Nn: int
+    legs: list[int]
+    horizons: list[int]
+    phases: list[np.ndarray]           # each (Nn_p, 4): [dr_x, dr_z, v_x, v_z]
+    cost: float                        # cost per sample (the search criterion)
+    qp: QpResult
+    searched: dict[int, tuple[str, float]] = field(default_factory=dict)  # Nn -> (status, cost)
+
+    @property
+    def next_foothold(self) -> np.ndarray:
+        """Initial contact point of phase 2 relative to the CoM, x-z [m] (passed to swing)."""
+        return self.phases[1][0, 0:2].copy()
+
+
+def _phase_legs(first_leg: int, n: int) -> list[int]:
+    return [first_leg if p % 2 == 0 else 5 - first_leg for p in range(n)]
+
+
+def build_contact_qp(cfg: WalkConfig, x0: np.ndarray, contact_leg: int, nn1: int,
+                     u_ref_xz: np.ndarray, fix_velocity: bool = False) -> ContactProblem:
+    """Assemble eq. (33)-(36) for current horizon ``nn1`` and initial state ``x0`` (4,)."""
+    npz = cfg.Np
+    horizons = [nn1] + [cfg.Nn] * (npz - 1)
+    legs = _phase_legs(contact_leg, npz)
+    n = 4 * npz
+    prop = propagators(cfg.omega0, cfg.dt, max(horizons))
+    sel_r, sel_v = np.zeros((2, 4)), np.zeros((2, 4))
+    sel_r[:, 0:2] = np.eye(2)
+    sel_v[:, 2:4] = np.eye(2)
+    H = np.zeros((n, n))
+    g = np.zeros(n)
+    const = 0.0
+    c_rows, lo, hi = [], [], []
+    for p, (nn, leg) in enumerate(zip(horizons, legs)):
+        j = slice(4 * p, 4 * p + 4)
+        blo, bhi = cfg.contact_bounds(leg)
+        for k in range(nn):
+            pr, pv = sel_r @ prop[k], sel_v @ prop[k]
+            H[j, j] += 2.0 * (cfg.Qs * pv.T @ pv + cfg.Qp * pr.T @ pr)
+            g[j] += 2.0 * cfg.Qs * pv.T @ u_ref_xz
+            const += cfg.Qs * float(u_ref_xz @ u_ref_xz)
+            row = np.zeros((2, n))
+            row[:, j] = pr
+            c_rows.append(row)
+            lo.append(blo)
+            hi.append(bhi)
+    a_rows, b = [], []
+    first = np.zeros((4 if fix_velocity else 2, n))
+    first[:, 0:first.shape[0]] = np.eye(first.shape[0])
+    a_rows.append(first)
+    b.append(np.asarray(x0, float)[: first.shape[0]])
+    n_init = first.shape[0]
+    for p in range(npz - 1):
+        row = np.zeros((2, n))
+        row[:, 4 * p:4 * p + 4] = sel_v @ prop[horizons[p]]
+        row[:, 4 * p + 4:4 * p + 8] = -sel_v
+        a_rows.append(row)
+        b.append(np.zeros(2))
+    A = np.vstack(a_rows)
+    C = np.vstack(c_rows)
+    fam = {"initial": slice(0, n_init), "continuity": slice(n_init, A.shape[0]),
+           "bounds": slice(0, C.shape[0])}
+    return ContactProblem(H, g, A, np.concatenate(b), C, np.concatenate(lo), np.concatenate(hi),
+                          horizons, legs, fam, const)
+
+
+def binding_family(prob: ContactProblem, x: np.ndarray) -> str:
+    """Name of the constraint family with the largest violation at ``x``."""
+    eq = np.abs(prob.A @ x - prob.b)
+    vin = violation(prob.C, x, prob.lo, prob.hi)
+    worst = {"initial": eq[prob.families["initial"]].max(initial=0.0),
+             "continuity": eq[prob.families["continuity"]].max(initial=0.0),
+             "bounds (35)": vin.max(initial=0.0)}
+    return max(worst, key=worst.get)
+
+
+def solve_contact(prob: ContactProblem, cfg: WalkConfig) -> tuple[QpResult, bool, float]:
+    """Solve one contact QP; return (result, feasible, cost per sample)."""
+    res = solve_qp(prob.H, prob.g, prob.A, prob.b, prob.C, prob.lo, prob.hi, max_iter=1000)
+    x = res.x
+    ok = bool(np.all(np.isfinite(x)))
+    if ok:
+        viol = max(np.abs(prob.A @ x - prob.b).max(initial=0.0),
+                   violation(prob.C, x, prob.lo, prob.hi).max(initial=0.0))
+        ok = res.status == "PROXQP_SOLVED" and viol <= FEAS_TOL
+    cost = 0.5 * x @ prob.H @ x + prob.g @ x + prob.const if ok else np.inf
+    return res, ok, float(cost / sum(prob.horizons))
+
+
+def plan_contact(cfg: WalkConfig, x0: np.ndarray, contact_leg: int,
+                 u_ref_xz: np.ndarray, fix_velocity: bool = False,
+                 rtol: float = 1e-9) -> ContactPlan | tuple[None, ContactProblem, QpResult]:
+    """Integer search on the current Nn in [Nn_min, Nn] (later phases nominal).
+
+    The chosen Nn has the best cost per sample among the feasible horizons; among ties
+    (relative ``rtol``) the smallest. Returns ``(None, problem, result)`` of the nominal
+    horizon when no horizon is feasible (the caller reports the binding family).
+    """
+    best = None
+    searched: dict[int, tuple[str, float]] = {}
+    for nn1 in range(cfg.Nn_min, cfg.Nn + 1):
+        prob = build_contact_qp(cfg, x0, contact_leg, nn1, u_ref_xz, fix_velocity)
+        res, ok, cost = solve_contact(prob, cfg)
+        searched[nn1] = (res.status if ok else f"{res.status}/infeasible", cost)
+        if ok and (best is None or cost < best[0] - rtol * abs(best[0])):
+            best = (cost, nn1, prob, res)
+    if best is None:
+        return None, prob, res
+    cost, nn1, prob, res = best
+    phases = []
+    prop = propagators(cfg.omega0, cfg.dt, max(prob.horizons))
+    for p, nn in enumerate(prob.horizons):
+        x1 = res.x[4 * p:4 * p + 4]
+        phases.append(np.einsum("kij,j->ki", prop[:nn], x1))
+    return ContactPlan(nn1, prob.legs, prob.horizons, phases, cost, res, searched)

@@ -1,0 +1,284 @@
+"""Cooperative force optimisation, eq. (42)-(59): one SPARSE ProxSuite QP over the three agents.
+
+Agents by paper number: 1 body (nv 6), 2 right leg (nv 9), 3 left leg (nv 9); stacked state
+x_k = [x_1; x_2; x_3] (24) at samples k = 1..N+1, inputs at k = 1..N: contact force F_C (3, F_B,
+on the contact foot), node wrenches W_1..W_4 (4 x 6) and the active torques tau_2, tau_3.
+
+Sign convention (derived; the printed (45) has G on the wrong side): every node wrench W_m is
+the wrench the BODY applies on the LEG at F_B (as :mod:`aslb_coop.aslb_coupled`), so
+
+  body : M (x_{k+1} - x_k) + dt C x_k = dt (-G - J_A' W_1 - J_A' W_2)
+  leg i: M (x_{k+1} - x_k) + dt C x_k = dt (-G + S tau_i + J_A' W_node(i) + [J_C' F_C if contact])
+
+(Euler of eq. (43)-(45); node(2) = 3, node(3) = 4). The Laplacian coupling (26) makes the node
+states and node wrenches agree: consensus(6) [J_A x_1; J_A x_1; J_A x_2; J_A x_3] = 0 and
+consensus(6) [W_1; W_2; W_3; W_4] = 0. Decision variables are corrections (47) to the nominal
+x, F_C, W (torques absolute). No-slip (53): J_C x_C,k = 0 (foot velocity in F_I is zero).
+Friction pyramid (54)-(55) with n = y_B, t = x_B, s = z_B. Cost (56)-(59): Qu on (u_B,xz -
+u_ref,xz), Qw on the leg joint accelerations dt (x_{k+1} - x_k) (eq. 59 as printed), plus (ours) Qvert on u_B,y,
+Qomega on the body angular velocity, Qtrack on the swing-leg rates (to the Bezier) and a tiny regularisation of the corrections.
+Optional (ours): the stance foot, integrated from its joint rates, stays in its box.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+
+from .qp import QpResult, solve_qp
+from .sparse_rows import RowBuilder
+
+NV = (6, 9, 9)
+OFF = (0, 6, 15)
+NX = 24
+NODE_OF_LEG = {2: 2, 3: 3}  # agent -> node index (0-based) of its interface node
+FRICTION_C = 0.707          # pyramid factor of eq. (54)
+
+
+@dataclass
+class ForceProblem:
+    """Data of one force QP (N intervals). ``dyn[k][a]``: AgentDynamics of agent a+1 at k."""
+
+    dt: float
+    dyn: list
+    x_nom: np.ndarray           # (N+1, 24)
+    F_nom: np.ndarray           # (N, 3)
+    W_nom: np.ndarray           # (N, 4, 6)
+    contact: int                # 2 or 3
+    x0_body: np.ndarray         # (6,) fixed initial body velocity
+    u_ref: np.ndarray           # (3,) u_B,ref in F_B
+    consensus: np.ndarray       # (r, 24): graph consensus rows for a signal of size 6
+    mu: float
+    Qu: float
+    Qw: float
+    Qvert: float
+    Qomega: float
+    Qreg: float = 1e-4
+    Qtrack: float = 10.0        # ours: swing-leg joint rates -> the Bezier's nominal
+    stance_box: tuple[np.ndarray, np.ndarray] | None = None
+    stance_r0: np.ndarray | None = None
+
+    @property
+    def N(self) -> int:
+        return self.F_nom.shape[0]
+
+
+@dataclass
+class ForceSolution:
+    """Optimised trajectories and diagnostics of one force QP."""
+
+    x: np.ndarray        # (N+1, 24)
+    F: np.ndarray        # (N, 3)
+    W: np.ndarray        # (N, 4, 6)
+    tau: np.ndarray      # (N, 6): [tau_2 (right), tau_3 (left)]
+    qp: QpResult
+    dynamics_residual: float
+    friction_violation: float
+    binding: str         # constraint family with the largest violation ("" if none)
+
+
+class _Layout:
+    def __init__(self, n: int) -> None:
+        self.N = n
+        self.x0 = 0
+        self.f0 = NX * (n + 1)
+        self.w0 = self.f0 + 3 * n
+        self.t0 = self.w0 + 24 * n
+        self.size = self.t0
+
+    def x(self, k: int, a: int = 0) -> int:
+        return self.x0 + NX * k + OFF[a]
+
+    def f(self, k: int) -> int:
+        return self.f0 + 3 * k
+
+    def w(self, k: int, node: int = 0) -> int:
+        return self.w0 + 24 * k + 6 * node
+
+
+def friction_rows(mu: float) -> np.ndarray:
+    """Rows P with P F <= 0 for the pyramid (54)-(55), F = [t, n, s] = [x, y, z] in F_B."""
+    c = FRICTION_C * mu
+    t, n, s = np.eye(3)
+    return np.array([t - c * n, -t - c * n, s - c * n, -s - c * n,
+                     t + s - 2 * c * n, -t - s - 2 * c * n])
+
+
+def _dyn_blocks(p: ForceProblem, lay: _Layout, k: int, a: int):
+    """Blocks and constant of agent a's Euler dynamics at interval k, in the corrections."""
+    d = p.dyn[k][a]
+    dt = p.dt
+    r = slice(0, 6)  # the root rows (43)-(44); the joint rows only define tau (recovered after)
+    blocks = [(lay.x(k, a), (dt * d.C - d.M)[r]), (lay.x(k + 1, a), d.M[r])]
+    ja = d.J_interface
+    if a == 0:
+        for node in (0, 1):
+            blocks.append((lay.w(k, node), dt * ja.T))
+    else:
+        leg = a + 1
+        blocks.append((lay.w(k, NODE_OF_LEG[leg]), -dt * ja.T[r]))
+        if leg == p.contact:
+            blocks.append((lay.f(k), -dt * d.J_contact.T[r]))
+    return blocks, d.G[r]
+
+
+def assemble(p: ForceProblem):
+    """(H, g, A, b, C, l, u, rows_eq, rows_in, layout) of the force QP in the corrections."""
+    n_int = p.N
+    lay = _Layout(n_int)
+    nom = np.zeros(lay.size)
+    nom[: lay.f0] = p.x_nom.reshape(-1)
+    nom[lay.f0:lay.w0] = p.F_nom.reshape(-1)
+    nom[lay.w0:lay.t0] = p.W_nom.reshape(-1)
+    eq = RowBuilder(lay.size)
+    for k in range(n_int):
+        for a in range(3):
+            blocks, grav = _dyn_blocks(p, lay, k, a)
+            val = -p.dt * grav - _apply(blocks, nom)
+            eq.add(blocks, val, family=f"dynamics (45) agent {a + 1}")
+    cons = p.consensus
+    for k in range(n_int + 1):
+        ja = [p.dyn[min(k, n_int - 1)][a].J_interface for a in range(3)]
+        blocks = [(lay.x(k, 0), cons[:, 0:6] @ ja[0] + cons[:, 6:12] @ ja[0]),
+                  (lay.x(k, 1), cons[:, 12:18] @ ja[1]), (lay.x(k, 2), cons[:, 18:24] @ ja[2])]
+        eq.add(blocks, -_apply(blocks, nom), family="state consensus (26)")
+    for k in range(n_int):
+        blocks = [(lay.w(k, 0), cons)]
+        eq.add(blocks, -_apply(blocks, nom), family="wrench consensus (26)")
+    ac = p.contact - 1
+    for k in range(n_int):
+        blocks = [(lay.x(k, ac), p.dyn[k][ac].J_contact)]
+        eq.add(blocks, -_apply(blocks, nom), family="no-slip contact (53)")
+    eq.add([(lay.x(0, 0), np.eye(6))], p.x0_body - p.x_nom[0, :6], family="initial state")
+    ineq = RowBuilder(lay.size)
+    pf = friction_rows(p.mu)
+    for k in range(n_int):
+        ineq.add([(lay.f(k), pf)], -np.inf, -pf @ p.F_nom[k], family="friction pyramid (55)")
+    if p.stance_box is not None and p.stance_r0 is not None:
+        lo, hi = p.stance_box
+        acc = []
+        for k in range(n_int):
+            jq = p.dyn[k][ac].J_contact[:, 6:9]
+            acc.append((lay.x(k, ac) + 6, p.dt * jq))
+            const = p.stance_r0 + _apply(acc, nom)
+            ineq.add(list(acc), lo - const, hi - const, family="stance foot box (ours)")
+    # cost
+    hd: dict[tuple[int, int], float] = {}
+    g = np.zeros(lay.size)
+
+    def quad(idx: np.ndarray, w: float, target: np.ndarray) -> None:
+        """w |v[idx] - target|^2 with v = nom + delta."""
+        for i, t in zip(idx, target):
+            hd[(i, i)] = hd.get((i, i), 0.0) + 2 * w
+            g[i] += 2 * w * (nom[i] - t)
+
+    for k in range(1, n_int + 1):
+        b = lay.x(k, 0)
+        quad(np.array([b, b + 2]), p.Qu, p.u_ref[[0, 2]])
+        quad(np.array([b + 1]), p.Qvert, p.u_ref[[1]])
+        quad(np.arange(b + 3, b + 6), p.Qomega, np.zeros(3))
+    sa = 5 - p.contact - 1
+    for k in range(n_int + 1):
+        idx = np.arange(lay.x(k, sa) + 6, lay.x(k, sa) + 9)
+        quad(idx, p.Qtrack, nom[idx])
+    wq = p.Qw * p.dt**2  # eq. (59) as printed: qdd ~ dt (x_{k+1} - x_k)
+    for k in range(n_int):
+        for a in (1, 2):
+            for j in range(3):
+                i0, i1 = lay.x(k, a) + 6 + j, lay.x(k + 1, a) + 6 + j
+                dv = nom[i1] - nom[i0]
+                for (r, c), v in (((i0, i0), 1), ((i1, i1), 1), ((i0, i1), -1), ((i1, i0), -1)):
+                    hd[(r, c)] = hd.get((r, c), 0.0) + 2 * wq * v
+                g[i0] += -2 * wq * dv
+                g[i1] += 2 * wq * dv
+    for i in range(lay.size):
+        hd[(i, i)] = hd.get((i, i), 0.0) + 2 * p.Qreg
+    keys = np.array(list(hd.keys()))
+    H = sp.csc_matrix((np.array(list(hd.values())), (keys[:, 0], keys[:, 1])),
+                      shape=(lay.size, lay.size))
+    A = eq.matrix()
+    b, _ = eq.bounds()
+    C = ineq.matrix()
+    lo, hi = ineq.bounds()
+    return H, g, A, b, C, lo, hi, eq, ineq, lay, nom
+
+
+def _apply(blocks, vec: np.ndarray) -> np.ndarray:
+    out = None
+    for c0, blk in blocks:
+        blk = np.atleast_2d(blk)
+        y = blk @ vec[c0:c0 + blk.shape[1]]
+        out = y if out is None else out + y
+    return out
+
+
+def unpack(lay: _Layout, v: np.ndarray):
+    """(x (N+1,24), F (N,3), W (N,4,6)) from a full variable vector."""
+    n = lay.N
+    return (v[: lay.f0].reshape(n + 1, NX), v[lay.f0:lay.w0].reshape(n, 3),
+            v[lay.w0:lay.t0].reshape(n, 4, 6))
+
+
+def recover_torques(p: ForceProblem, x, F, W) -> np.ndarray:
+    """Active torques (N, 6) [N m] from the legs' joint rows of (45): S' (M a + C x + G - J_A' W
+    - J_C' F), exact since S selects those rows (S = [0; I3])."""
+    tau = np.zeros((p.N, 6))
+    for k in range(p.N):
+        for a in (1, 2):
+            d = p.dyn[k][a]
+            sl = slice(OFF[a], OFF[a] + 9)
+            leg = a + 1
+            gen = d.M @ (x[k + 1, sl] - x[k, sl]) / p.dt + d.C @ x[k, sl] + d.G
+            gen = gen - d.J_interface.T @ W[k, NODE_OF_LEG[leg]]
+            if leg == p.contact:
+                gen = gen - d.J_contact.T @ F[k]
+            tau[k, 3 * a - 3:3 * a] = np.linalg.lstsq(d.S, gen, rcond=None)[0]
+    return tau
+
+
+def dynamics_residual(p: ForceProblem, x, F, W, tau) -> np.ndarray:
+    """Max |residual| of every agent's Euler dynamics per interval (N, 3) [N s], independent
+    of the QP assembly (for tests and reports)."""
+    out = np.zeros((p.N, 3))
+    for k in range(p.N):
+        for a in range(3):
+            d = p.dyn[k][a]
+            sl = slice(OFF[a], OFF[a] + NV[a])
+            lhs = d.M @ (x[k + 1, sl] - x[k, sl]) + p.dt * (d.C @ x[k, sl] + d.G)
+            if a == 0:
+                rhs = -d.J_interface.T @ (W[k, 0] + W[k, 1])
+            else:
+                leg = a + 1
+                rhs = d.S @ tau[k, 3 * (leg - 2):3 * (leg - 1)]
+                rhs = rhs + d.J_interface.T @ W[k, NODE_OF_LEG[leg]]
+                if leg == p.contact:
+                    rhs = rhs + d.J_contact.T @ F[k]
+            out[k, a] = np.abs(lhs - p.dt * rhs).max()
+    return out
+
+
+def solve_force(p: ForceProblem) -> ForceSolution:
+    """Assemble and solve the sparse force QP; report residuals and the binding family."""
+    H, g, A, b, C, lo, hi, eq, ineq, lay, nom = assemble(p)
+    res = solve_qp(H, g, A, b, C, lo, hi, sparse=True, eps=1e-8, max_iter=3000)
+    full = nom + res.x
+    x, F, W = unpack(lay, full)
+    tau = recover_torques(p, x, F, W) if np.all(np.isfinite(full)) else np.full((p.N, 6), np.nan)
+    if not np.all(np.isfinite(full)):
+        return ForceSolution(x, F, W, tau, res, np.inf, np.inf, "non-finite solution")
+    r_dyn = float(dynamics_residual(p, x, F, W, tau).max(initial=0.0))
+    fv = float(np.maximum(F @ friction_rows(p.mu).T, 0.0).max(initial=0.0))
+    eviol = np.abs(A @ res.x - b)
+    iviol = np.maximum(np.maximum(lo - C @ res.x, C @ res.x - hi), 0.0)
+    worst, name = 0.0, ""
+    for fam in eq.families:
+        v = eviol[eq.family_rows(fam)].max(initial=0.0)
+        if v > worst:
+            worst, name = v, fam
+    for fam in ineq.families:
+        v = iviol[ineq.family_rows(fam)].max(initial=0.0)
+        if v > worst:
+            worst, name = v, fam
+    return ForceSolution(x, F, W, tau, res, r_dyn, fv, name if worst > 1e-7 else "")

@@ -1,0 +1,57 @@
+"""Row-wise sparse matrix builder (COO triplets) for the block-banded force QP."""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+
+
+class RowBuilder:
+    """Accumulate constraint rows ``M x (=|<=) rhs`` block by block; remember row families."""
+
+    def __init__(self, ncols: int) -> None:
+        self.ncols = ncols
+        self.rows: list[np.ndarray] = []
+        self.cols: list[np.ndarray] = []
+        self.vals: list[np.ndarray] = []
+        self.lo: list[np.ndarray] = []
+        self.hi: list[np.ndarray] = []
+        self.n = 0
+        self.families: dict[str, list[tuple[int, int]]] = {}
+
+    def add(self, blocks: list[tuple[int, np.ndarray]], lo, hi=None, family: str = "") -> int:
+        """Add ``m`` rows: sum_j B_j x[c_j : c_j + B_j.shape[1]] in [lo, hi] (hi=None: = lo)."""
+        m = None
+        for c0, blk in blocks:
+            blk = np.atleast_2d(np.asarray(blk, float))
+            m = blk.shape[0] if m is None else m
+            r, c = np.nonzero(np.abs(blk) > 1e-14)
+            self.rows.append(r + self.n)
+            self.cols.append(c + c0)
+            self.vals.append(blk[r, c])
+        lo = np.broadcast_to(np.asarray(lo, float), (m,)).copy()
+        hi = lo.copy() if hi is None else np.broadcast_to(np.asarray(hi, float), (m,)).copy()
+        self.lo.append(lo)
+        self.hi.append(hi)
+        self.families.setdefault(family, []).append((self.n, self.n + m))
+        self.n += m
+        return m
+
+    def matrix(self) -> sp.csc_matrix:
+        if not self.rows:
+            return sp.csc_matrix((0, self.ncols))
+        return sp.csc_matrix((np.concatenate(self.vals),
+                              (np.concatenate(self.rows), np.concatenate(self.cols))),
+                             shape=(self.n, self.ncols))
+
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        if not self.lo:
+            return np.zeros(0), np.zeros(0)
+        return np.concatenate(self.lo), np.concatenate(self.hi)
+
+    def family_rows(self, family: str) -> np.ndarray:
+        """Row indices of one family."""
+        spans = self.families.get(family, [])
+        if not spans:
+            return np.zeros(0, dtype=int)
+        return np.concatenate([np.arange(a, b) for a, b in spans])

@@ -2,10 +2,10 @@
 in total, MATLAB on an i7-4720HQ).
 
 Source of the figures, in order of preference: ``benchmarks/bench_docking.py`` (the docking
-engineer's benchmark, reused not duplicated) if it defines ``run_benchmark(quick: bool) -> dict``,
-else the documented ``uav-ugv dock --scenario NAME --json`` output (``nmpc_solve_ms``
-{median, max, total, count}, ``lmpc_solve_ms`` {median, max, count}, ``docked``), run in a
-subprocess so that a crash there cannot take the benchmark down.
+engineer's benchmark, reused not duplicated: ``bench(solvers, repeat)``, closed-loop long-range
+runs per NMPC solver + proximity runs for the LMPC), else the documented
+``uav-ugv dock --scenario NAME --json`` output (``nmpc_solve_ms`` {median, max, total, count},
+``lmpc_solve_ms`` {median, max, count}, ``docked``), run in a subprocess.
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ BENCH_FILE = Path(__file__).resolve().parents[2] / "benchmarks" / "bench_docking
 
 
 def _their_benchmark():
-    """``run_benchmark`` of ``benchmarks/bench_docking.py``, or None."""
+    """``bench`` of ``benchmarks/bench_docking.py``, or None."""
     if not BENCH_FILE.is_file():
         return None
     spec = importlib.util.spec_from_file_location("bench_docking", BENCH_FILE)
@@ -32,7 +32,7 @@ def _their_benchmark():
         return None
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
-    return getattr(mod, "run_benchmark", None)
+    return getattr(mod, "bench", None)
 
 
 def dock_cli(scenario: str, duration: float | None, solver: str | None = None,
@@ -79,7 +79,32 @@ def summarise(name: str, res: dict[str, Any], solver: str | None = None) -> dict
     if med:
         out["paper_over_ours_per_trigger"] = [1e3 * PAPER["nmpc_per_trigger_s"][0] / med,
                                               1e3 * PAPER["nmpc_per_trigger_s"][1] / med]
+    if out["nmpc_total_s"]:
+        out["paper_over_ours_total"] = PAPER["nmpc_total_s"] / out["nmpc_total_s"]
     return out
+
+
+def from_theirs(raw: dict[str, Any]) -> list[dict[str, Any]]:
+    """Rows of :func:`table` from ``bench_docking.bench`` output (long-range per solver; the
+    LMPC figures pool long-range and proximity runs)."""
+    rows = []
+    lm = raw.get("lmpc", {})
+    for solver, r in raw.get("nmpc", {}).items():
+        row = {"scenario": "long-range", "solver": solver,
+               "docked": r.get("dock_time_s") is not None,
+               "dock_time_s": r.get("dock_time_s"), "switch_time_s": r.get("switch_time_s"),
+               "nmpc_count": r.get("triggers_per_run"), "nmpc_median_ms": r.get("median_ms"),
+               "nmpc_max_ms": r.get("max_ms"), "nmpc_p90_ms": r.get("p90_ms"),
+               "nmpc_total_s": r["total_ms_per_run"] / 1e3 if "total_ms_per_run" in r else None,
+               "lmpc_count": lm.get("count"), "lmpc_median_ms": lm.get("median_ms"),
+               "lmpc_max_ms": lm.get("max_ms")}
+        if row["nmpc_median_ms"]:
+            row["paper_over_ours_per_trigger"] = [1e3 * x / row["nmpc_median_ms"]
+                                                  for x in PAPER["nmpc_per_trigger_s"]]
+        if row["nmpc_total_s"]:
+            row["paper_over_ours_total"] = PAPER["nmpc_total_s"] / row["nmpc_total_s"]
+        rows.append(row)
+    return rows
 
 
 def table(sec: dict[str, Any]) -> list[str]:
@@ -94,6 +119,13 @@ def table(sec: dict[str, Any]) -> list[str]:
         out += _table(["scenario", "nlp solver", "docked", "switch s", "nmpc n", "nmpc med ms",
                        "nmpc max ms", "nmpc total s", "lmpc n", "lmpc med ms", "lmpc max ms"],
                       rows)
+    for s in sec["scenarios"]:
+        r = s.get("paper_over_ours_per_trigger")
+        if r:
+            tot = s.get("paper_over_ours_total")
+            out.append(f"  {s['scenario']} / {s['solver']}: the paper's NMPC time per trigger is "
+                       f"{r[0]:.1f}-{r[1]:.1f}x our median"
+                       + (f"; its 13.91 s total is {tot:.0f}x ours" if tot else ""))
     out += [f"  {s['scenario']} ({s.get('solver')}): unavailable ({s['unavailable']})"
             for s in sec["scenarios"] if "unavailable" in s]
     return out
@@ -103,10 +135,12 @@ def run(cfg) -> dict[str, Any]:
     """Docking section: both paper scenarios (``--quick`` shortens them)."""
     from .runner import guarded
 
-    theirs = _their_benchmark()
-    if theirs is not None:
-        sec = dict(theirs(quick=cfg.quick))
-        sec["source"] = "benchmarks/bench_docking.py"
+    theirs = guarded(_their_benchmark)
+    if callable(theirs):
+        repeat = 1 if cfg.quick else 3
+        raw = theirs(list(cfg.nmpc_solvers), repeat)
+        sec = {"source": f"benchmarks/bench_docking.py bench(solvers, repeat={repeat})",
+               "raw": raw, "scenarios": from_theirs(raw)}
     else:
         runs = [("proximity", None)] + [("long-range", s) for s in cfg.nmpc_solvers]
         sec = {"source": "uav-ugv dock --json", "scenarios": []}

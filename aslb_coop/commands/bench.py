@@ -55,7 +55,18 @@ def run(args: argparse.Namespace) -> int:
     def say(msg: str) -> None:
         print(f"[bench] {msg}", file=sys.stderr, flush=True)
 
-    res = run_all(cfg, command=command.strip(), progress=say)
+    import os
+
+    # Anything a section prints (C libraries included) goes to stderr: stdout is the report.
+    sys.stdout.flush()
+    saved = os.dup(1)
+    os.dup2(2, 1)
+    try:
+        res = run_all(cfg, command=command.strip(), progress=say)
+    finally:
+        sys.stdout.flush()
+        os.dup2(saved, 1)
+        os.close(saved)
     from ..bench.report import text_report, write_outputs
 
     if args.out is not None:

@@ -137,7 +137,7 @@ def test_render_page_script(tmp_path):
     _need_chromium()
     from aslb_coop.viz.agents_view import build_agents_view
 
-    view = build_agents_view("bolt", duration_s=1.0)
+    view = build_agents_view("aslb", duration_s=1.0)
     page = view.scene.save_html(tmp_path / "page.html")
     png = tmp_path / "shot.png"
     res = subprocess.run(["bash", str(REPO / "scripts/render_page.sh"), str(page), str(png),

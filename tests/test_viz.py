@@ -291,13 +291,15 @@ def _inproc(capsys, main, *args) -> CliResult:
     return CliResult(rc, out, err)
 
 
-def test_cli_html_pages(tmp_path, aslb_cli, uav_cli):
-    walk = synth_walk(tmp_path / "walk.npz")
-    dock = synth_dock(tmp_path / "dock.npz")
-    r = aslb_cli("view", walk, "--html", tmp_path / "w.html")
+def test_cli_html_pages(tmp_path, aslb_cli, capsys):
+    from uav_ugv.__main__ import main as uav_main
+
+    walk = synth_walk(tmp_path / "walk.npz", K=10)
+    dock = synth_dock(tmp_path / "dock.npz", K=20)
+    r = aslb_cli("view", walk, "--html", tmp_path / "w.html")  # as a user would
     assert r.returncode == 0, r.stderr
     assert str(tmp_path / "w.html") in r.stdout and (tmp_path / "w.html").stat().st_size > 1e5
-    r = uav_cli("view", dock, "--html", tmp_path / "d.html")
+    r = _inproc(capsys, uav_main, "view", dock, "--html", tmp_path / "d.html")
     assert r.returncode == 0, r.stderr
     assert page_commands((tmp_path / "d.html").read_text())[-1]["type"] == "set_animation"
 
@@ -364,8 +366,9 @@ def _listeners(port: int) -> list[str]:
 
 
 @pytest.mark.skipif(not Path("/proc/net/tcp").exists(), reason="needs Linux /proc/net/tcp")
-def test_live_server_local_only_and_ctrl_c():
-    p = subprocess.Popen([sys.executable, "-m", "aslb_coop", "view", "bolt"],
+def test_live_server_local_only_and_ctrl_c(tmp_path):
+    dock = synth_dock(tmp_path / "dock.npz", K=10)
+    p = subprocess.Popen([sys.executable, "-m", "uav_ugv", "view", str(dock)],
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         line = p.stdout.readline()
@@ -379,7 +382,7 @@ def test_live_server_local_only_and_ctrl_c():
     finally:
         if p.poll() is None:
             p.kill()
-    assert_one_line_error(CliResult(p.returncode, out, err), 130, contains="stopped")
+    assert_one_line_error(CliResult(p.returncode, out, err), 130, contains="uav-ugv view: stopped")
     for _ in range(50):  # the server subprocess goes with it
         if not _listeners(port):
             break

@@ -118,7 +118,7 @@ class DisturbanceObserver:
     d <- d + gain (m (v_meas - v_pred) / dt), clipped to ``bound``; v_pred from the previous
     estimate, input and d.  Gives the LMPC an integral-like action against wind."""
 
-    def __init__(self, qp: QuadParams, dt: float, gain: float = 0.05,
+    def __init__(self, qp: QuadParams, dt: float, gain: float = 0.25,
                  bound: float = 6.0) -> None:
         self.qp, self.dt, self.gain, self.bound = qp, dt, gain, bound
         self.d = np.zeros(3)

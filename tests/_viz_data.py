@@ -34,7 +34,8 @@ def synth_walk(path: Path, K: int = 40, sim: bool = False, fmt: str = "aslb-walk
     d = dict(format=np.array(fmt), t=t, base_pose=np.array(poses), q_tree=Q,
              foot_right=np.zeros((K, 3)), foot_left=np.zeros((K, 3)), contact_leg=leg,
              contact_force=f,
-             footholds=np.array([[0.0, -0.06, 0.0], [0.1, 0.24, 0.0], [0.2, -0.06, 0.0]]))
+             footholds=np.array([[0.01, -0.344, 0.063], [0.1, -0.344, -0.239],
+                                 [0.2, -0.344, 0.063]]))  # F_I = F_B at t = 0
     if sim:
         d["sim_q_tree"] = Q.copy()
         d["sim_t"] = t.copy()

@@ -222,6 +222,14 @@ def test_walk_arrows_are_world_contact_forces(tmp_path):
         assert np.allclose(y_axis, f_world / np.linalg.norm(f_world), atol=1e-6)
         assert np.isclose(arrow[".scale"][i][1][1], s * np.linalg.norm(f_world), rtol=1e-6)
     assert not any(p.startswith("/meshcat/sim/") for p in tracks)
+    # footholds: F_I (F_B at t = 0) -> world; the first is the right foot's start, on the ground
+    cmds = page_commands(build_walk_scene(z).html())
+    discs = [np.array(c["matrix"]).reshape(4, 4).T[:3, 3] for c in cmds
+             if c["type"] == "set_transform" and c["path"].startswith("/meshcat/footholds/")]
+    pin.framesForwardKinematics(model, data, z["q_tree"][0])
+    assert len(discs) == 3
+    assert np.allclose(discs[0], data.oMf[model.getFrameId("right_foot")].translation, atol=1e-6)
+    assert np.allclose([d[2] for d in discs], 0.0, atol=1e-6)
 
 
 def test_walk_plan_and_simulation_side_by_side(tmp_path):

@@ -11,6 +11,8 @@ world); ``contact_force`` [N] is expressed in F_B (the URDF base frame: x forwar
 z lateral right), so the world force is ``R_WB f`` with ``R_WB`` from the base quaternion of
 ``q_tree``.  Arrows start at the stance foot frame (``right_foot``/``left_foot``) placed from
 ``q_tree`` and are drawn at :data:`FORCE_SCALE_M_PER_N` (at most ``MAX_ARROW_M`` long).
+``footholds`` are in the paper's inertial frame F_I (F_B at t = 0, aslb_coop.walking.results):
+world point = M_WB(0) * p with M_WB(0) the base placement of the first sample.
 """
 
 from __future__ import annotations
@@ -77,6 +79,15 @@ def world_force(q: np.ndarray, f_body: np.ndarray) -> np.ndarray:
     return R @ np.asarray(f_body, float)
 
 
+def footholds_world(z: dict[str, np.ndarray]) -> np.ndarray:
+    """Footholds (S, 3) from F_I (= F_B at the first sample) to Pinocchio's world [m]."""
+    q0 = z["q_tree"][0]
+    import pinocchio as pin
+
+    R0 = pin.Quaternion(np.asarray(q0[3:7], float)).normalized().toRotationMatrix()
+    return z["footholds"].reshape(-1, 3) @ R0.T + q0[:3]
+
+
 def _force_scale(f: np.ndarray) -> float:
     fmax = float(np.max(np.linalg.norm(f, axis=1))) if f.size else 0.0
     return min(FORCE_SCALE_M_PER_N, MAX_ARROW_M / fmax) if fmax > 0 else FORCE_SCALE_M_PER_N
@@ -111,7 +122,8 @@ def build_walk_scene(z: dict[str, np.ndarray], title: str = "ASLB walk", scene=N
                          SIM_FORCE_COLOUR))
     feet = {leg: model.getFrameId(f"{leg}_foot") for leg in ("right", "left")}
     anim = ma.Animation(default_framerate=FPS)
-    pts = [z["footholds"].reshape(-1, 3)]
+    holds = footholds_world(z)
+    pts = [holds]
     dur = max(float(r[1][-1] - r[1][0]) for r in runs) if z["t"].size else 0.0
     fps = min(FPS, 3000 / dur) if dur > 0 else FPS
     anim.default_framerate = fps
@@ -144,7 +156,7 @@ def build_walk_scene(z: dict[str, np.ndarray], title: str = "ASLB walk", scene=N
                         record_arrow(frame, f"{name}_force", foot,
                                      scale * world_force(Q[k], F[k]))
         del source
-    for s, p in enumerate(z["footholds"].reshape(-1, 3)):
+    for s, p in enumerate(holds):
         disc(vis, f"footholds/{s}", p, 0.03, FOOTHOLD_COLOUR)
     allp = np.vstack(pts)
     frame_scene(vis, allp.min(axis=0) - 0.2, allp.max(axis=0) + 0.2)

@@ -40,7 +40,7 @@ def test_sample_specs_ranges_and_reproducibility():
     d = np.array([s.start_distance_m for s in specs])
     assert d.max() <= 20.0 + 1e-9 and d.min() >= 1.0 - 1e-9  # at least the 1 m altitude
     assert np.quantile(d, 0.9) > 12  # spread over the whole disc, not only close starts
-    assert all(0 <= s.rover_speed <= 1.0 and abs(s.rover_yaw_rate) <= 0.05 for s in specs)
+    assert all(0 <= s.rover_speed <= 1.0 and abs(s.rover_yaw_rate) <= 0.2 for s in specs)
     assert all(1.0 <= -s.quad_start[2] <= 4.0 for s in specs)
     assert {s.faults.delay_s for s in specs} == {0.0, 0.1, 0.2, 0.3}
     loss = np.array([s.faults.loss_prob for s in specs])

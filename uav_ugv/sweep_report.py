@@ -158,6 +158,7 @@ def summarise(rows: Sequence[dict], n_planned: int | None = None, **meta) -> dic
         "dock_time_s": _pct([r["dock_time_s"] for r in ran if r["docked"]]),
         "switch_time_s": _pct([r["switch_time_s"] for r in ran]),
         "min_clearance_m": min(clear) if clear else None,
+        "penetrations": sum(c < 0 for c in clear),
         "solver_failures": fails,
         "nmpc_ms_median": _pct([r["nmpc_ms_median"] for r in ran], (50,))["p50"],
         "lmpc_ms_median": _pct([r["lmpc_ms_median"] for r in ran], (50,))["p50"],
@@ -244,7 +245,8 @@ def markdown(summary: dict) -> str:
              f"- solver failures: NMPC {sf['nmpc']}, LMPC {sf['lmpc']} "
              f"(in {sf['scenarios_with_failures']} scenarios), non-finite commands caught "
              f"{sf['nonfinite_commands']}; min clearance "
-             f"{cm(summary['min_clearance_m'])} cm", ""]
+             f"{cm(summary['min_clearance_m'])} cm ({summary['penetrations']} scenarios below "
+             "the platform surface)", ""]
     for name, (col, label, scale) in (GROUPS | EXTRA_GROUPS).items():
         stats = summary.get(f"by_{name}") or []
         if len(stats) < 2:

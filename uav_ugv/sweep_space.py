@@ -145,7 +145,7 @@ class SamplingConfig:
     max_range_m: float = 20.0
     altitude_m: tuple[float, float] = (1.0, 4.0)  # height above ground of the quad start
     max_rover_speed: float = 1.0
-    max_rover_yaw_rate: float = 0.05  # constant turn of the rover [rad/s]
+    max_rover_yaw_rate: float = 0.2  # constant turn of the rover [rad/s]
     duration_s: float | None = None  # fixed duration; None: ``duration_for(distance, speed)``
     base_duration_s: float = 20.0
     closing_speed: float = 1.0 / 3.0  # [m/s] closing speed assumed for the time budget

@@ -49,8 +49,8 @@ def configure(p: argparse.ArgumentParser) -> None:
     s = p.add_argument_group("random starts")
     s.add_argument("--max-range", type=float, default=20.0, help="max start distance [m] (20)")
     s.add_argument("--max-speed", type=float, default=1.0, help="max rover speed [m/s] (1)")
-    s.add_argument("--max-yaw-rate", type=float, default=0.05,
-                   help="max constant rover yaw rate [rad/s] (0.05)")
+    s.add_argument("--max-yaw-rate", type=float, default=0.2,
+                   help="max constant rover yaw rate [rad/s] (0.2)")
     s.add_argument("--duration", type=float, help="fixed simulated time [s] (default: by range)")
     p.add_argument("--min-success", type=float,
                    help="exit 1 when the success rate is below this fraction")

@@ -354,11 +354,15 @@ def test_cli_bad_npz(tmp_path, capsys, case):
         assert_one_line_error(r, 2, contains="aslb-walk/1")
 
 
-def test_cli_unknown_robot(capsys):
+def test_cli_unknown_robot_and_unwritable_page(tmp_path, capsys):
     from aslb_coop.__main__ import main
 
     assert_one_line_error(_inproc(capsys, main, "view", "bolz", "--html", "/nonexistent/x.html"),
                           2, contains="bolt")
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    r = _inproc(capsys, main, "view", "aslb", "--html", blocker / "x.html")
+    assert_one_line_error(r, 2, contains="cannot write")
 
 
 def _listeners(port: int) -> list[str]:

@@ -20,8 +20,13 @@ def present(build: Callable[[Scene], Scene], title: str, html: str | None, open_
     stops the server and returns 130.
     """
     if html:
+        from ..exceptions import InputError
+
         scene = build(Scene.offline(title=title))
-        path = scene.save_html(html)
+        try:
+            path = scene.save_html(html)
+        except OSError as err:
+            raise InputError(f"cannot write '{html}': {err.strerror or err}") from None
         print(f"wrote {path}")
         if open_:
             webbrowser.open(Path(path).resolve().as_uri())

@@ -69,10 +69,13 @@ def performance_md(res: dict[str, Any], note: str = "") -> str:
                      p["agents_sum_instructions"],
                      _ratio(p["lumped_instructions"], p["agents_max_instructions"])]
                     for p in ch["points"]])
-    out += _coupled_md(res.get("coupled", {}))
+    if "coupled" in res:
+        out += _coupled_md(res["coupled"])
     for key, title in (("aslb_closed_loop", "The paper's case: closed-loop ASLB, lumped vs agents"),
                        ("walking", "ASLB walking QPs"), ("docking", "Docking MPC")):
-        sec = res.get(key) or {}
+        if key not in res:
+            continue
+        sec = res[key] or {}
         out += [f"## {title}", ""]
         if "unavailable" in sec:
             out += [f"Unavailable in this run: {sec['unavailable']}", ""]

@@ -38,9 +38,10 @@ def text_report(res: dict[str, Any]) -> str:
            "(empty model) " + ", ".join(f"{k} {_f(v, 3)}" for k, v in ov.get("dispatch_us",
                                                                               {}).items()) + " us",
            ""]
-    out.append(f"EoM cost, lumped vs agents: M+C+G = crba + computeCoriolisMatrix + "
-               f"computeGeneralizedGravity, median of {res.get('config', {}).get('calls')} "
-               "calls [us]; instructions = CasADi n_instructions of M + C v + G")
+    if "robots" in res:
+        out.append(f"EoM cost, lumped vs agents: M+C+G = crba + computeCoriolisMatrix + "
+                   f"computeGeneralizedGravity, median of {res.get('config', {}).get('calls')} "
+                   "calls [us]; instructions = CasADi n_instructions of M + C v + G")
     rows = []
     for name, r in res.get("robots", {}).items():
         if "unavailable" in r:
@@ -85,6 +86,8 @@ def text_report(res: dict[str, Any]) -> str:
 
 
 def _coupled_lines(sec: dict[str, Any]) -> list[str]:
+    if not sec:
+        return []
     if "unavailable" in sec:
         return _unavail("coupled dynamics", sec)
     out = ["coupled forward dynamics (split-core QP) vs pinocchio.aba: median whole solve / "

@@ -9,9 +9,14 @@ How to wire it (H3's command file)::
         add_simulate_arguments(p)
 
     def run(args):
-        ...                              # plan, write DIR/walk.npz, build the JSON summary
-        summary.update(simulate_walk(args, out_dir / "walk.npz"))   # {} without --simulate
-        ...                              # print / save the summary
+        res = walk(cfg, steps=args.steps)
+        with atomic_output_dir(args.out) as tmp:
+            write_npz(res, tmp / "walk.npz")          # ... plots
+        npz = Path(args.out) / "walk.npz"
+        sim = simulate_walk(args, npz)    # {} without --simulate; adds sim_* keys to walk.npz
+        # then the --html export (so the replay shows plan and simulation side by side)
+        summary = res.summary()
+        summary.update(sim)               # the simulation keys join the --json object
 
 ``simulate_walk`` rolls the plan out (``aslb_coop.simulate.rollout``), adds the ``sim_*``
 trajectories to the given walk.npz (atomically, plan keys untouched) and returns the keys to

@@ -36,6 +36,7 @@ def performance_md(res: dict[str, Any], note: str = "") -> str:
             "dispatch overhead (the same function on an empty model, nv = 0) is "
             + ", ".join(f"`{k}` {v:.3f} us" for k, v in ov["dispatch_us"].items())
             + ". *net* columns subtract it (an estimate of the C++ cost).", ""]
+    out += summary_lines(res)
     out += ["## EoM: lumped robot vs cooperative agents", "",
             "EoM = `crba` (M) + `computeCoriolisMatrix` (C) + `computeGeneralizedGravity` (G) "
             "[us]. *sum* = all agents one after the other; *max* = the slowest agent (critical "
@@ -82,6 +83,51 @@ def performance_md(res: dict[str, Any], note: str = "") -> str:
         else:
             out += ["```"] + list(sec.get("table", [])) + ["```", ""]
     return "\n".join(out)
+
+
+def _rng(vals: list[float]) -> str:
+    return f"{min(vals):.2f}-{max(vals):.2f}x" if vals else "-"
+
+
+def summary_lines(res: dict[str, Any]) -> list[str]:
+    """The paper's claim (agents have simpler EoM) against this run, in numbers."""
+    rob = {k: v for k, v in res.get("robots", {}).items() if "unavailable" not in v}
+    if not rob:
+        return []
+    t_max = [r["lumped_us"] / r["agents_max_us"] for r in rob.values()]
+    t_sum = [r["agents_sum_us"] / r["lumped_us"] for r in rob.values()]
+    sym = [r for r in rob.values() if r.get("lumped_instructions")]
+    i_max = [r["lumped_instructions"] / r["agents_max_instructions"] for r in sym]
+    i_sum = [r["agents_sum_instructions"] / r["lumped_instructions"] for r in sym]
+    out = ["## Summary: is the paper's claim (agents have simpler EoM) true?", "",
+           f"* Over {', '.join(rob)}: the largest agent's EoM is {_rng(t_max)} cheaper to "
+           f"evaluate than the lumped robot's (time), and {_rng(i_max)} smaller symbolically "
+           "(CasADi instructions of M, C v, G). So each agent's dynamics constraint is simpler, "
+           "and agents evaluated in parallel finish sooner.",
+           f"* Evaluated one after the other, all agents together take {_rng(t_sum)} the lumped "
+           "time: every agent below a cut carries a 6-DoF interface root and pays its own call "
+           "overhead, so splitting does not save sequential numeric work on these robots. "
+           f"Symbolically the agents together are {_rng(i_sum)} the lumped size."]
+    ch = res.get("chain", {})
+    if ch and "unavailable" not in ch and ch.get("points"):
+        pts = ch["points"]
+        big = max(pts, key=lambda p: (p["n"], p["k"]))
+        small = min(pts, key=lambda p: (p["n"], -p["k"]))
+        cheaper = sorted({p["n"] for p in pts if p["agents_sum_us"] < p["lumped_us"]})
+        grow = big["lumped_instructions"] / small["lumped_instructions"]
+        dof = big["lumped_nv"] / small["lumped_nv"]
+        seq = (f"Even the agents' sequential sum is faster than the lumped chain for n in "
+               f"{cheaper}." if cheaper else
+               "The agents' sequential sum stays above the lumped time at every n.")
+        out.append(f"* Serial chain, n = {big['n']} links in k = {big['k']} agents: lumped "
+                   f"{big['lumped_us']:.1f} us vs agents max {big['agents_max_us']:.1f} us / "
+                   f"sum {big['agents_sum_us']:.1f} us; instructions "
+                   f"{big['lumped_instructions']} vs max {big['agents_max_instructions']} / sum "
+                   f"{big['agents_sum_instructions']}. From nv {small['lumped_nv']} to "
+                   f"{big['lumped_nv']} ({dof:.1f}x the DoF) the lumped instruction count grows "
+                   f"{grow:.1f}x (M is dense along a chain); an agent's grows with its own "
+                   f"segment (n/k links) only. {seq}")
+    return out + [""]
 
 
 def _coupled_md(sec: dict[str, Any]) -> list[str]:

@@ -117,7 +117,8 @@ def test_summarise_matches_numpy(tmp_path):
 @pytest.mark.parametrize("args,contains", [
     (["--n", "0"], "--n"), (["--loss", "1.5"], "loss"), (["--delay", "abc"], "delay"),
     (["--faults", "gravity=1"], "unknown fault"), (["--duration", "-1"], "duration"),
-    (["--max-range", "nan"], "max-range"),
+    (["--max-range", "nan"], "max-range"), (["--seed=-1"], "seed"), (["--workers", "0"], "workers"),
+    (["--min-success", "2"], "min-success"), (["--max-speed", "-1"], "max-speed"),
 ])
 def test_cli_bad_flags(uav_cli, tmp_path, args, contains):
     res = uav_cli("sweep", *args, "--out", tmp_path / "o")

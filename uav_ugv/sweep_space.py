@@ -163,6 +163,8 @@ def sample_specs(n: int, seed: int, faults: FaultSpace | None = None,
     """``n`` scenario specs drawn from ``seed``: the first ``k`` specs do not depend on ``n``."""
     if n < 1:
         raise ScenarioError(f"--n must be >= 1, got {n}")
+    if seed < 0:
+        raise ScenarioError(f"--seed must be >= 0, got {seed}")
     faults = faults or FaultSpace()
     cfg = cfg or SamplingConfig()
     specs = []

@@ -1,4 +1,4 @@
-"""``aslb-coop walk`` (not implemented yet)."""
+"""``aslb-coop walk``: cooperative online trajectory generation for the ASLB (paper Sec. 5-6)."""
 
 from __future__ import annotations
 
@@ -6,8 +6,86 @@ import argparse
 
 
 def configure(p: argparse.ArgumentParser) -> None:
-    pass
+    p.add_argument("--steps", type=int, default=10, help="number of steps (default 10)")
+    p.add_argument("--vref", default="0.1,0,0",
+                   help="u_B,ref 'vx,vy,vz' in F_B [m/s] (x forward, y up, z right)")
+    p.add_argument("--mu", type=float, default=0.7, help="friction coefficient (default 0.7)")
+    p.add_argument("--out", default="walk_out", help="output folder (walk.npz + PNG plots)")
+    p.add_argument("--json", action="store_true", help="print one JSON summary on stdout")
+    p.add_argument("--html", default=None, help="also export a meshcat replay HTML file")
+    p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+
+
+def parse_vref(text: str):
+    """'vx,vy,vz' -> array (3,); InputError if malformed or not finite."""
+    import numpy as np
+
+    from ..exceptions import InputError
+
+    parts = [s.strip() for s in str(text).split(",")]
+    try:
+        v = np.array([float(s) for s in parts])
+    except ValueError:
+        raise InputError(f"--vref must be 'vx,vy,vz' (three numbers in m/s), got '{text}'") from None
+    if v.shape != (3,) or not np.all(np.isfinite(v)):
+        raise InputError(f"--vref must be 'vx,vy,vz' (three finite numbers in m/s), got '{text}'")
+    return v
 
 
 def run(args: argparse.Namespace) -> int:
-    raise NotImplementedError("walk")
+    import json
+    import math
+    import sys
+    from pathlib import Path
+
+    from ..exceptions import CoopError, InputError
+    from ..io import atomic_output_dir, atomic_output_file
+    from ..walking.config import WalkConfig, check_vref
+
+    vref = parse_vref(args.vref)
+    if args.steps < 1:
+        raise InputError(f"--steps must be >= 1, got {args.steps}")
+    if not (math.isfinite(args.mu) and args.mu > 0):
+        raise InputError(f"--mu must be a finite number > 0, got {args.mu}")
+    cfg = WalkConfig(u_ref=tuple(float(x) for x in vref), mu=float(args.mu))
+    check_vref(cfg, vref)
+    html_export = None
+    if args.html:
+        try:
+            from ..viz.walk_view import export_walk_html as html_export
+        except ImportError:
+            raise CoopError("--html needs aslb_coop.viz.walk_view, which is not available") from None
+    from ..walking.results import write_npz
+    from ..walking.walk import walk
+
+    res = walk(cfg, steps=args.steps)
+    with atomic_output_dir(args.out) as tmp:
+        write_npz(res, tmp / "walk.npz")
+        if not args.no_plots and len(res.t):
+            from ..walking.plots import write_plots
+
+            write_plots(res, tmp)
+    npz = Path(args.out) / "walk.npz"
+    if html_export is not None:
+        with atomic_output_file(args.html) as tmp_html:
+            html_export(npz, tmp_html)
+    if args.json:
+        def clean(o):
+            if isinstance(o, float) and not math.isfinite(o):
+                return None
+            if isinstance(o, dict):
+                return {k: clean(v) for k, v in o.items()}
+            if isinstance(o, list):
+                return [clean(v) for v in o]
+            return o
+
+        print(json.dumps(clean(res.summary())))
+    else:
+        s = res.summary()
+        print(f"{len(res.steps)} steps, mean u_B = {s['mean_body_velocity']} m/s, "
+              f"lateral drift {s['lateral_drift_m']:.3g} m -> {npz}")
+    if res.status != "complete":
+        print(f"aslb-coop walk: error: {res.message} (saved {len(res.steps)} steps to {npz})",
+              file=sys.stderr)
+        return 1
+    return 0

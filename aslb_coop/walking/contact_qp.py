@@ -81,7 +81,7 @@ def build_contact_qp(cfg: WalkConfig, x0: np.ndarray, contact_leg: int, nn1: int
     g = np.zeros(n)
     const = 0.0
     c_rows, lo, hi = [], [], []
-    for p, (nn, leg) in enumerate(zip(horizons, legs)):
+    for p, (nn, leg) in enumerate(zip(horizons, legs, strict=True)):
         j = slice(4 * p, 4 * p + 4)
         blo, bhi = cfg.contact_bounds(leg)
         for k in range(nn):

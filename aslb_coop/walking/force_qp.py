@@ -15,8 +15,9 @@ states and node wrenches agree: consensus(6) [J_A x_1; J_A x_1; J_A x_2; J_A x_3
 consensus(6) [W_1; W_2; W_3; W_4] = 0. Decision variables are corrections (47) to the nominal
 x, F_C, W (torques absolute). No-slip (53): J_C x_C,k = 0 (foot velocity in F_I is zero).
 Friction pyramid (54)-(55) with n = y_B, t = x_B, s = z_B. Cost (56)-(59): Qu on (u_B,xz -
-u_ref,xz), Qw on the leg joint accelerations dt (x_{k+1} - x_k) (eq. 59 as printed), plus (ours) Qvert on u_B,y,
-Qomega on the body angular velocity, Qtrack on the swing-leg rates (to the Bezier) and a tiny regularisation of the corrections.
+u_ref,xz), Qw on the leg joint accelerations dt (x_{k+1} - x_k) (eq. 59 as printed), plus
+(ours) Qvert on u_B,y, Qomega on the body angular velocity, Qtrack on the swing-leg rates (to
+the Bezier) and a tiny regularisation of the corrections.
 Optional (ours): the stance foot, integrated from its joint rates, stays in its box.
 """
 
@@ -170,7 +171,7 @@ def assemble(p: ForceProblem):
 
     def quad(idx: np.ndarray, w: float, target: np.ndarray) -> None:
         """w |v[idx] - target|^2 with v = nom + delta."""
-        for i, t in zip(idx, target):
+        for i, t in zip(idx, target, strict=True):
             hd[(i, i)] = hd.get((i, i), 0.0) + 2 * w
             g[i] += 2 * w * (nom[i] - t)
 

@@ -55,13 +55,17 @@ def solve_qp(
     if sparse:
         qp = proxqp.sparse.QP(n, n_eq, n_in)
         _settings(qp, eps, max_iter)
-        cast = (lambda M: None if M is None else sp.csc_matrix(M))
+        def cast(M):
+            return None if M is None else sp.csc_matrix(M)
+
         qp.init(cast(H), g, cast(A), None if b is None else b, cast(C),
                 lo if n_in else None, hi if n_in else None)
     else:
         qp = proxqp.dense.QP(n, n_eq, n_in)
         _settings(qp, eps, max_iter)
-        dense = (lambda M: None if M is None else (M.toarray() if sp.issparse(M) else M))
+        def dense(M):
+            return None if M is None else (M.toarray() if sp.issparse(M) else M)
+
         qp.init(dense(H), g, dense(A), None if b is None else b, dense(C),
                 lo if n_in else None, hi if n_in else None)
     qp.solve()

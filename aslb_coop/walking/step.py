@@ -81,7 +81,8 @@ def plan_step(cfg: WalkConfig, agents, state: WalkState, u_ref: np.ndarray,
     ms["swing"] = 1e3 * (time.perf_counter() - t0)
     if not sw.qp.ok or sw.bound_violation > 1e-7:
         raise StepFailure("swing-phase QP", sw.qp.status,
-                          f"binding: bounds (40) of leg {s_leg}, violation {sw.bound_violation:.3g}")
+                          f"binding: bounds (40) of leg {s_leg}, "
+                          f"violation {sw.bound_violation:.3g}")
     t0 = time.perf_counter()
     prob, th_nom = _nominal_problem(cfg, agents, state, plan, sw, u_ref, consensus, r_c)
     ms["nominal"] = 1e3 * (time.perf_counter() - t0)

@@ -88,15 +88,15 @@ def walk(cfg: WalkConfig, steps: int = 10, agents=None, on_step=None) -> WalkRes
             stance_slip=slip))
         nn.append(sp.contact.Nn)
         footholds.append(log.rows["_foothold"][-1])
-        plan_c.append(np.c_[sp.contact.phases[0][:, 0] + cfg.com[0],
-                            np.full(sp.contact.Nn, np.nan), sp.contact.phases[0][:, 1] + cfg.com[2]])
+        ph = sp.contact.phases[0]
+        plan_c.append(np.c_[ph[:, 0] + cfg.com[0], np.full(len(ph), np.nan), ph[:, 1] + cfg.com[2]])
         plan_s.append(sp.swing.positions)
         if on_step is not None:
             on_step(records[-1])
     nmax = max([cfg.Nn, *nn])
     pc = np.full((len(nn), nmax, 3), np.nan)
     ps = np.full((len(nn), nmax + 1, 3), np.nan)
-    for i, (a, b) in enumerate(zip(plan_c, plan_s)):
+    for i, (a, b) in enumerate(zip(plan_c, plan_s, strict=True)):
         pc[i, : len(a)] = a
         ps[i, : len(b)] = b
     nq = tree.nq

@@ -1,0 +1,80 @@
+"""Cooperative force QP (eq. 42-59) on the paper's first step with the real ASLB agents."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from aslb_coop.walking.config import WalkConfig
+from aslb_coop.walking.force_qp import dynamics_residual, friction_rows
+from aslb_coop.walking.step import plan_step
+from aslb_coop.walking.walk import initial_state
+
+
+@pytest.fixture(scope="module")
+def step1():
+    from aslb_coop.aslb_agents import AslbAgents
+    from aslb_coop.graph import aslb_graph
+
+    cfg = WalkConfig()
+    agents = AslbAgents.build()
+    cons = aslb_graph().consensus_matrix(6).toarray()
+    sp = plan_step(cfg, agents, initial_state(cfg), np.asarray(cfg.u_ref), cons)
+    return cfg, sp
+
+
+def test_force_qp_solved_and_dynamics_hold(step1):
+    cfg, sp = step1
+    fs, p = sp.force, sp.problem
+    assert fs.qp.ok
+    # all 24 rows per interval (root rows in the QP, joint rows through the recovered torques)
+    res = dynamics_residual(p, fs.x, fs.F, fs.W, fs.tau)
+    assert res.max() <= 1e-6
+    # Euler form written out once more for the body, eq. (45) with W_m = body-on-leg wrench
+    for k in range(p.N):
+        d = p.dyn[k][0]
+        lhs = d.M @ (fs.x[k + 1, :6] - fs.x[k, :6]) / cfg.dt + d.C @ fs.x[k, :6] + d.G
+        np.testing.assert_allclose(lhs, -(fs.W[k, 0] + fs.W[k, 1]), atol=1e-5)
+
+
+def test_laplacian_coupling_and_contact(step1):
+    cfg, sp = step1
+    fs, p = sp.force, sp.problem
+    # state consensus (26): legs' duplicated root = body velocity
+    np.testing.assert_allclose(fs.x[:, 6:12], fs.x[:, 0:6], atol=1e-7)
+    np.testing.assert_allclose(fs.x[:, 15:21], fs.x[:, 0:6], atol=1e-7)
+    # wrench consensus: node 1 = node 3 (right), node 2 = node 4 (left)
+    np.testing.assert_allclose(fs.W[:, 0], fs.W[:, 2], atol=1e-7)
+    np.testing.assert_allclose(fs.W[:, 1], fs.W[:, 3], atol=1e-7)
+    # no-slip (53) of the contact leg (agent 2 on step 1)
+    assert p.contact == 2
+    for k in range(p.N):
+        v = p.dyn[k][1].J_contact @ fs.x[k, 6:15]
+        assert np.abs(v).max() <= 1e-7
+    np.testing.assert_allclose(fs.x[0, :6], np.zeros(6), atol=1e-9)  # u_B(0) = 0
+
+
+def test_friction_pyramid(step1):
+    cfg, sp = step1
+    fs = sp.force
+    viol = fs.F @ friction_rows(cfg.mu).T
+    assert viol.max() <= 1e-8
+    assert np.all(fs.F[:, 1] > 0)  # the ground pushes up
+    c = 0.707 * cfg.mu
+    assert np.all(np.abs(fs.F[:, 0]) <= c * fs.F[:, 1] + 1e-8)
+    assert np.all(np.abs(fs.F[:, 2]) <= c * fs.F[:, 1] + 1e-8)
+
+
+def test_weight_is_carried(step1):
+    """Vertical impulse of the contact force ~ total weight x duration (body barely moves)."""
+    from aslb_coop.aslb_params import PARAMS
+
+    cfg, sp = step1
+    fs = sp.force
+    u = fs.x[:, 0:3]
+    dv_y = u[-1, 1] - u[0, 1]
+    mg = PARAMS.total_mass * 9.81
+    impulse = fs.F[:, 1].sum() * cfg.dt
+    # linear momentum balance in y within the leg-momentum changes (loose: legs move)
+    assert abs(impulse - mg * sp.problem.N * cfg.dt - PARAMS.total_mass * dv_y) < 0.35 * mg * \
+        sp.problem.N * cfg.dt

@@ -1,0 +1,65 @@
+"""Walking loop, walk.npz round trip and the CLI's bad-input handling."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import assert_one_line_error
+
+from aslb_coop.exceptions import InputError
+from aslb_coop.walking.config import WalkConfig, check_vref
+from aslb_coop.walking.results import FORMAT, read_npz, write_npz
+from aslb_coop.walking.walk import walk
+
+
+@pytest.fixture(scope="module")
+def short_walk():
+    return walk(WalkConfig(), steps=2)
+
+
+def test_walk_two_steps(short_walk, tmp_path):
+    res = short_walk
+    assert len(res.steps) >= 1
+    assert [s.contact_leg for s in res.steps] == [2, 3][: len(res.steps)]
+    for s in res.steps:
+        assert all(v == "PROXQP_SOLVED" for v in s.qp_status.values())
+        assert s.dynamics_residual <= 1e-6
+    k = len(res.t)
+    assert k == int(res.step_Nn.sum())
+    np.testing.assert_allclose(np.diff(res.t), res.dt)
+    # body position integrates the body velocity (Euler) in F_I
+    assert res.body_position.shape == (k, 3) and res.q_tree.shape[0] == k
+    path = write_npz(res, tmp_path / "walk.npz")
+    back = read_npz(path)
+    assert str(np.load(path)["format"]) == FORMAT
+    np.testing.assert_array_equal(back.step_Nn, res.step_Nn)
+    np.testing.assert_allclose(back.contact_force, res.contact_force)
+    for key in ("base_pose", "q_active", "v_active", "foot_right", "foot_left", "torques",
+                "wrenches", "contact_force_nominal", "footholds", "contact_leg", "step_index"):
+        assert key in np.load(path).files
+
+
+def test_reachable_range_refused():
+    cfg = WalkConfig()
+    with pytest.raises(InputError, match="reachable"):
+        check_vref(cfg, np.array([5.0, 0.0, 0.0]))
+    with pytest.raises(InputError, match="vy"):
+        check_vref(cfg, np.array([0.1, 0.2, 0.0]))
+    check_vref(cfg, np.array([0.15, 0.0, 0.05]))
+
+
+def test_cli_malformed_vref(aslb_cli, tmp_path):
+    res = aslb_cli("walk", "--vref", "0.1,zero", "--out", tmp_path / "o")
+    assert_one_line_error(res, 2, "vref")
+    assert not (tmp_path / "o").exists()
+
+
+def test_cli_unreachable_vref(aslb_cli, tmp_path):
+    res = aslb_cli("walk", "--vref", "3,0,0", "--out", tmp_path / "o")
+    assert_one_line_error(res, 2, "reachable")
+    assert not (tmp_path / "o").exists()
+
+
+def test_cli_bad_mu_and_steps(aslb_cli, tmp_path):
+    assert_one_line_error(aslb_cli("walk", "--mu", "-1", "--out", tmp_path / "o"), 2, "mu")
+    assert_one_line_error(aslb_cli("walk", "--steps", "0", "--out", tmp_path / "o"), 2, "steps")

@@ -26,7 +26,8 @@ def parse_vref(text: str):
     try:
         v = np.array([float(s) for s in parts])
     except ValueError:
-        raise InputError(f"--vref must be 'vx,vy,vz' (three numbers in m/s), got '{text}'") from None
+        msg = f"--vref must be 'vx,vy,vz' (three numbers in m/s), got '{text}'"
+        raise InputError(msg) from None
     if v.shape != (3,) or not np.all(np.isfinite(v)):
         raise InputError(f"--vref must be 'vx,vy,vz' (three finite numbers in m/s), got '{text}'")
     return v
@@ -54,7 +55,7 @@ def run(args: argparse.Namespace) -> int:
         try:
             from ..viz.walk_view import export_walk_html as html_export
         except ImportError:
-            raise CoopError("--html needs aslb_coop.viz.walk_view, which is not available") from None
+            raise CoopError("--html needs aslb_coop.viz.walk_view (not available)") from None
     from ..walking.results import write_npz
     from ..walking.walk import walk
 

@@ -148,8 +148,8 @@ class SamplingConfig:
     max_rover_yaw_rate: float = 0.2  # constant turn of the rover [rad/s]
     duration_s: float | None = None  # fixed duration; None: ``duration_for(distance, speed)``
     base_duration_s: float = 20.0
-    closing_speed: float = 1.0 / 3.0  # [m/s] closing speed assumed for the time budget
-    max_duration_s: float = 90.0
+    closing_speed: float = 0.5  # [m/s] closing speed assumed for the time budget
+    max_duration_s: float = 60.0
 
     def duration_for(self, distance: float) -> float:
         """Simulated time budget [s]: fixed, or base + distance / closing speed (capped)."""

@@ -47,22 +47,28 @@ def _run_walk(steps: int):
     params = inspect.signature(walk).parameters
     kwargs = {"steps": steps} if "steps" in params else {}
     args = (WalkConfig(),) if params and next(iter(params)) in ("cfg", "config") else ()
+    from ..exceptions import CoopError
+
     if original is not None:
         mod.plan_step = timed
+    failure = None
     try:
         with record_qps() as rec:
             t0 = time.perf_counter()
-            walk(*args, **kwargs)
+            try:
+                walk(*args, **kwargs)
+            except CoopError as err:  # a failed step: keep the timings of what ran
+                failure = f"{type(err).__name__}: {err}"
             total_ms = 1e3 * (time.perf_counter() - t0)
     finally:
         if original is not None:
             mod.plan_step = original
-    return step_ms, total_ms, rec.qps
+    return step_ms, total_ms, rec.qps, failure
 
 
 def run(cfg) -> dict[str, Any]:
     """Walking section."""
-    step_ms, total_ms, qps = _run_walk(cfg.walking_steps)
+    step_ms, total_ms, qps, failure = _run_walk(cfg.walking_steps)
     by_type: dict[str, list] = {}
     for q in qps:
         by_type.setdefault(q.name, []).append(q)
@@ -116,6 +122,7 @@ def run(cfg) -> dict[str, Any]:
         "qp_calls": len(qps),
         "sample_period_ms": SAMPLE_PERIOD_MS,
         "qp_types": types,
+        "walk_failure": failure,
     }
     out["table"] = table(out)
     return out
@@ -135,6 +142,8 @@ def table(sec: dict[str, Any]) -> list[str]:
            f"(target < {sec['sample_period_ms']:.0f} ms); walk total {_f(sec['walk_total_ms'])} ms",
            "per QP type: planner's ProxSuite solve [ms]; re-solve of the same problems "
            "(setup + solve) [us], max |x - x_planner|"]
+    if sec.get("walk_failure"):
+        out.insert(1, f"  the walk stopped early: {sec['walk_failure']}")
     rows = []
     for name, e in sec["qp_types"].items():
         if "osqp" not in e:

@@ -31,6 +31,7 @@ class GovernorConfig:
     approach_height: float = 0.9
     hover_offset: float = 0.005
     descent_tau: float = 0.6
+    align_tau: float = 0.4  # [s] horizontal reference shaping (0 = off)
     lmpc: LmpcConfig = field(default_factory=LmpcConfig)
     nmpc: NmpcConfig = field(default_factory=NmpcConfig)
     priorities: dict[str, int] | None = None
@@ -156,7 +157,8 @@ class Governor:
         self.observer = (DisturbanceObserver(qp, self.cfg.lmpc.dt)
                          if self.cfg.disturbance_observer else None)
 
-    def _shape_descent(self, ref: np.ndarray, z_now: float, taus: np.ndarray) -> None:
+    def _shape_descent(self, ref: np.ndarray, z_now: float, taus: np.ndarray,
+                       xy_off: np.ndarray | None = None) -> None:
         """Vertical reference from the current height to the target, first order with time
         constant ``descent_tau`` [s] (consistent z and vz; the approach constraint bounds the
         speed), so that the position and velocity tracking terms do not fight."""
@@ -166,6 +168,10 @@ class Governor:
         dec = np.exp(-taus / tau)
         ref[:, 2] = z_t + dz * dec
         ref[:, 5] = -dz * dec / tau
+        if self.cfg.align_tau > 0 and xy_off is not None:  # same for the horizontal offset
+            dec = np.exp(-taus / self.cfg.align_tau)[:, None]
+            ref[:, 0:2] += xy_off * dec
+            ref[:, 3:5] -= xy_off * dec / self.cfg.align_tau
 
     def distance_sq(self, x_q: np.ndarray, x_r: np.ndarray) -> float:
         """e of Sec. 8.4 [m^2]."""
@@ -213,7 +219,7 @@ class Governor:
             sol_l = self.lmpc.solve(x_q, u_prev, ref, dock, cone=False, f_ext=d_hat)
         else:
             ref = rover_to_quad_ref(xr_pred, self.z_dock - cfg.hover_offset, x_q[8], dm)
-            self._shape_descent(ref, x_q[2], taus)
+            self._shape_descent(ref, x_q[2], taus, x_q[:2] - x_r[:2])
             sol_l = self.lmpc.solve(x_q, u_prev, ref, dock, cone=True, f_ext=d_hat)
         u = sol_l.u
         if not sol_l.ok or not np.all(np.isfinite(u)):

@@ -201,3 +201,24 @@ def test_record_qps_sees_the_planner():
     assert contact_qp.solve_qp is solve_qp  # restored
     assert len(rec.qps) == cfg.Nn - cfg.Nn_min + 1  # one QP per horizon of the Nn search
     assert {q.name for q in rec.qps} == {"contact_qp.solve_contact"}
+
+
+def test_sections_run_or_report_unavailable():
+    from aslb_coop.bench.markdown import performance_md
+    from aslb_coop.bench.runner import BenchConfig, guarded, run_all
+
+    bad = guarded(lambda: 1 / 0)
+    assert bad["unavailable"].startswith("ZeroDivisionError")
+    cfg = BenchConfig.make(["bolt", "no_such_robot"], quick=True)
+    cfg.sections = ["robots", "coupled"]
+    cfg.qp_repeats = 3
+    res = run_all(cfg, command="test")
+    assert "unavailable" in res["robots"]["no_such_robot"]
+    assert "unavailable" in res["coupled"]["no_such_robot"]
+    bolt = res["coupled"]["bolt"]
+    assert bolt["aba_us"] > 0 and bolt["methods"]
+    for m in bolt["methods"].values():  # the split core's QP reproduces ABA
+        assert m["max_accel_error"] < 1e-8
+    md = performance_md(res)
+    assert res["machine"]["cpu_model"] in md and "`test`" in md and "nproc" in md
+    json.dumps(res)

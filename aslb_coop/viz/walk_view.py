@@ -12,7 +12,8 @@ z lateral right), so the world force is ``R_WB f`` with ``R_WB`` from the base q
 ``q_tree``.  Arrows start at the stance foot frame (``right_foot``/``left_foot``) placed from
 ``q_tree`` and are drawn at :data:`FORCE_SCALE_M_PER_N` (at most ``MAX_ARROW_M`` long).
 ``footholds`` are in the paper's inertial frame F_I (F_B at t = 0, aslb_coop.walking.results):
-world point = M_WB(0) * p with M_WB(0) the base placement of the first sample.
+world point = M_WB(0) * p with M_WB(0) the base placement of the first sample, its height set
+to the ground (the lower foot's at t = 0).
 """
 
 from __future__ import annotations
@@ -79,13 +80,20 @@ def world_force(q: np.ndarray, f_body: np.ndarray) -> np.ndarray:
     return R @ np.asarray(f_body, float)
 
 
-def footholds_world(z: dict[str, np.ndarray]) -> np.ndarray:
-    """Footholds (S, 3) from F_I (= F_B at the first sample) to Pinocchio's world [m]."""
-    q0 = z["q_tree"][0]
+def footholds_world(z: dict[str, np.ndarray], ground_z: float | None = None) -> np.ndarray:
+    """Footholds (S, 3) from F_I (= F_B at the first sample) to Pinocchio's world [m].
+
+    They are ground contacts, so their height is set to ``ground_z`` (default: what F_I gives);
+    this also covers planar plans whose F_I height component is 0.
+    """
     import pinocchio as pin
 
+    q0 = z["q_tree"][0]
     R0 = pin.Quaternion(np.asarray(q0[3:7], float)).normalized().toRotationMatrix()
-    return z["footholds"].reshape(-1, 3) @ R0.T + q0[:3]
+    w = z["footholds"].reshape(-1, 3) @ R0.T + q0[:3]
+    if ground_z is not None:
+        w[:, 2] = ground_z
+    return w
 
 
 def _force_scale(f: np.ndarray) -> float:
@@ -96,6 +104,7 @@ def _force_scale(f: np.ndarray) -> float:
 def build_walk_scene(z: dict[str, np.ndarray], title: str = "ASLB walk", scene=None):
     """A :class:`Scene` replaying the walk arrays ``z`` (see :func:`load_walk`)."""
     import meshcat.animation as ma
+    import pinocchio as pin
 
     from ..model_loading import load_robot
     from ..split import split_model
@@ -122,7 +131,11 @@ def build_walk_scene(z: dict[str, np.ndarray], title: str = "ASLB walk", scene=N
                          SIM_FORCE_COLOUR))
     feet = {leg: model.getFrameId(f"{leg}_foot") for leg in ("right", "left")}
     anim = ma.Animation(default_framerate=FPS)
-    holds = footholds_world(z)
+    data0 = model.createData()
+    pin.framesForwardKinematics(model, data0, z["q_tree"][0])
+    ground = min(data0.oMf[model.getFrameId(f"{leg}_foot")].translation[2]
+                 for leg in ("right", "left"))  # the lower foot at t = 0 stands on the ground
+    holds = footholds_world(z, ground)
     pts = [holds]
     dur = max(float(r[1][-1] - r[1][0]) for r in runs) if z["t"].size else 0.0
     fps = min(FPS, 3000 / dur) if dur > 0 else FPS

@@ -17,8 +17,11 @@ def _ratio(a: float | None, b: float | None) -> str:
     return "-" if not a or not b else f"{a / b:.2f}"
 
 
-def performance_md(res: dict[str, Any], note: str = "") -> str:
-    """The README Performance section, rendered from ``res`` (the JSON of ``aslb-coop bench``)."""
+def performance_md(res: dict[str, Any], note: str = "", plots: str | None = None) -> str:
+    """The README Performance section, rendered from ``res`` (the JSON of ``aslb-coop bench``).
+
+    ``plots``: folder of the run's PNGs relative to the markdown file (embedded when given).
+    """
     m, cfg, ov = res["machine"], res["config"], res["overhead"]
     out = ["# Performance", "",
            f"Produced by `{res.get('command') or 'aslb-coop bench'}` (started "
@@ -55,9 +58,12 @@ def performance_md(res: dict[str, Any], note: str = "") -> str:
                      _ratio(r["lumped_us"], r["agents_max_us"]), r["lumped_net_us"],
                      r["agents_max_net_us"], r.get("lumped_instructions"),
                      r.get("agents_max_instructions"), r.get("agents_sum_instructions")])
+    img = (lambda name, alt: [f"![{alt}]({plots.rstrip('/')}/{name})", ""]) if plots else (
+        lambda name, alt: [])
     out += _md(["robot", "nv", "agents nv", "lumped us", "agents sum us", "agents max us",
                 "lumped / max", "net lumped", "net max", "instr lumped", "instr max",
                 "instr sum"], [r[:12] for r in rows])
+    out += img("robots_lumped_vs_agents.png", "robots: lumped vs agents")
     ch = res.get("chain", {})
     if ch and "unavailable" not in ch:
         out += ["## Growth with DoF: a floating serial chain of n links in k agents", "",
@@ -70,6 +76,8 @@ def performance_md(res: dict[str, Any], note: str = "") -> str:
                      p["agents_sum_instructions"],
                      _ratio(p["lumped_instructions"], p["agents_max_instructions"])]
                     for p in ch["points"]])
+        out += img("chain_time_vs_dof.png", "chain: EoM time vs DoF")
+        out += img("chain_instructions_vs_dof.png", "chain: instructions vs DoF")
     if "coupled" in res:
         out += _coupled_md(res["coupled"])
     for key, title in (("aslb_closed_loop", "The paper's case: closed-loop ASLB, lumped vs agents"),

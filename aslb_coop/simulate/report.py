@@ -103,6 +103,43 @@ def figure(plan, results: dict, path: Path) -> None:
     plt.close(fig)
 
 
+ROWS = (
+    ("fell", "fell", "{}"), ("fall_reason", "fall", "{}"),
+    ("duration_s", "simulated [s]", "{:.2f}"),
+    ("steps_completed", "steps completed", "{}"), ("touchdowns", "touchdowns", "{}"),
+    ("simulated_mean_body_velocity", "mean u_B sim [m/s]", "vec"),
+    ("forward_speed_ratio", "sim / plan forward speed", "{:.2f}"),
+    ("plan_tracking_rmse", "u_B tracking rmse [m/s]", "{:.3f}"),
+    ("max_foot_slip_m", "max slip per stance [mm]", "mm"),
+    ("min_stance_normal_force_n", "min stance normal force [N]", "{:.1f}"),
+    ("max_tilt_deg", "max body tilt [deg]", "{:.1f}"),
+    ("torque_saturation_fraction", "steps with a torque at 12 N m", "{:.0%}"),
+    ("assist_force_rms_n", "assist force rms [N]", "{:.1f}"),
+    ("assist_moment_rms_nm", "assist moment rms [N m]", "{:.2f}"),
+    ("loop_closure_residual_max", "loop-closure residual [m]", "{:.1e}"),
+)
+
+
+def markdown(out: dict) -> str:
+    """The comparison as a markdown table (one column per run)."""
+    names = [k for k in out if k not in ("plan", "consistency")]
+
+    def fmt(v, f):
+        if v is None:
+            return "-"
+        if f == "vec":
+            return "[" + ", ".join(f"{x:.3f}" if x is not None else "-" for x in v) + "]"
+        if f == "mm":
+            return f"{1e3 * v:.1f}"
+        return f.format(v) if not isinstance(v, str) else v.replace("|", "/")
+
+    lines = ["| | " + " | ".join(f"`{n}`" for n in names) + " |",
+             "|---" * (len(names) + 1) + "|"]
+    for key, label, f in ROWS:
+        lines.append(f"| {label} | " + " | ".join(fmt(out[n].get(key), f) for n in names) + " |")
+    return "\n".join(lines)
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python -m aslb_coop.simulate.report")
     p.add_argument("walk_npz")
@@ -110,14 +147,18 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--kp", type=float, default=None)
     p.add_argument("--kd", type=float, default=None)
     p.add_argument("--replan", action="store_true", help="also the closed loop (ff, ff+pd)")
+    p.add_argument("--md", action="store_true", help="print a markdown table instead of JSON")
     args = p.parse_args(argv)
     cfg = RolloutConfig(kp=args.kp, kd=args.kd)
     out, plan, results = compare(args.walk_npz, config=cfg,
                                  online=("ff", "ff+pd") if args.replan else ())
     if args.out:
         figure(plan, results, Path(args.out) / "simulation.png")
-    json.dump(out, sys.stdout, indent=1)
-    print()
+    if args.md:
+        print(markdown(out))
+    else:
+        json.dump(out, sys.stdout, indent=1)
+        print()
     return 0
 
 

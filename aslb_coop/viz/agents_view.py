@@ -102,6 +102,19 @@ def is_aslb(model: Any) -> bool:
                for k in range(5))
 
 
+def agent_label(model: Any, agent: Any, k: int) -> str:
+    """Legend name of agent ``k``; on the ASLB also the paper's numbering (Sec. 4.3)."""
+    if is_aslb(model):
+        joints = set(agent.joints)
+        if "right_theta0" in joints:
+            return f"{agent.name}: right leg (paper Agent 2)"
+        if "left_theta0" in joints:
+            return f"{agent.name}: left leg (paper Agent 3)"
+        if k == 0:
+            return f"{agent.name}: body (paper Agent 1)"
+    return agent.name
+
+
 def aslb_posture(model: Any, t: float | None) -> np.ndarray:
     """ASLB standing (``t=None``) or stepping in place at time ``t`` [s]: feet at the paper's
     r2(0), r3(0) [m, F_B] (plus a swing offset), active angles by inverse kinematics, passive
@@ -157,8 +170,9 @@ def build_agents_view(robot: str, cuts: list[str] | None = None, fixed_base: boo
                 frame[_node_path(cut)].set_transform(node_placement(model, layer.data, cut))
     scene.vis.set_animation(anim, play=True, repetitions=LOOP_REPETITIONS)
     nodes = [list(a.nodes) for a in split.agents]
-    scene.legend = [(f"agent {k + 1}: {n} (nodes {', '.join(str(x + 1) for x in nodes[k])})",
-                     agent_colour(k)) for k, n in enumerate(names)]
+    scene.legend = [(f"agent {k + 1}: {agent_label(model, a, k)} (nodes "
+                     f"{', '.join(str(x + 1) for x in nodes[k])})", agent_colour(k))
+                    for k, a in enumerate(split.agents)]
     scene.legend.append(("graph nodes (pairs coincide at each cut)", NODE_COLOUR))
     scene.notes = [f"cuts: {', '.join(c.joint for c in split.cuts) or 'none'}",
                    "geometry: " + ("URDF visuals" if source == "urdf" else

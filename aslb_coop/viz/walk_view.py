@@ -108,7 +108,7 @@ def build_walk_scene(z: dict[str, np.ndarray], title: str = "ASLB walk", scene=N
 
     from ..model_loading import load_robot
     from ..split import split_model
-    from .agents_view import joint_owner
+    from .agents_view import agent_label, joint_owner
     from .robot_layer import RobotLayer, agent_colour, rgba, visual_geometry
     from .scene import LOOP_REPETITIONS, Scene, frame_scene
 
@@ -174,7 +174,7 @@ def build_walk_scene(z: dict[str, np.ndarray], title: str = "ASLB walk", scene=N
     allp = np.vstack(pts)
     frame_scene(vis, allp.min(axis=0) - 0.2, allp.max(axis=0) + 0.2)
     vis.set_animation(anim, play=True, repetitions=LOOP_REPETITIONS)
-    scene.legend = [(f"agent {k + 1}: {a.name}", agent_colour(k))
+    scene.legend = [(f"agent {k + 1}: {agent_label(model, a, k)}", agent_colour(k))
                     for k, a in enumerate(split.agents)]
     scene.legend += [("contact force (plan)", FORCE_COLOUR), ("base trail", TRAIL_COLOUR),
                      ("planned footholds", FOOTHOLD_COLOUR)]

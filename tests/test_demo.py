@@ -10,29 +10,37 @@ from pathlib import Path
 import pytest
 from conftest import assert_one_line_error
 
-FAST_STEPS = ["certificate", "agents_page", "dock_proximity"]
+STEPS = ["certificate", "agents_page", "walk", "dock_proximity", "dock_long_range"]
 
 
 @pytest.fixture(scope="module")
 def fast_demo(tmp_path_factory):
-    """The fast steps of a quick demo, through the real CLI (a subprocess)."""
+    """The whole ``aslb-coop demo --quick`` through the real CLI (a subprocess, ~10 s)."""
     import subprocess
     import sys
 
     root = tmp_path_factory.mktemp("demo")
     out = root / "results"
     proc = subprocess.run([sys.executable, "-m", "aslb_coop", "demo", "--quick", "--out",
-                           str(out), "--only", *FAST_STEPS],
-                          capture_output=True, text=True, timeout=600)
+                           str(out)], capture_output=True, text=True, timeout=600)
     return root, out, proc
 
 
 def test_fast_demo_results_folder(fast_demo):
     root, out, proc = fast_demo
-    assert proc.returncode == 0, proc.stderr
     summary = json.loads((out / "summary.json").read_text())
-    assert summary["format"] == "aslb-coop-demo/1" and summary["ok"] is True
-    assert list(summary["steps"]) == FAST_STEPS
+    assert summary["format"] == "aslb-coop-demo/1" and list(summary["steps"]) == STEPS
+    assert proc.returncode == (0 if summary["ok"] else 1), proc.stderr
+    failed = [k for k, v in summary["steps"].items() if not v["ok"]]
+    assert summary["ok"] == (not failed)
+    assert len([ln for ln in proc.stderr.splitlines() if "demo: step" in ln]) == len(failed)
+    for k in ("certificate", "agents_page", "dock_proximity", "dock_long_range"):
+        assert summary["steps"][k]["ok"], (k, summary["steps"][k]["error"])
+    walk = summary["steps"]["walk"]
+    if "walk/walk.npz" in walk["files"]:  # even a walk stopped early gets its replay page
+        assert "walk.html" in walk["files"] and (out / "walk.html").is_file()
+    long = summary["steps"]["dock_long_range"]["result"]
+    assert long["docked"] is True and long["switch_time_s"] is not None  # NMPC -> LMPC
     cert = summary["steps"]["certificate"]["result"]
     assert cert["passed"] is True and cert["max_accel_error"] <= 1e-8
     assert [a["nv"] for a in cert["agents"]] == [6, 9, 9]  # paper Sec. 4.3: R6, R9, R9
@@ -40,6 +48,7 @@ def test_fast_demo_results_folder(fast_demo):
     assert dock["result"]["docked"] is True
     assert "dock_proximity.html" in dock["files"] and "dock_proximity/dock.npz" in dock["files"]
     assert summary["steps"]["agents_page"]["files"] == ["aslb_agents.html"]
+    assert "--samples 5" in summary["steps"]["certificate"]["command"]  # quick
     # every printed path exists, and they are everything the steps wrote
     printed = [Path(p) for p in proc.stdout.split()]
     assert printed and all(p.is_file() for p in printed)

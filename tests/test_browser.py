@@ -146,3 +146,21 @@ def test_render_page_script(tmp_path):
     img = _hsv(png)
     for c in view.colours:
         assert colour_pixels(img, c, _scene_mask(img.shape)) >= 25
+
+
+def test_real_docking_run_page(tmp_path, browser):
+    """A real `uav-ugv dock --scenario proximity` run (LMPC throughout), replayed."""
+    import contextlib
+    import io
+
+    from uav_ugv.__main__ import main as uav_main
+    from uav_ugv.viz import LMPC_COLOUR, QUAD_COLOUR, ROVER_COLOUR
+
+    page = tmp_path / "prox.html"
+    with contextlib.redirect_stdout(io.StringIO()):
+        rc = uav_main(["dock", "--scenario", "proximity", "--out", str(tmp_path / "run"),
+                       "--no-plots", "--html", str(page)])
+    assert rc == 0 and page.is_file()
+    early, late = _shots(page, tmp_path, browser)
+    _assert_rendered_and_moving(early, late, [QUAD_COLOUR, ROVER_COLOUR, LMPC_COLOUR],
+                                min_px=10)

@@ -268,6 +268,12 @@ def test_dock_ned_to_zup(tmp_path):
     yawed = pose_up(np.zeros(3), rot_zyx(np.array([0.0, 0.0, np.pi / 2])))  # heading east
     assert np.allclose(yawed[:3, :3] @ [1, 0, 0], FLIP @ [0, 1, 0])
     assert np.allclose(level[:3, 3], [1.0, -2.0, 3.0])
+    heads = {c["path"]: np.array(c["matrix"]).reshape(4, 4).T for c in cmds
+             if c["type"] == "set_transform" and c["path"].startswith("/meshcat/headings/")}
+    T0 = heads["/meshcat/headings/0"]
+    u1 = FLIP @ rot_zyx(z["quad_state"][0, 6:9]) @ [1.0, 0.0, 0.0]  # body forward, z-up world
+    assert np.allclose(T0[:3, 1] / np.linalg.norm(T0[:3, 1]), u1, atol=1e-9)
+    assert np.allclose(T0[:3, 3], FLIP @ z["quad_state"][0, :3])
     k_sw = int(np.searchsorted(z["t"], 3.0))
     sw = [c for c in cmds if c["type"] == "set_transform" and c["path"] == "/meshcat/switch"]
     p_sw = np.array(sw[-1]["matrix"]).reshape(4, 4).T[:3, 3]

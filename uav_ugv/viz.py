@@ -30,7 +30,10 @@ LMPC_COLOUR = 0x911EB4
 ROVER_PATH_COLOUR = 0x2E7D32
 DOCK_COLOUR = 0xE6194B
 SWITCH_COLOUR = 0xFFD700
+HEADING_COLOUR = 0x444444
 BEACON_SCENE_M = 5.0
+HEADING_ARROWS = 12  # body-forward arrows along the quadcopter's path (paper Fig. 21)
+Y_TO_X = np.array([[0.0, 1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])  # rotation, e_y -> e_x
 FLIP = np.diag([1.0, -1.0, -1.0])  # Rx(pi): NED <-> z-up
 
 
@@ -113,7 +116,7 @@ def build_dock_scene(z: dict[str, np.ndarray], title: str = "UAV-UGV docking", s
     """A :class:`aslb_coop.viz.scene.Scene` replaying the docking arrays ``z``."""
     import meshcat.animation as ma
 
-    from aslb_coop.viz.markers import line, sphere
+    from aslb_coop.viz.markers import arrow, line, sphere
     from aslb_coop.viz.npz_input import frame_indices
     from aslb_coop.viz.scene import LOOP_REPETITIONS, Scene, frame_scene
 
@@ -146,6 +149,12 @@ def build_dock_scene(z: dict[str, np.ndarray], title: str = "UAV-UGV docking", s
     if ts is not None:
         sphere(vis, "switch", quad_up[min(k_sw, len(t) - 1)], 1.5 * r_mark, SWITCH_COLOUR,
                on_top=True)
+    L = 0.03 * size + 0.08
+    for n, k in enumerate(np.linspace(0, len(t) - 1, HEADING_ARROWS).astype(int)):
+        arrow(vis, f"headings/{n}", HEADING_COLOUR, radius=0.04 * L)  # Fig. 21: heading u1
+        T = pose_up(xq[k, :3], rot_zyx(xq[k, 6:9]))
+        T[:3, :3] = T[:3, :3] @ Y_TO_X @ np.diag([1.0, L, 1.0])  # arrow +y -> body x
+        vis[f"headings/{n}"].set_transform(T)
     idx, fps = frame_indices(t, FPS)
     anim = ma.Animation(default_framerate=fps)
     for i, k in enumerate(idx):
@@ -168,7 +177,8 @@ def build_dock_scene(z: dict[str, np.ndarray], title: str = "UAV-UGV docking", s
     scene.legend = [("quadcopter", QUAD_COLOUR), ("rover", ROVER_COLOUR),
                     ("quadcopter path, NMPC + LMPC", NMPC_COLOUR),
                     ("quadcopter path, LMPC only", LMPC_COLOUR),
-                    ("rover path", ROVER_PATH_COLOUR), ("docking point", DOCK_COLOUR)]
+                    ("rover path", ROVER_PATH_COLOUR), ("docking point", DOCK_COLOUR),
+                    ("quadcopter heading u1 (arrows, as Fig. 21)", HEADING_COLOUR)]
     if beacons:
         scene.notes.append("scene > 5 m: bodies also marked by spheres (drawn on top)")
     if ts is not None:

@@ -105,7 +105,6 @@ class Nmpc:
         g = ca.vertcat(*gs)
         p = ca.vertcat(x_c, ca.vec(xref))
         self.nz, self.ng = z.shape[0], g.shape[0]
-        self._nx_all = NXQ * m
         # bounds on z
         inf = np.inf
         xl = np.tile([-inf, -inf, -inf, -qp.v_max, -qp.v_max, -qp.v_max, -qp.tilt_max,
@@ -121,7 +120,11 @@ class Nmpc:
         if cfg.solver == "ipopt":
             opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
                     "ipopt.max_iter": cfg.max_iter, "ipopt.warm_start_init_point": "yes",
-                    "ipopt.mu_init": 1e-3, "ipopt.tol": 1e-6, "ipopt.acceptable_tol": 1e-4}
+                    "ipopt.mu_init": 1e-3, "ipopt.tol": 1e-6, "ipopt.acceptable_tol": 1e-4,
+                    # at most ~10 % faster per trigger (within noise), identical plans
+                    "ipopt.nlp_scaling_method": "none", "ipopt.mu_strategy": "adaptive",
+                    "ipopt.bound_mult_init_method": "mu-based",
+                    "ipopt.fixed_variable_treatment": "make_parameter"}
         else:  # sqpmethod
             opts = {"qpsol": cfg.qpsol, "print_time": False, "print_header": False,
                     "print_iteration": False, "print_status": False, "max_iter": cfg.max_iter,

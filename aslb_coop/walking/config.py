@@ -22,6 +22,7 @@ class WalkConfig:
     dt: float = 0.05                      # sampling time [s]
     Nn: int = 20                          # nominal samples per phase
     Np: int = 4                           # phases in the contact plan (incl. current)
+    Nn_future: int | None = None          # *ours* option: horizon of phases p > 1 (None: Nn)
     Nn_min: int = 4                       # *ours*: shortest allowed step (swing needs time)
     Qs: float = 5.0                       # contact cost: velocity tracking, eq. (36)
     Qp: float = 2.0                       # contact cost: foot-to-CoM position, eq. (36)
@@ -32,14 +33,15 @@ class WalkConfig:
     Qw: float = 5.0                       # force cost: joint accelerations, eq. (56)-(59)
     Qomega: float = 100.0                 # *ours*: base angular velocity -> 0
     Qvert: float = 100.0                  # *ours*: vertical body velocity -> 0
-    Qtrack: float = 10.0                  # *ours*: swing-leg rates -> Bezier nominal
+    Qtrack: float = 1000.0                  # *ours*: swing-leg rates -> Bezier nominal
     Qreg: float = 1e-4                    # *ours*: regularisation of all corrections
     mu: float = 0.7                       # friction coefficient, eq. (54)
     r2_0: tuple[float, float, float] = (0.01, -0.344, 0.063)    # right foot at t=0 [m]
     r3_0: tuple[float, float, float] = (0.045, -0.344, -0.239)  # left foot at t=0 [m]
     u_ref: tuple[float, float, float] = (0.1, 0.0, 0.0)        # u_B,ref [m/s]
     first_contact_leg: int = 2            # the paper starts on the right leg (Agent 2)
-    com_offset: tuple[float, float, float] = (0.0, 0.0, 0.0)  # CoM in F_B [m]
+    # CoM in F_B [m]: pinocchio.centerOfMass of urdf/aslb.urdf standing (feet under the hips)
+    com_offset: tuple[float, float, float] = (-0.004, -0.035, 0.0)
     # Foot workspace boxes in F_B (centre of each leg's box; half-widths) [m], checked
     # reachable by the leg IK (corners included):
     box_center_right: tuple[float, float, float] = (0.0, -0.315, 0.14)
@@ -47,6 +49,9 @@ class WalkConfig:
     box_half: tuple[float, float, float] = (0.12, 0.045, 0.11)
     swing_height: float = 0.04            # *ours*: apex clearance of the swing [m]
     bezier_points: int = 6                # control points of the swing Bezier (degree 5)
+    stance_box: bool = True               # *ours*: stance foot kept in its box in the force QP
+    contact_fix_velocity: bool = False    # *ours* option: contact QP starts at the measured u_B
+    height_gain: float = 2.0              # *ours*: body-height feedback on u_ref,y [1/s]
     drift_gain: float = 0.5               # *ours*: lateral-drift feedback on u_ref,z [1/s]
 
     def __post_init__(self) -> None:
@@ -60,6 +65,8 @@ class WalkConfig:
                 raise InputError(f"{k} must be finite and > 0, got {v}")
         if not (1 <= self.Nn_min <= self.Nn):
             raise InputError(f"need 1 <= Nn_min <= Nn, got Nn_min={self.Nn_min}, Nn={self.Nn}")
+        if self.Nn_future is not None and self.Nn_future < 1:
+            raise InputError(f"Nn_future must be >= 1, got {self.Nn_future}")
         if self.Np < 2:
             raise InputError(f"Np must be >= 2 (the next contact is needed), got {self.Np}")
         if self.first_contact_leg not in (2, 3):
@@ -71,6 +78,11 @@ class WalkConfig:
             raise InputError("u_ref and initial foot positions must be finite")
 
     # -- derived quantities ------------------------------------------------------------
+    @property
+    def nn_future(self) -> int:
+        """Horizon of the later phases (the paper: the nominal Nn)."""
+        return self.Nn if self.Nn_future is None else int(self.Nn_future)
+
     @property
     def com(self) -> np.ndarray:
         return np.asarray(self.com_offset, float)
@@ -103,7 +115,7 @@ class WalkConfig:
         A stance foot travels at -u_B in F_B for one nominal phase (Nn dt) and must stay in
         its box; vertical velocity cannot be sustained while walking.
         """
-        T = self.Nn * self.dt
+        T = self.nn_future * self.dt
         w = 2.0 * np.asarray(self.box_half)
         return {"x": (-w[0] / T, w[0] / T), "y": (0.0, 0.0), "z": (-w[2] / T, w[2] / T)}
 

@@ -70,7 +70,7 @@ def build_contact_qp(cfg: WalkConfig, x0: np.ndarray, contact_leg: int, nn1: int
                      u_ref_xz: np.ndarray, fix_velocity: bool = False) -> ContactProblem:
     """Assemble eq. (33)-(36) for current horizon ``nn1`` and initial state ``x0`` (4,)."""
     npz = cfg.Np
-    horizons = [nn1] + [cfg.Nn] * (npz - 1)
+    horizons = [nn1] + [cfg.nn_future] * (npz - 1)
     legs = _phase_legs(contact_leg, npz)
     n = 4 * npz
     prop = propagators(cfg.omega0, cfg.dt, max(horizons))

@@ -81,22 +81,32 @@ class ForceSolution:
 
 
 class _Layout:
+    """Variables interleaved per sample, [x_k (24), F_k (3), W_k (24)], then x_{N+1}: keeps the
+    KKT matrix block-banded (a stage-wise ordering; ProxSuite factorises it with little fill)."""
+
+    STRIDE = NX + 3 + 24
+
     def __init__(self, n: int) -> None:
         self.N = n
-        self.x0 = 0
-        self.f0 = NX * (n + 1)
-        self.w0 = self.f0 + 3 * n
-        self.t0 = self.w0 + 24 * n
-        self.size = self.t0
+        self.size = self.STRIDE * n + NX
 
     def x(self, k: int, a: int = 0) -> int:
-        return self.x0 + NX * k + OFF[a]
+        return self.STRIDE * k + OFF[a]
 
     def f(self, k: int) -> int:
-        return self.f0 + 3 * k
+        return self.STRIDE * k + NX
 
     def w(self, k: int, node: int = 0) -> int:
-        return self.w0 + 24 * k + 6 * node
+        return self.STRIDE * k + NX + 3 + 6 * node
+
+    def pack(self, x: np.ndarray, F: np.ndarray, W: np.ndarray) -> np.ndarray:
+        v = np.zeros(self.size)
+        for k in range(self.N):
+            v[self.x(k):self.x(k) + NX] = x[k]
+            v[self.f(k):self.f(k) + 3] = F[k]
+            v[self.w(k):self.w(k) + 24] = W[k].reshape(-1)
+        v[self.x(self.N):] = x[self.N]
+        return v
 
 
 def friction_rows(mu: float) -> np.ndarray:
@@ -129,10 +139,7 @@ def assemble(p: ForceProblem):
     """(H, g, A, b, C, l, u, rows_eq, rows_in, layout) of the force QP in the corrections."""
     n_int = p.N
     lay = _Layout(n_int)
-    nom = np.zeros(lay.size)
-    nom[: lay.f0] = p.x_nom.reshape(-1)
-    nom[lay.f0:lay.w0] = p.F_nom.reshape(-1)
-    nom[lay.w0:lay.t0] = p.W_nom.reshape(-1)
+    nom = lay.pack(p.x_nom, p.F_nom, p.W_nom)
     eq = RowBuilder(lay.size)
     for k in range(n_int):
         for a in range(3):
@@ -218,8 +225,10 @@ def _apply(blocks, vec: np.ndarray) -> np.ndarray:
 def unpack(lay: _Layout, v: np.ndarray):
     """(x (N+1,24), F (N,3), W (N,4,6)) from a full variable vector."""
     n = lay.N
-    return (v[: lay.f0].reshape(n + 1, NX), v[lay.f0:lay.w0].reshape(n, 3),
-            v[lay.w0:lay.t0].reshape(n, 4, 6))
+    x = np.array([v[lay.x(k):lay.x(k) + NX] for k in range(n + 1)])
+    F = np.array([v[lay.f(k):lay.f(k) + 3] for k in range(n)])
+    W = np.array([v[lay.w(k):lay.w(k) + 24].reshape(4, 6) for k in range(n)])
+    return x, F, W
 
 
 def recover_torques(p: ForceProblem, x, F, W) -> np.ndarray:

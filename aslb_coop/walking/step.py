@@ -67,7 +67,7 @@ def plan_step(cfg: WalkConfig, agents, state: WalkState, u_ref: np.ndarray,
     r_s = kin.foot_position(state.theta[s_leg], LEG_NAME[s_leg])
     x0 = np.r_[(r_c - com)[[0, 2]], -state.x_body[[0, 2]]]
     t0 = time.perf_counter()
-    plan = plan_contact(cfg, x0, c_leg, u_ref[[0, 2]])
+    plan = plan_contact(cfg, x0, c_leg, u_ref[[0, 2]], fix_velocity=cfg.contact_fix_velocity)
     ms = {"contact": 1e3 * (time.perf_counter() - t0)}
     if isinstance(plan, tuple):
         _, prob, res = plan
@@ -75,7 +75,8 @@ def plan_step(cfg: WalkConfig, agents, state: WalkState, u_ref: np.ndarray,
                           f"no horizon Nn in [{cfg.Nn_min}, {cfg.Nn}] is feasible; binding: "
                           f"{binding_family(prob, res.x)} (contact leg {c_leg})")
     n = plan.Nn
-    goal = com + np.array([plan.next_foothold[0], r_c[1] - com[1], plan.next_foothold[1]])
+    goal = com + np.array([plan.next_foothold[0], 0.0, plan.next_foothold[1]])
+    goal[1] = _ground_y(state, goal)
     t0 = time.perf_counter()
     sw = plan_swing(cfg, r_s, goal, s_leg, n)
     ms["swing"] = 1e3 * (time.perf_counter() - t0)
@@ -135,7 +136,8 @@ def _nominal_problem(cfg, agents, state, plan, sw, u_ref, consensus, r_c):
         x0_body=state.x_body.copy(), u_ref=np.asarray(u_ref, float), consensus=consensus,
         mu=cfg.mu, Qu=cfg.Qu, Qw=cfg.Qw, Qvert=cfg.Qvert, Qomega=cfg.Qomega, Qreg=cfg.Qreg,
         Qtrack=cfg.Qtrack,
-        stance_box=cfg.foot_box(c_leg), stance_r0=r_c,
+        stance_box=_box_with(cfg.foot_box(c_leg), r_c) if cfg.stance_box else None,
+        stance_r0=r_c,
     )
     return prob, th
 
@@ -145,3 +147,17 @@ def _ik(target: np.ndarray, leg: int, previous: np.ndarray) -> np.ndarray:
     UnreachableTargetError when the plan left the workspace."""
     th = kin.inverse_kinematics(target, LEG_NAME[leg])
     return previous + (th - previous + np.pi) % (2 * np.pi) - np.pi
+
+
+def _box_with(box: tuple[np.ndarray, np.ndarray], r: np.ndarray):
+    """The stance box grown to contain the measured stance foot ``r`` (never infeasible at k=1)."""
+    return np.minimum(box[0], r), np.maximum(box[1], r)
+
+
+def _ground_y(state: WalkState, r: np.ndarray) -> float:
+    """F_B y of the ground plane (world z = 0) below the F_B point (r_x, ., r_z) [m]."""
+    import pinocchio as pin
+
+    rot = pin.Quaternion(state.base_quat[3], *state.base_quat[:3]).toRotationMatrix()
+    row = rot[2]
+    return float((-state.base_pos[2] - row[0] * r[0] - row[2] * r[2]) / row[1])

@@ -65,6 +65,7 @@ def walk(cfg: WalkConfig, steps: int = 10, agents=None, on_step=None) -> WalkRes
         r_i = rot0.T @ state.base_pos
         z_err = r_i[2] - u_ref[2] * state.time
         uref[2] = u_ref[2] - cfg.drift_gain * z_err      # lateral drift feedback (ours)
+        uref[1] = cfg.height_gain * (NOMINAL_HEIGHT - state.base_pos[2])  # height feedback (ours)
         try:
             sp = plan_step(cfg, agents, state, uref, consensus)
         except (StepFailure, CoopError) as err:

@@ -14,6 +14,8 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON summary on stdout")
     p.add_argument("--html", default=None, help="also export a meshcat replay HTML file")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    p.add_argument("--paper", action="store_true",
+                   help="the paper's literal setup (later phases at Nn = 20, no feedback terms)")
 
 
 def parse_vref(text: str):
@@ -48,7 +50,8 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(f"--steps must be >= 1, got {args.steps}")
     if not (math.isfinite(args.mu) and args.mu > 0):
         raise InputError(f"--mu must be a finite number > 0, got {args.mu}")
-    cfg = WalkConfig(u_ref=tuple(float(x) for x in vref), mu=float(args.mu))
+    make = WalkConfig.paper if args.paper else WalkConfig
+    cfg = make(u_ref=tuple(float(x) for x in vref), mu=float(args.mu))
     check_vref(cfg, vref)
     html_export = None
     if args.html:

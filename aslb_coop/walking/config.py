@@ -22,7 +22,7 @@ class WalkConfig:
     dt: float = 0.05                      # sampling time [s]
     Nn: int = 20                          # nominal samples per phase
     Np: int = 4                           # phases in the contact plan (incl. current)
-    Nn_future: int | None = None          # *ours* option: horizon of phases p > 1 (None: Nn)
+    Nn_future: int | None = 5             # *ours*: horizon of phases p > 1 (None: Nn, paper)
     Nn_min: int = 4                       # *ours*: shortest allowed step (swing needs time)
     Qs: float = 5.0                       # contact cost: velocity tracking, eq. (36)
     Qp: float = 2.0                       # contact cost: foot-to-CoM position, eq. (36)
@@ -44,15 +44,16 @@ class WalkConfig:
     com_offset: tuple[float, float, float] = (-0.004, -0.035, 0.0)
     # Foot workspace boxes in F_B (centre of each leg's box; half-widths) [m], checked
     # reachable by the leg IK (corners included):
-    box_center_right: tuple[float, float, float] = (0.0, -0.315, 0.14)
-    box_center_left: tuple[float, float, float] = (0.0, -0.315, -0.14)
-    box_half: tuple[float, float, float] = (0.12, 0.045, 0.11)
+    box_center_right: tuple[float, float, float] = (0.0, -0.315, 0.115)
+    box_center_left: tuple[float, float, float] = (0.0, -0.315, -0.115)
+    box_half: tuple[float, float, float] = (0.12, 0.045, 0.135)
     swing_height: float = 0.04            # *ours*: apex clearance of the swing [m]
     bezier_points: int = 6                # control points of the swing Bezier (degree 5)
-    stance_box: bool = True               # *ours*: stance foot kept in its box in the force QP
-    contact_fix_velocity: bool = False    # *ours* option: contact QP starts at the measured u_B
+    stance_box: bool = False               # *ours*: stance foot kept in its box in the force QP
+    contact_fix_velocity: bool = True    # *ours* option: contact QP starts at the measured u_B
     height_gain: float = 2.0              # *ours*: body-height feedback on u_ref,y [1/s]
-    drift_gain: float = 0.5               # *ours*: lateral-drift feedback on u_ref,z [1/s]
+    speed_gain: float = 0.15              # *ours*: per-step integral gain on the u_B,x error
+    drift_gain: float = 2.0               # *ours*: lateral-drift feedback on u_ref,z [1/s]
 
     def __post_init__(self) -> None:
         self.validate()
@@ -118,6 +119,15 @@ class WalkConfig:
         T = self.nn_future * self.dt
         w = 2.0 * np.asarray(self.box_half)
         return {"x": (-w[0] / T, w[0] / T), "y": (0.0, 0.0), "z": (-w[2] / T, w[2] / T)}
+
+    @classmethod
+    def paper(cls, **kw) -> WalkConfig:
+        """The paper's literal setup: later phases at the nominal Nn, free initial LIPM velocity,
+        no feedback terms (drift, height)."""
+        base = dict(Nn_future=None, contact_fix_velocity=False, drift_gain=0.0, height_gain=0.0,
+                    speed_gain=0.0)
+        base.update(kw)
+        return cls(**base)
 
     def to_json(self) -> str:
         return json.dumps(asdict(self))

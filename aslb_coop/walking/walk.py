@@ -60,11 +60,14 @@ def walk(cfg: WalkConfig, steps: int = 10, agents=None, on_step=None) -> WalkRes
     records: list[StepRecord] = []
     nn, footholds, plan_c, plan_s = [], [], [], []
     status, message = "complete", ""
+    speed_int = 0.0
     for s in range(steps):
         uref = u_ref.copy()
         r_i = rot0.T @ state.base_pos
-        z_err = r_i[2] - u_ref[2] * state.time
-        uref[2] = u_ref[2] - cfg.drift_gain * z_err      # lateral drift feedback (ours)
+        # lateral path feedback (ours): r_B,z follows u_ref,z t
+        uref[2] = u_ref[2] - cfg.drift_gain * (r_i[2] - u_ref[2] * state.time)
+        # forward speed: integral of the per-step mean speed error (ours)
+        uref[0] = u_ref[0] + speed_int
         uref[1] = cfg.height_gain * (NOMINAL_HEIGHT - state.base_pos[2])  # height feedback (ours)
         try:
             sp = plan_step(cfg, agents, state, uref, consensus)
@@ -88,6 +91,8 @@ def walk(cfg: WalkConfig, steps: int = 10, agents=None, on_step=None) -> WalkRes
             force_correction_mean=(fs.F - sp.problem.F_nom).mean(axis=0).tolist(),
             stance_slip=slip))
         nn.append(sp.contact.Nn)
+        if s >= 1:  # after the start-up step (from rest)
+            speed_int += cfg.speed_gain * (u_ref[0] - float(fs.x[:-1, 0].mean()))
         footholds.append(log.rows["_foothold"][-1])
         ph = sp.contact.phases[0]
         plan_c.append(np.c_[ph[:, 0] + cfg.com[0], np.full(len(ph), np.nan), ph[:, 1] + cfg.com[2]])

@@ -49,6 +49,7 @@ class WalkConfig:
     box_half: tuple[float, float, float] = (0.12, 0.045, 0.135)
     swing_height: float = 0.04            # *ours*: apex clearance of the swing [m]
     bezier_points: int = 6                # control points of the swing Bezier (degree 5)
+    touchdown: bool = False               # *ours*, experimental: swing foot ends on z = 0
     stance_box: bool = False               # *ours*: stance foot kept in its box in the force QP
     contact_fix_velocity: bool = True    # *ours* option: contact QP starts at the measured u_B
     height_gain: float = 2.0              # *ours*: body-height feedback on u_ref,y [1/s]

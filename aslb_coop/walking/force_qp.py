@@ -60,6 +60,9 @@ class ForceProblem:
     Qtrack: float = 10.0        # ours: swing-leg joint rates -> the Bezier's nominal
     stance_box: tuple[np.ndarray, np.ndarray] | None = None
     stance_r0: np.ndarray | None = None
+    #: touch-down (ours): (world-z row of R_IB, base height p_z [m], swing foot r_s(0) in F_B):
+    #: the swing foot reaches the ground plane z = 0 at k = N+1 (Euler-integrated, fixed R).
+    touchdown: tuple[np.ndarray, float, np.ndarray] | None = None
 
     @property
     def N(self) -> int:
@@ -172,6 +175,14 @@ def assemble(p: ForceProblem):
             acc.append((lay.x(k, ac) + 6, p.dt * jq))
             const = p.stance_r0 + _apply(acc, nom)
             ineq.add(list(acc), lo - const, hi - const, family="stance foot box (ours)")
+    if p.touchdown is not None:
+        row, pz, rs0 = p.touchdown
+        sa = 5 - p.contact - 1
+        blocks = []
+        for k in range(n_int):
+            blocks.append((lay.x(k, 0), p.dt * row[None, :] @ np.eye(3, 6)))
+            blocks.append((lay.x(k, sa) + 6, p.dt * row[None, :] @ p.dyn[k][sa].J_contact[:, 6:9]))
+        eq.add(blocks, -pz - row @ rs0 - _apply(blocks, nom), family="touch-down (ours)")
     # cost
     hd: dict[tuple[int, int], float] = {}
     g = np.zeros(lay.size)

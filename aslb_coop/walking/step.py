@@ -137,7 +137,7 @@ def _nominal_problem(cfg, agents, state, plan, sw, u_ref, consensus, r_c):
         mu=cfg.mu, Qu=cfg.Qu, Qw=cfg.Qw, Qvert=cfg.Qvert, Qomega=cfg.Qomega, Qreg=cfg.Qreg,
         Qtrack=cfg.Qtrack,
         stance_box=_box_with(cfg.foot_box(c_leg), r_c) if cfg.stance_box else None,
-        stance_r0=r_c,
+        stance_r0=r_c, touchdown=_touchdown(state, s_leg) if cfg.touchdown else None,
     )
     return prob, th
 
@@ -161,3 +161,12 @@ def _ground_y(state: WalkState, r: np.ndarray) -> float:
     rot = pin.Quaternion(state.base_quat[3], *state.base_quat[:3]).toRotationMatrix()
     row = rot[2]
     return float((-state.base_pos[2] - row[0] * r[0] - row[2] * r[2]) / row[1])
+
+
+def _touchdown(state: WalkState, s_leg: int):
+    """(world-z row of R_IB, base height, swing foot in F_B) for the touch-down row (ours)."""
+    import pinocchio as pin
+
+    rot = pin.Quaternion(state.base_quat[3], *state.base_quat[:3]).toRotationMatrix()
+    r_s = kin.foot_position(state.theta[s_leg], LEG_NAME[s_leg])
+    return rot[2].copy(), float(state.base_pos[2]), r_s

@@ -78,3 +78,18 @@ def test_weight_is_carried(step1):
     # linear momentum balance in y within the leg-momentum changes (loose: legs move)
     assert abs(impulse - mg * sp.problem.N * cfg.dt - PARAMS.total_mass * dv_y) < 0.35 * mg * \
         sp.problem.N * cfg.dt
+
+
+def test_touchdown_row(step1):
+    """Swing foot reaches the ground z = 0 at k = N+1 (Euler integration with R fixed)."""
+    cfg, sp = step1
+    fs, p = sp.force, sp.problem
+    assert p.touchdown is not None
+    row, pz, rs0 = p.touchdown
+    sa = 5 - p.contact - 1
+    z = pz + row @ rs0
+    for k in range(p.N):
+        z += cfg.dt * row @ fs.x[k, 0:3]
+        z += cfg.dt * row @ (p.dyn[k][sa].J_contact[:, 6:9] @ fs.x[k, 6 + 9 * (sa - 1) + 6:
+                                                                  6 + 9 * (sa - 1) + 9])
+    assert abs(z) <= 1e-7

@@ -27,8 +27,12 @@ def test_walk_two_steps(short_walk, tmp_path):
     k = len(res.t)
     assert k == int(res.step_Nn.sum())
     np.testing.assert_allclose(np.diff(res.t), res.dt)
-    # body position integrates the body velocity (Euler) in F_I
     assert res.body_position.shape == (k, 3) and res.q_tree.shape[0] == k
+    # footholds on the ground plane (F_I y = 0) and no stance slip beyond the linearisation
+    assert np.abs(res.footholds[:, 1]).max() <= 5e-3
+    assert max(s.stance_slip for s in res.steps) <= 5e-3
+    # friction pyramid and dynamics on every executed sample
+    assert max(s.friction_violation for s in res.steps) <= 1e-9
     path = write_npz(res, tmp_path / "walk.npz")
     back = read_npz(path)
     assert str(np.load(path)["format"]) == FORMAT

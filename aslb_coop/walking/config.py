@@ -49,11 +49,12 @@ class WalkConfig:
     box_half: tuple[float, float, float] = (0.12, 0.045, 0.135)
     swing_height: float = 0.04            # *ours*: apex clearance of the swing [m]
     bezier_points: int = 6                # control points of the swing Bezier (degree 5)
-    touchdown: bool = False               # *ours*, experimental: swing foot ends on z = 0
+    touchdown: bool = True                # *ours*: the swing foot ends on the ground z = 0
     stance_box: bool = False               # *ours*: stance foot kept in its box in the force QP
     contact_fix_velocity: bool = True    # *ours* option: contact QP starts at the measured u_B
     height_gain: float = 2.0              # *ours*: body-height feedback on u_ref,y [1/s]
-    speed_gain: float = 0.15              # *ours*: per-step integral gain on the u_B,x error
+    speed_gain: float = 0.5               # *ours*: per-step integral gain on the u_B,x error
+    speed_start: int = 2                  # *ours*: first step whose speed error is integrated
     drift_gain: float = 2.0               # *ours*: lateral-drift feedback on u_ref,z [1/s]
 
     def __post_init__(self) -> None:
@@ -126,7 +127,7 @@ class WalkConfig:
         """The paper's literal setup: later phases at the nominal Nn, free initial LIPM velocity,
         no feedback terms (drift, height)."""
         base = dict(Nn_future=None, contact_fix_velocity=False, drift_gain=0.0, height_gain=0.0,
-                    speed_gain=0.0)
+                    speed_gain=0.0, touchdown=False)
         base.update(kw)
         return cls(**base)
 

@@ -76,7 +76,7 @@ def plan_step(cfg: WalkConfig, agents, state: WalkState, u_ref: np.ndarray,
                           f"{binding_family(prob, res.x)} (contact leg {c_leg})")
     n = plan.Nn
     goal = com + np.array([plan.next_foothold[0], 0.0, plan.next_foothold[1]])
-    goal[1] = _ground_y(state, goal)
+    goal[1] = _ground_y(state, goal, dz=float(u_ref[1]) * n * cfg.dt)
     t0 = time.perf_counter()
     sw = plan_swing(cfg, r_s, goal, s_leg, n)
     ms["swing"] = 1e3 * (time.perf_counter() - t0)
@@ -114,7 +114,7 @@ def _nominal_problem(cfg, agents, state, plan, sw, u_ref, consensus, r_c):
     dyn = []
     th = {c_leg: th_c, s_leg: th_s}
     for k in range(n + 1):
-        xb = state.x_body.copy() if k == 0 else np.r_[-stance[min(k, n - 1), 2], 0.0,
+        xb = state.x_body.copy() if k == 0 else np.r_[-stance[min(k, n - 1), 2], u_ref[1],
                                                         -stance[min(k, n - 1), 3], 0, 0, 0]
         # legs' rates: stance from no-slip, swing from the Bezier velocity
         d_c = agents.agent_dynamics(c_leg, np.r_[state.base_q, th_c[k]],
@@ -154,13 +154,14 @@ def _box_with(box: tuple[np.ndarray, np.ndarray], r: np.ndarray):
     return np.minimum(box[0], r), np.maximum(box[1], r)
 
 
-def _ground_y(state: WalkState, r: np.ndarray) -> float:
-    """F_B y of the ground plane (world z = 0) below the F_B point (r_x, ., r_z) [m]."""
+def _ground_y(state: WalkState, r: np.ndarray, dz: float = 0.0) -> float:
+    """F_B y of the ground plane (world z = 0) below the F_B point (r_x, ., r_z) [m], for the
+    body raised by ``dz`` [m] (its predicted vertical travel until touch-down)."""
     import pinocchio as pin
 
     rot = pin.Quaternion(state.base_quat[3], *state.base_quat[:3]).toRotationMatrix()
     row = rot[2]
-    return float((-state.base_pos[2] - row[0] * r[0] - row[2] * r[2]) / row[1])
+    return float((-state.base_pos[2] - dz - row[0] * r[0] - row[2] * r[2]) / row[1])
 
 
 def _touchdown(state: WalkState, s_leg: int):

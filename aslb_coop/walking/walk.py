@@ -91,7 +91,7 @@ def walk(cfg: WalkConfig, steps: int = 10, agents=None, on_step=None) -> WalkRes
             force_correction_mean=(fs.F - sp.problem.F_nom).mean(axis=0).tolist(),
             stance_slip=slip))
         nn.append(sp.contact.Nn)
-        if s >= 1:  # after the start-up step (from rest)
+        if s >= cfg.speed_start:  # after the start-up steps (from rest): no wind-up
             speed_int += cfg.speed_gain * (u_ref[0] - float(fs.x[:-1, 0].mean()))
         footholds.append(log.rows["_foothold"][-1])
         ph = sp.contact.phases[0]

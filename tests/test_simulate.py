@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import json
 
 import numpy as np
 import pinocchio as pin
@@ -282,6 +283,7 @@ def test_cli_hook_writes_sim_arrays_next_to_the_plan(tmp_path, balanced, sim):
                 "min_normal_force_n"):
         assert key in out
     assert out["fell"] is False and len(out["simulated_mean_body_velocity"]) == 3
+    json.dumps(out, allow_nan=False)     # valid JSON: no NaN leaks into the summary
     with np.load(path) as z:
         assert str(z["format"]) == "aslb-walk/1"
         assert np.array_equal(z["q_tree"], plan["q_tree"])
@@ -304,3 +306,21 @@ def test_base_assist_is_idle_on_a_consistent_plan_and_holds_an_inconsistent_one(
     assert not held.fell and held.plan_tracking_rmse < 1e-9
     weight = sum(Y.mass for Y in sim.model.inertias) * 9.81
     assert 0.05 * weight < held.assist_force_max_n < 2.0 * weight   # it carries the limp robot
+
+
+def test_closed_loop_first_step_equals_open_loop_replay():
+    """Replanning from the simulated state starts from the same state as the open-loop plan:
+    over the first step both simulations are the same trajectory."""
+    from aslb_coop.simulate.online import online_rollout
+    from aslb_coop.walking.config import WalkConfig
+    from aslb_coop.walking.walk import walk
+
+    wc = WalkConfig()
+    plan = walk(wc, steps=1)
+    T = float(plan.t[-1])
+    cfg = RolloutConfig(duration=T)
+    offline = rollout(plan, "ff+pd", config=cfg)
+    online, _ = online_rollout(wc, steps=1, control="ff+pd", config=RolloutConfig())
+    n = min(offline.arrays["sim_q"].shape[0], online.arrays["sim_q"].shape[0])
+    assert n >= int(T / 0.01) - 1
+    assert np.abs(offline.arrays["sim_q"][:n] - online.arrays["sim_q"][:n]).max() < 1e-9

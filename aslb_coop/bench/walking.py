@@ -85,9 +85,9 @@ def run(cfg) -> dict[str, Any]:
             if time.perf_counter() - t_start > budget_s:
                 break
             n = int(np.asarray(pick[i].args[1]).size)
-            if cfg.quick and n > 200:
+            if cfg.quick and n > 500:
                 break  # --quick: large QPs keep their planner timings only
-            repeats = 1 if n > 200 else (3 if cfg.quick else 7)
+            repeats = 1 if n > 500 else (3 if cfg.quick else 7)
             comps.append(compare(pick[i], repeats))
         p0 = unpack(lst[0])
         entry: dict[str, Any] = {
@@ -102,7 +102,7 @@ def run(cfg) -> dict[str, Any]:
             "compared": len(comps),
         }
         if not comps:
-            entry["re_solve"] = ("skipped (--quick: n > 200)" if cfg.quick else
+            entry["re_solve"] = ("skipped (--quick: n > 500)" if cfg.quick else
                                  f"skipped: the {budget_s:.0f} s re-solve budget was spent")
         for b in (BACKENDS if comps else ()):
             entry[b] = {

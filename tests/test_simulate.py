@@ -234,6 +234,7 @@ def test_plan_consistency_is_zero_for_a_static_stance(sim, balanced):
     ok = plan_consistency(plan, sim, forces_world=forces)
     assert ok.base_force_max_n < 1e-9 and ok.base_moment_max_nm < 1e-9
     assert ok.torque_mismatch_rms_nm < 1e-9
+    assert ok.stance_foot_height_max_m < 1e-12
     bad = plan_consistency(plan, sim, forces_world=0.9 * forces)
     assert bad.base_force_max_n == pytest.approx(0.1 * ok.weight_n, rel=1e-6)
 

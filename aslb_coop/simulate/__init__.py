@@ -7,14 +7,17 @@
 """
 
 from .control import DEFAULT_KD, DEFAULT_KP, MODES, PlanController, PlanReference
+from .diagnose import PlanConsistency, plan_consistency
 from .integrator import SimSettings, initial_contacts, step
 from .model import SimModel, build_sim_model
+from .online import online_rollout
 from .plan import WalkPlan, load_plan
 from .result import SimResult
 from .rollout import RolloutConfig, aslb_sim_model, rollout
 
 __all__ = [
-    "DEFAULT_KD", "DEFAULT_KP", "MODES", "PlanController", "PlanReference", "RolloutConfig",
-    "SimModel", "SimResult", "SimSettings", "WalkPlan", "aslb_sim_model", "build_sim_model",
-    "initial_contacts", "load_plan", "rollout", "step",
+    "DEFAULT_KD", "DEFAULT_KP", "MODES", "PlanConsistency", "PlanController", "PlanReference",
+    "RolloutConfig", "SimModel", "SimResult", "SimSettings", "WalkPlan", "aslb_sim_model",
+    "build_sim_model", "initial_contacts", "load_plan", "online_rollout", "plan_consistency",
+    "rollout", "step",
 ]

@@ -13,6 +13,8 @@ own motion: what a simulation must miss; its joint rows are the torque mismatch 
 ``best_*``: the same base residual with the stance force re-chosen in least squares (the best
 any point-foot force could do for this motion): what remains is infeasible for the MOTION
 itself (e.g. a non-rotating body over a point foot), whatever the planner's forces.
+``stance_foot_height_*``: |world height| of the plan's stance foot above the initial ground, from
+the plan's own ``q_tree`` (a body-frame, velocity-level plan does not know where the ground is).
 """
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from aslb_coop.simulate.model import SimModel, evaluate
+from aslb_coop.simulate.model import SimModel, evaluate, evaluate_positions
 from aslb_coop.simulate.plan import WalkPlan, load_plan
 
 
@@ -50,6 +52,8 @@ class PlanConsistency:
     best_base_moment_rms_nm: float
     weight_n: float
     base_angular_speed_max: float
+    stance_foot_height_max_m: float   # plan's stance foot above the initial ground (world z)
+    stance_foot_height_rms_m: float
     residual: np.ndarray  # (K-2, 12)
 
     def summary(self) -> dict:
@@ -80,6 +84,17 @@ def plan_consistency(plan_src, sim: SimModel, forces_world: np.ndarray | None = 
         dt = plan.t[k + 1] - plan.t[k]
         vs.append(pin.difference(m, plan.q_tree[k], plan.q_tree[k + 1]) / dt)
     res, best, wmax = [], [], 0.0
+    heights = []
+    ground = None
+    for k in range(K):
+        leg = {2: "right", 3: "left"}.get(int(plan.contact_leg[k]))
+        if leg in legs:
+            z = float(evaluate_positions(sim, plan.q_tree[k])[4][leg][2])
+            if ground is None:
+                ground = min(float(p[2]) for p in evaluate_positions(sim, plan.q_tree[0])[4]
+                             .values())
+            heights.append(z - ground)
+    hs = np.abs(np.asarray(heights)) if heights else np.zeros(1)
     for k in range(K - 2):
         dt = plan.t[k + 1] - plan.t[k]
         a = (vs[k + 1] - vs[k]) / dt
@@ -109,4 +124,4 @@ def plan_consistency(plan_src, sim: SimModel, forces_world: np.ndarray | None = 
     weight = float(sum(Y.mass for Y in m.inertias) * np.linalg.norm(m.gravity.linear))
     rms = lambda x: float(np.sqrt(np.mean(x**2)))  # noqa: E731
     return PlanConsistency(rms(fn), float(fn.max()), rms(mn), float(mn.max()), rms(tn), rms(bf),
-                           rms(bm), weight, wmax, R)
+                           rms(bm), weight, wmax, float(hs.max()), rms(hs), R)

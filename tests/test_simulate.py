@@ -325,3 +325,21 @@ def test_closed_loop_first_step_equals_open_loop_replay():
     n = min(offline.arrays["sim_q"].shape[0], online.arrays["sim_q"].shape[0])
     assert n >= int(T / 0.01) - 1
     assert np.abs(offline.arrays["sim_q"][:n] - online.arrays["sim_q"][:n]).max() < 1e-9
+
+
+def test_bad_plans_are_refused_with_a_clear_message(tmp_path):
+    from aslb_coop.simulate.plan import load_plan
+
+    with pytest.raises(InputError, match="not found"):
+        load_plan(tmp_path / "missing.npz")
+    one = dict(t=np.zeros(1), q_tree=np.zeros((1, 17)), q_active=np.zeros((1, 6)),
+               torques=np.zeros((1, 6)), body_velocity=np.zeros((1, 3)), contact_leg=np.ones(1))
+    with pytest.raises(InputError, match="nothing to simulate"):
+        load_plan(one)
+    nan = {k: np.repeat(v, 3, axis=0) for k, v in one.items()}
+    nan["t"] = np.arange(3) * 0.05
+    nan["torques"][1, 2] = np.nan
+    with pytest.raises(InputError, match="NaN"):
+        load_plan(nan)
+    with pytest.raises(InputError, match="lacks"):
+        load_plan({"t": np.arange(3.0)})

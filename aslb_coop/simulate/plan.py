@@ -78,6 +78,8 @@ def load_plan(src) -> WalkPlan:
         raise InputError(f"walk plan lacks {', '.join(missing)}")
     arr = {k: np.asarray(_get(src, k), dtype=float) for k in REQUIRED}
     K = arr["t"].shape[0]
+    if arr["t"].ndim != 1 or K < 2:
+        raise InputError(f"walk plan has {K} sample(s): nothing to simulate (need >= 2)")
     shapes = {"q_active": (K, 6), "torques": (K, 6), "body_velocity": (K, 3)}
     for k, shp in shapes.items():
         if arr[k].shape != shp:

@@ -236,8 +236,13 @@ def test_walk_plan_and_simulation_side_by_side(tmp_path):
     from aslb_coop.viz.walk_view import SIM_OFFSET_M, build_walk_scene, load_walk
 
     z = load_walk(synth_walk(tmp_path / "walk.npz", sim=True))
+    for key in ("sim_q_tree", "sim_t"):  # a simulation that stopped early (e.g. it fell)
+        z[key] = z[key][: len(z["t"]) // 2]
     cmds = page_commands(build_walk_scene(z).html())
     tracks = animation_tracks(cmds)
+    n_plan = {len(tr[".position"]) for p, tr in tracks.items() if p.startswith("/meshcat/plan/")}
+    n_sim = {len(tr[".position"]) for p, tr in tracks.items() if p.startswith("/meshcat/sim/")}
+    assert n_plan == n_sim and len(n_plan) == 1  # equal clip lengths: both loop in step
     sim = [p for p in tracks if p.startswith("/meshcat/sim/visuals/")]
     plan = [p for p in tracks if p.startswith("/meshcat/plan/visuals/")]
     assert len(sim) == len(plan) > 0

@@ -24,7 +24,7 @@ import numpy as np
 
 from ..exceptions import InputError
 from .markers import arrow, disc, line, record_arrow
-from .npz_input import frame_indices, load_result
+from .npz_input import load_result
 
 WALK_FORMAT = "aslb-walk/1"
 WALK_KEYS = {"t": 1, "base_pose": 2, "q_tree": 2, "contact_leg": 1, "contact_force": 2,
@@ -139,6 +139,7 @@ def build_walk_scene(z: dict[str, np.ndarray], title: str = "ASLB walk", scene=N
     pts = [holds]
     dur = max(float(r[1][-1] - r[1][0]) for r in runs) if z["t"].size else 0.0
     fps = min(FPS, 3000 / dur) if dur > 0 else FPS
+    n_frames = int(np.floor(dur * fps)) + 1
     anim.default_framerate = fps
     for name, t, Q, F, legs, dy, fcol in runs:
         geom, source = visual_geometry(model, loaded.path)
@@ -156,7 +157,9 @@ def build_walk_scene(z: dict[str, np.ndarray], title: str = "ASLB walk", scene=N
             arrow(vis, f"{name}_force", fcol, radius=0.012)
             scale = _force_scale(F)
             stance = stance_legs(legs) if len(legs) == Q.shape[0] else [None] * Q.shape[0]
-        idx, _ = frame_indices(t, fps, max_frames=10**9)
+        # every run gets the same number of frames (the longest run's), holding its last
+        # sample: meshcat loops each clip on its own, so equal lengths keep them in step
+        idx = np.clip(np.searchsorted(t, t[0] + np.arange(n_frames) / fps), 0, len(t) - 1)
         for i, k in enumerate(idx):
             with anim.at_frame(vis, i) as frame:
                 layer.record(frame, Q[k])

@@ -73,8 +73,8 @@ def colour_pixels(hsv: np.ndarray, colour: int, mask: np.ndarray) -> int:
     return int(hit.sum())
 
 
-def _shots(page, tmp, browser):
-    a, b = browser.shots(page, [T_EARLY_MS, T_LATE_MS], tmp)
+def _shots(page, tmp, browser, late_ms=T_LATE_MS):
+    a, b = browser.shots(page, [T_EARLY_MS, late_ms], tmp)
     return _hsv(a), _hsv(b)
 
 
@@ -164,3 +164,22 @@ def test_real_docking_run_page(tmp_path, browser):
     early, late = _shots(page, tmp_path, browser)
     _assert_rendered_and_moving(early, late, [QUAD_COLOUR, ROVER_COLOUR, LMPC_COLOUR],
                                 min_px=10)
+
+
+def test_real_walk_page(tmp_path, browser):
+    """A real `aslb-coop walk --steps 2` (the walk saves what it has even if it stops)."""
+    import contextlib
+    import io
+
+    from aslb_coop.__main__ import main as aslb_main
+    from aslb_coop.viz.walk_view import FORCE_COLOUR, export_walk_html
+
+    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+        aslb_main(["walk", "--steps", "2", "--out", str(tmp_path / "run"), "--no-plots"])
+    npz = tmp_path / "run" / "walk.npz"
+    assert npz.is_file()
+    page = export_walk_html(npz, tmp_path / "walk.html")
+    t = np.load(npz)["t"]
+    half = 500 * float(t[-1] - t[0])  # half the clip: the looped animation shows another phase
+    early, late = _shots(page, tmp_path, browser, late_ms=T_EARLY_MS + max(half, 100))
+    _assert_rendered_and_moving(early, late, PALETTE[:3] + [FORCE_COLOUR], min_px=10)

@@ -246,6 +246,12 @@ def test_walk_plan_and_simulation_side_by_side(tmp_path):
     sim = [p for p in tracks if p.startswith("/meshcat/sim/visuals/")]
     plan = [p for p in tracks if p.startswith("/meshcat/plan/visuals/")]
     assert len(sim) == len(plan) > 0
+    z["sim_q_tree"][len(z["sim_t"]) // 2:, 0] = np.nan  # diverged: shown up to there, and said
+    html = build_walk_scene(z).html()
+    assert "simulation not finite after t" in html
+    n_sim2 = {len(tr[".position"]) for p, tr in animation_tracks(page_commands(html)).items()
+              if p.startswith("/meshcat/sim/")}
+    assert n_sim2 == n_sim  # still in step with the plan (holding the last finite pose)
     root = [c for c in cmds if c["type"] == "set_transform" and c["path"] == "/meshcat/sim"]
     assert np.isclose(np.array(root[-1]["matrix"]).reshape(4, 4).T[1, 3], -SIM_OFFSET_M)
 
@@ -333,7 +339,7 @@ def test_cli_agents_page_with_cuts(tmp_path, capsys):
     assert legend.count("agent ") == 3 and "FL_KFE" in legend
 
 
-@pytest.mark.parametrize("case", ["missing", "older", "wrong_kind", "garbage", "nan"])
+@pytest.mark.parametrize("case", ["missing", "older", "wrong_kind", "garbage", "nan", "empty"])
 def test_cli_bad_npz(tmp_path, capsys, case):
     from aslb_coop.__main__ import main as aslb_main
     from uav_ugv.__main__ import main as uav_main
@@ -345,16 +351,18 @@ def test_cli_bad_npz(tmp_path, capsys, case):
         synth_dock(p, K=5)
     elif case == "garbage":
         p.write_text("not a zip")
-    elif case == "nan":
+    elif case in ("nan", "empty"):
         synth_walk(p, K=5)
         z = dict(np.load(p))
         z["q_tree"][2, 3] = np.nan
+        if case == "empty":
+            z = {k: (v if v.ndim == 0 or k == "footholds" else v[:0]) for k, v in z.items()}
         np.savez(p, **z)
     html = tmp_path / "out.html"
     r = _inproc(capsys, aslb_main, "view", p, "--html", html)
     assert_one_line_error(r, 2)
     want = {"missing": "no such file", "older": "regenerate", "wrong_kind": "uav-ugv-dock",
-            "garbage": "not a readable", "nan": "nan"}[case]
+            "garbage": "not a readable", "nan": "nan", "empty": "no samples"}[case]
     assert want in r.stderr.lower()
     assert not html.exists() and not list(tmp_path.glob(".out.html*"))
     if case in ("missing", "garbage"):

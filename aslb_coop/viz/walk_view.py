@@ -43,6 +43,8 @@ def load_walk(path: str | Path) -> dict[str, np.ndarray]:
     """The arrays of a walk result; InputError for anything else."""
     z = load_result(path, WALK_FORMAT, WALK_KEYS)
     K = z["t"].shape[0]
+    if K == 0:
+        raise InputError(f"cannot replay '{path}': the walk has no samples")
     for key in ("base_pose", "q_tree", "contact_leg", "contact_force"):
         if z[key].shape[0] != K:
             raise InputError(f"cannot replay '{path}': '{key}' has {z[key].shape[0]} samples, "
@@ -52,6 +54,18 @@ def load_walk(path: str | Path) -> dict[str, np.ndarray]:
     if "sim_q_tree" in z and z["sim_q_tree"].ndim != 2:
         raise InputError(f"cannot replay '{path}': 'sim_q_tree' must be (K, nq)")
     return z
+
+
+def finite_prefix(z: dict[str, np.ndarray]) -> int:
+    """Number of leading simulated samples with finite ``sim_q_tree`` (and force, if any):
+    a diverged simulation is shown up to its last finite sample, and said so."""
+    Q = z["sim_q_tree"]
+    ok = np.all(np.isfinite(Q), axis=1)
+    F = z.get("sim_contact_force")
+    if F is not None and F.shape == (Q.shape[0], 3):
+        ok &= np.all(np.isfinite(F), axis=1)
+    bad = np.flatnonzero(~ok)
+    return int(bad[0]) if bad.size else int(Q.shape[0])
 
 
 def stance_legs(contact_leg: np.ndarray) -> list[str | None]:
@@ -123,12 +137,19 @@ def build_walk_scene(z: dict[str, np.ndarray], title: str = "ASLB walk", scene=N
     vis = scene.vis
     runs = [("plan", z["t"], z["q_tree"], z["contact_force"], z["contact_leg"], 0.0,
              FORCE_COLOUR)]
+    sim_note = ""
     if "sim_q_tree" in z and z["sim_q_tree"].shape[1] == model.nq:
         st = z.get("sim_t", z["t"])
-        if st.shape[0] == z["sim_q_tree"].shape[0]:
-            runs.append(("sim", st, z["sim_q_tree"], z.get("sim_contact_force"),
-                         z.get("sim_contact_leg", z["contact_leg"]), -SIM_OFFSET_M,
-                         SIM_FORCE_COLOUR))
+        n = finite_prefix(z)
+        if n == 0:
+            sim_note = "simulation not finite from its first sample: not shown"
+        elif n < st.shape[0]:
+            sim_note = f"simulation not finite after t = {float(st[n - 1]):.3f} s: shown to there"
+        if st.shape[0] == z["sim_q_tree"].shape[0] and n > 0:
+            F = z.get("sim_contact_force")
+            legs = z.get("sim_contact_leg", z["contact_leg"])
+            runs.append(("sim", st[:n], z["sim_q_tree"][:n], None if F is None else F[:n],
+                         legs[:n], -SIM_OFFSET_M, SIM_FORCE_COLOUR))
     feet = {leg: model.getFrameId(f"{leg}_foot") for leg in ("right", "left")}
     anim = ma.Animation(default_framerate=FPS)
     data0 = model.createData()
@@ -142,7 +163,7 @@ def build_walk_scene(z: dict[str, np.ndarray], title: str = "ASLB walk", scene=N
     n_frames = int(np.floor(dur * fps)) + 1
     anim.default_framerate = fps
     for name, t, Q, F, legs, dy, fcol in runs:
-        geom, source = visual_geometry(model, loaded.path)
+        geom, _ = visual_geometry(model, loaded.path)
         cols = [rgba(agent_colour(int(owner[o.parentJoint])), 1.0 if name == "plan" else 0.6)
                 for o in geom.geometryObjects]
         layer = RobotLayer(vis, model, geom, name, cols)
@@ -171,7 +192,6 @@ def build_walk_scene(z: dict[str, np.ndarray], title: str = "ASLB walk", scene=N
                         foot = layer.data.oMf[feet[leg]].translation + np.array([0.0, dy, 0.0])
                         record_arrow(frame, f"{name}_force", foot,
                                      scale * world_force(Q[k], F[k]))
-        del source
     for s, p in enumerate(holds):
         disc(vis, f"footholds/{s}", p, 0.03, FOOTHOLD_COLOUR)
     allp = np.vstack(pts)
@@ -184,6 +204,8 @@ def build_walk_scene(z: dict[str, np.ndarray], title: str = "ASLB walk", scene=N
     if len(runs) > 1:
         scene.legend.append(("contact force (simulation)", SIM_FORCE_COLOUR))
         scene.notes.append(f"simulation: translucent robot, {SIM_OFFSET_M} m to the right")
+    if sim_note:
+        scene.notes.append(sim_note)
     scene.notes.append(f"{len(z['footholds'])} footholds, {dur:.2f} s")
     return scene
 

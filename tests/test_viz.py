@@ -367,6 +367,12 @@ def test_cli_bad_npz(tmp_path, capsys, case):
     assert not html.exists() and not list(tmp_path.glob(".out.html*"))
     if case in ("missing", "garbage"):
         assert_one_line_error(_inproc(capsys, uav_main, "view", p, "--html", html), 2)
+    if case == "empty":  # and an empty docking run
+        d = synth_dock(tmp_path / "d.npz", K=5)
+        zd = {k: (v if v.ndim == 0 else v[:0]) for k, v in dict(np.load(d)).items()}
+        np.savez(d, **zd)
+        r = _inproc(capsys, uav_main, "view", d, "--html", html)
+        assert_one_line_error(r, 2, contains="no samples")
     if case == "wrong_kind":  # and a walk handed to the docking viewer
         w = synth_walk(tmp_path / "w.npz", K=5)
         r = _inproc(capsys, uav_main, "view", w, "--html", html)

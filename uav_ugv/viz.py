@@ -56,6 +56,8 @@ def load_dock(path: str | Path) -> dict[str, np.ndarray]:
 
     z = load_result(path, DOCK_FORMAT, DOCK_KEYS, error=ResultFormatError)
     K = z["t"].shape[0]
+    if K == 0:
+        raise ResultFormatError(f"cannot replay '{path}': the run has no samples")
     shapes = {"quad_state": 12, "rover_state": 5, "dock_point": 3}
     for key, n in shapes.items():
         if z[key].shape != (K, n):

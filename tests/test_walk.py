@@ -67,3 +67,20 @@ def test_cli_unreachable_vref(aslb_cli, tmp_path):
 def test_cli_bad_mu_and_steps(aslb_cli, tmp_path):
     assert_one_line_error(aslb_cli("walk", "--mu", "-1", "--out", tmp_path / "o"), 2, "mu")
     assert_one_line_error(aslb_cli("walk", "--steps", "0", "--out", tmp_path / "o"), 2, "steps")
+
+
+def test_infeasible_contact_qp_stops_with_binding_family():
+    cfg = WalkConfig(box_center_right=(0.25, -0.315, 0.115))  # initial stance foot outside
+    res = walk(cfg, steps=2)
+    assert res.status == "stopped"
+    assert "contact-phase QP" in res.message and "binding" in res.message
+    assert "PROXQP" in res.message
+    assert len(res.steps) == 0 and len(res.t) == 0  # nothing invented, no zeros
+
+
+def test_cli_failing_walk_saves_and_exits_1(aslb_cli, tmp_path):
+    out = tmp_path / "o"
+    res = aslb_cli("walk", "--steps", "4", "--mu", "0.05", "--out", out, "--no-plots")
+    assert_one_line_error(res, 1, "saved")
+    back = read_npz(out / "walk.npz")
+    assert back.status == "stopped" and len(back.steps) >= 1

@@ -126,7 +126,8 @@ def binding_family(prob: ContactProblem, x: np.ndarray) -> str:
 
 def solve_contact(prob: ContactProblem, cfg: WalkConfig) -> tuple[QpResult, bool, float]:
     """Solve one contact QP; return (result, feasible, cost per sample)."""
-    res = solve_qp(prob.H, prob.g, prob.A, prob.b, prob.C, prob.lo, prob.hi, max_iter=1000)
+    res = solve_qp(prob.H, prob.g, prob.A, prob.b, prob.C, prob.lo, prob.hi, max_iter=300,
+                   max_iter_in=50)
     x = res.x
     ok = bool(np.all(np.isfinite(x)))
     if ok:

@@ -26,10 +26,11 @@ class QpResult:
         return self.status == "PROXQP_SOLVED"
 
 
-def _settings(qp, eps: float, max_iter: int) -> None:
+def _settings(qp, eps: float, max_iter: int, max_iter_in: int) -> None:
     qp.settings.eps_abs = eps
     qp.settings.eps_rel = 0.0
     qp.settings.max_iter = max_iter
+    qp.settings.max_iter_in = max_iter_in  # bounds the time spent on an infeasible problem
     qp.settings.verbose = False
     qp.settings.primal_infeasibility_solving = False
 
@@ -42,7 +43,7 @@ def _bounds(l, u, m: int) -> tuple[np.ndarray, np.ndarray]:
 
 def solve_qp(
     H, g: np.ndarray, A=None, b=None, C=None, l=None, u=None,
-    *, sparse: bool = False, eps: float = 1e-10, max_iter: int = 10000,
+    *, sparse: bool = False, eps: float = 1e-10, max_iter: int = 10000, max_iter_in: int = 100,
 ) -> QpResult:
     """min 1/2 x'Hx + g'x  s.t.  A x = b,  l <= C x <= u   (ProxSuite dense or sparse backend)."""
     from proxsuite import proxqp
@@ -54,7 +55,7 @@ def solve_qp(
     t0 = time.perf_counter()
     if sparse:
         qp = proxqp.sparse.QP(n, n_eq, n_in)
-        _settings(qp, eps, max_iter)
+        _settings(qp, eps, max_iter, max_iter_in)
         def cast(M):
             return None if M is None else sp.csc_matrix(M)
 
@@ -62,7 +63,7 @@ def solve_qp(
                 lo if n_in else None, hi if n_in else None)
     else:
         qp = proxqp.dense.QP(n, n_eq, n_in)
-        _settings(qp, eps, max_iter)
+        _settings(qp, eps, max_iter, max_iter_in)
         def dense(M):
             return None if M is None else (M.toarray() if sp.issparse(M) else M)
 

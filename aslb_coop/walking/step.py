@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import kinematics as kin
-from ..exceptions import SolverError
+from ..exceptions import SolverError, UnreachableTargetError
 from .config import WalkConfig
 from .contact_qp import ContactPlan, binding_family, plan_contact
 from .force_qp import ForceProblem, ForceSolution, solve_force
@@ -85,7 +85,11 @@ def plan_step(cfg: WalkConfig, agents, state: WalkState, u_ref: np.ndarray,
                           f"binding: bounds (40) of leg {s_leg}, "
                           f"violation {sw.bound_violation:.3g}")
     t0 = time.perf_counter()
-    prob, th_nom = _nominal_problem(cfg, agents, state, plan, sw, u_ref, consensus, r_c)
+    try:
+        prob, th_nom = _nominal_problem(cfg, agents, state, plan, sw, u_ref, consensus, r_c)
+    except UnreachableTargetError as err:
+        raise StepFailure("nominal trajectories (IK of the planned feet)", "unreachable",
+                          str(err)) from None
     ms["nominal"] = 1e3 * (time.perf_counter() - t0)
     fs = solve_force(prob)
     ms["force"] = fs.qp.solve_ms

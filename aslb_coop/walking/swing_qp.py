@@ -106,7 +106,7 @@ def plan_swing(cfg: WalkConfig, start: np.ndarray, goal: np.ndarray, swing_leg: 
         hi = np.tile(hi_box, n - 1) - off
     else:
         C, lo, hi = None, None, None
-    res = solve_qp(H, g, None, None, C, lo, hi, max_iter=2000)
+    res = solve_qp(H, g, None, None, C, lo, hi, max_iter=500, max_iter_in=50)
     vb = res.x
     pos = jbc @ cb + jbv @ vb
     vel = (djc @ cb + djv @ vb) / T

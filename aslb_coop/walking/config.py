@@ -55,6 +55,7 @@ class WalkConfig:
     height_gain: float = 2.0              # *ours*: body-height feedback on u_ref,y [1/s]
     speed_gain: float = 0.5               # *ours*: per-step integral gain on the u_B,x error
     speed_start: int = 2                  # *ours*: first step whose speed error is integrated
+    drift_anchor: str = "origin"          # *ours*: lateral path from the origin or "startup"
     drift_gain: float = 2.0               # *ours*: lateral-drift feedback on u_ref,z [1/s]
 
     def __post_init__(self) -> None:
@@ -70,6 +71,9 @@ class WalkConfig:
             raise InputError(f"need 1 <= Nn_min <= Nn, got Nn_min={self.Nn_min}, Nn={self.Nn}")
         if self.Nn_future is not None and self.Nn_future < 1:
             raise InputError(f"Nn_future must be >= 1, got {self.Nn_future}")
+        if self.drift_anchor not in ("origin", "startup"):
+            raise InputError(f"drift_anchor must be 'origin' or 'startup', "
+                             f"got {self.drift_anchor!r}")
         if self.Np < 2:
             raise InputError(f"Np must be >= 2 (the next contact is needed), got {self.Np}")
         if self.first_contact_leg not in (2, 3):

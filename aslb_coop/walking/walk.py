@@ -61,11 +61,16 @@ def walk(cfg: WalkConfig, steps: int = 10, agents=None, on_step=None) -> WalkRes
     nn, footholds, plan_c, plan_s = [], [], [], []
     status, message = "complete", ""
     speed_int = 0.0
+    anchor = (0.0, 0.0)
     for s in range(steps):
         uref = u_ref.copy()
         r_i = rot0.T @ state.base_pos
-        # lateral path feedback (ours): r_B,z follows u_ref,z t
-        uref[2] = u_ref[2] - cfg.drift_gain * (r_i[2] - u_ref[2] * state.time)
+        # lateral path feedback (ours): r_B,z follows z0 + u_ref,z (t - t0); the anchor (z0, t0)
+        # is the origin, or the state after the start-up steps (``drift_anchor = "startup"``)
+        if s == cfg.speed_start and cfg.drift_anchor == "startup":
+            anchor = (r_i[2], state.time)
+        uref[2] = u_ref[2] - cfg.drift_gain * (r_i[2] - anchor[0] - u_ref[2] * (state.time
+                                                                                 - anchor[1]))
         # forward speed: integral of the per-step mean speed error (ours)
         uref[0] = u_ref[0] + speed_int
         uref[1] = cfg.height_gain * (NOMINAL_HEIGHT - state.base_pos[2])  # height feedback (ours)

@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .config import WalkConfig
-from .lipm import propagators
+from .lipm import propagators, rollout
 from .qp import QpResult, solve_qp, violation
 
 FEAS_TOL = 1e-7  # [m, m/s] constraint tolerance to call a contact QP feasible
@@ -149,7 +149,17 @@ def plan_contact(cfg: WalkConfig, x0: np.ndarray, contact_leg: int,
     """
     best = None
     searched: dict[int, tuple[str, float]] = {}
-    for nn1 in range(cfg.Nn_min, cfg.Nn + 1):
+    nn_max = cfg.Nn
+    if fix_velocity:
+        # phase 1 is fully determined by x0: its bounds (35) fail for every Nn beyond the first
+        # sample that leaves the box, so those horizons need no QP
+        lo, hi = cfg.contact_bounds(contact_leg)
+        traj = rollout(np.asarray(x0, float), cfg.omega0, cfg.dt, cfg.Nn)
+        out = np.flatnonzero(np.any((traj[:, 0:2] < lo - FEAS_TOL)
+                                    | (traj[:, 0:2] > hi + FEAS_TOL), axis=1))
+        if out.size:
+            nn_max = min(nn_max, max(int(out[0]), cfg.Nn_min))
+    for nn1 in range(cfg.Nn_min, nn_max + 1):
         prob = build_contact_qp(cfg, x0, contact_leg, nn1, u_ref_xz, fix_velocity)
         res, ok, cost = solve_contact(prob, cfg)
         searched[nn1] = (res.status if ok else f"{res.status}/infeasible", cost)

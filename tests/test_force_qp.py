@@ -93,3 +93,29 @@ def test_touchdown_row(step1):
         z += cfg.dt * row @ (p.dyn[k][sa].J_contact[:, 6:9] @ fs.x[k, 6 + 9 * (sa - 1) + 6:
                                                                   6 + 9 * (sa - 1) + 9])
     assert abs(z) <= 1e-7
+
+
+def test_solution_satisfies_lumped_robot_dynamics(step1):
+    """Summed through the Laplacian coupling, the three agents are the whole robot: the QP's
+    velocities, torques and contact force satisfy the Euler form of eq. (21) of the lumped
+    closed-loop model (Pinocchio tree projected on the active joints, closed_loop.py)."""
+    import pinocchio as pin
+
+    from aslb_coop.closed_loop import lumped_dynamics
+    from aslb_coop.walking.walk import initial_state
+
+    cfg, sp = step1
+    fs, p = sp.force, sp.problem
+    st = initial_state(cfg)
+    rot = pin.Quaternion(st.base_quat[3], *st.base_quat[:3]).toRotationMatrix()
+
+    def lumped_v(x):
+        return np.r_[x[0:6], x[12:15], x[21:24]]
+
+    for k in range(p.N):
+        qa = np.r_[st.base_q, sp.theta_nom[2][k], sp.theta_nom[3][k]]
+        dyn = lumped_dynamics(qa, lumped_v(p.x_nom[k]))
+        v0, v1 = lumped_v(fs.x[k]), lumped_v(fs.x[k + 1])
+        lhs = dyn.M @ (v1 - v0) + cfg.dt * (dyn.C @ v0 + dyn.G)
+        rhs = cfg.dt * (dyn.S @ fs.tau[k] + dyn.J_feet["right"].T @ (rot @ fs.F[k]))
+        assert np.abs(lhs - rhs).max() <= 1e-7

@@ -102,6 +102,9 @@ class WalkResult:
             "step1_force_correction": (self.steps[0].force_correction_mean if self.steps
                                        else None),
             "duration_s": float(len(self.t) * self.dt),
+            "min_foot_distance_m": (float(np.linalg.norm(self.foot_right - self.foot_left,
+                                                         axis=1).min()) if len(self.t) else None),
+            "feet_crossing_samples": int(np.sum(self.foot_right[:, 2] < self.foot_left[:, 2])),
         }
 
 

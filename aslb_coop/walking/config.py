@@ -49,6 +49,7 @@ class WalkConfig:
     box_half: tuple[float, float, float] = (0.12, 0.045, 0.135)
     swing_height: float = 0.04            # *ours*: apex clearance of the swing [m]
     bezier_points: int = 6                # control points of the swing Bezier (degree 5)
+    track_plan_lateral: bool = False      # *ours* option: force QP tracks the plan's u_B,z
     touchdown: bool = True                # *ours*: the swing foot ends on the ground z = 0
     stance_box: bool = False               # *ours*: stance foot kept in its box in the force QP
     contact_fix_velocity: bool = True    # *ours* option: contact QP starts at the measured u_B

@@ -49,7 +49,7 @@ class ForceProblem:
     W_nom: np.ndarray           # (N, 4, 6)
     contact: int                # 2 or 3
     x0_body: np.ndarray         # (6,) fixed initial body velocity
-    u_ref: np.ndarray           # (3,) u_B,ref in F_B
+    u_ref: np.ndarray           # (3,) or (N+1, 3): u_B,ref in F_B
     consensus: np.ndarray       # (r, 24): graph consensus rows for a signal of size 6
     mu: float
     Qu: float
@@ -193,10 +193,11 @@ def assemble(p: ForceProblem):
             hd[(i, i)] = hd.get((i, i), 0.0) + 2 * w
             g[i] += 2 * w * (nom[i] - t)
 
+    uref = np.broadcast_to(np.asarray(p.u_ref, float), (n_int + 1, 3))
     for k in range(1, n_int + 1):
         b = lay.x(k, 0)
-        quad(np.array([b, b + 2]), p.Qu, p.u_ref[[0, 2]])
-        quad(np.array([b + 1]), p.Qvert, p.u_ref[[1]])
+        quad(np.array([b, b + 2]), p.Qu, uref[k, [0, 2]])
+        quad(np.array([b + 1]), p.Qvert, uref[k, [1]])
         quad(np.arange(b + 3, b + 6), p.Qomega, np.zeros(3))
     sa = 5 - p.contact - 1
     for k in range(n_int + 1):

@@ -137,7 +137,8 @@ def _nominal_problem(cfg, agents, state, plan, sw, u_ref, consensus, r_c):
                                                  consensus)
     prob = ForceProblem(
         dt=cfg.dt, dyn=dyn, x_nom=x_nom, F_nom=f_nom, W_nom=w_nom, contact=c_leg,
-        x0_body=state.x_body.copy(), u_ref=np.asarray(u_ref, float), consensus=consensus,
+        x0_body=state.x_body.copy(), u_ref=_force_reference(cfg, plan, u_ref, n),
+        consensus=consensus,
         mu=cfg.mu, Qu=cfg.Qu, Qw=cfg.Qw, Qvert=cfg.Qvert, Qomega=cfg.Qomega, Qreg=cfg.Qreg,
         Qtrack=cfg.Qtrack,
         stance_box=_box_with(cfg.foot_box(c_leg), r_c) if cfg.stance_box else None,
@@ -175,3 +176,14 @@ def _touchdown(state: WalkState, s_leg: int):
     rot = pin.Quaternion(state.base_quat[3], *state.base_quat[:3]).toRotationMatrix()
     r_s = kin.foot_position(state.theta[s_leg], LEG_NAME[s_leg])
     return rot[2].copy(), float(state.base_pos[2]), r_s
+
+
+def _force_reference(cfg: WalkConfig, plan: ContactPlan, u_ref: np.ndarray, n: int) -> np.ndarray:
+    """u_B reference of the force QP per sample (N+1, 3): u_ref (eq. 56), or (ours,
+    ``track_plan_lateral``) the contact plan's lateral u_B = -d/dt dr_z, balance-consistent."""
+    ref = np.tile(np.asarray(u_ref, float), (n + 1, 1))
+    if cfg.track_plan_lateral:
+        vz = -plan.phases[0][:, 3]
+        ref[:n, 2] = vz[:n]
+        ref[n, 2] = -plan.phases[1][0, 3]
+    return ref

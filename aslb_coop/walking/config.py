@@ -39,6 +39,7 @@ class WalkConfig:
     r2_0: tuple[float, float, float] = (0.01, -0.344, 0.063)    # right foot at t=0 [m]
     r3_0: tuple[float, float, float] = (0.045, -0.344, -0.239)  # left foot at t=0 [m]
     u_ref: tuple[float, float, float] = (0.1, 0.0, 0.0)        # u_B,ref [m/s]
+    v_max: tuple[float, float, float] = (0.25, 0.0, 0.05)  # verified |u_ref| range [m/s]
     first_contact_leg: int = 2            # the paper starts on the right leg (Agent 2)
     # CoM in F_B [m]: pinocchio.centerOfMass of urdf/aslb.urdf standing (feet under the hips)
     com_offset: tuple[float, float, float] = (-0.004, -0.035, 0.0)
@@ -118,14 +119,15 @@ class WalkConfig:
         return lo[sel] - self.com[sel], hi[sel] - self.com[sel]
 
     def reachable_velocity(self) -> dict[str, tuple[float, float]]:
-        """Conservative range of steady |u_B| per axis [m/s]: one box width per nominal phase.
-
-        A stance foot travels at -u_B in F_B for one nominal phase (Nn dt) and must stay in
-        its box; vertical velocity cannot be sustained while walking.
+        """Range of u_B,ref per axis [m/s] accepted by the CLI: ``v_max``, the references
+        verified to walk 10 steps with the default gait (docs/walking.md), capped by the
+        kinematic bound of one foot-box width per future phase; no sustained vertical velocity.
         """
         T = self.nn_future * self.dt
         w = 2.0 * np.asarray(self.box_half)
-        return {"x": (-w[0] / T, w[0] / T), "y": (0.0, 0.0), "z": (-w[2] / T, w[2] / T)}
+        vx = min(self.v_max[0], w[0] / T)
+        vz = min(self.v_max[2], w[2] / T)
+        return {"x": (-vx, vx), "y": (0.0, 0.0), "z": (-vz, vz)}
 
     @classmethod
     def paper(cls, **kw) -> WalkConfig:

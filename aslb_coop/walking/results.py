@@ -83,7 +83,7 @@ class WalkResult:
         if len(self.t) == 0:
             return float("nan")
         cfg = json.loads(self.config_json)
-        z_ref = cfg["u_ref"][2] * (self.t + self.dt)
+        z_ref = cfg["u_ref"][2] * self.t
         return float(np.abs(self.body_position[:, 2] - z_ref).max())
 
     def summary(self) -> dict:

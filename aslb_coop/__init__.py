@@ -1,4 +1,13 @@
-"""Cooperative multibody modelling on Pinocchio: URDF robots split into agents coupled by a graph."""
+"""Cooperative multibody modelling on Pinocchio: URDF robots split into agents coupled by a graph.
+
+The public API is re-exported here and imported lazily (``import aslb_coop`` stays light; the
+CLI pays for Pinocchio only in the subcommands that need it).
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import Any
 
 from .exceptions import (
     CoopError,
@@ -13,14 +22,48 @@ from .robots import available_robots, resolve_urdf
 
 __version__ = "0.1.0"
 
-__all__ = [
-    "CoopError",
-    "CutError",
-    "InputError",
-    "RobotNotFoundError",
-    "SolverError",
-    "UnreachableTargetError",
-    "UrdfError",
-    "available_robots",
-    "resolve_urdf",
-]
+#: public name -> submodule that defines it
+_LAZY: dict[str, str] = {
+    # graph and split core (paper Sec. 3, 4.3-4.5)
+    "CoopGraph": "graph", "GraphAgent": "graph", "GraphEdge": "graph", "aslb_graph": "graph",
+    "expand": "graph",
+    "load_robot": "model_loading", "load_model": "model_loading",
+    "split_model": "split", "CoopSplit": "agent_model", "AgentModel": "agent_model",
+    "coupled_forward_dynamics": "coupled", "CoupledSolver": "coupled",
+    "CoupledDynamics": "coupled",
+    "write_split": "agent_urdf", "load_agent_model": "agent_urdf",
+    "certify": "certificate", "Certificate": "certificate",
+    # the ASLB biped (Sec. 4)
+    "PARAMS": "aslb_params", "nominal_base_placement": "aslb_params",
+    "passive_angles": "kinematics", "passive_jacobian": "kinematics",
+    "foot_position": "kinematics", "foot_jacobian": "kinematics",
+    "inverse_kinematics": "kinematics", "tree_configuration": "kinematics",
+    "Branch": "kinematics",
+    "tree_model": "closed_loop", "loop_constraint_models": "closed_loop",
+    "lumped_dynamics": "closed_loop", "lumped_forward_dynamics": "closed_loop",
+    "constraint_forward_dynamics": "closed_loop",
+    "AslbAgents": "aslb_agents", "AgentDynamics": "aslb_agents",
+    "certify_aslb": "aslb_agents", "write_aslb_split": "aslb_agents",
+    # walking (Sec. 5-6)
+    "WalkConfig": "walking.config", "walk": "walking.walk", "initial_state": "walking.walk",
+    "plan_step": "walking.step", "WalkState": "walking.step",
+    "WalkResult": "walking.results",
+    # forward-dynamics roll-out of a plan
+    "rollout": "simulate.rollout", "RolloutConfig": "simulate.rollout",
+    "SimResult": "simulate.result",
+}
+
+__all__ = sorted([
+    "CoopError", "CutError", "InputError", "RobotNotFoundError", "SolverError",
+    "UnreachableTargetError", "UrdfError", "available_robots", "resolve_urdf", *_LAZY,
+])
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return __all__

@@ -1,7 +1,37 @@
-"""Fast-slow cooperative MPC: a quadcopter docks on a moving rover, with task prioritisation."""
+"""Fast-slow cooperative MPC: a quadcopter docks on a moving rover, with task prioritisation.
+
+Public API re-exported lazily (CasADi and ProxSuite load on first use).
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import Any
 
 from .exceptions import MpcSolverError, ResultFormatError, ScenarioError, UavUgvError
 
 __version__ = "0.1.0"
 
-__all__ = ["MpcSolverError", "ResultFormatError", "ScenarioError", "UavUgvError"]
+_LAZY: dict[str, str] = {
+    "QuadParams": "params", "RoverParams": "params",
+    "Nmpc": "nmpc", "NmpcConfig": "nmpc",
+    "Lmpc": "lmpc", "LmpcConfig": "lmpc",
+    "Governor": "governor", "GovernorConfig": "governor",
+    "Scenario": "scenarios", "SCENARIOS": "scenarios", "make_scenario": "scenarios",
+    "custom": "scenarios",
+    "simulate": "sim", "SimConfig": "sim", "DockResult": "sim",
+    "read_npz": "results", "write_npz": "results",
+    "FaultConfig": "faults", "NeighbourChannel": "faults",
+}
+
+__all__ = sorted(["MpcSolverError", "ResultFormatError", "ScenarioError", "UavUgvError", *_LAZY])
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return __all__

@@ -7,8 +7,10 @@ from collections.abc import Sequence
 #: subcommand -> (module defining configure/run, one-line help)
 COMMANDS: dict[str, tuple[str, str]] = {
     "robots": ("aslb_coop.commands.robots", "list the robot names that resolve on this machine"),
-    "split": ("aslb_coop.commands.split", "split a URDF robot into cooperative agents (URDFs + graph.json)"),
-    "check": ("aslb_coop.commands.check", "certify that the coupled agents reproduce the lumped dynamics"),
+    "split": ("aslb_coop.commands.split",
+              "split a URDF robot into cooperative agents (URDFs + graph.json)"),
+    "check": ("aslb_coop.commands.check",
+              "certify that the coupled agents reproduce the lumped dynamics"),
     "walk": ("aslb_coop.commands.walk", "plan an ASLB walk with the chain of cooperative QPs"),
     "view": ("aslb_coop.commands.view", "show a robot split into agents, or a walk, in meshcat"),
     "bench": ("aslb_coop.commands.bench", "benchmark lumped vs distributed EoM, QPs and MPCs"),

@@ -56,7 +56,8 @@ class UnreachableTargetError(CoopError):
         self.distance = float(distance)
         extra = f" ({detail})" if detail else ""
         super().__init__(
-            f"target unreachable for the {leg} leg: {self.distance:.4g} m outside the workspace{extra}"
+            f"target unreachable for the {leg} leg: "
+            f"{self.distance:.4g} m outside the workspace{extra}"
         )
 
 

@@ -11,7 +11,7 @@ from pathlib import Path
 
 @contextmanager
 def atomic_output_dir(out: str | Path) -> Iterator[Path]:
-    """Yield a temporary folder; on success move its files into ``out``, else leave ``out`` untouched.
+    """Yield a temporary folder; on success move its files into ``out``, else leave ``out`` as is.
 
     Files already in ``out`` with other names are kept; files with the same name are replaced.
     """
@@ -40,7 +40,8 @@ def atomic_output_file(path: str | Path) -> Iterator[Path]:
     """Yield a temporary path next to ``path``; rename it onto ``path`` only on success."""
     path = Path(path)
     path.resolve().parent.mkdir(parents=True, exist_ok=True)
-    fd, name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix, dir=path.resolve().parent)
+    fd, name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix,
+                                dir=path.resolve().parent)
     import os
 
     os.close(fd)

@@ -41,7 +41,8 @@ ERD_ROBOTS: dict[str, str] = {
 }
 
 #: Fixed-base robots: arms and the like (everything else gets a free-flyer root by default).
-FIXED_BASE_ROBOTS = frozenset({"panda", "ur3", "ur5", "ur10", "xarm7", "z1", "double_pendulum", "baxter"})
+FIXED_BASE_ROBOTS = frozenset(
+    {"panda", "ur3", "ur5", "ur10", "xarm7", "z1", "double_pendulum", "baxter"})
 
 
 def erd_root() -> Path | None:
@@ -81,7 +82,8 @@ def available_robots() -> list[RobotEntry]:
     if root is not None:
         for name, rel in sorted(ERD_ROBOTS.items()):
             if (root / rel).is_file():
-                out.append(RobotEntry(name, root / rel, "example-robot-data", name in FIXED_BASE_ROBOTS))
+                out.append(RobotEntry(name, root / rel, "example-robot-data",
+                                      name in FIXED_BASE_ROBOTS))
     return out
 
 
@@ -101,7 +103,8 @@ def resolve_urdf(name_or_path: str | Path) -> Path:
 
 def package_dirs(urdf_path: Path) -> list[str]:
     """Folders where ``package://`` mesh URIs of this URDF may resolve."""
-    dirs = [str(urdf_path.parent), str(urdf_path.parent.parent), str(urdf_path.parent.parent.parent)]
+    dirs = [str(urdf_path.parent), str(urdf_path.parent.parent),
+            str(urdf_path.parent.parent.parent)]
     root = erd_root()
     if root is not None:
         dirs += [str(root), str(root.parent)]

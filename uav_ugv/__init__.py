@@ -24,7 +24,31 @@ _LAZY: dict[str, str] = {
     "FaultConfig": "faults", "NeighbourChannel": "faults",
 }
 
-__all__ = sorted(["MpcSolverError", "ResultFormatError", "ScenarioError", "UavUgvError", *_LAZY])
+__all__ = [
+    "DockResult",
+    "FaultConfig",
+    "Governor",
+    "GovernorConfig",
+    "Lmpc",
+    "LmpcConfig",
+    "MpcSolverError",
+    "NeighbourChannel",
+    "Nmpc",
+    "NmpcConfig",
+    "QuadParams",
+    "ResultFormatError",
+    "RoverParams",
+    "SCENARIOS",
+    "Scenario",
+    "ScenarioError",
+    "SimConfig",
+    "UavUgvError",
+    "custom",
+    "make_scenario",
+    "read_npz",
+    "simulate",
+    "write_npz",
+]
 
 
 def __getattr__(name: str) -> Any:

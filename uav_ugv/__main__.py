@@ -5,9 +5,11 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 COMMANDS: dict[str, tuple[str, str]] = {
-    "dock": ("uav_ugv.commands.dock", "simulate the quadcopter docking on the rover (NMPC + LMPC)"),
+    "dock": ("uav_ugv.commands.dock",
+             "simulate the quadcopter docking on the rover (NMPC + LMPC)"),
     "view": ("uav_ugv.commands.view", "replay a dock.npz in meshcat"),
-    "sweep": ("uav_ugv.commands.sweep", "Monte Carlo sweep of randomised docking scenarios with faults"),
+    "sweep": ("uav_ugv.commands.sweep",
+              "Monte Carlo sweep of randomised docking scenarios with faults"),
 }
 
 

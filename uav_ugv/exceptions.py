@@ -4,7 +4,7 @@ from __future__ import annotations
 
 
 class UavUgvError(Exception):
-    """Base class of every error raised on purpose by ``uav_ugv``; the CLI exits with ``exit_code``."""
+    """Base class of every error raised on purpose by ``uav_ugv``; the CLI exits ``exit_code``."""
 
     exit_code: int = 2
 

@@ -84,3 +84,30 @@ def test_cli_failing_walk_saves_and_exits_1(aslb_cli, tmp_path):
     assert_one_line_error(res, 1, "saved")
     back = read_npz(out / "walk.npz")
     assert back.status == "stopped" and len(back.steps) >= 1
+
+
+def test_cli_walk_simulate_adds_rollout_keys(aslb_cli, tmp_path):
+    """``walk --simulate``: the roll-out joins the JSON and the sim_* arrays join walk.npz."""
+    import json
+
+    import numpy as np
+
+    res = aslb_cli("walk", "--steps", "2", "--out", tmp_path, "--no-plots", "--json",
+                   "--simulate", "--control", "ff+pd")
+    assert res.returncode == 0, res.stderr
+    summary = json.loads(res.stdout)
+    for key in ("simulated_mean_body_velocity", "plan_tracking_rmse", "max_foot_slip_m",
+                "fell", "min_normal_force_n"):
+        assert key in summary
+    with np.load(tmp_path / "walk.npz") as z:
+        assert z["sim_q"].shape[1] == z["q_tree"].shape[1]
+        assert np.all(np.isfinite(z["sim_q"]))
+
+
+def test_cli_walk_bad_sim_dt_refused_before_planning(aslb_cli, tmp_path):
+    from conftest import assert_one_line_error
+
+    out = tmp_path / "w"
+    res = aslb_cli("walk", "--steps", "2", "--out", out, "--simulate", "--sim-dt", "0.5")
+    assert_one_line_error(res, 2, "--sim-dt")
+    assert not out.exists()

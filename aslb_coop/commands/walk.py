@@ -16,6 +16,9 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     p.add_argument("--paper", action="store_true",
                    help="the paper's literal setup (later phases at Nn = 20, no feedback terms)")
+    from ..simulate.cli_hook import add_simulate_arguments  # argparse only, no heavy imports
+
+    add_simulate_arguments(p)
 
 
 def parse_vref(text: str):
@@ -53,6 +56,14 @@ def run(args: argparse.Namespace) -> int:
     make = WalkConfig.paper if args.paper else WalkConfig
     cfg = make(u_ref=tuple(float(x) for x in vref), mu=float(args.mu))
     check_vref(cfg, vref)
+    if args.simulate:  # refuse bad simulation flags before planning anything
+        if not (math.isfinite(args.sim_dt) and 0 < args.sim_dt <= cfg.dt / 10 + 1e-12):
+            raise InputError(f"--sim-dt must be in (0, dt/10 = {cfg.dt / 10:g} s], "
+                             f"got {args.sim_dt}")
+        for flag in ("kp", "kd"):
+            val = getattr(args, flag)
+            if val is not None and not (math.isfinite(val) and val >= 0):
+                raise InputError(f"--{flag} must be a finite number >= 0, got {val}")
     html_export = None
     if args.html:
         try:
@@ -70,6 +81,9 @@ def run(args: argparse.Namespace) -> int:
 
             write_plots(res, tmp)
     npz = Path(args.out) / "walk.npz"
+    from ..simulate.cli_hook import simulate_walk
+
+    sim = simulate_walk(args, npz) if len(res.t) else {}  # {} without --simulate
     if html_export is not None:
         with atomic_output_file(args.html) as tmp_html:
             html_export(npz, tmp_html)
@@ -83,11 +97,15 @@ def run(args: argparse.Namespace) -> int:
                 return [clean(v) for v in o]
             return o
 
-        print(json.dumps(clean(res.summary())))
+        print(json.dumps(clean({**res.summary(), **sim})))
     else:
         s = res.summary()
         print(f"{len(res.steps)} steps, mean u_B = {s['mean_body_velocity']} m/s, "
               f"lateral drift {s['lateral_drift_m']:.3g} m -> {npz}")
+        if sim:
+            print(f"simulated ({args.control}): fell={sim['fell']}, mean u_B = "
+                  f"{sim['simulated_mean_body_velocity']} m/s, "
+                  f"tracking rmse {sim['plan_tracking_rmse']:.3g} m/s")
     if res.status != "complete":
         print(f"aslb-coop walk: error: {res.message} (saved {len(res.steps)} steps to {npz})",
               file=sys.stderr)

@@ -254,7 +254,7 @@ def markdown(summary: dict) -> str:
         lines += [f"| {label} | n | docked [%] | final error p95 [cm] | dock time p50 [s] |",
                   "|---|---|---|---|---|"]
         for g in stats:
-            lines.append(f"| {g[col] * scale:g} | {g['n']} | {100 * g['success_rate']:.1f} | "
+            lines.append(f"| {g[col] * scale:.3g} | {g['n']} | {100 * g['success_rate']:.1f} | "
                          f"{cm(g['final_error_p95_m'])} | {sec(g['dock_time_p50_s'])} |")
         lines.append("")
     return "\n".join(lines)

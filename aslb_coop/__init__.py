@@ -6,9 +6,6 @@ CLI pays for Pinocchio only in the subcommands that need it).
 
 from __future__ import annotations
 
-import importlib
-from typing import Any
-
 from .exceptions import (
     CoopError,
     CutError,
@@ -18,6 +15,7 @@ from .exceptions import (
     UnreachableTargetError,
     UrdfError,
 )
+from .lazy import lazy_exports
 from .robots import available_robots, resolve_urdf
 
 __version__ = "0.1.0"
@@ -110,11 +108,4 @@ __all__ = [
 ]
 
 
-def __getattr__(name: str) -> Any:
-    if name in _LAZY:
-        return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
-def __dir__() -> list[str]:
-    return __all__
+__getattr__, __dir__ = lazy_exports(__name__, _LAZY, __all__)

@@ -5,8 +5,7 @@ Public API re-exported lazily (CasADi and ProxSuite load on first use).
 
 from __future__ import annotations
 
-import importlib
-from typing import Any
+from aslb_coop.lazy import lazy_exports
 
 from .exceptions import MpcSolverError, ResultFormatError, ScenarioError, UavUgvError
 
@@ -51,11 +50,4 @@ __all__ = [
 ]
 
 
-def __getattr__(name: str) -> Any:
-    if name in _LAZY:
-        return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
-def __dir__() -> list[str]:
-    return __all__
+__getattr__, __dir__ = lazy_exports(__name__, _LAZY, __all__)

@@ -46,16 +46,18 @@ FIXED_BASE_ROBOTS = frozenset(
 
 
 def erd_root() -> Path | None:
-    """The installed example-robot-data ``robots/`` folder, or None."""
-    candidates = [
-        Path(sysconfig.get_paths()["purelib"]) / "cmeel.prefix/share/example-robot-data/robots",
-        Path(sysconfig.get_paths()["platlib"]) / "cmeel.prefix/share/example-robot-data/robots",
-        Path("/opt/openrobots/share/example-robot-data/robots"),
-    ]
-    for c in candidates:
-        if c.is_dir():
-            return c
-    return None
+    """The installed example-robot-data ``robots/`` folder (any site-packages dir), or None."""
+    import site
+    import sys
+
+    rel = Path("cmeel.prefix/share/example-robot-data/robots")
+    bases = [sysconfig.get_paths()["purelib"], sysconfig.get_paths()["platlib"]]
+    bases += site.getsitepackages() + [site.getusersitepackages()] + sys.path
+    for base in bases:
+        if base and (Path(base) / rel).is_dir():
+            return Path(base) / rel
+    fallback = Path("/opt/openrobots/share/example-robot-data/robots")
+    return fallback if fallback.is_dir() else None
 
 
 def repo_robots() -> dict[str, Path]:

@@ -49,6 +49,8 @@ _LAZY: dict[str, str] = {
     # forward-dynamics roll-out of a plan
     "rollout": "simulate.rollout", "RolloutConfig": "simulate.rollout",
     "SimResult": "simulate.result",
+    # meshcat views
+    "build_agents_view": "viz.agents_view", "export_walk_html": "viz.walk_view",
 }
 
 __all__ = [
@@ -78,11 +80,13 @@ __all__ = [
     "WalkState",
     "aslb_graph",
     "available_robots",
+    "build_agents_view",
     "certify",
     "certify_aslb",
     "constraint_forward_dynamics",
     "coupled_forward_dynamics",
     "expand",
+    "export_walk_html",
     "foot_jacobian",
     "foot_position",
     "initial_state",

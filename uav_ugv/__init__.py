@@ -20,7 +20,10 @@ _LAZY: dict[str, str] = {
     "custom": "scenarios",
     "simulate": "sim", "SimConfig": "sim", "DockResult": "sim",
     "read_npz": "results", "write_npz": "results",
-    "FaultConfig": "faults", "NeighbourChannel": "faults",
+    "FaultConfig": "faults", "NeighbourChannel": "faults", "WindGust": "faults",
+    "RoverManoeuvre": "faults",
+    "run_one": "sweep", "run_sweep": "sweep",
+    "export_dock_html": "viz",
 }
 
 __all__ = [
@@ -36,15 +39,20 @@ __all__ = [
     "NmpcConfig",
     "QuadParams",
     "ResultFormatError",
+    "RoverManoeuvre",
     "RoverParams",
     "SCENARIOS",
     "Scenario",
     "ScenarioError",
     "SimConfig",
     "UavUgvError",
+    "WindGust",
     "custom",
+    "export_dock_html",
     "make_scenario",
     "read_npz",
+    "run_one",
+    "run_sweep",
     "simulate",
     "write_npz",
 ]

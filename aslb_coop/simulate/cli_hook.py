@@ -1,4 +1,6 @@
-"""Hook of ``aslb-coop walk --simulate [--control ff|ff+pd]`` (wired in aslb_coop/commands/walk.py).
+"""Hook of ``aslb-coop walk --simulate [--control ff|ff+pd|ff+pd+att]``.
+
+Wired in aslb_coop/commands/walk.py.
 
 How to wire it (H3's command file)::
 
@@ -43,14 +45,21 @@ def add_simulate_arguments(parser: argparse.ArgumentParser) -> None:
     g = parser.add_argument_group("forward-dynamics simulation of the plan (issue 9)")
     g.add_argument("--simulate", action="store_true",
                    help="roll the plan out in constrained forward dynamics (Pinocchio)")
-    g.add_argument("--control", choices=("ff", "ff+pd"), default="ff+pd",
-                   help="planned torques alone (ff) or plus joint PD on the plan (default ff+pd)")
+    g.add_argument("--control", choices=("ff", "ff+pd", "ff+pd+att"), default="ff+pd",
+                   help="planned torques alone (ff), plus joint PD on the plan (default ff+pd), "
+                        "plus the stance-leg body-attitude servo and foot placement (ff+pd+att)")
     g.add_argument("--sim-dt", type=float, default=1e-3, metavar="H",
                    help="simulation time step [s], at most dt/10 (default 0.001)")
     g.add_argument("--kp", type=float, default=None,
                    help="PD stiffness for every active joint [N m/rad] (default 30)")
     g.add_argument("--kd", type=float, default=None,
                    help="PD damping for every active joint [N m s/rad] (default 1)")
+    g.add_argument("--att-kp", type=float, default=None, metavar="KP",
+                   help="ff+pd+att: attitude stiffness [1/s^2] (default 100)")
+    g.add_argument("--att-kd", type=float, default=None, metavar="KD",
+                   help="ff+pd+att: attitude damping [1/s] (default 20)")
+    g.add_argument("--foot-gain", type=float, default=None, metavar="S",
+                   help="ff+pd+att: Raibert foot-placement gain [s] (default 0.3; 0 = off)")
     g.add_argument("--replan", action="store_true",
                    help="with --simulate: close the loop, replanning every step from the "
                         "simulated state (the sim_* arrays then belong to that closed loop)")
@@ -92,10 +101,12 @@ def simulate_walk(args: argparse.Namespace, walk_result_or_npz_path, npz_path=No
     src = walk_result_or_npz_path
     if isinstance(src, str | Path):
         npz_path = Path(src) if npz_path is None else npz_path
-    cfg = RolloutConfig(h=h, mu=getattr(args, "mu", None), kp=getattr(args, "kp", None),
-                        kd=getattr(args, "kd", None))
     control = getattr(args, "control", "ff+pd")
+    cfg = RolloutConfig(h=h, mu=getattr(args, "mu", None), kp=getattr(args, "kp", None),
+                        kd=getattr(args, "kd", None), attitude=_attitude_gains(args, control))
     if getattr(args, "replan", False):
+        if control == "ff+pd+att":
+            raise InputError("--replan supports --control ff or ff+pd, not ff+pd+att")
         res, stop = _online(src, control, cfg)
     else:
         res, stop = rollout(src, control, config=cfg), None
@@ -108,6 +119,24 @@ def simulate_walk(args: argparse.Namespace, walk_result_or_npz_path, npz_path=No
         out["simulation"]["replanned"] = True
         out["simulation"]["replan_stop"] = stop
     return out
+
+
+def _attitude_gains(args: argparse.Namespace, control: str):
+    """AttitudeGains from --att-kp/--att-kd/--foot-gain (InputError if not finite >= 0)."""
+    import math
+
+    from aslb_coop.exceptions import InputError
+    from aslb_coop.simulate.attitude import AttitudeGains
+
+    given = {"kp": getattr(args, "att_kp", None), "kd": getattr(args, "att_kd", None),
+             "foot_gain": getattr(args, "foot_gain", None)}
+    flag = {"kp": "--att-kp", "kd": "--att-kd", "foot_gain": "--foot-gain"}
+    for k, val in given.items():
+        if val is not None and not (math.isfinite(val) and val >= 0):
+            raise InputError(f"{flag[k]} must be finite and >= 0, got {val}")
+    if control != "ff+pd+att":
+        return None
+    return AttitudeGains(**{k: float(v) for k, v in given.items() if v is not None})
 
 
 def _online(src, control: str, cfg):

@@ -18,6 +18,9 @@ import numpy as np
 from aslb_coop.exceptions import InputError
 
 MODES = ("ff", "ff+pd")
+#: Every ``--control`` of the rollout: MODES plus the body-attitude servo of
+#: :mod:`aslb_coop.simulate.attitude` (``ff+pd`` + stance-leg attitude torques).
+ALL_MODES = (*MODES, "ff+pd+att")
 
 #: Default PD gains per active joint (right theta0, theta1, theta3, left theta0, theta1, theta3).
 DEFAULT_KP = np.array([30.0, 30.0, 30.0, 30.0, 30.0, 30.0])   # [N m / rad]

@@ -16,8 +16,9 @@ import pinocchio as pin
 
 from aslb_coop.exceptions import CoopError, InputError
 from aslb_coop.simulate.assist import BaseAssist
+from aslb_coop.simulate.attitude import ATT_MODE, AttitudeController, AttitudeGains
 from aslb_coop.simulate.contact import FREE, SLIDE, STICK
-from aslb_coop.simulate.control import PlanController, PlanReference
+from aslb_coop.simulate.control import ALL_MODES, PlanController, PlanReference
 from aslb_coop.simulate.integrator import SimSettings, initial_contacts, step
 from aslb_coop.simulate.model import SimModel, build_sim_model, evaluate_positions
 from aslb_coop.simulate.plan import WalkPlan, load_plan
@@ -30,7 +31,8 @@ MODE_CODE = {FREE: 0, STICK: 1, SLIDE: 2}
 class RolloutConfig:
     """Rollout options. h [s] (<= plan dt / 10), record_dt [s], fall bounds, PD gains;
     ``assist`` ("none", "rotation", "pose"): diagnostic base constraint, see :mod:`.assist`;
-    ``torque_limit`` [N m]: clamp of the active torques (-1: the URDF effort limits, None: off)."""
+    ``torque_limit`` [N m]: clamp of the active torques (-1: the URDF effort limits, None: off);
+    ``attitude``: gains of the ``ff+pd+att`` body-attitude servo (:mod:`.attitude`)."""
 
     h: float = 1e-3
     mu: float | None = None
@@ -43,6 +45,7 @@ class RolloutConfig:
     assist: str = "none"
     torque_limit: float | None = -1.0
     settings: SimSettings = field(default_factory=SimSettings)
+    attitude: AttitudeGains | None = None
 
 
 def aslb_sim_model(ground_z: float = 0.0) -> SimModel:
@@ -70,11 +73,17 @@ def rollout(plan_src, control: str = "ff+pd", *, config: RolloutConfig | None = 
     if plan.q_tree.shape[1] != sim.nq:
         raise InputError(f"plan q_tree has nq {plan.q_tree.shape[1]}, the model {sim.nq}")
     check_step(cfg.h, plan.t)
+    if control not in ALL_MODES:
+        raise InputError(f"unknown control mode '{control}' (choose {', '.join(ALL_MODES)})")
+    att = control == ATT_MODE
     ctrl = PlanController(PlanReference(plan.t, plan.q_active, plan.torques), sim.act_q,
-                          sim.act_v, sim.nv, control, cfg.kp, cfg.kd)
+                          sim.act_v, sim.nv, "ff+pd" if att else control, cfg.kp, cfg.kd)
     run = Runner(sim, plan.q_tree[0], cfg, plan.mu)
     T = float(plan.t[-1] if cfg.duration is None else min(cfg.duration, plan.t[-1]))
     helper = BaseAssist(cfg.assist, plan.t, plan.q_tree[:, :7], sim.nv)
+    if att:
+        ctrl = AttitudeController(ctrl, sim, run.s, run.contacts, helper.reference, run.limit,
+                                  cfg.attitude or AttitudeGains(), plan.contact_leg)
     run.advance(ctrl, helper, lambda k: int(plan.contact_leg[k]), T)
     return run.finish(plan, ctrl)
 

@@ -55,7 +55,9 @@ class AttitudeGains:
     [1/s^2], lin_kd [1/s]: base-position rows pulling the base onto the plan's, weighted
     lin_weight [-] in single and lin_weight_double [-] in double support (two feet on the
     ground: the robot is then fully actuated; in single support the point foot leaves three
-    base dofs unactuated and the attitude takes them)."""
+    base dofs unactuated and the attitude takes them); swing_weight [-]: > 0 lets the swing
+    leg's torques join the least squares (reaction moments), regularised 1/swing_weight^2
+    times more than the stance leg's (0: stance legs only)."""
 
     kp: float = DEFAULT_KP_ATT
     kd: float = DEFAULT_KD_ATT
@@ -69,11 +71,12 @@ class AttitudeGains:
     lin_kd: float = 20.0
     lin_weight: float = 0.0
     lin_weight_double: float = 0.0
+    swing_weight: float = 0.0
 
     def __post_init__(self) -> None:
         vals = (self.kp, self.kd, self.damping, self.cone_margin, self.foot_gain,
                 self.yaw_weight, self.max_offset, self.foot_pos_gain, self.lin_kp, self.lin_kd,
-                self.lin_weight, self.lin_weight_double)
+                self.lin_weight, self.lin_weight_double, self.swing_weight)
         if not all(np.isfinite(x) and x >= 0 for x in vals) or self.cone_margin >= 1:
             raise InputError(f"attitude gains must be finite and >= 0 (margin < 1), got {vals}")
 
@@ -202,16 +205,20 @@ class AttitudeController:
         if not stance:
             return np.zeros_like(tau0)
         _, S_full, contacts, forces0, a0 = self.predict(q, v, tau0)
-        idx = np.concatenate([leg_joint_indices(self.sim, leg) for leg in stance])
+        g = self.gains
+        legs = stance + ([leg for leg in self.contacts if leg not in stance]
+                         if g.swing_weight > 0 else [])
+        idx = np.concatenate([leg_joint_indices(self.sim, leg) for leg in legs])
+        reg = np.r_[np.ones(3 * len(stance)),
+                    np.full(idx.size - 3 * len(stance), 1.0 / max(g.swing_weight, 1e-12)**2)]
         S = S_full[0:6][:, idx]
         d_acc = self.desired_base_accel(t, q, v) - a0[:6]
-        g = self.gains
         lw = g.lin_weight_double if len(stance) > 1 else g.lin_weight
         w = np.array([lw] * 3 + [1.0, g.yaw_weight, 1.0])
         rows = w > 0
         SW = (w[:, None] * S)[rows]
         lam = g.damping * max(1.0, np.trace(SW @ SW.T) / max(int(rows.sum()), 1))
-        dtau_c = np.linalg.solve(SW.T @ SW + lam * np.eye(idx.size), SW.T @ (w * d_acc)[rows])
+        dtau_c = np.linalg.solve(SW.T @ SW + lam * np.diag(reg), SW.T @ (w * d_acc)[rows])
         dtau = np.zeros_like(tau0)
         dtau[idx] = dtau_c
         scale = self._admissible_scale(q, v, tau0, dtau, contacts, forces0)

@@ -90,6 +90,21 @@ def performance_md(res: dict[str, Any], note: str = "", plots: str | None = None
             out += [f"Unavailable in this run: {sec['unavailable']}", ""]
         else:
             out += ["```"] + list(sec.get("table", [])) + ["```", ""]
+            if key == "docking" and str(sec.get("source", "")).startswith("benchmarks/"):
+                out += [f"Source: `{sec['source']}`; the LMPC columns pool the LMPC calls of "
+                        "all its runs (long-range and proximity), hence the same figures on "
+                        "every row. Paper: MATLAB 2019b on an Intel Core i7-4720HQ.", ""]
+            if key == "aslb_closed_loop":
+                out += ["Both sides are the toolkit's Python functions (`closed_loop."
+                        "lumped_dynamics` vs `AslbAgents.agent_dynamics`: Pinocchio's CRBA, "
+                        "Coriolis matrix and gravity on the tree, then the projection through the "
+                        "passive Jacobian and the contact Jacobians), so numpy overhead is "
+                        "included on both sides.", ""]
+            if key == "walking":
+                out += ["*med/max ms*: the planner's own ProxSuite solves during the walk; "
+                        "*dense/sparse/osqp us*: setup + solve of the same recorded problems "
+                        "(OSQP at eps 1e-8 and 1e-5, polishing on); *dx*: max |x - x_planner|.",
+                        ""]
     return "\n".join(out)
 
 
@@ -121,10 +136,11 @@ def summary_lines(res: dict[str, Any]) -> list[str]:
         pts = ch["points"]
         big = max(pts, key=lambda p: (p["n"], p["k"]))
         small = min(pts, key=lambda p: (p["n"], -p["k"]))
-        cheaper = sorted({p["n"] for p in pts if p["agents_sum_us"] < p["lumped_us"]})
+        cheaper = ", ".join(f"(n {p['n']}, k {p['k']})" for p in pts
+                            if p["agents_sum_us"] < p["lumped_us"])
         grow = big["lumped_instructions"] / small["lumped_instructions"]
         dof = big["lumped_nv"] / small["lumped_nv"]
-        seq = (f"Even the agents' sequential sum is faster than the lumped chain for n in "
+        seq = (f"Even the agents' sequential sum is faster than the lumped chain at "
                f"{cheaper}." if cheaper else
                "The agents' sequential sum stays above the lumped time at every n.")
         out.append(f"* Serial chain, n = {big['n']} links in k = {big['k']} agents: lumped "

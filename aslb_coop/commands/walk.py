@@ -56,14 +56,9 @@ def run(args: argparse.Namespace) -> int:
     make = WalkConfig.paper if args.paper else WalkConfig
     cfg = make(u_ref=tuple(float(x) for x in vref), mu=float(args.mu))
     check_vref(cfg, vref)
-    if args.simulate:  # refuse bad simulation flags before planning anything
-        if not (math.isfinite(args.sim_dt) and 0 < args.sim_dt <= cfg.dt / 10 + 1e-12):
-            raise InputError(f"--sim-dt must be in (0, dt/10 = {cfg.dt / 10:g} s], "
-                             f"got {args.sim_dt}")
-        for flag in ("kp", "kd"):
-            val = getattr(args, flag)
-            if val is not None and not (math.isfinite(val) and val >= 0):
-                raise InputError(f"--{flag} must be a finite number >= 0, got {val}")
+    from ..simulate.cli_hook import check_simulate_arguments
+
+    check_simulate_arguments(args, cfg.dt)  # refuse bad simulation flags before planning
     html_export = None
     if args.html:
         try:

@@ -121,6 +121,26 @@ def simulate_walk(args: argparse.Namespace, walk_result_or_npz_path, npz_path=No
     return out
 
 
+def check_simulate_arguments(args: argparse.Namespace, plan_dt: float) -> None:
+    """Refuse bad simulation flags before any planning (InputError, one line)."""
+    import math
+
+    from aslb_coop.exceptions import InputError
+
+    if not getattr(args, "simulate", False):
+        return
+    h = float(args.sim_dt)
+    if not (math.isfinite(h) and 0 < h <= plan_dt / 10 + 1e-12):
+        raise InputError(f"--sim-dt must be in (0, dt/10 = {plan_dt / 10:g} s], got {args.sim_dt}")
+    for flag in ("kp", "kd"):
+        val = getattr(args, flag, None)
+        if val is not None and not (math.isfinite(val) and val >= 0):
+            raise InputError(f"--{flag} must be a finite number >= 0, got {val}")
+    if getattr(args, "replan", False) and args.control == "ff+pd+att":
+        raise InputError("--replan supports --control ff or ff+pd, not ff+pd+att")
+    _attitude_gains(args, args.control)
+
+
 def _attitude_gains(args: argparse.Namespace, control: str):
     """AttitudeGains from --att-kp/--att-kd/--foot-gain (InputError if not finite >= 0)."""
     import math

@@ -139,7 +139,7 @@ def plan_steps(tmp: Path, quick: bool) -> list[tuple[str, str, list[str]]]:
     if "--simulate" in walk_opts and not quick:
         walk += ["--simulate"]
         if "--control" in walk_opts:
-            walk += ["--control", "ff+pd"]
+            walk += ["--control", "ff+pd+att"]  # the mode that walks (docs/simulation.md)
     steps.append(("walk", "aslb-coop", walk))
     for scen in ("proximity", "long-range"):
         key = scen.replace("-", "_")

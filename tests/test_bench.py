@@ -10,11 +10,10 @@ import pytest
 from conftest import assert_one_line_error
 
 from aslb_coop.bench.cases import case_from_urdf, chain_bench_case, robot_case
-from aslb_coop.bench.chain import chain_cuts, chain_urdf
+from aslb_coop.bench.chain import chain_cuts, chain_split, chain_urdf
 from aslb_coop.bench.eom import FUNCTIONS, dispatch_overhead, eom_cost
 from aslb_coop.bench.symbolic import case_size, eom_functions, pin_state_to_adam
 from aslb_coop.bench.timing import Timing, python_overhead, time_calls
-from aslb_coop.bench.urdf_agents import split_urdf
 
 ROBOT_KEYS = ("lumped_us", "agents_sum_us", "agents_max_us", "lumped_instructions",
               "agents_max_instructions")
@@ -48,23 +47,24 @@ def test_chain_split_sizes_and_split_core_agree():
     assert case.cuts == chain_cuts(n, k) == ["j5", "j8"]
     nvs = [a.model.nv for a in case.agents]
     assert sum(nvs) == case.lumped.model.nv + 6 * len(case.cuts)
-    assert sorted(nvs) == [9, 9, 10]
-    from aslb_coop.split import split_model
-
-    core = split_model(case.lumped.model, case.cuts)
-    assert sorted(a.nv for a in core.agents) == sorted(nvs)
+    assert nvs == [10, 9, 9]
+    core = chain_split(n, k)  # the bench's agents are the split core's
+    assert [a.nv for a in core.agents] == nvs
+    assert [a.joints[-3:] for a in core.agents[1:]] == [["j5", "j6", "j7"], ["j8", "j9", "j10"]]
+    assert [mc.joints for mc in case.agents[1:]] == [["j5", "j6", "j7"], ["j8", "j9", "j10"]]
 
 
 def test_agent_urdf_keeps_the_dynamics():
-    """The agent below a cut, at the state it inherits, has the lumped subtree's inertia:
-    its M block for its own joints equals the lumped M block of those joints (the subtree's
-    composite inertias do not depend on anything above the cut)."""
-    xml = chain_urdf(6)
-    agents = split_urdf(xml, ["j4"], "chain")
-    assert [a.cut_joint for a in agents] == [None, "j4"]
-    assert agents[1].joints == ["j4", "j5", "j6"]
-    lumped = pin.buildModelFromXML(xml, pin.JointModelFreeFlyer())
-    agent = pin.buildModelFromXML(agents[1].xml, pin.JointModelFreeFlyer())
+    """The agent below a cut, reloaded from the URDF text the split core writes for it, at the
+    state it inherits, has the lumped subtree's inertia: its M block for its own joints equals
+    the lumped M block of those joints (the subtree's composite inertias do not depend on
+    anything above the cut)."""
+    case = case_from_urdf("chain6", chain_urdf(6), True, ["j4"])
+    assert [a.floating for a in case.agents] == [True, True]
+    assert case.agents[1].joints == ["j4", "j5", "j6"]
+    lumped = case.lumped.model
+    agent = pin.buildModelFromXML(case.agents[1].urdf, pin.JointModelFreeFlyer())
+    assert agent.nv == 9
     rng = np.random.default_rng(3)
     q = pin.integrate(lumped, pin.neutral(lumped), rng.standard_normal(lumped.nv))
     qa = pin.neutral(agent)
@@ -138,6 +138,7 @@ def test_robot_entry_json_keys():
     assert e["agents_max_us"] <= e["agents_sum_us"]
     assert e["agents_max_instructions"] < e["lumped_instructions"]
     assert len(e["agents"]) == 2 and e["split_core"]["agrees"] is True
+    assert e["split_core"]["max_M_error"] < 1e-10
     json.dumps(e)
     assert eom_cost(case, 1000)["calls"] == 1000
 

@@ -1,4 +1,11 @@
-"""Benchmark cases: a lumped Pinocchio model and its agents, each with its URDF text."""
+"""Benchmark cases: a lumped Pinocchio model and its agents, each with its URDF text.
+
+The agents come from the project's split core: :func:`aslb_coop.split.split_model` cuts the
+lumped model (Pinocchio times the agents' models as it builds them) and
+:func:`aslb_coop.agent_urdf.agent_robot` writes each agent's URDF text (what adam reads; the same
+text ``aslb-coop split`` writes). The lumped URDF text is the split core's one-agent export of the
+lumped model (no cut), so lumped and agents go through the same writer.
+"""
 
 from __future__ import annotations
 
@@ -6,7 +13,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..exceptions import UrdfError
-from .urdf_agents import dynamics_only, split_urdf
 
 
 @dataclass
@@ -28,7 +34,7 @@ class BenchCase:
     lumped: ModelCase
     agents: list[ModelCase]
     cuts: list[str]
-    source: str = "aslb_coop.bench.urdf_agents"
+    source: str = "aslb_coop.split.split_model + aslb_coop.agent_urdf.agent_robot"
     notes: list[str] = field(default_factory=list)
 
 
@@ -46,26 +52,48 @@ def build_model(xml: str, floating: bool, where: str = "<xml>"):
 
 
 def default_cuts(model) -> list[str]:
-    """Every subtree hanging from the root body is one agent: joints whose parent is joint 1."""
+    """Every subtree hanging from the root body is one agent: joints whose parent is joint 1.
+
+    (For a fixed base this keeps the first joint in the root agent, unlike
+    :func:`aslb_coop.split.default_cuts`, whose root agent would have no DoF.)
+    """
     return [model.names[j] for j in range(2, model.njoints) if model.parents[j] == 1]
+
+
+def agent_urdf_text(agent) -> str:
+    """The URDF text :func:`aslb_coop.agent_urdf.write_split` writes for ``agent`` (no visuals)."""
+    import yourdfpy
+
+    from ..agent_urdf import agent_robot
+
+    urdf = yourdfpy.URDF(robot=agent_robot(agent), build_scene_graph=False, load_meshes=False)
+    text = urdf.write_xml_string()
+    return text.decode() if isinstance(text, bytes) else str(text)
+
+
+def _agent_case(agent, floating: bool) -> ModelCase:
+    from .symbolic import movable_joint_names
+
+    return ModelCase(agent.name, agent.model, agent_urdf_text(agent),
+                     movable_joint_names(agent.model), floating)
 
 
 def case_from_urdf(robot: str, xml: str, floating: bool = True,
                    cuts: list[str] | None = None) -> BenchCase:
     """Lumped model of ``xml`` and its agents cut at ``cuts`` (default: :func:`default_cuts`)."""
-    from .symbolic import movable_joint_names
+    from ..split import split_model
 
-    xml = dynamics_only(xml)
     lumped = build_model(xml, floating, robot)
+    lumped.name = robot
     if cuts is None:
         cuts = default_cuts(lumped)
-    lc = ModelCase("lumped", lumped, xml, movable_joint_names(lumped), floating)
-    agents = []
-    for a in split_urdf(xml, cuts, robot):
-        # the root agent keeps the robot's base; agents below cuts float at their interface
-        fl = floating if a.cut_joint is None else True
-        m = build_model(a.xml, fl, f"{robot}:{a.name}")
-        agents.append(ModelCase(a.name, m, a.xml, movable_joint_names(m), fl))
+    whole = split_model(lumped, [])  # one agent: the lumped model, exported by the split core
+    lc = _agent_case(whole.agents[0], floating)
+    lc.name, lc.model = "lumped", lumped
+    split = split_model(lumped, list(cuts))
+    # the root agent keeps the robot's base; agents below cuts float at their interface
+    agents = [_agent_case(a, floating if not a.has_free_flyer_root else True)
+              for a in split.agents]
     return BenchCase(robot, lc, agents, list(cuts))
 
 
@@ -82,7 +110,7 @@ def robot_case(name_or_path: str, cuts: list[str] | None = None) -> BenchCase:
 
 
 def chain_bench_case(n: int, k: int) -> BenchCase:
-    """The serial chain of :mod:`aslb_coop.bench.chain` as a BenchCase."""
+    """The serial chain of :mod:`aslb_coop.bench.chain` cut at its segment joints."""
     from .chain import chain_cuts, chain_urdf
 
     return case_from_urdf(f"chain{n}", chain_urdf(n), True, chain_cuts(n, k))

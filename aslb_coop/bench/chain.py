@@ -2,18 +2,15 @@
 
 The chain: a 2 kg base box, then ``n`` slender rods (1 kg, 0.2 m) joined by revolute joints
 whose axes cycle z, y, x (a genuinely 3-D chain). The lumped model has ``6 + n`` DoF; split into
-``k`` consecutive segments (``numpy.array_split``), agent ``a`` has ``6 + n_a`` DoF
-(see :mod:`aslb_coop.bench.urdf_agents`).
+``k`` consecutive segments (``numpy.array_split``) by :func:`aslb_coop.split.split_model` at the
+segment joints, agent ``a`` has ``6 + n_a`` DoF (its interface free flyer and its ``n_a`` joints).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from ..exceptions import InputError
-from .urdf_agents import AgentUrdf, split_urdf
 
 _AXES = ("0 0 1", "0 1 0", "1 0 0")
 LINK_LENGTH = 0.2  # [m]
@@ -56,17 +53,11 @@ def chain_cuts(n: int, k: int) -> list[str]:
     return [f"j{int(s[0])}" for s in segs[1:]]
 
 
-@dataclass
-class ChainCase:
-    """One chain: lumped URDF and its agents."""
+def chain_split(n: int, k: int):
+    """The chain of ``n`` links split into ``k`` agents by the split core (a ``CoopSplit``)."""
+    import pinocchio as pin
 
-    n: int
-    k: int
-    urdf: str
-    agents: list[AgentUrdf]
+    from ..split import split_model
 
-
-def chain_case(n: int, k: int) -> ChainCase:
-    """The chain of ``n`` links and its split into ``k`` agents."""
-    xml = chain_urdf(n)
-    return ChainCase(n, k, xml, split_urdf(xml, chain_cuts(n, k), "chain"))
+    model = pin.buildModelFromXML(chain_urdf(n), pin.JointModelFreeFlyer())
+    return split_model(model, chain_cuts(n, k))

@@ -44,10 +44,12 @@ def performance_md(res: dict[str, Any], note: str = "", plots: str | None = None
             "EoM = `crba` (M) + `computeCoriolisMatrix` (C) + `computeGeneralizedGravity` (G) "
             "[us]. *sum* = all agents one after the other; *max* = the slowest agent (critical "
             "path if the agents run in parallel). *instr* = CasADi `n_instructions()` of M, C v "
-            "and G built by adam-robotics (CasADi backend) from the same URDF text "
-            "(checked equal to Pinocchio in `tests/test_bench.py`). Default split: the root "
-            "body is one agent, every subtree hanging from it is one agent (each with a 6-DoF "
-            "interface root).", ""]
+            "and G built by adam-robotics (CasADi backend) from the URDF text the split core "
+            "writes (`aslb_coop.agent_urdf`, as `aslb-coop split`) for each agent and for the "
+            "lumped model (checked equal to Pinocchio's crba / nle in `tests/test_bench.py`). "
+            "Agents: `aslb_coop.split.split_model`; Pinocchio times the models it builds. "
+            "Default split: the root body is one agent, every subtree hanging from it is one "
+            "agent (each with a 6-DoF interface root).", ""]
     rows = []
     for name, r in res.get("robots", {}).items():
         if "unavailable" in r:

@@ -92,13 +92,43 @@ def robot_entry(case, calls: int, seed: int, disp) -> dict[str, Any]:
     return out
 
 
-def split_core_check(case) -> dict[str, Any]:
-    """Do the split core's agents (``aslb_coop.split``) have the same sizes as the bench's?"""
-    from ..split import split_model
+def split_core_check(case, seed: int = 0) -> dict[str, Any]:
+    """Do the agents' URDF texts (what adam reads) reload to the split core's agent models?
 
-    s = split_model(case.lumped.model, case.cuts)
-    nv = [int(a.nv) for a in s.agents]
-    return {"agents_nv": nv, "agrees": sorted(nv) == sorted(int(a.model.nv) for a in case.agents)}
+    Each agent's text is rebuilt by Pinocchio and its ``crba`` compared with the split core's
+    model at a random state (joints matched by name) [max abs error of M].
+    """
+    import numpy as np
+    import pinocchio as pin
+
+    from .cases import build_model
+    from .symbolic import pin_state_to_adam
+
+    rng = np.random.default_rng(seed)
+    nv, err = [], 0.0
+    for mc in [case.lumped, *case.agents]:
+        m = mc.model
+        r = build_model(mc.urdf, mc.floating, mc.name)
+        q = pin.integrate(m, pin.neutral(m), rng.standard_normal(m.nv))
+        _, s = pin_state_to_adam(m, q)
+        angle = dict(zip(mc.joints, s, strict=True))
+        qr = pin.neutral(r)
+        if mc.floating:
+            qr[:7] = q[:7]
+        for j in range(1, r.njoints):
+            jm = r.joints[j]
+            if jm.shortname() == "JointModelFreeFlyer":
+                continue
+            a = angle[r.names[j]]
+            qr[jm.idx_q: jm.idx_q + jm.nq] = [np.cos(a), np.sin(a)] if jm.nq == 2 else [a]
+        if r.nv != m.nv:
+            err = float("inf")
+        else:
+            e = pin.crba(r, r.createData(), qr) - pin.crba(m, m.createData(), q)
+            err = max(err, float(np.max(np.abs(np.triu(e)))))
+        nv.append(int(r.nv))
+    return {"agents_nv": nv[1:], "lumped_nv": nv[0], "max_M_error": err,
+            "agrees": bool(err < 1e-8), "source": case.source}
 
 
 def run_robots(cfg: BenchConfig, disp) -> dict[str, Any]:

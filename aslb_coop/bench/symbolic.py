@@ -36,8 +36,15 @@ class EomSize:
 
 
 def _patch_adam_prismatic() -> None:
-    """adam 0.5 builds a prismatic joint's motion subspace as a 12-vector (three 3-vectors of zeros
-    after the axis instead of three zeros): make it ``[axis; 0, 0, 0]``. Idempotent."""
+    """Two adam 0.5 prismatic-joint bugs, fixed in place (idempotent):
+
+    * the motion subspace is built as a 12-vector (three 3-vectors of zeros after the axis
+      instead of three zeros): make it ``[axis; 0, 0, 0]``;
+    * the joint transform translates along the axis in the PARENT frame (``p = xyz + q axis``)
+      while URDF's axis is in the joint frame: ``p = xyz + R(rpy) q axis`` (they differ when the
+      joint origin is rotated, e.g. panda's fingers once the hand is merged into link 7).
+    """
+    from adam.core.spatial_math import SpatialMath
     from adam.model.std_factories.std_joint import StdJoint
 
     if getattr(StdJoint, "_aslb_patched", False):
@@ -51,7 +58,12 @@ def _patch_adam_prismatic() -> None:
             return self.math.vertcat(a[0], a[1], a[2], z, z, z)
         return original(self)
 
+    def h_prismatic_joint(self, xyz, rpy, axis, q):
+        R = self.R_from_RPY(rpy)
+        return self.homogeneous(R, xyz + R @ (q * axis))
+
     StdJoint.motion_subspace = motion_subspace
+    SpatialMath.H_prismatic_joint = h_prismatic_joint
     StdJoint._aslb_patched = True
 
 

@@ -56,3 +56,21 @@ def assert_one_line_error(res: CliResult, code: int = 2, contains: str | None = 
     assert "Traceback" not in res.stderr
     if contains is not None:
         assert contains.lower() in lines[0].lower(), lines[0]
+
+
+@pytest.fixture(scope="session")
+def sim():
+    """The closed-loop ASLB simulation model (tree + loop closures + point feet)."""
+    from aslb_coop.simulate import aslb_sim_model
+
+    return aslb_sim_model()
+
+
+def aslb_stance(x: float, z: float = 0.14, y: float = -0.344) -> np.ndarray:
+    """Tree configuration of the ASLB standing with feet at (x, y, +-z) in F_B [m]."""
+    from aslb_coop import kinematics as K
+    from aslb_coop.aslb_params import nominal_base_placement
+
+    thr = K.inverse_kinematics(np.array([x, y, z]), "right")
+    thl = K.inverse_kinematics(np.array([x, y, -z]), "left")
+    return K.tree_configuration(nominal_base_placement(-y), thr, thl)

@@ -8,12 +8,11 @@ import json
 import numpy as np
 import pinocchio as pin
 import pytest
-from conftest import assert_one_line_error
+from conftest import aslb_stance, assert_one_line_error
 
 from aslb_coop import kinematics as K
-from aslb_coop.aslb_params import nominal_base_placement
 from aslb_coop.exceptions import InputError
-from aslb_coop.simulate import RolloutConfig, SimSettings, aslb_sim_model
+from aslb_coop.simulate import RolloutConfig, SimSettings
 from aslb_coop.simulate.assist import BaseAssist
 from aslb_coop.simulate.attitude import AttitudeController, AttitudeGains, leg_joint_indices
 from aslb_coop.simulate.contact import FREE
@@ -24,24 +23,13 @@ from aslb_coop.simulate.rollout import Runner
 
 
 @pytest.fixture(scope="module")
-def sim():
-    return aslb_sim_model()
-
-
-def _stance(x: float, z: float = 0.14, y: float = -0.344) -> np.ndarray:
-    thr = K.inverse_kinematics(np.array([x, y, z]), "right")
-    thl = K.inverse_kinematics(np.array([x, y, -z]), "left")
-    return K.tree_configuration(nominal_base_placement(-y), thr, thl)
-
-
-@pytest.fixture(scope="module")
 def balanced(sim):
     """Symmetric double stance with the CoM above the foot line and its static torques."""
     x = 0.0
     for _ in range(20):
-        q = _stance(x)
+        q = aslb_stance(x)
         x = pin.centerOfMass(sim.model, sim.data, q)[0] - q[0]
-    q = _stance(x)
+    q = aslb_stance(x)
     kin = evaluate(sim, q, np.zeros(sim.nv))
     S = np.zeros((sim.nv, 6))
     S[sim.act_v, range(6)] = 1.0

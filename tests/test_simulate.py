@@ -8,6 +8,7 @@ import json
 import numpy as np
 import pinocchio as pin
 import pytest
+from conftest import aslb_stance
 from scipy.linalg import cho_factor
 
 from aslb_coop import kinematics as K
@@ -25,29 +26,18 @@ from aslb_coop.simulate.model import evaluate
 
 
 @pytest.fixture(scope="module")
-def sim():
-    return aslb_sim_model()
-
-
-def _stance(x: float, z: float = 0.14, y: float = -0.344) -> np.ndarray:
-    thr = K.inverse_kinematics(np.array([x, y, z]), "right")
-    thl = K.inverse_kinematics(np.array([x, y, -z]), "left")
-    return K.tree_configuration(nominal_base_placement(-y), thr, thl)
-
-
-@pytest.fixture(scope="module")
 def balanced(sim):
-    return balanced_stance(sim)
+    return balancedaslb_stance(sim)
 
 
-def balanced_stance(sim):
+def balancedaslb_stance(sim):
     """A symmetric double stance with the CoM above the foot line, and its static torques."""
     x = 0.0
     for _ in range(20):
-        q = _stance(x)
+        q = aslb_stance(x)
         com = pin.centerOfMass(sim.model, sim.data, q)
         x = com[0] - q[0]            # feet under the CoM (body x == world x here)
-    q = _stance(x)
+    q = aslb_stance(x)
     kin = evaluate(sim, q, np.zeros(sim.nv))
     S = np.zeros((sim.nv, 6))
     S[sim.act_v, range(6)] = 1.0
@@ -109,7 +99,7 @@ def test_passive_energy_conservation_without_contact(sim, rng):
     m.gravity.linear[:] = 0.0
     sim0 = aslb_sim_model(ground_z=-10.0)    # no ground within reach
     sim0.model, sim0.data = m, m.createData()
-    q0 = _stance(0.0)
+    q0 = aslb_stance(0.0)
     contacts = _free_contacts(sim0)
     v0 = _constrained_velocity(sim0, q0, rng, contacts)
     drift = {}
@@ -220,7 +210,7 @@ def test_cli_hook_is_inert_without_flag():
     assert args.simulate and args.control == "ff"
 
 
-def test_plan_consistency_is_zero_for_a_static_stance(sim, balanced):
+def test_plan_consistency_is_zero_for_a_staticaslb_stance(sim, balanced):
     """The full-model residual of a plan vanishes for a consistent (static) plan and sees a
     missing body force when the contact force is wrong."""
     from aslb_coop.simulate.diagnose import plan_consistency

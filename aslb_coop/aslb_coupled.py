@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
 import scipy.sparse as sp
@@ -55,12 +56,12 @@ def assemble(agents: AslbAgents, q_a, v_a, tau, foot_forces: dict[str, np.ndarra
         if dyn.S is not None:
             g = g - dyn.S @ taus[k]
             leg = agents.agents[k].leg
-            f = (foot_forces or {}).get(leg)
+            f = (foot_forces or {}).get(cast(str, leg))  # leg agents have S and a leg
             if f is not None:
                 f = np.asarray(f, dtype=float).reshape(-1)
                 if f.shape != (3,) or not np.all(np.isfinite(f)):
                     raise InputError(f"foot force of the {leg} leg must be 3 finite numbers [N]")
-                g = g - dyn.J_contact.T @ f
+                g = g - cast(np.ndarray, dyn.J_contact).T @ f
         blocks.append(dyn.M)
         gs.append(g)
         jnodes.append(dyn.J_interface)

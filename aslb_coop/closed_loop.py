@@ -17,6 +17,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -77,7 +78,7 @@ def tree_to_active(q_tree, model: pin.Model | None = None) -> np.ndarray:
     """Active configuration (13) from a tree configuration (passive entries dropped)."""
     model = model or tree_model()
     q = np.asarray(q_tree, dtype=float)
-    out = [q[:7]]
+    out: list[Any] = [q[:7]]
     for leg in LEGS:
         out.append([q[model.joints[model.getJointId(f"{leg}_theta{k}")].idx_q]
                     for k in ACTIVE_INDICES])

@@ -48,7 +48,7 @@ class CoupledDynamics:
 
 def _support_dofs(model: pin.Model, joint: int) -> np.ndarray:
     """Velocity indices of the joints supporting ``joint`` (root .. joint)."""
-    idx = []
+    idx: list[int] = []
     for j in model.supports[joint]:
         jm = model.joints[j]
         if j > 0:

@@ -12,6 +12,7 @@ import warnings
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any, cast
 
 from .exceptions import RobotNotFoundError, UrdfError
 from .robots import default_fixed_base, package_dirs, resolve_urdf
@@ -28,7 +29,7 @@ class LoadedRobot:
     name: str
     path: Path
     fixed_base: bool
-    model: object  # pin.Model (kept untyped so this module imports without Pinocchio)
+    model: Any  # pin.Model (kept untyped so this module imports without Pinocchio)
 
 
 def check_urdf_tree(text: str, path: str = "<string>") -> ET.Element:
@@ -39,7 +40,7 @@ def check_urdf_tree(text: str, path: str = "<string>") -> ET.Element:
         raise UrdfError(path, f"malformed XML ({err})") from None
     if root.tag != "robot":
         raise UrdfError(path, f"root element is <{root.tag}>, expected <robot>")
-    links = [ln.get("name") for ln in root.findall("link")]
+    links = cast("list[str]", [ln.get("name") for ln in root.findall("link")])
     if not links:
         raise UrdfError(path, "no <link> elements")
     if None in links:
@@ -55,7 +56,7 @@ def check_urdf_tree(text: str, path: str = "<string>") -> ET.Element:
         par, chi = j.find("parent"), j.find("child")
         if par is None or chi is None or par.get("link") is None or chi.get("link") is None:
             raise UrdfError(path, f"joint '{name}' lacks a <parent link> or <child link>")
-        p, c = par.get("link"), chi.get("link")
+        p, c = cast(str, par.get("link")), cast(str, chi.get("link"))
         for ln in (p, c):
             if ln not in links:
                 raise UrdfError(path, f"joint '{name}' refers to unknown link '{ln}'")

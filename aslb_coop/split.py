@@ -18,6 +18,8 @@ Conventions
 
 from __future__ import annotations
 
+from typing import cast
+
 import numpy as np
 import pinocchio as pin
 
@@ -189,7 +191,7 @@ def split_model(model: pin.Model, cuts: list[str] | None = None) -> CoopSplit:
         if cut_of_agent[k] is not None:
             child_node[k] = node
             a.nodes.append(node)
-            a.node_frames[node] = a.interface_frame
+            a.node_frames[node] = cast(int, a.interface_frame)  # set for every cut child
             node += 1
         for kc, c in enumerate(cut_of_agent):
             if c is None or owner[model.parents[c]] != k:
@@ -203,7 +205,7 @@ def split_model(model: pin.Model, cuts: list[str] | None = None) -> CoopSplit:
             a.node_frames[node] = fid
             agents[kc].parent_agent = k
             infos.append(CutInfo(model.names[c], c, k, kc, node, -1, fid,
-                                 agents[kc].interface_frame))
+                                 cast(int, agents[kc].interface_frame)))
             node += 1
     edges = []
     for info in infos:

@@ -14,6 +14,7 @@ the command returned is always finite and inside the input bounds.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import cast
 
 import numpy as np
 
@@ -209,8 +210,9 @@ class Governor:
                 else:
                     self.failures["nmpc"] += 1
                     fallback = "nmpc-failed"
-            if self.plan_x is not None and t + taus[-1] <= self.plan_t[-1]:
-                ref = np.column_stack([np.interp(t + taus, self.plan_t, self.plan_x[:, k])
+            if self.plan_x is not None and t + taus[-1] <= cast(np.ndarray, self.plan_t)[-1]:
+                plan_t = cast(np.ndarray, self.plan_t)  # set together with plan_x
+                ref = np.column_stack([np.interp(t + taus, plan_t, self.plan_x[:, k])
                                        for k in range(12)])
             else:  # no feasible plan left: LMPC tracks the rover at the approach height
                 ref = rover_to_quad_ref(xr_pred, self.z_dock - cfg.approach_height, x_q[8],

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from typing import Any
 
 import casadi as ca
 import numpy as np
@@ -79,7 +80,8 @@ class Nmpc:
         self.z_max = z_max
         self._build()
         self._warm: np.ndarray | None = None
-        self._lam_x = self._lam_g = None
+        self._lam_x: np.ndarray | None = None
+        self._lam_g: np.ndarray | None = None
 
     # ------------------------------------------------------------------ problem
     def _build(self) -> None:
@@ -117,6 +119,7 @@ class Nmpc:
             self._build_condensed(f, p)
             return
         nlp = {"x": z, "p": p, "f": 0.5 * ca.dot(r, r), "g": g}
+        opts: dict[str, Any]
         if cfg.solver == "ipopt":
             opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
                     "ipopt.max_iter": cfg.max_iter, "ipopt.warm_start_init_point": "yes",
@@ -150,7 +153,7 @@ class Nmpc:
             if self.cfg.solver == "gn-proxqp":
                 z, ok, status = self._gauss_newton(z0, p)
             else:
-                kw = {}
+                kw: dict[str, Any] = {}
                 if self._lam_x is not None and self.cfg.solver == "ipopt":
                     kw = {"lam_x0": self._lam_x, "lam_g0": self._lam_g}
                 sol = self._solver(x0=z0, p=p, lbx=self.lbz, ubx=self.ubz, lbg=0, ubg=0, **kw)

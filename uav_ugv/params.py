@@ -10,6 +10,7 @@ from __future__ import annotations
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any, cast
 
 import numpy as np
 
@@ -41,14 +42,14 @@ def read_inertial(urdf: str | Path, link: str = "base_link") -> RigidInertial:
         ine = el.find("inertial")
         if ine is None:
             break
-        mass = float(ine.find("mass").get("value"))
+        mass = float(cast(Any, ine.find("mass")).get("value"))  # missing: AttributeError
         org = ine.find("origin")
         com = np.zeros(3)
         if org is not None:
             com = np.array([float(v) for v in org.get("xyz", "0 0 0").split()])
             if any(abs(float(v)) > 0 for v in org.get("rpy", "0 0 0").split()):
                 raise ScenarioError(f"{path}: rotated inertial frames are not supported")
-        i = ine.find("inertia")
+        i = cast(ET.Element, ine.find("inertia"))
         g = {k: float(i.get(k, 0.0)) for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")}
         inertia = np.array([[g["ixx"], g["ixy"], g["ixz"]],
                             [g["ixy"], g["iyy"], g["iyz"]],
@@ -63,7 +64,7 @@ def read_frame_origin(urdf: str | Path, child: str) -> np.ndarray:
     for j in root.iter("joint"):
         c = j.find("child")
         if c is not None and c.get("link") == child:
-            org = j.find("origin")
+            org = cast(ET.Element, j.find("origin"))
             return np.array([float(v) for v in org.get("xyz", "0 0 0").split()])
     raise ScenarioError(f"{urdf}: no joint with child link '{child}'")
 
@@ -99,7 +100,7 @@ class QuadParams:
         return np.array([self.f_max, *self.t_max])
 
     @classmethod
-    def from_urdf(cls, urdf: str | Path | None = None, **kw: float) -> QuadParams:
+    def from_urdf(cls, urdf: str | Path | None = None, **kw: Any) -> QuadParams:
         """Mass and inertia from the quadcopter URDF; bounds from ``kw`` or the defaults."""
         ine = read_inertial(urdf or URDF_DIR / "quadcopter.urdf")
         if ine.mass * G >= cls.f_max:

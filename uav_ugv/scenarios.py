@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass, replace
+from typing import Any, cast
 
 import numpy as np
 
@@ -82,7 +83,7 @@ def make_scenario(name: str, quad_start=None, rover_start=None, rover_speed=None
             raise ScenarioError(
                 f"unknown scenario '{name}' (choose {', '.join([*SCENARIOS, 'custom'])})")
         base = replace(SCENARIOS["proximity"], name="custom")
-    kw = {}
+    kw: dict[str, Any] = {}
     if quad_start is not None:
         kw["quad_start"] = tuple(quad_start)
     if rover_start is not None:
@@ -100,6 +101,8 @@ def custom(quad_start, rover_start, rover_speed=0.5, rover_yaw_rate=0.0,
     if duration is None:
         d = float(np.hypot(quad_start[0] - rover_start[0], quad_start[1] - rover_start[1]))
         duration = 20.0 + 4.0 * d
-    return Scenario("custom", tuple(float(v) for v in quad_start),
-                    tuple(float(v) for v in rover_start), float(rover_speed),
+    return Scenario("custom",
+                    cast("tuple[float, float, float]", tuple(float(v) for v in quad_start)),
+                    cast("tuple[float, float, float]", tuple(float(v) for v in rover_start)),
+                    float(rover_speed),
                     float(rover_yaw_rate), float(duration))

@@ -10,6 +10,7 @@ Docked: |ex|, |ey| <= tol_xy, |ez| <= tol_z and relative speed <= tol_v held for
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -127,7 +128,8 @@ def simulate(scenario: Scenario, config: SimConfig | None = None,
     man = RoverManoeuvre(faults, rngs["rover"], v0=x_r[3], yaw_rate0=x_r[4])
     u_q = np.array([qp.hover_thrust, 0.0, 0.0, 0.0])  # u_c(t=0) = [9.81 m_q, 0, 0, 0]
     n = int(round(scenario.duration / dt))
-    rec = {k: [] for k in ("t", "xq", "uq", "xr", "ur", "dock", "mode", "lm", "wind")}
+    rec: dict[str, list[Any]] = {k: [] for k in ("t", "xq", "uq", "xr", "ur", "dock", "mode",
+                                                 "lm", "wind")}
     trig_t, trig_ms, trig_cpu, lm_cpu = [], [], [], []
     switch_time = dock_time = None
     hold_start = None

@@ -21,6 +21,7 @@ from collections.abc import Callable, Iterable
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
+from typing import Any, cast
 
 from .exceptions import ScenarioError
 from .sweep_space import ScenarioSpec
@@ -56,7 +57,7 @@ def result_fields(res) -> dict:
     fails = _get(summary, "solver_failures", None)
     if isinstance(fails, dict):
         n_f, l_f = int(fails.get("nmpc", 0)), int(fails.get("lmpc", 0))
-        nonfinite = int(fails.get("nonfinite_commands", fails.get("nan_commands", 0)))
+        nonfinite = int(cast(Any, fails).get("nonfinite_commands", fails.get("nan_commands", 0)))
     else:
         n_f = int(_get(summary, "nmpc_failures", 0) or 0)
         l_f = int(_get(summary, "lmpc_failures", 0) or 0)

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass, field
+from typing import Any, cast
 
 import numpy as np
 
@@ -52,7 +53,7 @@ class LevelSpec:
         if self.kind == "fixed":
             return self.values[0]
         if self.kind == "uniform":
-            return float(rng.uniform(*self.values))
+            return float(rng.uniform(*cast("tuple[float, float]", self.values)))
         return float(self.values[int(rng.integers(len(self.values)))])
 
     @property
@@ -88,7 +89,7 @@ class FaultSpace:
             if name not in FaultConfig.__dataclass_fields__ or name in ("seed", "predict"):
                 raise ScenarioError(f"unknown fault '{key}' (choices: {', '.join(FAULT_KEYS)})")
             spec = LevelSpec.parse(text, f"--{key}")
-            lo, hi = spec.extremes
+            lo, hi = cast("tuple[Any, Any]", spec.extremes)  # float, int or bool field
             FaultConfig(**{name: lo}), FaultConfig(**{name: hi})  # validates the range
             levels[name] = spec
         return cls(levels, bool(predict))

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 from ..exceptions import UrdfError
 
@@ -20,7 +21,7 @@ class ModelCase:
     """One model to time: Pinocchio model plus URDF text and joint order (for adam)."""
 
     name: str
-    model: object  # pinocchio.Model
+    model: Any  # pinocchio.Model
     urdf: str
     joints: list[str]
     floating: bool

@@ -17,7 +17,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-PAPER = {"nmpc_per_trigger_s": [0.05, 0.1], "nmpc_total_s": 13.91,
+PAPER: dict[str, Any] = {"nmpc_per_trigger_s": [0.05, 0.1], "nmpc_total_s": 13.91,
          "machine": "Intel Core i7-4720HQ @ 2.60 GHz, MATLAB 2019b"}
 SCENARIOS = ("proximity", "long-range")
 BENCH_FILE = Path(__file__).resolve().parents[2] / "benchmarks" / "bench_docking.py"

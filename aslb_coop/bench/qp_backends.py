@@ -62,7 +62,7 @@ def record_qps(module_prefix: str = "aslb_coop.walking") -> Iterator[QpRecorder]
                                   np.array(res.x, float), res.status, float(res.solve_ms)))
         return res
 
-    patched = [m for name, m in list(sys.modules.items())
+    patched: list[Any] = [m for name, m in list(sys.modules.items())
                if name.startswith(module_prefix) and getattr(m, "solve_qp", None) is original]
     for m in patched:
         m.solve_qp = wrapper

@@ -58,7 +58,7 @@ def unavailable(err: BaseException) -> dict[str, str]:
     return {"unavailable": f"{type(err).__name__}: {msg}", "where": where}
 
 
-def guarded(fn: Callable[[], Any]) -> Any:
+def guarded(fn: Callable[..., Any]) -> Any:
     """``fn()`` or :func:`unavailable` of what it raised."""
     try:
         return fn()

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import argparse
+from collections.abc import Callable
+from typing import cast
 
 
 def configure(p: argparse.ArgumentParser) -> None:
@@ -54,12 +56,13 @@ def run(args: argparse.Namespace) -> int:
     if not (math.isfinite(args.mu) and args.mu > 0):
         raise InputError(f"--mu must be a finite number > 0, got {args.mu}")
     make = WalkConfig.paper if args.paper else WalkConfig
-    cfg = make(u_ref=tuple(float(x) for x in vref), mu=float(args.mu))
+    cfg = make(u_ref=cast("tuple[float, float, float]", tuple(float(x) for x in vref)),
+               mu=float(args.mu))
     check_vref(cfg, vref)
     from ..simulate.cli_hook import check_simulate_arguments
 
     check_simulate_arguments(args, cfg.dt)  # refuse bad simulation flags before planning
-    html_export = None
+    html_export: Callable[..., object] | None = None
     if args.html:
         try:
             from ..viz.walk_view import export_walk_html as html_export

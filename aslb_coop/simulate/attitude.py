@@ -28,7 +28,9 @@ kinematics), ramped in over the swing phase.
 from __future__ import annotations
 
 import copy
+from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any, cast
 
 import numpy as np
 import pinocchio as pin
@@ -117,10 +119,10 @@ class AttitudeController:
     """
 
     base: PlanController
-    sim: object
-    settings: object
+    sim: Any  # SimModel
+    settings: Any  # SimSettings
     contacts: dict
-    reference: object
+    reference: Callable[[float], tuple[Any, np.ndarray]]
     limit: np.ndarray
     gains: AttitudeGains = field(default_factory=AttitudeGains)
     contact_leg: np.ndarray | None = None
@@ -296,5 +298,5 @@ class AttitudeController:
         sw = self.swing_offset(t, q, v)
         if sw is not None:
             idx, i0, dth = sw
-            tau0[idx] += self.base.kp[i0:i0 + 3] * dth
+            tau0[idx] += cast(np.ndarray, self.base.kp)[i0:i0 + 3] * dth  # set in __post_init__
         return tau0 + self.correction(t, q, v, tau0)

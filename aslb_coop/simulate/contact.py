@@ -10,6 +10,7 @@ Forces are the ground's force on the robot, world frame [N] (impulses [N s] at i
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import cast
 
 import numpy as np
 
@@ -72,9 +73,9 @@ def contact_block(
     leg: str,
     c: FootContact,
     J: np.ndarray,
-    drift: np.ndarray,
+    drift: np.ndarray | None,
     p: np.ndarray,
-    v: np.ndarray,
+    v: np.ndarray | None,
     mu: float,
     kp: float,
     kd: float,
@@ -87,7 +88,7 @@ def contact_block(
     if c.mode == STICK:
         Jc, Jf = J, J
         if level == "acc":
-            gamma = -drift - kd * v - kp * (p - c.anchor)
+            gamma = -cast(np.ndarray, drift) - kd * cast(np.ndarray, v) - kp * (p - c.anchor)
         elif level == "vel":
             gamma = np.zeros(3)
         else:
@@ -96,7 +97,8 @@ def contact_block(
         Jc = J[2:3]
         Jf = ((E_Z + mu * c.fdir) @ J)[None, :]
         if level == "acc":
-            gamma = np.array([-drift[2] - kd * v[2] - kp * (p[2] - ground_z)])
+            gamma = np.array([-cast(np.ndarray, drift)[2] - kd * cast(np.ndarray, v)[2]
+                              - kp * (p[2] - ground_z)])
         elif level == "vel":
             gamma = np.zeros(1)
         else:

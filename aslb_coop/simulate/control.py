@@ -75,8 +75,8 @@ class PlanController:
     act_v: np.ndarray
     nv: int
     mode: str = "ff+pd"
-    kp: np.ndarray | None = None
-    kd: np.ndarray | None = None
+    kp: np.ndarray | float | None = None
+    kd: np.ndarray | float | None = None
 
     def __post_init__(self) -> None:
         if self.mode not in MODES:

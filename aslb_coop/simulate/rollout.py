@@ -76,6 +76,7 @@ def rollout(plan_src, control: str = "ff+pd", *, config: RolloutConfig | None = 
     if control not in ALL_MODES:
         raise InputError(f"unknown control mode '{control}' (choose {', '.join(ALL_MODES)})")
     att = control == ATT_MODE
+    ctrl: PlanController | AttitudeController
     ctrl = PlanController(PlanReference(plan.t, plan.q_active, plan.torques), sim.act_q,
                           sim.act_v, sim.nv, "ff+pd" if att else control, cfg.kp, cfg.kd)
     run = Runner(sim, plan.q_tree[0], cfg, plan.mu)
@@ -130,7 +131,8 @@ class Runner:
     def t(self) -> float:
         return self.n * self.cfg.h
 
-    def advance(self, ctrl: PlanController, helper: BaseAssist, stance_leg, t_end: float) -> bool:
+    def advance(self, ctrl: PlanController | AttitudeController, helper: BaseAssist, stance_leg,
+                t_end: float) -> bool:
         """Simulate up to ``t_end`` [s] (or a fall); ``stance_leg(k)`` is the plan's contact leg
         of plan sample k (2/3). Returns False once the robot has fallen."""
         sim, s, cfg, legs = self.sim, self.s, self.cfg, self.legs
@@ -176,7 +178,7 @@ class Runner:
             self.q, self.v = q_next, v_next
         return not self.fell
 
-    def finish(self, plan: WalkPlan, ctrl: PlanController) -> SimResult:
+    def finish(self, plan: WalkPlan, ctrl: PlanController | AttitudeController) -> SimResult:
         """Metrics against ``plan`` (the executed plan) and the recorded arrays."""
         slips: list[float] = []
         for c in self.contacts.values():

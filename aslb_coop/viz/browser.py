@@ -21,6 +21,7 @@ import shutil
 import subprocess
 import tempfile
 from pathlib import Path
+from typing import cast
 
 FLAGS = ("--headless", "--no-sandbox", "--enable-unsafe-swiftshader", "--use-angle=swiftshader",
          "--disable-background-networking", "--disable-component-update", "--disable-sync",
@@ -88,7 +89,7 @@ class BrowserSession:
             os.dup2(from_browser_w, 4)
 
         self.proc = subprocess.Popen(
-            [self.browser, *FLAGS, f"--user-data-dir={self._profile.name}",
+            [cast(str, self.browser), *FLAGS, f"--user-data-dir={self._profile.name}",
              "--remote-debugging-pipe", "about:blank"],
             pass_fds=(3, 4), preexec_fn=child_fds,
             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,

@@ -50,7 +50,7 @@ def disc(vis: Any, path: str, centre: np.ndarray, radius: float, colour: int,
     vis[path].set_transform(T)
 
 
-def translation(p: np.ndarray) -> np.ndarray:
+def translation(p: np.ndarray | list[float]) -> np.ndarray:
     T = np.eye(4)
     T[:3, 3] = np.asarray(p, float)
     return T

@@ -21,6 +21,7 @@ import json
 import os
 import subprocess
 import sys
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -146,7 +147,7 @@ def static_page(commands: list[bytes], title: str = "MeshCat", legend: str = "")
     )
 
 
-def legend_html(entries: list[tuple[str, int]], notes: list[str] = ()) -> str:
+def legend_html(entries: list[tuple[str, int]], notes: Sequence[str] = ()) -> str:
     """Legend lines: a colour swatch and a label per entry, then plain notes."""
     lines = [
         f'<span class="sw" style="background:#{c:06x}"></span>{html_mod.escape(lbl)}'

@@ -32,7 +32,7 @@ def main(argv: list[str] | None = None) -> None:
     from meshcat.servers import zmqserver as zs
 
     class LocalApplication(tornado.web.Application):
-        def listen(self, port, address=HOST, **kwargs):  # type: ignore[override]
+        def listen(self, port, address=HOST, **kwargs):
             return super().listen(port, address=HOST, **kwargs)
 
     class LocalBridge(zs.ZMQWebSocketBridge):

@@ -19,6 +19,7 @@ to the ground (the lower foot's at t = 0).
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -135,8 +136,8 @@ def build_walk_scene(z: dict[str, np.ndarray], title: str = "ASLB walk", scene=N
     owner = joint_owner(model, split)
     scene = Scene.offline(title=title) if scene is None else scene
     vis = scene.vis
-    runs = [("plan", z["t"], z["q_tree"], z["contact_force"], z["contact_leg"], 0.0,
-             FORCE_COLOUR)]
+    runs: list[tuple[Any, ...]] = [("plan", z["t"], z["q_tree"], z["contact_force"],
+                                    z["contact_leg"], 0.0, FORCE_COLOUR)]
     sim_note = ""
     if "sim_q_tree" in z and z["sim_q_tree"].shape[1] == model.nq:
         st = z.get("sim_t", z["t"])

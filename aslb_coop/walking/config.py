@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 from dataclasses import asdict, dataclass
+from typing import Any
 
 import numpy as np
 
@@ -133,8 +134,8 @@ class WalkConfig:
     def paper(cls, **kw) -> WalkConfig:
         """The paper's literal setup: later phases at the nominal Nn, free initial LIPM velocity,
         no feedback terms (drift, height)."""
-        base = dict(Nn_future=None, contact_fix_velocity=False, drift_gain=0.0, height_gain=0.0,
-                    speed_gain=0.0, touchdown=False)
+        base: dict[str, Any] = dict(Nn_future=None, contact_fix_velocity=False, drift_gain=0.0,
+                                    height_gain=0.0, speed_gain=0.0, touchdown=False)
         base.update(kw)
         return cls(**base)
 

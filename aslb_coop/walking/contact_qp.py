@@ -16,7 +16,9 @@ term repeats [0 I]; we read it as the position term it is weighted for).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import cast
 
 import numpy as np
 
@@ -121,7 +123,7 @@ def binding_family(prob: ContactProblem, x: np.ndarray) -> str:
     worst = {"initial": eq[prob.families["initial"]].max(initial=0.0),
              "continuity": eq[prob.families["continuity"]].max(initial=0.0),
              "bounds (35)": vin.max(initial=0.0)}
-    return max(worst, key=worst.get)
+    return max(worst, key=cast("Callable[[str], float]", worst.get))
 
 
 def solve_contact(prob: ContactProblem, cfg: WalkConfig) -> tuple[QpResult, bool, float]:

@@ -24,6 +24,7 @@ Optional (ours): the stance foot, integrated from its joint rates, stays in its 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any, cast
 
 import numpy as np
 import scipy.sparse as sp
@@ -195,7 +196,7 @@ def assemble(p: ForceProblem):
 
     uref = np.broadcast_to(np.asarray(p.u_ref, float), (n_int + 1, 3))
     for k in range(1, n_int + 1):
-        b = lay.x(k, 0)
+        b: Any = lay.x(k, 0)  # later reused for the equality bounds
         quad(np.array([b, b + 2]), p.Qu, uref[k, [0, 2]])
         quad(np.array([b + 1]), p.Qvert, uref[k, [1]])
         quad(np.arange(b + 3, b + 6), p.Qomega, np.zeros(3))
@@ -231,7 +232,7 @@ def _apply(blocks, vec: np.ndarray) -> np.ndarray:
         blk = np.atleast_2d(blk)
         y = blk @ vec[c0:c0 + blk.shape[1]]
         out = y if out is None else out + y
-    return out
+    return cast(np.ndarray, out)
 
 
 def unpack(lay: _Layout, v: np.ndarray):

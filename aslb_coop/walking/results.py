@@ -12,6 +12,7 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass, field, fields
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -117,7 +118,7 @@ _ARRAYS = ["t", "body_velocity", "body_omega", "body_position", "base_pose", "q_
 def write_npz(res: WalkResult, path: str | Path) -> Path:
     """Write ``res`` atomically as ``aslb-walk/1``."""
     path = Path(path)
-    data = {k: np.asarray(getattr(res, k)) for k in _ARRAYS}
+    data: dict[str, Any] = {k: np.asarray(getattr(res, k)) for k in _ARRAYS}
     data.update(format=np.array(FORMAT), dt=np.array(res.dt), config_json=np.array(res.config_json),
                 status=np.array(res.status), message=np.array(res.message),
                 steps_json=np.array(json.dumps([s.to_dict() for s in res.steps])))

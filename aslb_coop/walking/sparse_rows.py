@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import cast
+
 import numpy as np
 import scipy.sparse as sp
 
@@ -29,6 +31,7 @@ class RowBuilder:
             self.rows.append(r + self.n)
             self.cols.append(c + c0)
             self.vals.append(blk[r, c])
+        m = cast(int, m)  # None only for no blocks, which broadcast_to rejects
         lo = np.broadcast_to(np.asarray(lo, float), (m,)).copy()
         hi = lo.copy() if hi is None else np.broadcast_to(np.asarray(hi, float), (m,)).copy()
         self.lo.append(lo)

@@ -7,6 +7,8 @@ A failed QP stops the walk: the samples executed so far are kept and ``status`` 
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pinocchio as pin
 
@@ -134,7 +136,7 @@ def _execute(cfg: WalkConfig, state: WalkState, sp, s: int, log: _Log, tree, rot
     rot = pin.Quaternion(state.base_quat[3], *state.base_quat[:3]).toRotationMatrix()
     th = {2: state.theta[2].copy(), 3: state.theta[3].copy()}
     c_leg = prob.contact
-    feet_w = []
+    feet_w: Any = []  # list of (3,) foot positions, then an array
     foothold = None
     for k in range(n):
         x = fs.x[k]

@@ -8,6 +8,7 @@ need the ``=`` form: ``--quad-start=-3,2,-1``.
 from __future__ import annotations
 
 import argparse
+from collections.abc import Callable
 
 
 def configure(p: argparse.ArgumentParser) -> None:
@@ -55,7 +56,7 @@ def run(args: argparse.Namespace) -> int:
             raise ScenarioError(f"--{name.replace('_', '-')} must be finite, got {v}")
     if args.duration is not None and args.duration <= 0:
         raise ScenarioError(f"--duration must be > 0 s, got {args.duration}")
-    viz_export = None
+    viz_export: Callable[..., object] | None = None
     if args.html:
         try:
             from ..viz import export_dock_html as viz_export

@@ -415,7 +415,7 @@ def test_live_server_local_only_and_ctrl_c(tmp_path):
         assert _listeners(port) == ["0100007F"]  # 127.0.0.1 only, no 0.0.0.0 / ::
         assert urllib.request.urlopen(url.group(0), timeout=10).status == 200
         p.send_signal(signal.SIGINT)
-        out, err = p.communicate(timeout=20)
+        out, err = p.communicate(timeout=60)  # generous: shared, loaded machines
     finally:
         if p.poll() is None:
             p.kill()

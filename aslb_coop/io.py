@@ -8,6 +8,29 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
+from .exceptions import InputError
+
+
+def check_output_dir(out: str | Path, flag: str = "--out") -> Path:
+    """``out`` usable as an output folder (absent or a folder), else InputError; call it early."""
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise InputError(f"{flag} '{out}' exists and is not a folder")
+    return out
+
+
+def check_output_file(path: str | Path, flag: str = "--html") -> Path:
+    """``path`` usable as an output file (not a folder, parent creatable), else InputError."""
+    path = Path(path)
+    if path.is_dir():
+        raise InputError(f"{flag} '{path}' is a folder, not a file")
+    for parent in path.resolve().parents:
+        if parent.exists():
+            if not parent.is_dir():
+                raise InputError(f"{flag} '{path}': '{parent}' is not a folder")
+            break
+    return path
+
 
 @contextmanager
 def atomic_output_dir(out: str | Path) -> Iterator[Path]:
@@ -15,7 +38,7 @@ def atomic_output_dir(out: str | Path) -> Iterator[Path]:
 
     Files already in ``out`` with other names are kept; files with the same name are replaced.
     """
-    out = Path(out)
+    out = check_output_dir(out)
     parent = out.resolve().parent
     parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=parent))
@@ -38,7 +61,7 @@ def atomic_output_dir(out: str | Path) -> Iterator[Path]:
 @contextmanager
 def atomic_output_file(path: str | Path) -> Iterator[Path]:
     """Yield a temporary path next to ``path``; rename it onto ``path`` only on success."""
-    path = Path(path)
+    path = check_output_file(path, "output file")
     path.resolve().parent.mkdir(parents=True, exist_ok=True)
     fd, name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix,
                                 dir=path.resolve().parent)

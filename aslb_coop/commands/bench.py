@@ -31,6 +31,10 @@ def run(args: argparse.Namespace) -> int:
     from ..exceptions import InputError
     from ..robots import resolve_urdf
 
+    if getattr(args, "out", None):
+        from ..io import check_output_dir
+
+        check_output_dir(args.out)
     robots = None
     if args.robots is not None:
         robots = [r.strip() for r in args.robots.split(",") if r.strip()]

@@ -32,6 +32,9 @@ def run(args: argparse.Namespace) -> int:
     from ..demo_report import index_html
     from ..demo_steps import ensure_walk_page, plan_steps, run_step
     from ..exceptions import InputError
+    from ..io import check_output_dir
+
+    check_output_dir(args.out)
     from ..io import atomic_output_dir
 
     out = Path(args.out)

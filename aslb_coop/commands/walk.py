@@ -47,9 +47,12 @@ def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from ..exceptions import CoopError, InputError
-    from ..io import atomic_output_dir, atomic_output_file
+    from ..io import atomic_output_dir, atomic_output_file, check_output_dir, check_output_file
     from ..walking.config import WalkConfig, check_vref
 
+    check_output_dir(args.out)
+    if args.html:
+        check_output_file(args.html)
     vref = parse_vref(args.vref)
     if args.steps < 1:
         raise InputError(f"--steps must be >= 1, got {args.steps}")

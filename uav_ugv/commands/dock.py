@@ -44,12 +44,16 @@ def run(args: argparse.Namespace) -> int:
     import tempfile
     from pathlib import Path
 
-    from aslb_coop.io import atomic_output_dir
+    from aslb_coop.io import atomic_output_dir, check_output_dir, check_output_file
 
     from ..exceptions import ScenarioError
     from ..faults import FaultConfig
     from ..scenarios import make_scenario, parse_vector
 
+    if args.out:
+        check_output_dir(args.out)
+    if args.html:
+        check_output_file(args.html)
     for name in ("rover_speed", "rover_yaw_rate", "duration"):
         v = getattr(args, name)
         if v is not None and not math.isfinite(v):

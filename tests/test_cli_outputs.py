@@ -1,0 +1,44 @@
+"""Output paths and vector flags across the CLIs: one-line errors up front, nothing left behind."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from conftest import assert_one_line_error
+
+
+@pytest.mark.parametrize("cli,args", [
+    ("uav", ["dock", "--scenario", "proximity"]),
+    ("aslb", ["walk", "--steps", "1"]),
+    ("aslb", ["bench", "--quick"]),
+    ("aslb", ["demo", "--quick"]),
+])
+def test_out_that_is_a_file_is_refused(aslb_cli, uav_cli, tmp_path, cli, args):
+    afile = tmp_path / "afile"
+    afile.write_text("x")
+    run = uav_cli if cli == "uav" else aslb_cli
+    res = run(*args, "--out", afile)
+    assert_one_line_error(res, 2, "is not a folder")
+    assert afile.read_text() == "x"
+
+
+@pytest.mark.parametrize("cli,args", [
+    ("uav", ["dock", "--scenario", "proximity"]),
+    ("aslb", ["walk", "--steps", "1"]),
+])
+def test_html_that_is_a_folder_is_refused_before_any_output(aslb_cli, uav_cli, tmp_path,
+                                                            cli, args):
+    out = tmp_path / "out"
+    run = uav_cli if cli == "uav" else aslb_cli
+    res = run(*args, "--out", out, "--html", tmp_path)
+    assert_one_line_error(res, 2, "is a folder")
+    assert not out.exists()
+
+
+def test_negative_vectors_are_values_not_options(uav_cli):
+    res = uav_cli("dock", "--quad-start", "-3,2,-1", "--rover-start", "-1,0.5,0",
+                  "--duration", "0.2", "--json")
+    assert res.returncode in (0, 1), res.stderr  # ran (docked or not), no usage error
+    summary = json.loads(res.stdout)
+    assert summary["final_position_error"] is not None

@@ -23,11 +23,11 @@ def check_output_file(path: str | Path, flag: str = "--html") -> Path:
     """``path`` usable as an output file (not a folder, parent creatable), else InputError."""
     path = Path(path)
     if path.is_dir():
-        raise InputError(f"{flag} '{path}' is a folder, not a file")
+        raise InputError(f"{flag} '{path}' is a folder: cannot write a file there")
     for parent in path.resolve().parents:
         if parent.exists():
             if not parent.is_dir():
-                raise InputError(f"{flag} '{path}': '{parent}' is not a folder")
+                raise InputError(f"{flag} '{path}': cannot write there, '{parent}' is not a folder")
             break
     return path
 

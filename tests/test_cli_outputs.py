@@ -42,3 +42,13 @@ def test_negative_vectors_are_values_not_options(uav_cli):
     assert res.returncode in (0, 1), res.stderr  # ran (docked or not), no usage error
     summary = json.loads(res.stdout)
     assert summary["final_position_error"] is not None
+
+
+def test_unresolvable_meshes_only_warn_on_one_line(aslb_cli, tmp_path):
+    from conftest import REPO
+
+    res = aslb_cli("split", REPO / "tests/data/missing_mesh.urdf", "--out", tmp_path / "s")
+    assert res.returncode == 0, res.stderr
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 1 and "warning" in lines[0] and "mesh" in lines[0]
+    assert (tmp_path / "s" / "graph.json").is_file()

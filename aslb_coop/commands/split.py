@@ -22,9 +22,14 @@ def load_split(args: argparse.Namespace):
     from ..model_loading import MeshWarning, load_robot
     from ..split import split_model
 
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", MeshWarning)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", MeshWarning)
         robot = load_robot(args.robot, args.fixed_base)
+    meshes = [w for w in caught if issubclass(w.category, MeshWarning)]
+    if meshes:  # one line: dynamics need no geometry
+        import sys
+
+        print(f"aslb-coop: warning: {meshes[0].message}", file=sys.stderr)
     return robot, split_model(robot.model, args.cut)
 
 

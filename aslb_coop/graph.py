@@ -94,22 +94,27 @@ class CoopGraph:
         return [(i, j, w) for (i, j), w in sorted(pairs.items())]
 
     # ------------------------------------------------------------------ matrices
-    def adjacency(self) -> np.ndarray:
-        """Node adjacency A (N x N), eq. (1): ``A[i, j] = a_ij > 0`` iff (j, i) in E."""
+    def adjacency(self, sparse: bool = False) -> np.ndarray | sp.csr_matrix:
+        """Node adjacency A (N x N), eq. (1): ``A[i, j] = a_ij > 0`` iff (j, i) in E.
+
+        Dense by default; ``sparse=True`` gives the same matrix as ``scipy.sparse.csr_matrix``.
+        """
         n = self.num_nodes
         a = np.zeros((n, n))
         for e in self.edges:
             a[e.dst, e.src] += e.weight
-        return a
+        return sp.csr_matrix(a) if sparse else a
 
-    def laplacian(self, kind: str = "paper") -> np.ndarray:
+    def laplacian(self, kind: str = "paper", sparse: bool = False) -> np.ndarray | sp.csr_matrix:
         """Laplacian: ``"paper"`` -> I - A (eq. 24); ``"standard"`` -> D - A (D = row sums)."""
-        a = self.adjacency()
+        a = np.asarray(self.adjacency())
         if kind == "paper":
-            return np.eye(a.shape[0]) - a
-        if kind == "standard":
-            return np.diag(a.sum(axis=1)) - a
-        raise InputError(f"unknown Laplacian kind '{kind}' (choose 'paper' or 'standard')")
+            lap = np.eye(a.shape[0]) - a
+        elif kind == "standard":
+            lap = np.diag(a.sum(axis=1)) - a
+        else:
+            raise InputError(f"unknown Laplacian kind '{kind}' (choose 'paper' or 'standard')")
+        return sp.csr_matrix(lap) if sparse else lap
 
     def consensus_matrix(self, p: int, independent: bool = True) -> sp.csr_matrix:
         """Constraint rows of eq. (26) for a signal of size ``p`` stacked per node.

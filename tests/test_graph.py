@@ -95,3 +95,16 @@ def test_from_dict_malformed():
     d["adjacency"][0][0] = 7.0
     with pytest.raises(InputError):
         CoopGraph.from_dict(d)
+
+
+def test_sparse_variants_equal_dense():
+    import scipy.sparse as sp
+
+    from aslb_coop.graph import aslb_graph
+
+    g = aslb_graph()
+    for dense, sparse in [(g.adjacency(), g.adjacency(sparse=True)),
+                          (g.laplacian(), g.laplacian(sparse=True)),
+                          (g.laplacian("standard"), g.laplacian("standard", sparse=True))]:
+        assert sp.issparse(sparse)
+        np.testing.assert_array_equal(sparse.toarray(), dense)

@@ -92,6 +92,8 @@ def make_scenario(name: str, quad_start=None, rover_start=None, rover_speed=None
                      ("duration", duration)):
         if val is not None:
             kw[key] = float(val)
+    if base.name != "custom" and set(kw) - {"duration"}:  # a named case with other starts
+        kw["name"] = f"{base.name}-modified"
     return replace(base, **kw)
 
 

@@ -285,7 +285,7 @@ def dynamics_residual(p: ForceProblem, x, F, W, tau) -> np.ndarray:
 def solve_force(p: ForceProblem) -> ForceSolution:
     """Assemble and solve the sparse force QP; report residuals and the binding family."""
     H, g, A, b, C, lo, hi, eq, ineq, lay, nom = assemble(p)
-    res = solve_qp(H, g, A, b, C, lo, hi, sparse=True, eps=1e-8, max_iter=1000,
+    res = solve_qp(H, g, A, b, C, lo, hi, sparse=True, eps=1e-10, max_iter=1000,
                    max_iter_in=100)
     full = nom + res.x
     x, F, W = unpack(lay, full)

@@ -111,3 +111,14 @@ def test_cli_walk_bad_sim_dt_refused_before_planning(aslb_cli, tmp_path):
     res = aslb_cli("walk", "--steps", "2", "--out", out, "--simulate", "--sim-dt", "0.5")
     assert_one_line_error(res, 2, "--sim-dt")
     assert not out.exists()
+
+
+def test_low_friction_walk_keeps_the_pyramid(aslb_cli, tmp_path):
+    """mu = 0.2: every solved force QP stays inside the friction pyramid (1e-9)."""
+    import json
+
+    res = aslb_cli("walk", "--mu", "0.2", "--steps", "3", "--out", tmp_path, "--no-plots",
+                   "--json")
+    summary = json.loads(res.stdout)
+    assert len(summary["steps"]) >= 1
+    assert summary["max_friction_violation"] <= 1e-9

@@ -107,11 +107,11 @@ def agent_label(model: Any, agent: Any, k: int) -> str:
     if is_aslb(model):
         joints = set(agent.joints)
         if "right_theta0" in joints:
-            return f"{agent.name}: right leg (paper Agent 2)"
+            return f"{agent.name}: right leg (paper Agent 2, node 3)"
         if "left_theta0" in joints:
-            return f"{agent.name}: left leg (paper Agent 3)"
+            return f"{agent.name}: left leg (paper Agent 3, node 4)"
         if k == 0:
-            return f"{agent.name}: body (paper Agent 1)"
+            return f"{agent.name}: body (paper Agent 1, nodes 1, 2)"
     return agent.name
 
 
@@ -170,9 +170,12 @@ def build_agents_view(robot: str, cuts: list[str] | None = None, fixed_base: boo
                 frame[_node_path(cut)].set_transform(node_placement(model, layer.data, cut))
     scene.vis.set_animation(anim, play=True, repetitions=LOOP_REPETITIONS)
     nodes = [list(a.nodes) for a in split.agents]
-    scene.legend = [(f"agent {k + 1}: {agent_label(model, a, k)} (nodes "
-                     f"{', '.join(str(x + 1) for x in nodes[k])})", agent_colour(k))
-                    for k, a in enumerate(split.agents)]
+    def _label(k: int, a: Any) -> str:
+        if is_aslb(model):  # the paper's numbering (Sec. 4.3), as in graph.json of `split aslb`
+            return agent_label(model, a, k)
+        return f"agent {k + 1}: {a.name} (nodes {', '.join(str(x + 1) for x in nodes[k])})"
+
+    scene.legend = [(_label(k, a), agent_colour(k)) for k, a in enumerate(split.agents)]
     scene.legend.append(("graph nodes (pairs coincide at each cut)", NODE_COLOUR))
     scene.notes = [f"cuts: {', '.join(c.joint for c in split.cuts) or 'none'}",
                    "geometry: " + ("URDF visuals" if source == "urdf" else

@@ -52,3 +52,9 @@ def test_unresolvable_meshes_only_warn_on_one_line(aslb_cli, tmp_path):
     lines = res.stderr.strip().splitlines()
     assert len(lines) == 1 and "warning" in lines[0] and "mesh" in lines[0]
     assert (tmp_path / "s" / "graph.json").is_file()
+
+
+def test_simulation_flags_without_simulate_are_refused(aslb_cli, tmp_path):
+    res = aslb_cli("walk", "--control", "ff", "--steps", "1", "--out", tmp_path / "w")
+    assert_one_line_error(res, 2, "needs --simulate")
+    assert not (tmp_path / "w").exists()

@@ -105,7 +105,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"{len(res.steps)} steps, mean u_B = {s['mean_body_velocity']} m/s, "
               f"lateral drift {s['lateral_drift_m']:.3g} m -> {npz}")
         if sim:
-            print(f"simulated ({args.control}): fell={sim['fell']}, mean u_B = "
+            print(f"simulated ({args.control or 'ff+pd'}): fell={sim['fell']}, mean u_B = "
                   f"{sim['simulated_mean_body_velocity']} m/s, "
                   f"tracking rmse {sim['plan_tracking_rmse']:.3g} m/s")
     if res.status != "complete":

@@ -45,7 +45,7 @@ def add_simulate_arguments(parser: argparse.ArgumentParser) -> None:
     g = parser.add_argument_group("forward-dynamics simulation of the plan (issue 9)")
     g.add_argument("--simulate", action="store_true",
                    help="roll the plan out in constrained forward dynamics (Pinocchio)")
-    g.add_argument("--control", choices=("ff", "ff+pd", "ff+pd+att"), default="ff+pd",
+    g.add_argument("--control", choices=("ff", "ff+pd", "ff+pd+att"), default=None,
                    help="planned torques alone (ff), plus joint PD on the plan (default ff+pd), "
                         "plus the stance-leg body-attitude servo and foot placement (ff+pd+att)")
     g.add_argument("--sim-dt", type=float, default=1e-3, metavar="H",
@@ -101,7 +101,7 @@ def simulate_walk(args: argparse.Namespace, walk_result_or_npz_path, npz_path=No
     src = walk_result_or_npz_path
     if isinstance(src, str | Path):
         npz_path = Path(src) if npz_path is None else npz_path
-    control = getattr(args, "control", "ff+pd")
+    control = getattr(args, "control", None) or "ff+pd"
     cfg = RolloutConfig(h=h, mu=getattr(args, "mu", None), kp=getattr(args, "kp", None),
                         kd=getattr(args, "kd", None), attitude=_attitude_gains(args, control))
     if getattr(args, "replan", False):
@@ -128,6 +128,11 @@ def check_simulate_arguments(args: argparse.Namespace, plan_dt: float) -> None:
     from aslb_coop.exceptions import InputError
 
     if not getattr(args, "simulate", False):
+        given = [f"--{name.replace('_', '-')}" for name in
+                 ("control", "kp", "kd", "att_kp", "att_kd", "foot_gain", "replan")
+                 if getattr(args, name, None) not in (None, False)]
+        if given:
+            raise InputError(f"{', '.join(given)}: needs --simulate")
         return
     h = float(args.sim_dt)
     if not (math.isfinite(h) and 0 < h <= plan_dt / 10 + 1e-12):
@@ -136,9 +141,10 @@ def check_simulate_arguments(args: argparse.Namespace, plan_dt: float) -> None:
         val = getattr(args, flag, None)
         if val is not None and not (math.isfinite(val) and val >= 0):
             raise InputError(f"--{flag} must be a finite number >= 0, got {val}")
-    if getattr(args, "replan", False) and args.control == "ff+pd+att":
+    control = args.control or "ff+pd"
+    if getattr(args, "replan", False) and control == "ff+pd+att":
         raise InputError("--replan supports --control ff or ff+pd, not ff+pd+att")
-    _attitude_gains(args, args.control)
+    _attitude_gains(args, control)
 
 
 def _attitude_gains(args: argparse.Namespace, control: str):

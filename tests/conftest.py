@@ -74,3 +74,25 @@ def aslb_stance(x: float, z: float = 0.14, y: float = -0.344) -> np.ndarray:
     thr = K.inverse_kinematics(np.array([x, y, z]), "right")
     thl = K.inverse_kinematics(np.array([x, y, -z]), "left")
     return K.tree_configuration(nominal_base_placement(-y), thr, thl)
+
+
+@pytest.fixture(scope="session")
+def balanced(sim):
+    """Symmetric ASLB double stance, CoM above the foot line: (q, static torques, forces)."""
+    import pinocchio as pin
+
+    from aslb_coop.simulate.model import evaluate
+
+    x = 0.0
+    for _ in range(20):
+        q = aslb_stance(x)
+        com = pin.centerOfMass(sim.model, sim.data, q)
+        x = com[0] - q[0]            # feet under the CoM (body x == world x here)
+    q = aslb_stance(x)
+    kin = evaluate(sim, q, np.zeros(sim.nv))
+    S = np.zeros((sim.nv, 6))
+    S[sim.act_v, range(6)] = 1.0
+    A = np.hstack([S, kin.J_cl.T, kin.J_foot["right"].T, kin.J_foot["left"].T])
+    sol = np.linalg.lstsq(A, kin.b, rcond=None)[0]
+    assert np.abs(A @ sol - kin.b).max() < 1e-9   # static equilibrium exists
+    return q, S @ sol[:6], np.r_[sol[-6:]]

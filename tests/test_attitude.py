@@ -8,7 +8,7 @@ import json
 import numpy as np
 import pinocchio as pin
 import pytest
-from conftest import aslb_stance, assert_one_line_error
+from conftest import assert_one_line_error
 
 from aslb_coop import kinematics as K
 from aslb_coop.exceptions import InputError
@@ -18,24 +18,7 @@ from aslb_coop.simulate.attitude import AttitudeController, AttitudeGains, leg_j
 from aslb_coop.simulate.contact import FREE
 from aslb_coop.simulate.control import PlanController, PlanReference
 from aslb_coop.simulate.integrator import initial_contacts, step
-from aslb_coop.simulate.model import evaluate
 from aslb_coop.simulate.rollout import Runner
-
-
-@pytest.fixture(scope="module")
-def balanced(sim):
-    """Symmetric double stance with the CoM above the foot line and its static torques."""
-    x = 0.0
-    for _ in range(20):
-        q = aslb_stance(x)
-        x = pin.centerOfMass(sim.model, sim.data, q)[0] - q[0]
-    q = aslb_stance(x)
-    kin = evaluate(sim, q, np.zeros(sim.nv))
-    S = np.zeros((sim.nv, 6))
-    S[sim.act_v, range(6)] = 1.0
-    A = np.hstack([S, kin.J_cl.T, kin.J_foot["right"].T, kin.J_foot["left"].T])
-    sol = np.linalg.lstsq(A, kin.b, rcond=None)[0]
-    return q, S @ sol[:6]
 
 
 def _static_plan(sim, q, tau, T=1.0, dt=0.05):
@@ -62,7 +45,7 @@ def _rot_error_deg(q, q_ref) -> float:
 def _disturbed_run(sim, balanced, att: bool, T=0.5):
     """Double stance, a body-rate kick of 0.5 rad/s (roll + pitch); returns (run, errors,
     max |commanded torque| before the clamp)."""
-    q0, tau = balanced
+    q0, tau, _ = balanced
     ref, helper = _static_plan(sim, q0, tau)
     run = Runner(sim, q0, RolloutConfig(fall_tilt_deg=60.0))
     run.v = np.zeros(sim.nv)
@@ -108,7 +91,7 @@ def test_tilt_disturbance_decays_under_the_servo_not_under_plain_pd(sim, balance
 
 def _single_stance_state(sim, balanced):
     """Right foot sticking, left foot 2 cm up, CoM shifted: a generic single-stance state."""
-    q0, tau = balanced
+    q0, tau, _ = balanced
     q = q0.copy()
     i0 = list(sim.feet).index("left") * 3
     th = q[sim.act_q[i0:i0 + 3]]

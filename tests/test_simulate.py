@@ -25,28 +25,6 @@ from aslb_coop.simulate.integrator import (
 from aslb_coop.simulate.model import evaluate
 
 
-@pytest.fixture(scope="module")
-def balanced(sim):
-    return balancedaslb_stance(sim)
-
-
-def balancedaslb_stance(sim):
-    """A symmetric double stance with the CoM above the foot line, and its static torques."""
-    x = 0.0
-    for _ in range(20):
-        q = aslb_stance(x)
-        com = pin.centerOfMass(sim.model, sim.data, q)
-        x = com[0] - q[0]            # feet under the CoM (body x == world x here)
-    q = aslb_stance(x)
-    kin = evaluate(sim, q, np.zeros(sim.nv))
-    S = np.zeros((sim.nv, 6))
-    S[sim.act_v, range(6)] = 1.0
-    A = np.hstack([S, kin.J_cl.T, kin.J_foot["right"].T, kin.J_foot["left"].T])
-    sol = np.linalg.lstsq(A, kin.b, rcond=None)[0]
-    assert np.abs(A @ sol - kin.b).max() < 1e-9   # static equilibrium exists
-    return q, S @ sol[:6], np.r_[sol[-6:]]
-
-
 def _free_contacts(sim):
     return {leg: FootContact() for leg in sim.feet}
 
@@ -210,7 +188,7 @@ def test_cli_hook_is_inert_without_flag():
     assert args.simulate and args.control == "ff"
 
 
-def test_plan_consistency_is_zero_for_a_staticaslb_stance(sim, balanced):
+def test_plan_consistency_is_zero_for_a_static_stance(sim, balanced):
     """The full-model residual of a plan vanishes for a consistent (static) plan and sees a
     missing body force when the contact force is wrong."""
     from aslb_coop.simulate.diagnose import plan_consistency

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import logging
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -161,27 +162,37 @@ def graph_dict(split: CoopSplit, urdf_names: list[str] | None = None) -> dict[st
     return g
 
 
-def write_split(split: CoopSplit, out: str | Path, source_urdf: str | Path | None = None) -> Path:
-    """Write ``<agent>.urdf`` per agent and ``graph.json`` into ``out`` (all or nothing)."""
-    source = None
-    if source_urdf is not None:
-        try:
-            source = yourdfpy.URDF.load(str(source_urdf), build_scene_graph=False,
-                                        load_meshes=False, build_collision_scene_graph=False,
-                                        load_collision_meshes=False)
-        except Exception:  # visuals are optional decoration
-            source = None
+def load_source(source_urdf: str | Path | None) -> yourdfpy.URDF | None:
+    """The source URDF (for its visuals), or None if absent or unreadable."""
+    if source_urdf is None:
+        return None
+    try:
+        return yourdfpy.URDF.load(str(source_urdf), build_scene_graph=False, load_meshes=False,
+                                  build_collision_scene_graph=False, load_collision_meshes=False)
+    except Exception:  # visuals are optional decoration
+        return None
+
+
+def write_agents(agents: list[AgentModel], out: str | Path,
+                 graph: Callable[[list[str]], dict[str, Any]],
+                 source_urdf: str | Path | None = None) -> Path:
+    """Write one ``<agent>.urdf`` per agent and ``graph.json`` = ``graph(urdf_names)`` (atomic)."""
+    source = load_source(source_urdf)
     src_dir = Path(source_urdf).resolve().parent if source_urdf else None
     with atomic_output_dir(out) as tmp:
         names = []
-        for a in split.agents:
-            robot = agent_robot(a, source, src_dir)
+        for a in agents:
             fname = f"{a.name}.urdf"
-            yourdfpy.URDF(robot=robot, build_scene_graph=False,
+            yourdfpy.URDF(robot=agent_robot(a, source, src_dir), build_scene_graph=False,
                           load_meshes=False).write_xml_file(str(tmp / fname))
             names.append(fname)
-        (tmp / "graph.json").write_text(json.dumps(graph_dict(split, names), indent=2) + "\n")
+        (tmp / "graph.json").write_text(json.dumps(graph(names), indent=2) + "\n")
     return Path(out)
+
+
+def write_split(split: CoopSplit, out: str | Path, source_urdf: str | Path | None = None) -> Path:
+    """Write ``<agent>.urdf`` per agent and ``graph.json`` into ``out`` (all or nothing)."""
+    return write_agents(split.agents, out, lambda names: graph_dict(split, names), source_urdf)
 
 
 def load_agent_model(path: str | Path, free_flyer: bool) -> pin.Model:

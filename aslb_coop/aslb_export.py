@@ -9,13 +9,11 @@ reduction to the paper's coordinates (active joints theta0, theta1, theta3: nq 1
 from __future__ import annotations
 
 import dataclasses
-import json
 from pathlib import Path
 from typing import Any
 
 from .aslb_agents import AslbAgents
 from .aslb_params import LOOP_CLOSURES
-from .io import atomic_output_dir
 
 
 def _agent_models(agents: AslbAgents):
@@ -59,22 +57,9 @@ def graph_json(agents: AslbAgents, urdfs: list[str]) -> dict[str, Any]:
 
 def write_aslb_split(out: str | Path, agents: AslbAgents | None = None) -> Path:
     """Write ``body.urdf``, ``right_leg.urdf``, ``left_leg.urdf`` and ``graph.json`` (atomic)."""
-    import yourdfpy
-
-    from .agent_urdf import agent_robot
+    from .agent_urdf import write_agents
     from .robots import resolve_urdf
 
     agents = agents or AslbAgents.build()
-    src_path = resolve_urdf("aslb")
-    source = yourdfpy.URDF.load(str(src_path), build_scene_graph=False, load_meshes=False,
-                                build_collision_scene_graph=False, load_collision_meshes=False)
-    with atomic_output_dir(out) as tmp:
-        names = []
-        for am in _agent_models(agents):
-            robot = agent_robot(am, source, src_path.parent)
-            fname = f"{am.name}.urdf"
-            yourdfpy.URDF(robot=robot, build_scene_graph=False,
-                          load_meshes=False).write_xml_file(str(tmp / fname))
-            names.append(fname)
-        (tmp / "graph.json").write_text(json.dumps(graph_json(agents, names), indent=2) + "\n")
-    return Path(out)
+    return write_agents(_agent_models(agents), out, lambda names: graph_json(agents, names),
+                        resolve_urdf("aslb"))

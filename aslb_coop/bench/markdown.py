@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from .report import _f
+from .report import _f, coupled_rows, kkt_rows
 
 
 def _md(header: list[str], rows: list[list[Any]]) -> list[str]:
@@ -162,18 +162,9 @@ def _coupled_md(sec: dict[str, Any]) -> list[str]:
         return out + [f"Unavailable in this run: {sec['unavailable']}", ""]
     out += ["Whole `CoupledSolver.solve` (agents' M_i, h_i, consensus rows, solve) and the solver "
             "call alone, median over random states [us]; accuracy max |a - a_aba|.", ""]
-    rows = []
-    for name, r in sec.items():
-        if "unavailable" in r:
-            continue
-        for meth, x in r["methods"].items():
-            rows.append([name, r["lumped_nv"], r["aba_us"], meth, x["total_us"], x["solve_us"],
-                         f"{x['max_accel_error']:.1e}"])
-    out += _md(["robot", "nv", "aba us", "method", "total us", "solve us", "max error"], rows)
-    kk = [[n, r["kkt_breakdown"]["size"], r["kkt_breakdown"]["nnz"],
-           r["kkt_breakdown"]["bmat_us"], r["kkt_breakdown"]["splu_solve_us"],
-           r["kkt_breakdown"]["spsolve_us"], r["kkt_breakdown"]["dense_solve_us"]]
-          for n, r in sec.items() if "kkt_breakdown" in r]
+    out += _md(["robot", "nv", "aba us", "method", "total us", "solve us", "max error"],
+               coupled_rows(sec))
+    kk = kkt_rows(sec)
     if kk:
         out += ["KKT linear algebra alone, one state [us]:", ""]
         out += _md(["robot", "KKT size", "nnz", "sp.bmat", "splu + solve", "spsolve",

@@ -85,6 +85,21 @@ def text_report(res: dict[str, Any]) -> str:
     return "\n".join(out)
 
 
+def coupled_rows(sec: dict[str, Any]) -> list[list[Any]]:
+    """Rows (robot, nv, aba, method, total, solve, max error) of the coupled-dynamics section."""
+    return [[name, r["lumped_nv"], r["aba_us"], meth, x["total_us"], x["solve_us"],
+             f"{x['max_accel_error']:.1e}"]
+            for name, r in sec.items() if "unavailable" not in r
+            for meth, x in r["methods"].items()]
+
+
+def kkt_rows(sec: dict[str, Any]) -> list[list[Any]]:
+    """Rows (robot, size, nnz, bmat, splu+solve, spsolve, dense) of the KKT breakdown."""
+    keys = ("size", "nnz", "bmat_us", "splu_solve_us", "spsolve_us", "dense_solve_us")
+    return [[n, *(r["kkt_breakdown"][k] for k in keys)]
+            for n, r in sec.items() if "kkt_breakdown" in r]
+
+
 def _coupled_lines(sec: dict[str, Any]) -> list[str]:
     if not sec:
         return []
@@ -92,20 +107,13 @@ def _coupled_lines(sec: dict[str, Any]) -> list[str]:
         return _unavail("coupled dynamics", sec)
     out = ["coupled forward dynamics (split-core QP) vs pinocchio.aba: median whole solve / "
            "solver only [us], max |a - a_aba|"]
-    rows = []
     for name, r in sec.items():
         if "unavailable" in r:
             out += _unavail(f"  {name}", r)
-            continue
-        for meth, x in r["methods"].items():
-            rows.append([name, r["lumped_nv"], r["aba_us"], meth, x["total_us"], x["solve_us"],
-                         f"{x['max_accel_error']:.1e}"])
+    rows = coupled_rows(sec)
     if rows:
         out += _table(["robot", "nv", "aba", "method", "total", "solve", "max err"], rows)
-    kk = [[n, r["kkt_breakdown"]["size"], r["kkt_breakdown"]["nnz"], r["kkt_breakdown"]["bmat_us"],
-           r["kkt_breakdown"]["splu_solve_us"], r["kkt_breakdown"]["spsolve_us"],
-           r["kkt_breakdown"]["dense_solve_us"]]
-          for n, r in sec.items() if "kkt_breakdown" in r]
+    kk = kkt_rows(sec)
     if kk:
         out += ["", "KKT linear algebra only, one state [us]"]
         out += _table(["robot", "size", "nnz", "sp.bmat", "splu+solve", "spsolve",

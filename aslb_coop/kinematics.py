@@ -173,6 +173,23 @@ def foot_jacobian(theta_active, leg: str | LegGeometry) -> np.ndarray:
     return jac
 
 
+def _two_link(target: np.ndarray, l1: float, l2: float, sign: int, leg: str,
+              what: str) -> tuple[float, float]:
+    """Planar 2-link inverse: (base angle, relative angle) reaching ``target`` [m], eqs. (12)-(20).
+
+    ``sign`` picks the branch of the relative angle; outside the annulus [|l1-l2|, l1+l2]
+    raises UnreachableTargetError with the distance to it.
+    """
+    dist = float(np.hypot(*target))
+    lo, hi = abs(l1 - l2), l1 + l2
+    if dist > hi or dist < lo:
+        raise UnreachableTargetError(leg, dist - hi if dist > hi else lo - dist, what)
+    c = (dist**2 - l1**2 - l2**2) / (2.0 * l1 * l2)
+    rel = sign * np.arccos(np.clip(c, -1.0, 1.0))
+    base = np.arctan2(target[1], target[0]) - np.arctan2(l2 * np.sin(rel), l1 + l2 * np.cos(rel))
+    return float(base), float(rel)
+
+
 def inverse_kinematics(r_c, leg: str | LegGeometry, branch: Branch | None = None) -> np.ndarray:
     """Active angles [theta0, theta1, theta3] [rad] placing the foot at ``r_c`` [m, F_B].
 
@@ -196,26 +213,13 @@ def inverse_kinematics(r_c, leg: str | LegGeometry, branch: Branch | None = None
     th0 = np.arctan2(r1[2], r1[1]) - np.arctan2(d, y_s)
     # chain 2 (eq. 12-16): joint 3 -> foot, lengths a4, a56
     pc = np.array([r1[0] - g.a14[0], y_s - g.a14[1]])
-    dist = np.hypot(*pc)
-    lo, hi = abs(g.a4 - g.a56), g.a4 + g.a56
-    if dist > hi or dist < lo:
-        raise UnreachableTargetError(g.name, dist - hi if dist > hi else lo - dist,
-                                     "outside the reach of chain 2")
-    c4 = (dist**2 - g.a4**2 - g.a56**2) / (2.0 * g.a4 * g.a56)
-    t4 = br.knee * np.arccos(np.clip(c4, -1.0, 1.0))
-    t3 = np.arctan2(pc[1], pc[0]) - np.arctan2(g.a56 * np.sin(t4), g.a4 + g.a56 * np.cos(t4))
+    t3, t4 = _two_link(pc, g.a4, g.a56, br.knee, g.name, "outside the reach of chain 2")
     t34 = t3 + t4
     # chain 1 (eq. 17-20): v from joint 1, lengths a2, a3
     v = np.array(g.a14[:2]) + g.a4 * _u(t3) + g.a5 * _u(t34)
     rcl = v - np.array(g.a12[:2])
-    dcl = np.hypot(*rcl)
-    lo1, hi1 = abs(g.a2 - g.a3), g.a2 + g.a3
-    if dcl > hi1 or dcl < lo1:
-        raise UnreachableTargetError(g.name, dcl - hi1 if dcl > hi1 else lo1 - dcl,
-                                     "closure point v outside the reach of chain 1")
-    c2 = (dcl**2 - g.a2**2 - g.a3**2) / (2.0 * g.a2 * g.a3)
-    t2 = br.elbow * np.arccos(np.clip(c2, -1.0, 1.0))
-    t1 = np.arctan2(rcl[1], rcl[0]) - np.arctan2(g.a3 * np.sin(t2), g.a2 + g.a3 * np.cos(t2))
+    t1, t2 = _two_link(rcl, g.a2, g.a3, br.elbow, g.name,
+                       "closure point v outside the reach of chain 1")
     # assembly mode of the 5R must match the one passive_angles uses
     cross = float(np.sin(t34 - (t1 + t2)))  # cross(u12, u34)_z
     if np.sign(cross) != g.assembly:

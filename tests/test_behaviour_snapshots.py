@@ -1,0 +1,79 @@
+"""Same behaviour: the JSON of the main commands equals snapshots taken before a refactor.
+
+Timing fields (keys ending in ``_ms``) are excluded; a ``count`` inside them is kept.
+Regenerate with ``SNAPSHOT_UPDATE=1 python -m pytest tests/test_behaviour_snapshots.py``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+SNAPSHOTS = Path(__file__).resolve().parent / "data" / "snapshots"
+UPDATE = os.environ.get("SNAPSHOT_UPDATE") == "1"
+
+JSON_COMMANDS = {
+    "check_bolt": ("aslb_coop", ["check", "bolt", "--json"]),
+    "check_aslb": ("aslb_coop", ["check", "aslb", "--json"]),
+    "walk_steps4": ("aslb_coop", ["walk", "--steps", "4", "--json"]),
+    "dock_long_range": ("uav_ugv", ["dock", "--scenario", "long-range", "--json"]),
+}
+
+
+def strip_timings(value):
+    """``value`` without timing entries: keys ending in ``_ms`` (their ``count`` kept)."""
+    if isinstance(value, dict):
+        out = {}
+        for key, item in value.items():
+            if key.endswith("_ms"):
+                if isinstance(item, dict) and "count" in item:
+                    out[key] = {"count": item["count"]}
+                continue
+            out[key] = strip_timings(item)
+        return out
+    if isinstance(value, list):
+        return [strip_timings(v) for v in value]
+    return value
+
+
+def _run(module: str, args: list[str], cwd: Path) -> str:
+    proc = subprocess.run([sys.executable, "-m", module, *args], capture_output=True,
+                          text=True, cwd=cwd, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    return proc.stdout
+
+
+def _compare(name: str, observed) -> None:
+    path = SNAPSHOTS / f"{name}.json"
+    if UPDATE:
+        path.write_text(json.dumps(observed, indent=2, sort_keys=True) + "\n")
+    expected = json.loads(path.read_text())
+    assert observed == expected, f"{name} differs from {path}"
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", sorted(JSON_COMMANDS))
+def test_command_json_matches_snapshot(name, tmp_path):
+    module, args = JSON_COMMANDS[name]
+    if name.startswith("walk"):
+        args = [*args, "--out", str(tmp_path / "walk")]
+    observed = strip_timings(json.loads(_run(module, args, tmp_path)))
+    _compare(name, observed)
+
+
+@pytest.mark.slow
+def test_split_go2_matches_snapshot(tmp_path):
+    out = tmp_path / "go2"
+    _run("aslb_coop", ["split", "go2", "--out", str(out)], tmp_path)
+    files = sorted(p.name for p in out.iterdir())
+    digests = {f: hashlib.sha256((out / f).read_bytes()).hexdigest()
+               for f in files if f.endswith(".urdf")}
+    observed = {"files": files, "urdf_sha256": digests,
+                "graph": json.loads((out / "graph.json").read_text())}
+    _compare("split_go2", observed)

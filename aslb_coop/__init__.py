@@ -1,12 +1,16 @@
 """Cooperative multibody modelling on Pinocchio: URDF robots split into agents coupled by a graph.
 
+Sub-packages: :mod:`.core` (graph, agents, split, coupled dynamics, certificate, export),
+:mod:`.robots` (catalog, loading, the ASLB biped), :mod:`.walking`, :mod:`.simulate`,
+:mod:`.bench`, :mod:`.views`, :mod:`.cli`.
+
 The public API is re-exported here and imported lazily (``import aslb_coop`` stays light; the
 CLI pays for Pinocchio only in the subcommands that need it).
 """
 
 from __future__ import annotations
 
-from .exceptions import (
+from aslb_coop.errors import (
     CoopError,
     CutError,
     InputError,
@@ -15,100 +19,36 @@ from .exceptions import (
     UnreachableTargetError,
     UrdfError,
 )
-from .lazy import lazy_exports
-from .robots import available_robots, resolve_urdf
+from aslb_coop.robots.catalog import available_robots, resolve_urdf
+from coop_common.lazy import lazy_exports
 
 __version__ = "0.1.0"
 
 #: public name -> submodule that defines it
 _LAZY: dict[str, str] = {
-    # graph and split core (paper Sec. 3, 4.3-4.5)
-    "CoopGraph": "graph", "GraphAgent": "graph", "GraphEdge": "graph", "aslb_graph": "graph",
-    "expand": "graph",
-    "load_robot": "model_loading", "load_model": "model_loading",
-    "split_model": "split", "CoopSplit": "agent_model", "AgentModel": "agent_model",
-    "coupled_forward_dynamics": "coupled", "CoupledSolver": "coupled",
-    "CoupledDynamics": "coupled",
-    "write_split": "agent_urdf", "load_agent_model": "agent_urdf",
-    "certify": "certificate", "Certificate": "certificate",
-    # the ASLB biped (Sec. 4)
-    "PARAMS": "aslb_params", "nominal_base_placement": "aslb_params",
-    "passive_angles": "kinematics", "passive_jacobian": "kinematics",
-    "foot_position": "kinematics", "foot_jacobian": "kinematics",
-    "inverse_kinematics": "kinematics", "tree_configuration": "kinematics",
-    "Branch": "kinematics",
-    "tree_model": "closed_loop", "loop_constraint_models": "closed_loop",
-    "lumped_dynamics": "closed_loop", "lumped_forward_dynamics": "closed_loop",
-    "constraint_forward_dynamics": "closed_loop",
-    "AslbAgents": "aslb_agents", "AgentDynamics": "aslb_agents",
-    "certify_aslb": "aslb_agents", "write_aslb_split": "aslb_agents",
-    # walking (Sec. 5-6)
-    "WalkConfig": "walking.config", "walk": "walking.walk", "initial_state": "walking.walk",
-    "plan_step": "walking.step", "WalkState": "walking.step",
-    "WalkResult": "walking.results",
-    # forward-dynamics roll-out of a plan
+    # robots: names -> URDF -> Pinocchio model
+    "load_robot": "robots.loading", "load_model": "robots.loading",
+    # the generic core (paper Sec. 3, 4.3-4.5)
+    "CoopGraph": "core.graph", "GraphAgent": "core.graph", "GraphEdge": "core.graph",
+    "expand": "core.graph",
+    "split_model": "core.split", "CoopSplit": "core.agents", "AgentModel": "core.agents",
+    "coupled_forward_dynamics": "core.coupled", "CoupledSolver": "core.coupled",
+    "CoupledDynamics": "core.coupled",
+    "write_split": "core.export", "load_agent_model": "core.export",
+    "certify": "core.certificate", "Certificate": "core.certificate",
+    # walking (Sec. 5-6) and the forward-dynamics roll-out of a plan
+    "WalkConfig": "walking.config", "walk": "walking.walk", "WalkResult": "walking.results",
     "rollout": "simulate.rollout", "RolloutConfig": "simulate.rollout",
     "SimResult": "simulate.result",
-    # meshcat views
-    "build_agents_view": "viz.agents_view", "export_walk_html": "viz.walk_view",
 }
 
 __all__ = [
-    "AgentDynamics",
-    "AgentModel",
-    "AslbAgents",
-    "Branch",
-    "Certificate",
-    "CoopError",
-    "CoopGraph",
-    "CoopSplit",
-    "CoupledDynamics",
-    "CoupledSolver",
-    "CutError",
-    "GraphAgent",
-    "GraphEdge",
-    "InputError",
-    "PARAMS",
-    "RobotNotFoundError",
-    "RolloutConfig",
-    "SimResult",
-    "SolverError",
-    "UnreachableTargetError",
-    "UrdfError",
-    "WalkConfig",
-    "WalkResult",
-    "WalkState",
-    "aslb_graph",
-    "available_robots",
-    "build_agents_view",
-    "certify",
-    "certify_aslb",
-    "constraint_forward_dynamics",
-    "coupled_forward_dynamics",
-    "expand",
-    "export_walk_html",
-    "foot_jacobian",
-    "foot_position",
-    "initial_state",
-    "inverse_kinematics",
-    "load_agent_model",
-    "load_model",
-    "load_robot",
-    "loop_constraint_models",
-    "lumped_dynamics",
-    "lumped_forward_dynamics",
-    "nominal_base_placement",
-    "passive_angles",
-    "passive_jacobian",
-    "plan_step",
-    "resolve_urdf",
-    "rollout",
-    "split_model",
-    "tree_configuration",
-    "tree_model",
-    "walk",
-    "write_aslb_split",
-    "write_split",
+    "AgentModel", "Certificate", "CoopError", "CoopGraph", "CoopSplit", "CoupledDynamics",
+    "CoupledSolver", "CutError", "GraphAgent", "GraphEdge", "InputError", "RobotNotFoundError",
+    "RolloutConfig", "SimResult", "SolverError", "UnreachableTargetError", "UrdfError",
+    "WalkConfig", "WalkResult", "available_robots", "certify", "coupled_forward_dynamics",
+    "expand", "load_agent_model", "load_model", "load_robot", "resolve_urdf", "rollout",
+    "split_model", "walk", "write_split",
 ]
 
 

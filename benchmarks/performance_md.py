@@ -9,7 +9,7 @@ import sys
 from pathlib import Path
 
 from aslb_coop.bench.markdown import performance_md
-from aslb_coop.io import atomic_output_file
+from coop_common.io import atomic_output_file
 
 if __name__ == "__main__":
     if len(sys.argv) < 3:

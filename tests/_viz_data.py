@@ -14,8 +14,8 @@ def synth_walk(path: Path, K: int = 40, sim: bool = False, fmt: str = "aslb-walk
     """A 2 s ASLB 'walk': base forward at 0.1 m/s, feet swinging (IK of the paper's r2, r3)."""
     import pinocchio as pin
 
-    from aslb_coop.aslb_params import nominal_base_placement
-    from aslb_coop.kinematics import inverse_kinematics, tree_configuration
+    from aslb_coop.robots.aslb.kinematics import inverse_kinematics, tree_configuration
+    from aslb_coop.robots.aslb.params import nominal_base_placement
 
     t = np.linspace(0.0, 2.0, K)
     M0 = nominal_base_placement()

@@ -12,6 +12,7 @@ import pytest
 
 REPO = Path(__file__).resolve().parent.parent
 URDF_DIR = REPO / "urdf"
+DATA = REPO / "tests" / "data"
 
 
 @dataclass
@@ -68,8 +69,8 @@ def sim():
 
 def aslb_stance(x: float, z: float = 0.14, y: float = -0.344) -> np.ndarray:
     """Tree configuration of the ASLB standing with feet at (x, y, +-z) in F_B [m]."""
-    from aslb_coop import kinematics as K
-    from aslb_coop.aslb_params import nominal_base_placement
+    from aslb_coop.robots.aslb import kinematics as K
+    from aslb_coop.robots.aslb.params import nominal_base_placement
 
     thr = K.inverse_kinematics(np.array([x, y, z]), "right")
     thl = K.inverse_kinematics(np.array([x, y, -z]), "left")

@@ -5,9 +5,8 @@ Public API re-exported lazily (CasADi and ProxSuite load on first use).
 
 from __future__ import annotations
 
-from aslb_coop.lazy import lazy_exports
-
-from .exceptions import MpcSolverError, ResultFormatError, ScenarioError, UavUgvError
+from coop_common.lazy import lazy_exports
+from uav_ugv.errors import MpcSolverError, ResultFormatError, ScenarioError, UavUgvError
 
 __version__ = "0.1.0"
 
@@ -22,8 +21,8 @@ _LAZY: dict[str, str] = {
     "read_npz": "results", "write_npz": "results",
     "FaultConfig": "faults", "NeighbourChannel": "faults", "WindGust": "faults",
     "RoverManoeuvre": "faults",
-    "run_one": "sweep", "run_sweep": "sweep",
-    "export_dock_html": "viz",
+    "run_one": "sweep.run", "run_sweep": "sweep.run",
+    "export_dock_html": "views",
 }
 
 __all__ = [

@@ -5,22 +5,20 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 COMMANDS: dict[str, tuple[str, str]] = {
-    "dock": ("uav_ugv.commands.dock",
+    "dock": ("uav_ugv.cli.dock",
              "simulate the quadcopter docking on the rover (NMPC + LMPC)"),
-    "view": ("uav_ugv.commands.view", "replay a dock.npz in meshcat"),
-    "sweep": ("uav_ugv.commands.sweep",
+    "view": ("uav_ugv.cli.view", "replay a dock.npz in meshcat"),
+    "sweep": ("uav_ugv.cli.sweep",
               "Monte Carlo sweep of randomised docking scenarios with faults"),
 }
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``uav-ugv`` console script."""
-    from aslb_coop.cli import run_cli
-    from aslb_coop.exceptions import CoopError
+    from coop_common.cli import run_cli
+    from coop_common.errors import ToolkitError
 
-    from .exceptions import UavUgvError
-
-    return run_cli("uav-ugv", __doc__ or "", COMMANDS, (UavUgvError, CoopError), argv)
+    return run_cli("uav-ugv", __doc__ or "", COMMANDS, (ToolkitError,), argv)
 
 
 if __name__ == "__main__":

@@ -47,7 +47,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from .exceptions import ScenarioError
+from uav_ugv.errors import ScenarioError
 
 NQ, NR = 12, 5
 #: Per-component scale of ``noise_sigma`` on the quad state: p [m], v [m/s], angles, rates [rad(/s)]

@@ -18,9 +18,9 @@ from typing import cast
 
 import numpy as np
 
-from .lmpc import Lmpc, LmpcConfig
-from .nmpc import Nmpc, NmpcConfig
-from .params import QuadParams, RoverParams
+from uav_ugv.lmpc import Lmpc, LmpcConfig
+from uav_ugv.nmpc import Nmpc, NmpcConfig
+from uav_ugv.params import QuadParams, RoverParams
 
 
 @dataclass
@@ -129,7 +129,7 @@ class DisturbanceObserver:
     def update(self, x: np.ndarray, u_applied: np.ndarray) -> np.ndarray:
         """Feed the new state estimate and the input applied since the previous call."""
         if self._prev is not None:
-            from .models import quad_dynamics, rk4
+            from uav_ugv.models import quad_dynamics, rk4
 
             x0, _ = self._prev
             pred = rk4(quad_dynamics, x0, u_applied, self.dt, self.qp, self.d)

@@ -22,9 +22,9 @@ import numpy as np
 import proxsuite
 import scipy.linalg
 
-from .models import NUQ, NXQ, quad_linearization
-from .params import QuadParams
-from .priority import state_error_weight
+from uav_ugv.models import NUQ, NXQ, quad_linearization
+from uav_ugv.params import QuadParams
+from uav_ugv.priority import state_error_weight
 
 
 @dataclass(frozen=True)

@@ -20,7 +20,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from .params import QuadParams, RoverParams
+from uav_ugv.params import QuadParams, RoverParams
 
 NXQ, NUQ, NXR, NUR = 12, 4, 5, 2
 

@@ -24,9 +24,9 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from .models import NUQ, NXQ, quad_casadi
-from .params import QuadParams
-from .priority import state_error_weight
+from uav_ugv.models import NUQ, NXQ, quad_casadi
+from uav_ugv.params import QuadParams
+from uav_ugv.priority import state_error_weight
 
 SOLVERS = ("ipopt", "sqpmethod", "gn-proxqp")
 
@@ -72,7 +72,7 @@ class Nmpc:
                  z_max: float = -0.15) -> None:
         self.qp, self.cfg = qp, cfg or NmpcConfig()
         if self.cfg.solver not in SOLVERS:
-            from .exceptions import ScenarioError
+            from uav_ugv.errors import ScenarioError
 
             raise ScenarioError(f"unknown NMPC solver '{self.cfg.solver}' (choose {SOLVERS})")
         self.w = state_error_weight(self.cfg.qs * np.eye(NXQ), a_ij, priorities)

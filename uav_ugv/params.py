@@ -14,7 +14,7 @@ from typing import Any, cast
 
 import numpy as np
 
-from .exceptions import ScenarioError
+from uav_ugv.errors import ScenarioError
 
 G = 9.81  #: gravity [m/s^2], along +z (down)
 URDF_DIR = Path(__file__).resolve().parent.parent / "urdf"

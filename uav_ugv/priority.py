@@ -23,10 +23,12 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-from .exceptions import ScenarioError
+from uav_ugv.errors import ScenarioError
 
 SUBSETS: dict[str, slice] = {"p": slice(0, 3), "v": slice(3, 6), "e": slice(6, 9),
                              "w": slice(9, 12)}
+#: weight of the rover -> quad edge of the docking leader-follower graph
+DOCKING_EDGE_WEIGHT = 1.0
 DEFAULT_PRIORITIES: dict[str, int] = {"p": 2, "v": 3, "e": 1, "w": 4}
 _ATOL = 1e-9  # singular values below this (absolute) count as exhausted null space
 
@@ -39,22 +41,12 @@ def _pinv(a: np.ndarray) -> np.ndarray:
 
 
 def docking_edge_weight() -> float:
-    """a_ij of the leader-follower graph (rover node 0 -> quad node 1) of ``aslb_coop.graph``."""
-    from aslb_coop.graph import CoopGraph, GraphAgent, GraphEdge
+    """a_ij of the docking pair's leader-follower graph (Sec. 8): rover node 0 leads quad node 1.
 
-    maker = None
-    try:
-        import aslb_coop.graph as g
-
-        maker = getattr(g, "leader_follower_graph", None)
-    except ImportError:  # pragma: no cover
-        pass
-    if maker is not None:
-        graph = maker()
-    else:
-        graph = CoopGraph([GraphAgent("rover", [0]), GraphAgent("quad", [1])],
-                          [GraphEdge(src=0, dst=1, weight=1.0)])
-    return graph.edge_weight(1, 0)
+    The graph has one directed edge rover -> quad of unit weight, so a_ij = 1; the governor
+    scales the rover's shared state by it.
+    """
+    return DOCKING_EDGE_WEIGHT
 
 
 def ordered_subsets(priorities: Mapping[str, int] | None = None) -> list[str]:

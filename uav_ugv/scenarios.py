@@ -8,7 +8,7 @@ from typing import Any, cast
 
 import numpy as np
 
-from .exceptions import ScenarioError
+from uav_ugv.errors import ScenarioError
 
 
 @dataclass(frozen=True)

@@ -14,12 +14,19 @@ from typing import Any
 
 import numpy as np
 
-from . import models
-from .faults import FaultConfig, NeighbourChannel, RoverManoeuvre, WindGust, fault_rngs, state_noise
-from .governor import Governor, GovernorConfig
-from .params import QuadParams, RoverParams
-from .priority import docking_edge_weight
-from .scenarios import Scenario
+from uav_ugv import models
+from uav_ugv.faults import (
+    FaultConfig,
+    NeighbourChannel,
+    RoverManoeuvre,
+    WindGust,
+    fault_rngs,
+    state_noise,
+)
+from uav_ugv.governor import Governor, GovernorConfig
+from uav_ugv.params import QuadParams, RoverParams
+from uav_ugv.priority import docking_edge_weight
+from uav_ugv.scenarios import Scenario
 
 
 @dataclass

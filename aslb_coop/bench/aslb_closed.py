@@ -1,6 +1,6 @@
 """The paper's own case: the closed-loop ASLB, lumped eq. (21) (nv 12) vs its three agents eq. (28)
-(nv 6, 9, 9, passive joints reduced), both from :mod:`aslb_coop.closed_loop` /
-:mod:`aslb_coop.aslb_agents`.
+(nv 6, 9, 9, passive joints reduced), both from :mod:`aslb_coop.robots.aslb.closed_loop` /
+:mod:`aslb_coop.robots.aslb.agents`.
 
 Both sides are the toolkit's Python functions (Pinocchio's CRBA, Coriolis matrix, gravity, then
 the projection through the passive Jacobian T and the contact Jacobians), so they are compared
@@ -14,15 +14,15 @@ from typing import Any
 
 import numpy as np
 
-from .timing import time_calls
+from aslb_coop.bench.timing import time_calls
 
 
 def _state(rng: np.random.Generator):
     """A base pose, feet near the paper's initial positions (IK), random rates and torques."""
     import pinocchio as pin
 
-    from .. import kinematics as kin
-    from ..aslb_params import INITIAL_FEET, LEGS
+    from aslb_coop.robots.aslb import kinematics as kin
+    from aslb_coop.robots.aslb.params import INITIAL_FEET, LEGS
 
     q = [pin.SE3ToXYZQUAT(pin.SE3.Random())]
     for leg in LEGS:
@@ -32,8 +32,12 @@ def _state(rng: np.random.Generator):
 
 def run(cfg) -> dict[str, Any]:
     """Lumped closed-loop vs agents: EoM time, coupled forward dynamics time and accuracy."""
-    from ..aslb_agents import AslbAgents
-    from ..closed_loop import lumped_dynamics, lumped_forward_dynamics, tree_model
+    from aslb_coop.robots.aslb.agents import AslbAgents
+    from aslb_coop.robots.aslb.closed_loop import (
+        lumped_dynamics,
+        lumped_forward_dynamics,
+        tree_model,
+    )
 
     rng = np.random.default_rng(cfg.seed)
     model = tree_model()

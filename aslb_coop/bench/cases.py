@@ -1,8 +1,8 @@
 """Benchmark cases: a lumped Pinocchio model and its agents, each with its URDF text.
 
-The agents come from the project's split core: :func:`aslb_coop.split.split_model` cuts the
+The agents come from the project's split core: :func:`aslb_coop.core.split.split_model` cuts the
 lumped model (Pinocchio times the agents' models as it builds them) and
-:func:`aslb_coop.agent_urdf.agent_robot` writes each agent's URDF text (what adam reads; the same
+:func:`aslb_coop.core.export.agent_robot` writes each agent's URDF text (what adam reads; the same
 text ``aslb-coop split`` writes). The lumped URDF text is the split core's one-agent export of the
 lumped model (no cut), so lumped and agents go through the same writer.
 """
@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ..exceptions import UrdfError
+from aslb_coop.errors import UrdfError
 
 
 @dataclass
@@ -35,7 +35,7 @@ class BenchCase:
     lumped: ModelCase
     agents: list[ModelCase]
     cuts: list[str]
-    source: str = "aslb_coop.split.split_model + aslb_coop.agent_urdf.agent_robot"
+    source: str = "aslb_coop.core.split.split_model + aslb_coop.core.export.agent_robot"
     notes: list[str] = field(default_factory=list)
 
 
@@ -56,16 +56,16 @@ def default_cuts(model) -> list[str]:
     """Every subtree hanging from the root body is one agent: joints whose parent is joint 1.
 
     (For a fixed base this keeps the first joint in the root agent, unlike
-    :func:`aslb_coop.split.default_cuts`, whose root agent would have no DoF.)
+    :func:`aslb_coop.core.split.default_cuts`, whose root agent would have no DoF.)
     """
     return [model.names[j] for j in range(2, model.njoints) if model.parents[j] == 1]
 
 
 def agent_urdf_text(agent) -> str:
-    """The URDF text :func:`aslb_coop.agent_urdf.write_split` writes for ``agent`` (no visuals)."""
+    """The URDF text :func:`aslb_coop.core.export.write_split` writes for ``agent`` (no visuals)."""
     import yourdfpy
 
-    from ..agent_urdf import agent_robot
+    from aslb_coop.core.export import agent_robot
 
     urdf = yourdfpy.URDF(robot=agent_robot(agent), build_scene_graph=False, load_meshes=False)
     text = urdf.write_xml_string()
@@ -73,7 +73,7 @@ def agent_urdf_text(agent) -> str:
 
 
 def _agent_case(agent, floating: bool) -> ModelCase:
-    from .symbolic import movable_joint_names
+    from aslb_coop.bench.symbolic import movable_joint_names
 
     return ModelCase(agent.name, agent.model, agent_urdf_text(agent),
                      movable_joint_names(agent.model), floating)
@@ -82,7 +82,7 @@ def _agent_case(agent, floating: bool) -> ModelCase:
 def case_from_urdf(robot: str, xml: str, floating: bool = True,
                    cuts: list[str] | None = None) -> BenchCase:
     """Lumped model of ``xml`` and its agents cut at ``cuts`` (default: :func:`default_cuts`)."""
-    from ..split import split_model
+    from aslb_coop.core.split import split_model
 
     lumped = build_model(xml, floating, robot)
     lumped.name = robot
@@ -99,8 +99,8 @@ def case_from_urdf(robot: str, xml: str, floating: bool = True,
 
 
 def robot_case(name_or_path: str, cuts: list[str] | None = None) -> BenchCase:
-    """A robot by name or URDF path (:func:`aslb_coop.robots.resolve_urdf`)."""
-    from ..robots import default_fixed_base, resolve_urdf
+    """A robot by name or URDF path (:func:`aslb_coop.robots.catalog.resolve_urdf`)."""
+    from aslb_coop.robots.catalog import default_fixed_base, resolve_urdf
 
     path = resolve_urdf(name_or_path)
     try:
@@ -112,6 +112,6 @@ def robot_case(name_or_path: str, cuts: list[str] | None = None) -> BenchCase:
 
 def chain_bench_case(n: int, k: int) -> BenchCase:
     """The serial chain of :mod:`aslb_coop.bench.chain` cut at its segment joints."""
-    from .chain import chain_cuts, chain_urdf
+    from aslb_coop.bench.chain import chain_cuts, chain_urdf
 
     return case_from_urdf(f"chain{n}", chain_urdf(n), True, chain_cuts(n, k))

@@ -2,15 +2,15 @@
 
 The chain: a 2 kg base box, then ``n`` slender rods (1 kg, 0.2 m) joined by revolute joints
 whose axes cycle z, y, x (a genuinely 3-D chain). The lumped model has ``6 + n`` DoF; split into
-``k`` consecutive segments (``numpy.array_split``) by :func:`aslb_coop.split.split_model` at the
-segment joints, agent ``a`` has ``6 + n_a`` DoF (its interface free flyer and its ``n_a`` joints).
+``k`` consecutive segments (``numpy.array_split``) by
+:func:`aslb_coop.core.split.split_model` at the segment joints, agent ``a`` has ``6 + n_a`` DoF (its interface free flyer and its ``n_a`` joints).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from ..exceptions import InputError
+from aslb_coop.errors import InputError
 
 _AXES = ("0 0 1", "0 1 0", "1 0 0")
 LINK_LENGTH = 0.2  # [m]
@@ -57,7 +57,7 @@ def chain_split(n: int, k: int):
     """The chain of ``n`` links split into ``k`` agents by the split core (a ``CoopSplit``)."""
     import pinocchio as pin
 
-    from ..split import split_model
+    from aslb_coop.core.split import split_model
 
     model = pin.buildModelFromXML(chain_urdf(n), pin.JointModelFreeFlyer())
     return split_model(model, chain_cuts(n, k))

@@ -109,7 +109,7 @@ def from_theirs(raw: dict[str, Any]) -> list[dict[str, Any]]:
 
 def table(sec: dict[str, Any]) -> list[str]:
     """Text table of the docking section."""
-    from .report import _table
+    from aslb_coop.bench.report import _table
 
     keys = ("scenario", "solver", "docked", "switch_time_s", "nmpc_count", "nmpc_median_ms",
             "nmpc_max_ms", "nmpc_total_s", "lmpc_count", "lmpc_median_ms", "lmpc_max_ms")
@@ -133,7 +133,7 @@ def table(sec: dict[str, Any]) -> list[str]:
 
 def run(cfg) -> dict[str, Any]:
     """Docking section: both paper scenarios (``--quick`` shortens them)."""
-    from .runner import guarded
+    from aslb_coop.bench.runner import guarded
 
     theirs = guarded(_their_benchmark)
     if callable(theirs):

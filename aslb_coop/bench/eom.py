@@ -14,8 +14,8 @@ from typing import Any
 
 import numpy as np
 
-from .cases import BenchCase, ModelCase
-from .timing import Timing, net, time_calls
+from aslb_coop.bench.cases import BenchCase, ModelCase
+from aslb_coop.bench.timing import Timing, net, time_calls
 
 FUNCTIONS = ("crba", "computeCoriolisMatrix", "computeGeneralizedGravity", "nonLinearEffects")
 EOM_PARTS = FUNCTIONS[:3]

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from .report import _f, coupled_rows, kkt_rows
+from aslb_coop.bench.report import _f, coupled_rows, kkt_rows
 
 
 def _md(header: list[str], rows: list[list[Any]]) -> list[str]:
@@ -45,9 +45,9 @@ def performance_md(res: dict[str, Any], note: str = "", plots: str | None = None
             "[us]. *sum* = all agents one after the other; *max* = the slowest agent (critical "
             "path if the agents run in parallel). *instr* = CasADi `n_instructions()` of M, C v "
             "and G built by adam-robotics (CasADi backend) from the URDF text the split core "
-            "writes (`aslb_coop.agent_urdf`, as `aslb-coop split`) for each agent and for the "
+            "writes (`aslb_coop.core.export`, as `aslb-coop split`) for each agent and for the "
             "lumped model (checked equal to Pinocchio's crba / nle in `tests/test_bench.py`). "
-            "Agents: `aslb_coop.split.split_model`; Pinocchio times the models it builds. "
+            "Agents: `aslb_coop.core.split.split_model`; Pinocchio times the models it builds. "
             "Default split: the root body is one agent, every subtree hanging from it is one "
             "agent (each with a 6-DoF interface root).", ""]
     rows = []

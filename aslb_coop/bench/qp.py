@@ -1,7 +1,7 @@
-"""Coupled forward dynamics (the split core's QP, :mod:`aslb_coop.coupled`) vs ``pinocchio.aba``.
+"""Coupled forward dynamics (the core's QP, :mod:`aslb_coop.core.coupled`) vs ``pinocchio.aba``.
 
-For each robot and each method of :data:`aslb_coop.coupled.METHODS` (ProxSuite sparse, ProxSuite
-dense, direct sparse KKT by ``scipy.sparse.linalg.splu``, dense KKT), over random states
+For each robot and each method of :data:`aslb_coop.core.coupled.METHODS` (ProxSuite sparse,
+ProxSuite dense, direct sparse KKT by ``scipy.sparse.linalg.splu``, dense KKT), over random states
 ``(q, v, tau)``: the median time of a whole ``CoupledSolver.solve`` (assembly of the agents' M_i,
 h_i and consensus rows + solve) [us], of the solver call alone (``solve_ms``) [us], and the
 accuracy ``max |a_coop - a_aba|`` [rad/s^2, m/s^2]. ``aba_us`` is ``pinocchio.aba`` on the lumped
@@ -15,15 +15,15 @@ from typing import Any
 
 import numpy as np
 
-from .timing import time_calls
+from aslb_coop.bench.timing import time_calls
 
 
 def coupled_entry(model, repeats: int, calls: int, seed: int = 0) -> dict[str, Any]:
     """Timings and accuracy of every coupled-dynamics method on one lumped model."""
     import pinocchio as pin
 
-    from ..coupled import METHODS, CoupledSolver
-    from ..split import split_model
+    from aslb_coop.core.coupled import METHODS, CoupledSolver
+    from aslb_coop.core.split import split_model
 
     rng = np.random.default_rng(seed)
     split = split_model(model)
@@ -86,8 +86,8 @@ def kkt_breakdown(solver, state, calls: int) -> dict[str, float]:
 
 def run(cfg) -> dict[str, Any]:
     """Coupled-dynamics section over ``cfg.robots`` (robots that fail are reported unavailable)."""
-    from ..model_loading import load_model
-    from .runner import guarded
+    from aslb_coop.bench.runner import guarded
+    from aslb_coop.robots.loading import load_model
 
     out: dict[str, Any] = {}
     for name in cfg.robots:

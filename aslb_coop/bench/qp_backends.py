@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 import scipy.sparse as sp
 
-from .timing import time_calls
+from aslb_coop.bench.timing import time_calls
 
 _INF = 1e20
 
@@ -49,7 +49,7 @@ class QpRecorder:
 @contextmanager
 def record_qps(module_prefix: str = "aslb_coop.walking") -> Iterator[QpRecorder]:
     """Wrap ``solve_qp`` wherever a loaded module under ``module_prefix`` imported it."""
-    from ..walking import qp as wqp
+    from aslb_coop.walking import qp as wqp
 
     original = wqp.solve_qp
     rec = QpRecorder()
@@ -138,7 +138,7 @@ def osqp_solve(p: dict[str, Any], eps: float = 1e-8, max_iter: int = 200000,
 
 def proxsuite_solve(p: dict[str, Any], sparse: bool):
     """Setup + solve with ProxSuite through the planner's own wrapper; returns (x, status)."""
-    from ..walking.qp import solve_qp
+    from aslb_coop.walking.qp import solve_qp
 
     r = solve_qp(p["H"], p["g"], p["A"], p["b"], p["C"], p["l"], p["u"], sparse=sparse,
                  eps=p["eps"])

@@ -184,7 +184,7 @@ def _save(fig, path: Path) -> Path:
 
 def write_outputs(res: dict[str, Any], out: str | Path) -> list[str]:
     """``bench.json``, ``bench.txt`` and the PNGs into ``out``, all or nothing."""
-    from ..io import atomic_output_dir
+    from coop_common.io import atomic_output_dir
 
     with atomic_output_dir(out) as tmp:
         (tmp / "bench.json").write_text(json.dumps(res, indent=1, default=float))

@@ -68,8 +68,8 @@ def guarded(fn: Callable[..., Any]) -> Any:
 
 def robot_entry(case, calls: int, seed: int, disp) -> dict[str, Any]:
     """EoM timings and symbolic sizes of one case (the per-robot JSON object)."""
-    from .eom import eom_cost
-    from .symbolic import case_size
+    from aslb_coop.bench.eom import eom_cost
+    from aslb_coop.bench.symbolic import case_size
 
     out = eom_cost(case, calls, seed, disp)
     out["cuts"] = case.cuts
@@ -101,8 +101,8 @@ def split_core_check(case, seed: int = 0) -> dict[str, Any]:
     import numpy as np
     import pinocchio as pin
 
-    from .cases import build_model
-    from .symbolic import pin_state_to_adam
+    from aslb_coop.bench.cases import build_model
+    from aslb_coop.bench.symbolic import pin_state_to_adam
 
     rng = np.random.default_rng(seed)
     nv, err = [], 0.0
@@ -133,7 +133,7 @@ def split_core_check(case, seed: int = 0) -> dict[str, Any]:
 
 def run_robots(cfg: BenchConfig, disp) -> dict[str, Any]:
     """Per-robot section; robots that fail to load are reported unavailable."""
-    from .cases import robot_case
+    from aslb_coop.bench.cases import robot_case
 
     out: dict[str, Any] = {}
     for name in cfg.robots:
@@ -148,7 +148,7 @@ def run_robots(cfg: BenchConfig, disp) -> dict[str, Any]:
 
 def run_chain(cfg: BenchConfig, disp) -> dict[str, Any]:
     """Serial chains: time and instruction counts vs DoF, for each number of agents k."""
-    from .cases import chain_bench_case
+    from aslb_coop.bench.cases import chain_bench_case
 
     points = []
     for k in cfg.chain_ks:
@@ -167,8 +167,8 @@ def run_chain(cfg: BenchConfig, disp) -> dict[str, Any]:
 def run_all(cfg: BenchConfig, command: str = "", progress: Callable[[str], None] | None = None
             ) -> dict[str, Any]:
     """Every section, in one run; ``progress`` gets a line per section (e.g. print to stderr)."""
-    from .eom import dispatch_overhead
-    from .timing import machine_info, python_overhead, versions
+    from aslb_coop.bench.eom import dispatch_overhead
+    from aslb_coop.bench.timing import machine_info, python_overhead, versions
 
     say = progress or (lambda _m: None)
     t0 = time.perf_counter()

@@ -17,14 +17,14 @@ from typing import Any
 
 import numpy as np
 
-from .qp_backends import BACKENDS, compare, record_qps, unpack
+from aslb_coop.bench.qp_backends import BACKENDS, compare, record_qps, unpack
 
 SAMPLE_PERIOD_MS = 50.0
 
 
 def _walk_callable():
     """``aslb_coop.walking.walk.walk`` and its module."""
-    from ..walking import walk as walk_mod
+    from aslb_coop.walking import walk as walk_mod
 
     return walk_mod.walk, walk_mod
 
@@ -32,7 +32,7 @@ def _walk_callable():
 def _run_walk(steps: int):
     """Run the walk; per-``plan_step`` wall times [ms] and the recorded QPs."""
     walk, mod = _walk_callable()
-    from ..walking.config import WalkConfig
+    from aslb_coop.walking.config import WalkConfig
 
     step_ms: list[float] = []
     original = getattr(mod, "plan_step", None)
@@ -47,7 +47,7 @@ def _run_walk(steps: int):
     params = inspect.signature(walk).parameters
     kwargs = {"steps": steps} if "steps" in params else {}
     args = (WalkConfig(),) if params and next(iter(params)) in ("cfg", "config") else ()
-    from ..exceptions import CoopError
+    from aslb_coop.errors import CoopError
 
     if original is not None:
         mod.plan_step = timed
@@ -135,7 +135,7 @@ def _max(xs) -> float | None:
 
 def table(sec: dict[str, Any]) -> list[str]:
     """Text table of the walking section."""
-    from .report import _f, _table
+    from aslb_coop.bench.report import _f, _table
 
     out = [f"ASLB walking: {sec['steps']} steps, {sec['qp_calls']} QPs; whole step (plan_step) "
            f"median {_f(sec['step_ms_median'])} ms, max {_f(sec['step_ms_max'])} ms "

@@ -6,14 +6,14 @@
 :mod:`.control` (``ff`` and ``ff+pd``), :mod:`.cli_hook` (``aslb-coop walk --simulate``).
 """
 
-from .control import DEFAULT_KD, DEFAULT_KP, MODES, PlanController, PlanReference
-from .diagnose import PlanConsistency, plan_consistency
-from .integrator import SimSettings, initial_contacts, step
-from .model import SimModel, build_sim_model
-from .online import online_rollout
-from .plan import WalkPlan, load_plan
-from .result import SimResult
-from .rollout import RolloutConfig, aslb_sim_model, rollout
+from aslb_coop.simulate.control import DEFAULT_KD, DEFAULT_KP, MODES, PlanController, PlanReference
+from aslb_coop.simulate.diagnose import PlanConsistency, plan_consistency
+from aslb_coop.simulate.integrator import SimSettings, initial_contacts, step
+from aslb_coop.simulate.model import SimModel, build_sim_model
+from aslb_coop.simulate.online import online_rollout
+from aslb_coop.simulate.plan import WalkPlan, load_plan
+from aslb_coop.simulate.result import SimResult
+from aslb_coop.simulate.rollout import RolloutConfig, aslb_sim_model, rollout
 
 __all__ = [
     "DEFAULT_KD", "DEFAULT_KP", "MODES", "PlanConsistency", "PlanController", "PlanReference",

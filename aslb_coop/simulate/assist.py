@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from aslb_coop.exceptions import InputError
+from aslb_coop.errors import InputError
 from aslb_coop.simulate.contact import RowBlock
 
 ASSISTS = ("none", "rotation", "pose")

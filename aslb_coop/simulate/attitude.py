@@ -35,7 +35,7 @@ from typing import Any, cast
 import numpy as np
 import pinocchio as pin
 
-from aslb_coop.exceptions import InputError
+from aslb_coop.errors import InputError
 from aslb_coop.simulate.contact import FREE
 from aslb_coop.simulate.control import PlanController
 
@@ -259,7 +259,7 @@ class AttitudeController:
         """(swing leg, joint-reference offset (3,) [rad]) of the Raibert foot placement, or
         None. World-horizontal foot shift dp = foot_gain * ramp * (v_base - v_plan) (clamped
         to ``max_offset`` [m]), dtheta = J_foot^-1 R^T dp (kinematics.foot_jacobian, F_B)."""
-        from aslb_coop import kinematics as kin
+        from aslb_coop.robots.aslb import kinematics as kin
 
         if self.gains.foot_gain <= 0 and self.gains.foot_pos_gain <= 0:
             return None

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from aslb_coop.exceptions import InputError
+from aslb_coop.errors import InputError
 
 MODES = ("ff", "ff+pd")
 #: Every ``--control`` of the rollout: MODES plus the body-attitude servo of

@@ -22,7 +22,7 @@ import numpy as np
 import pinocchio as pin
 from scipy.linalg import LinAlgError, cho_factor, cho_solve
 
-from aslb_coop.exceptions import SolverError
+from aslb_coop.errors import SolverError
 from aslb_coop.simulate.contact import (
     FREE,
     SLIDE,

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
-from aslb_coop.exceptions import InputError
+from aslb_coop.errors import InputError
 
 
 @dataclass

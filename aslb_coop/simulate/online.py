@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from aslb_coop.exceptions import CoopError
+from aslb_coop.errors import CoopError
 from aslb_coop.simulate.assist import BaseAssist
 from aslb_coop.simulate.control import PlanController, PlanReference
 from aslb_coop.simulate.plan import WalkPlan
@@ -23,10 +23,10 @@ from aslb_coop.simulate.rollout import RolloutConfig, Runner, aslb_sim_model, ch
 def online_rollout(walk_cfg=None, steps: int = 10, control: str = "ff+pd",
                    config: RolloutConfig | None = None) -> tuple[SimResult, str]:
     """Walk ``steps`` steps replanning from the simulated state; (SimResult, stop message)."""
-    from aslb_coop import kinematics as kin
-    from aslb_coop.aslb_agents import AslbAgents
-    from aslb_coop.aslb_params import nominal_base_rotation
-    from aslb_coop.graph import aslb_graph
+    from aslb_coop.core.graph import aslb_graph
+    from aslb_coop.robots.aslb import kinematics as kin
+    from aslb_coop.robots.aslb.agents import AslbAgents
+    from aslb_coop.robots.aslb.params import nominal_base_rotation
     from aslb_coop.walking.config import WalkConfig, check_vref
     from aslb_coop.walking.step import WalkState, plan_step
     from aslb_coop.walking.walk import initial_state

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from aslb_coop.exceptions import InputError
+from aslb_coop.errors import InputError
 
 REQUIRED = ("t", "q_tree", "q_active", "torques", "body_velocity", "contact_leg")
 

@@ -59,7 +59,7 @@ def compare(plan_src, runs=RUNS, config: RolloutConfig | None = None, online=())
             if res.arrays["sim_q"].size else None
         out[name] = s
     if online:
-        from aslb_coop.simulate.cli_hook import _online
+        from aslb_coop.cli.walk_simulate import _online
 
         for mode in online:
             res, stop = _online(plan_src, mode, base)
@@ -96,7 +96,7 @@ def figure(plan, results: dict, path: Path) -> None:
         a.grid(True, alpha=0.3)
         a.legend(fontsize=7, ncol=3)
     fig.tight_layout()
-    from aslb_coop.io import atomic_output_file
+    from coop_common.io import atomic_output_file
 
     with atomic_output_file(path) as tmp:
         fig.savefig(tmp, dpi=110, format="png")

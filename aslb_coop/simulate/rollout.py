@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
-from aslb_coop.exceptions import CoopError, InputError
+from aslb_coop.errors import CoopError, InputError
 from aslb_coop.simulate.assist import BaseAssist
 from aslb_coop.simulate.attitude import ATT_MODE, AttitudeController, AttitudeGains
 from aslb_coop.simulate.contact import FREE, SLIDE, STICK
@@ -50,8 +50,8 @@ class RolloutConfig:
 
 def aslb_sim_model(ground_z: float = 0.0) -> SimModel:
     """The ASLB tree (urdf/aslb.urdf, free-flyer) with its two loop closures, feet, actuators."""
-    from aslb_coop.aslb_params import ACTIVE_INDICES, LEGS, foot_frame, joint_names
-    from aslb_coop.closed_loop import loop_constraint_models, tree_model
+    from aslb_coop.robots.aslb.closed_loop import loop_constraint_models, tree_model
+    from aslb_coop.robots.aslb.params import ACTIVE_INDICES, LEGS, foot_frame, joint_names
 
     m = tree_model()
     act = [joint_names(leg)[i] for leg in LEGS for i in ACTIVE_INDICES]
@@ -202,7 +202,7 @@ class Runner:
 
 
 def _arrays(log: dict, nq: int, legs: list[str]) -> dict[str, np.ndarray]:
-    """The recorded trajectories, keys ``sim_*`` (see :mod:`aslb_coop.simulate.cli_hook`)."""
+    """The recorded trajectories, keys ``sim_*`` (see :mod:`aslb_coop.cli.walk_simulate`)."""
     forces = np.asarray(log["f"]).reshape(-1, len(legs), 3)
     q = np.asarray(log["q"]).reshape(-1, nq)
     main = np.argmax(forces[:, :, 1], axis=1) if forces.size else np.zeros(0, dtype=int)

@@ -5,6 +5,6 @@ A chain of ProxSuite QPs per step: contact phase (LIPM, 5.1) -> swing phase (Bez
 :func:`aslb_coop.walking.walk.walk`.
 """
 
-from .config import WalkConfig
+from aslb_coop.walking.config import WalkConfig
 
 __all__ = ["WalkConfig"]

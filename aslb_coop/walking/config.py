@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from ..exceptions import InputError
+from aslb_coop.errors import InputError
 
 GRAVITY = 9.81  # [m/s^2]
 

@@ -22,9 +22,9 @@ from typing import cast
 
 import numpy as np
 
-from .config import WalkConfig
-from .lipm import propagators, rollout
-from .qp import QpResult, solve_qp, violation
+from aslb_coop.walking.config import WalkConfig
+from aslb_coop.walking.lipm import propagators, rollout
+from aslb_coop.walking.qp import QpResult, solve_qp, violation
 
 FEAS_TOL = 1e-7  # [m, m/s] constraint tolerance to call a contact QP feasible
 

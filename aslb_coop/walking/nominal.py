@@ -1,16 +1,16 @@
 """Nominal trajectories for the force QP (Sec. 5.3): agent states from the contact and swing
 plans, and the nominal forces "substituting q_a and x_i into the agent dynamics" (Sec. 6).
 
-Agent states (:mod:`aslb_coop.aslb_agents`): body q = [xyz, quat xyzw], v = [v_B, omega] in F_B;
-leg q = [body q, theta0, theta1, theta3], v = [body v, active rates].
+Agent states (:mod:`aslb_coop.robots.aslb.agents`): body q = [xyz, quat xyzw],
+v = [v_B, omega] in F_B; leg q = [body q, theta0, theta1, theta3], v = [body v, active rates].
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from .. import kinematics as kin
-from .force_qp import NODE_OF_LEG, NX, OFF
+from aslb_coop.robots.aslb import kinematics as kin
+from aslb_coop.walking.force_qp import NODE_OF_LEG, NX, OFF
 
 LEG_NAME = {2: "right", 3: "left"}
 

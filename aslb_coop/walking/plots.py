@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .results import WalkResult
+from aslb_coop.walking.results import WalkResult
 
 
 def write_plots(res: WalkResult, out: str | Path) -> list[Path]:

@@ -16,8 +16,8 @@ from typing import Any
 
 import numpy as np
 
-from ..exceptions import InputError
-from ..io import atomic_output_file
+from aslb_coop.errors import InputError
+from coop_common.io import atomic_output_file
 
 FORMAT = "aslb-walk/1"
 

@@ -7,12 +7,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import kinematics as kin
-from ..exceptions import SolverError, UnreachableTargetError
-from .config import WalkConfig
-from .contact_qp import ContactPlan, binding_family, plan_contact
-from .force_qp import ForceProblem, ForceSolution, solve_force
-from .nominal import (
+from aslb_coop.errors import SolverError, UnreachableTargetError
+from aslb_coop.robots.aslb import kinematics as kin
+from aslb_coop.walking.config import WalkConfig
+from aslb_coop.walking.contact_qp import ContactPlan, binding_family, plan_contact
+from aslb_coop.walking.force_qp import ForceProblem, ForceSolution, solve_force
+from aslb_coop.walking.nominal import (
     LEG_NAME,
     agent_states,
     leg_rates_stance,
@@ -20,7 +20,7 @@ from .nominal import (
     nominal_wrenches,
     stacked,
 )
-from .swing_qp import SwingPlan, plan_swing
+from aslb_coop.walking.swing_qp import SwingPlan, plan_swing
 
 
 @dataclass

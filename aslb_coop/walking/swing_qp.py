@@ -20,8 +20,8 @@ from math import comb
 
 import numpy as np
 
-from .config import WalkConfig
-from .qp import QpResult, solve_qp, violation
+from aslb_coop.walking.config import WalkConfig
+from aslb_coop.walking.qp import QpResult, solve_qp, violation
 
 
 def bernstein(nb: int, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

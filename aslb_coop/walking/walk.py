@@ -12,13 +12,13 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from .. import kinematics as kin
-from ..aslb_params import NOMINAL_HEIGHT, nominal_base_rotation
-from ..exceptions import CoopError
-from .config import WalkConfig, check_vref
-from .nominal import LEG_NAME
-from .results import StepRecord, WalkResult
-from .step import StepFailure, WalkState, plan_step
+from aslb_coop.errors import CoopError
+from aslb_coop.robots.aslb import kinematics as kin
+from aslb_coop.robots.aslb.params import NOMINAL_HEIGHT, nominal_base_rotation
+from aslb_coop.walking.config import WalkConfig, check_vref
+from aslb_coop.walking.nominal import LEG_NAME
+from aslb_coop.walking.results import StepRecord, WalkResult
+from aslb_coop.walking.step import StepFailure, WalkState, plan_step
 
 
 def initial_state(cfg: WalkConfig) -> WalkState:
@@ -45,15 +45,15 @@ class _Log:
 
 def walk(cfg: WalkConfig, steps: int = 10, agents=None, on_step=None) -> WalkResult:
     """Walk ``steps`` steps with u_B,ref = cfg.u_ref; never raises on a failing QP (see status)."""
-    from ..aslb_agents import AslbAgents
-    from ..graph import aslb_graph
+    from aslb_coop.core.graph import aslb_graph
+    from aslb_coop.robots.aslb.agents import AslbAgents
 
     u_ref = np.asarray(cfg.u_ref, float)
     check_vref(cfg, u_ref)
     agents = agents or AslbAgents.build()
     consensus = aslb_graph().consensus_matrix(6).toarray()
     tree = None
-    from ..closed_loop import tree_model
+    from aslb_coop.robots.aslb.closed_loop import tree_model
 
     tree = tree_model()
     rot0 = nominal_base_rotation()

@@ -1,0 +1,77 @@
+"""``aslb-coop demo [--out results] [--quick]``: the paper end to end into ONE results folder.
+
+Runs, in-process through the CLIs: the ASLB split certificate (``aslb-coop check aslb``), the
+ASLB agents page, a walk (``aslb-coop walk``), both docking scenarios (``uav-ugv dock``); writes
+their plots, data and 3D pages, ``summary.json`` (every step's command, exit code, time and
+JSON) and ``index.html`` linking everything, then prints the paths.  The folder is replaced
+all at once at the end (nothing partial).  Exit 0 when every step succeeded, 1 otherwise
+(the failed steps are named on stderr and in summary.json).
+"""
+
+from __future__ import annotations
+
+import argparse
+
+
+def configure(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--out", default="results", metavar="DIR",
+                   help="results folder (default: results)")
+    p.add_argument("--quick", action="store_true",
+                   help="fewer certificate samples and walk steps, no gait simulation")
+    p.add_argument("--only", action="extend", nargs="+", metavar="STEP", default=None,
+                   help="run only these steps (certificate agents_page walk dock_proximity "
+                        "dock_long_range)")
+
+
+def run(args: argparse.Namespace) -> int:
+    import json
+    import sys
+    import time
+    from pathlib import Path
+
+    from aslb_coop.cli.demo_report import index_html
+    from aslb_coop.cli.demo_steps import ensure_walk_page, plan_steps, run_step
+    from aslb_coop.errors import InputError
+    from coop_common.io import check_output_dir
+
+    check_output_dir(args.out)
+    from coop_common.io import atomic_output_dir
+
+    out = Path(args.out)
+    t0 = time.perf_counter()
+    results = []
+    with atomic_output_dir(out) as tmp:
+        steps = plan_steps(tmp, args.quick)
+        if args.only:
+            names = [s[0] for s in steps]
+            bad = [n for n in args.only if n not in names]
+            if bad:
+                raise InputError(f"unknown demo step(s) {', '.join(bad)} "
+                                 f"(choose from {', '.join(names)})")
+            steps = [s for s in steps if s[0] in args.only]
+        for name, prog, argv in steps:
+            print(f"[demo] {name}: {prog} {argv[0]} ...", file=sys.stderr, flush=True)
+            res = run_step(name, prog, argv, tmp, out)
+            if name == "walk":
+                ensure_walk_page(res, tmp)
+            results.append(res)
+            print(f"[demo] {name}: {'ok' if res.ok else f'FAILED (exit {res.returncode})'} "
+                  f"in {res.seconds:.1f} s", file=sys.stderr, flush=True)
+        seconds = time.perf_counter() - t0
+        summary = {
+            "format": "aslb-coop-demo/1", "quick": bool(args.quick),
+            "ok": all(r.ok for r in results), "seconds": round(seconds, 2),
+            "steps": {r.name: r.to_json() for r in results},
+        }
+        (tmp / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+        (tmp / "index.html").write_text(index_html(results, args.quick, seconds))
+    for r in results:
+        for f in r.files:
+            print(out / f)
+    print(out / "summary.json")
+    print(out / "index.html")
+    failed = [r for r in results if not r.ok]
+    for r in failed:
+        print(f"aslb-coop demo: step '{r.name}' failed (exit {r.returncode}): "
+              f"{r.error or 'see summary.json'}", file=sys.stderr)
+    return 1 if failed else 0

@@ -1,0 +1,48 @@
+"""``aslb-coop view ROBOT|walk.npz``: a robot split into agents, or a walk replay, in meshcat."""
+
+from __future__ import annotations
+
+import argparse
+
+
+def configure(p: argparse.ArgumentParser) -> None:
+    p.add_argument("target", metavar="ROBOT|walk.npz",
+                   help="robot name or URDF path (agents view), or a walk.npz (walk replay)")
+    p.add_argument("--cut", action="extend", nargs="+", default=None, metavar="JOINT",
+                   help="cut joints (default: every joint hanging from the root body)")
+    p.add_argument("--fixed-base", action="store_true", default=None,
+                   help="no free-flyer root (default for arms)")
+    p.add_argument("--html", metavar="FILE",
+                   help="write one self-contained page (animation included) instead of serving")
+    p.add_argument("--open", action="store_true", help="open the page/URL in a browser")
+
+
+def run(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from coop_common.meshcat.present import present
+
+    target = str(args.target)
+    if target.lower().endswith(".npz"):
+        from aslb_coop.errors import InputError
+        from aslb_coop.views.walk_view import build_walk_scene, load_walk
+
+        if args.cut:
+            raise InputError("--cut applies to robots, not to a walk replay")
+        z = load_walk(target)
+
+        def build(scene):
+            return build_walk_scene(z, title=f"ASLB walk: {Path(target).name}", scene=scene)
+
+        title = f"ASLB walk: {Path(target).name}"
+    else:
+        from aslb_coop.robots.loading import load_robot
+        from aslb_coop.views.agents_view import build_agents_view
+
+        load_robot(target, args.fixed_base)  # bad robot names fail before a server starts
+
+        def build(scene):
+            return build_agents_view(target, args.cut, args.fixed_base, scene=scene).scene
+
+        title = f"{Path(target).stem if target.endswith('.urdf') else target}: agents"
+    return present(build, title, args.html, args.open, "aslb-coop view")

@@ -1,0 +1,122 @@
+"""``aslb-coop walk``: cooperative online trajectory generation for the ASLB (paper Sec. 5-6)."""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Callable
+from typing import cast
+
+
+def configure(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--steps", type=int, default=10, help="number of steps (default 10)")
+    p.add_argument("--vref", default="0.1,0,0",
+                   help="u_B,ref 'vx,vy,vz' in F_B [m/s] (x forward, y up, z right)")
+    p.add_argument("--mu", type=float, default=0.7, help="friction coefficient (default 0.7)")
+    p.add_argument("--out", default="walk_out",
+                   help="output folder for walk.npz + PNG plots (default walk_out)")
+    p.add_argument("--json", action="store_true", help="print one JSON summary on stdout")
+    p.add_argument("--html", default=None, help="also export a meshcat replay HTML file")
+    p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    p.add_argument("--paper", action="store_true",
+                   help="the paper's literal setup (later phases at Nn = 20, no feedback terms)")
+    from aslb_coop.cli.walk_simulate import (
+        add_simulate_arguments,  # argparse only, no heavy imports
+    )
+
+    add_simulate_arguments(p)
+
+
+def parse_vref(text: str):
+    """'vx,vy,vz' -> array (3,); InputError if malformed or not finite."""
+    import numpy as np
+
+    from aslb_coop.errors import InputError
+
+    parts = [s.strip() for s in str(text).split(",")]
+    try:
+        v = np.array([float(s) for s in parts])
+    except ValueError:
+        msg = f"--vref must be 'vx,vy,vz' (three numbers in m/s), got '{text}'"
+        raise InputError(msg) from None
+    if v.shape != (3,) or not np.all(np.isfinite(v)):
+        raise InputError(f"--vref must be 'vx,vy,vz' (three finite numbers in m/s), got '{text}'")
+    return v
+
+
+def run(args: argparse.Namespace) -> int:
+    import json
+    import math
+    import sys
+    from pathlib import Path
+
+    from aslb_coop.errors import CoopError, InputError
+    from aslb_coop.walking.config import WalkConfig, check_vref
+    from coop_common.io import (
+        atomic_output_dir,
+        atomic_output_file,
+        check_output_dir,
+        check_output_file,
+    )
+
+    check_output_dir(args.out)
+    if args.html:
+        check_output_file(args.html)
+    vref = parse_vref(args.vref)
+    if args.steps < 1:
+        raise InputError(f"--steps must be >= 1, got {args.steps}")
+    if not (math.isfinite(args.mu) and args.mu > 0):
+        raise InputError(f"--mu must be a finite number > 0, got {args.mu}")
+    make = WalkConfig.paper if args.paper else WalkConfig
+    cfg = make(u_ref=cast("tuple[float, float, float]", tuple(float(x) for x in vref)),
+               mu=float(args.mu))
+    check_vref(cfg, vref)
+    from aslb_coop.cli.walk_simulate import check_simulate_arguments
+
+    check_simulate_arguments(args, cfg.dt)  # refuse bad simulation flags before planning
+    html_export: Callable[..., object] | None = None
+    if args.html:
+        try:
+            from aslb_coop.views.walk_view import export_walk_html as html_export
+        except ImportError:
+            raise CoopError("--html needs aslb_coop.views.walk_view (not available)") from None
+    from aslb_coop.walking.results import write_npz
+    from aslb_coop.walking.walk import walk
+
+    res = walk(cfg, steps=args.steps)
+    with atomic_output_dir(args.out) as tmp:
+        write_npz(res, tmp / "walk.npz")
+        if not args.no_plots and len(res.t):
+            from aslb_coop.walking.plots import write_plots
+
+            write_plots(res, tmp)
+    npz = Path(args.out) / "walk.npz"
+    from aslb_coop.cli.walk_simulate import simulate_walk
+
+    sim = simulate_walk(args, npz) if len(res.t) else {}  # {} without --simulate
+    if html_export is not None:
+        with atomic_output_file(args.html) as tmp_html:
+            html_export(npz, tmp_html)
+    if args.json:
+        def clean(o):
+            if isinstance(o, float) and not math.isfinite(o):
+                return None
+            if isinstance(o, dict):
+                return {k: clean(v) for k, v in o.items()}
+            if isinstance(o, list):
+                return [clean(v) for v in o]
+            return o
+
+        print(json.dumps(clean({**res.summary(), **sim})))
+    else:
+        s = res.summary()
+        print(f"{len(res.steps)} steps, mean u_B = {s['mean_body_velocity']} m/s, "
+              f"lateral drift {s['lateral_drift_m']:.3g} m -> {npz}")
+        if sim:
+            print(f"simulated ({args.control or 'ff+pd'}): fell={sim['fell']}, mean u_B = "
+                  f"{sim['simulated_mean_body_velocity']} m/s, "
+                  f"tracking rmse {sim['plan_tracking_rmse']:.3g} m/s")
+    if res.status != "complete":
+        print(f"aslb-coop walk: error: {res.message} (saved {len(res.steps)} steps to {npz})",
+              file=sys.stderr)
+        return 1
+    return 0

@@ -1,0 +1,183 @@
+"""Hook of ``aslb-coop walk --simulate [--control ff|ff+pd|ff+pd+att]``.
+
+Wired in aslb_coop/cli/walk.py.
+
+How to wire it (H3's command file)::
+
+    from aslb_coop.cli.walk_simulate import add_simulate_arguments, simulate_walk  # cheap import
+
+    def configure(p):
+        ...
+        add_simulate_arguments(p)
+
+    def run(args):
+        res = walk(cfg, steps=args.steps)
+        with atomic_output_dir(args.out) as tmp:
+            write_npz(res, tmp / "walk.npz")          # ... plots
+        npz = Path(args.out) / "walk.npz"
+        sim = simulate_walk(args, npz)    # {} without --simulate; adds sim_* keys to walk.npz
+        # then the --html export (so the replay shows plan and simulation side by side)
+        summary = res.summary()
+        summary.update(sim)               # the simulation keys join the --json object
+
+``simulate_walk`` rolls the plan out (``aslb_coop.simulate.rollout``), adds the ``sim_*``
+trajectories to the given walk.npz (atomically, plan keys untouched) and returns the keys to
+merge into the JSON summary: simulated_mean_body_velocity [vx, vy, vz], plan_tracking_rmse,
+max_foot_slip_m, fell, min_normal_force_n and ``simulation`` (every SimResult scalar).
+With ``--replan`` the loop is closed: every step is replanned from the simulated state
+(:mod:`aslb_coop.simulate.online`) instead of replaying the open-loop plan.
+Failures raise package exceptions (one-line CLI errors), never tracebacks.
+This module imports nothing heavy at import time.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+SUMMARY_KEYS = ("simulated_mean_body_velocity", "plan_tracking_rmse", "max_foot_slip_m", "fell",
+                "min_normal_force_n", "loop_closure_residual_max", "forward_speed_ratio",
+                "steps_completed")
+
+
+def add_simulate_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add --simulate, --control, --sim-dt, --kp, --kd to the ``walk`` parser."""
+    g = parser.add_argument_group("forward-dynamics simulation of the plan (issue 9)")
+    g.add_argument("--simulate", action="store_true",
+                   help="roll the plan out in constrained forward dynamics (Pinocchio)")
+    g.add_argument("--control", choices=("ff", "ff+pd", "ff+pd+att"), default=None,
+                   help="planned torques alone (ff), plus joint PD on the plan (default ff+pd), "
+                        "plus the stance-leg body-attitude servo and foot placement (ff+pd+att)")
+    g.add_argument("--sim-dt", type=float, default=1e-3, metavar="H",
+                   help="simulation time step [s], at most dt/10 (default 0.001)")
+    g.add_argument("--kp", type=float, default=None,
+                   help="PD stiffness for every active joint [N m/rad] (default 30)")
+    g.add_argument("--kd", type=float, default=None,
+                   help="PD damping for every active joint [N m s/rad] (default 1)")
+    g.add_argument("--att-kp", type=float, default=None, metavar="KP",
+                   help="ff+pd+att: attitude stiffness [1/s^2] (default 100)")
+    g.add_argument("--att-kd", type=float, default=None, metavar="KD",
+                   help="ff+pd+att: attitude damping [1/s] (default 20)")
+    g.add_argument("--foot-gain", type=float, default=None, metavar="S",
+                   help="ff+pd+att: Raibert foot-placement gain [s] (default 0.3; 0 = off)")
+    g.add_argument("--replan", action="store_true",
+                   help="with --simulate: close the loop, replanning every step from the "
+                        "simulated state (the sim_* arrays then belong to that closed loop)")
+
+
+def _write_sim_arrays(npz_path: Path, arrays: dict) -> None:
+    import numpy as np
+
+    from coop_common.io import atomic_output_file
+
+    with np.load(npz_path, allow_pickle=False) as z:
+        data = {k: z[k] for k in z.files if not k.startswith("sim_")}
+    data.update(arrays)
+    with atomic_output_file(npz_path) as tmp:
+        with open(tmp, "wb") as fh:
+            np.savez_compressed(fh, **data)
+
+
+def simulate_walk(args: argparse.Namespace, walk_result_or_npz_path, npz_path=None) -> dict:
+    """Run the rollout if ``args.simulate``; return the summary keys (``{}`` otherwise).
+
+    ``walk_result_or_npz_path``: path to walk.npz (its ``sim_*`` keys are then (re)written) or
+    an in-memory plan (mapping/result object; give ``npz_path`` to also write the arrays).
+    """
+    if not getattr(args, "simulate", False):
+        return {}
+    import numpy as np
+
+    from aslb_coop.errors import InputError
+    from aslb_coop.simulate.rollout import RolloutConfig, rollout
+
+    h = float(getattr(args, "sim_dt", 1e-3))
+    if not np.isfinite(h) or h <= 0:
+        raise InputError(f"--sim-dt must be > 0, got {h}")
+    for name in ("kp", "kd"):
+        val = getattr(args, name, None)
+        if val is not None and not (np.isfinite(val) and val >= 0):
+            raise InputError(f"--{name} must be finite and >= 0, got {val}")
+    src = walk_result_or_npz_path
+    if isinstance(src, str | Path):
+        npz_path = Path(src) if npz_path is None else npz_path
+    control = getattr(args, "control", None) or "ff+pd"
+    cfg = RolloutConfig(h=h, mu=getattr(args, "mu", None), kp=getattr(args, "kp", None),
+                        kd=getattr(args, "kd", None), attitude=_attitude_gains(args, control))
+    if getattr(args, "replan", False):
+        if control == "ff+pd+att":
+            raise InputError("--replan supports --control ff or ff+pd, not ff+pd+att")
+        res, stop = _online(src, control, cfg)
+    else:
+        res, stop = rollout(src, control, config=cfg), None
+    if npz_path is not None:
+        _write_sim_arrays(Path(npz_path), res.npz_arrays())
+    summary = res.summary()
+    out = {k: summary[k] for k in SUMMARY_KEYS}
+    out["simulation"] = summary
+    if stop is not None:
+        out["simulation"]["replanned"] = True
+        out["simulation"]["replan_stop"] = stop
+    return out
+
+
+def check_simulate_arguments(args: argparse.Namespace, plan_dt: float) -> None:
+    """Refuse bad simulation flags before any planning (InputError, one line)."""
+    import math
+
+    from aslb_coop.errors import InputError
+
+    if not getattr(args, "simulate", False):
+        given = [f"--{name.replace('_', '-')}" for name in
+                 ("control", "kp", "kd", "att_kp", "att_kd", "foot_gain", "replan")
+                 if getattr(args, name, None) not in (None, False)]
+        if given:
+            raise InputError(f"{', '.join(given)}: needs --simulate")
+        return
+    h = float(args.sim_dt)
+    if not (math.isfinite(h) and 0 < h <= plan_dt / 10 + 1e-12):
+        raise InputError(f"--sim-dt must be in (0, dt/10 = {plan_dt / 10:g} s], got {args.sim_dt}")
+    for flag in ("kp", "kd"):
+        val = getattr(args, flag, None)
+        if val is not None and not (math.isfinite(val) and val >= 0):
+            raise InputError(f"--{flag} must be a finite number >= 0, got {val}")
+    control = args.control or "ff+pd"
+    if getattr(args, "replan", False) and control == "ff+pd+att":
+        raise InputError("--replan supports --control ff or ff+pd, not ff+pd+att")
+    _attitude_gains(args, control)
+
+
+def _attitude_gains(args: argparse.Namespace, control: str):
+    """AttitudeGains from --att-kp/--att-kd/--foot-gain (InputError if not finite >= 0)."""
+    import math
+
+    from aslb_coop.errors import InputError
+    from aslb_coop.simulate.attitude import AttitudeGains
+
+    given = {"kp": getattr(args, "att_kp", None), "kd": getattr(args, "att_kd", None),
+             "foot_gain": getattr(args, "foot_gain", None)}
+    flag = {"kp": "--att-kp", "kd": "--att-kd", "foot_gain": "--foot-gain"}
+    for k, val in given.items():
+        if val is not None and not (math.isfinite(val) and val >= 0):
+            raise InputError(f"{flag[k]} must be finite and >= 0, got {val}")
+    if control != "ff+pd+att":
+        return None
+    return AttitudeGains(**{k: float(v) for k, v in given.items() if v is not None})
+
+
+def _online(src, control: str, cfg):
+    """Closed-loop replanning with the plan's own WalkConfig and number of steps."""
+    import numpy as np
+
+    from aslb_coop.simulate.online import online_rollout
+    from aslb_coop.simulate.plan import load_plan
+    from aslb_coop.walking.config import WalkConfig
+
+    if isinstance(src, str | Path):
+        with np.load(Path(src), allow_pickle=False) as z:
+            cfg_json = str(z["config_json"]) if "config_json" in z.files else None
+    else:
+        cfg_json = getattr(src, "config_json", None)
+    wc = WalkConfig.from_json(cfg_json) if cfg_json else WalkConfig()
+    steps = int(load_plan(src).phase_starts().size)
+    return online_rollout(wc, steps, control, cfg)

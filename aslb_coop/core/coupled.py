@@ -1,0 +1,257 @@
+"""Coupled forward dynamics of a split: all agents' eq. (28) + graph consensus as ONE QP.
+
+Gauss's principle of least constraint on the stacked agent accelerations ``x = col{a_i}``::
+
+    min_x  1/2 x^T H x + g^T x    H = diag{M_i}, g = col{h_i - tau_i}, h_i = C_i v_i + G_i - J^T f
+    s.t.   A x = b                 acceleration-level Laplacian consensus of eq. (26)
+
+For each link (parent node p, child node c, weight w) the consensus row block is
+``sqrt(w) (acc_p - acc_c) = 0`` with ``acc_p = J_p a_parent + dJ_p v_parent`` (LOCAL spatial
+acceleration of the parent-side node frame, drift from the relative motion) and ``acc_c = a_ff``
+(the child's free-flyer acceleration).  Velocity consensus holds by construction of the agent
+states (:meth:`CoopSplit.lumped_to_agents`); its residual is reported.
+
+KKT: ``H x + g + A^T y = 0``.  The interface wrench of a cut, ``W = sqrt(w) y`` (6-vector
+``[force N; torque N m]``), is the wrench the PARENT applies on the CHILD, expressed in the
+interface frame (LOCAL, at the cut joint's placement on the parent body); the parent receives
+``-W`` (action = minus reaction), i.e. eq. (28)'s ``J_A^T W_A`` terms with opposite signs.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+import scipy.sparse as sp
+
+from aslb_coop.core.split import CoopSplit
+from aslb_coop.errors import InputError, SolverError
+
+METHODS = ("proxqp_sparse", "proxqp_dense", "kkt_sparse", "kkt_dense")
+
+
+@dataclass
+class CoupledDynamics:
+    """Result of :func:`coupled_forward_dynamics`."""
+
+    a: np.ndarray  # lumped ddq [m/s^2, rad/s^2]
+    agent_accels: list[np.ndarray]  # per agent (free-flyer dofs first where present)
+    wrenches: list[np.ndarray]  # per cut (split.cuts order): parent-on-child, interface frame
+    solve_ms: float  # wall time of the solver call only [ms]
+    status: str
+    method: str
+    consensus_residual: float  # max |A x - b| (acceleration level)
+    velocity_residual: float  # max velocity-consensus mismatch at linked nodes [m/s, rad/s]
+
+
+def _support_dofs(model: pin.Model, joint: int) -> np.ndarray:
+    """Velocity indices of the joints supporting ``joint`` (root .. joint)."""
+    idx: list[int] = []
+    for j in model.supports[joint]:
+        jm = model.joints[j]
+        if j > 0:
+            idx.extend(range(jm.idx_v, jm.idx_v + jm.nv))
+    return np.array(idx, int)
+
+
+def _mass_pattern(model: pin.Model) -> tuple[np.ndarray, np.ndarray]:
+    """(rows, cols) of the structurally non-zero entries of M (ancestor-related dofs)."""
+    rows, cols = [], []
+    for j in range(1, model.njoints):
+        sup = _support_dofs(model, j)
+        jm = model.joints[j]
+        own = np.arange(jm.idx_v, jm.idx_v + jm.nv)
+        for r in own:
+            for c in sup:
+                rows.append(r)
+                cols.append(c)
+                if c not in own:
+                    rows.append(c)
+                    cols.append(r)
+    return np.array(rows, int), np.array(cols, int)
+
+
+class _Pattern:
+    """A fixed CSC sparsity pattern filled from a value vector in COO order."""
+
+    def __init__(self, rows: np.ndarray, cols: np.ndarray, shape: tuple[int, int]) -> None:
+        coo = sp.coo_matrix((np.arange(1, len(rows) + 1, dtype=float), (rows, cols)), shape=shape)
+        self.csc = coo.tocsc()
+        if self.csc.nnz != len(rows):
+            raise RuntimeError("duplicate entries in sparsity pattern")
+        self.perm = self.csc.data.astype(int) - 1
+
+    def fill(self, values: np.ndarray) -> sp.csc_matrix:
+        self.csc.data = np.ascontiguousarray(values[self.perm], dtype=float)
+        return self.csc
+
+
+class CoupledSolver:
+    """Build-then-solve: the QP structure of one split is built once, values updated per state."""
+
+    def __init__(self, split: CoopSplit, method: str = "proxqp_sparse", eps: float = 1e-12):
+        if method not in METHODS:
+            raise InputError(f"unknown coupled-dynamics method '{method}' (choose {METHODS})")
+        self.split, self.method, self.eps = split, method, eps
+        self.off = np.cumsum([0] + [a.nv for a in split.agents])
+        self.n = int(self.off[-1])
+        self.neq = 6 * len(split.cuts)
+        w = {(i, j): wt for i, j, wt in split.graph.links()}
+        self.scale = [np.sqrt(w[(min(c.parent_node, c.child_node), max(c.parent_node,
+                                                                         c.child_node))])
+                      for c in split.cuts]
+        hr, hc, self.h_src = [], [], []
+        for k, a in enumerate(split.agents):
+            r, c = _mass_pattern(a.model)
+            hr.append(r + self.off[k])
+            hc.append(c + self.off[k])
+            self.h_src.append((r, c))
+        self.H = _Pattern(np.concatenate(hr + [np.zeros(0, int)]),
+                          np.concatenate(hc + [np.zeros(0, int)]), (self.n, self.n))
+        ar, ac, self.a_cols = [], [], []
+        for k, cut in enumerate(split.cuts):
+            pa = split.agents[cut.parent_agent]
+            pj = pa.model.frames[cut.parent_frame].parentJoint
+            cols = _support_dofs(pa.model, pj)
+            self.a_cols.append(cols)
+            for i in range(6):
+                ar.extend([6 * k + i] * len(cols))
+                ac.extend(self.off[cut.parent_agent] + cols)
+            ar.extend(6 * k + np.arange(6))
+            ac.extend(self.off[cut.child_agent] + np.arange(6))
+        self.A = _Pattern(np.array(ar, int), np.array(ac, int), (self.neq, self.n))
+        self._qp = None
+        hc, ac = self.H.csc.tocoo(), self.A.csc.tocoo()  # csc data order
+        n = self.n
+        self.KKT = _Pattern(np.concatenate([hc.row, ac.row + n, ac.col]),
+                            np.concatenate([hc.col, ac.col, ac.row + n]),
+                            (n + self.neq, n + self.neq))
+
+    # ----------------------------------------------------------------- assembly
+    def assemble(self, q, v, tau, fext=None):
+        """Values of (H, g, A, b) at a lumped state; also the agent states."""
+        sp_ = self.split
+        q, v, tau = (np.asarray(x, dtype=float).ravel() for x in (q, v, tau))
+        for nm, x, n in (("q", q, sp_.lumped_nq), ("v", v, sp_.lumped_nv), ("tau", tau,
+                                                                              sp_.lumped_nv)):
+            if x.shape != (n,):
+                raise InputError(f"{nm} has size {x.size}, expected {n}")
+            if not np.all(np.isfinite(x)):
+                raise InputError(f"{nm} contains NaN or inf")
+        if fext is not None and len(fext) != sp_.model.njoints:
+            raise InputError(f"fext needs {sp_.model.njoints} forces (one per joint)")
+        states = sp_.lumped_to_agents(q, v)
+        taus = sp_.scatter_tangent(tau)
+        fexts = sp_.scatter_fext(fext)
+        hvals, g = [], np.zeros(self.n)
+        for k, (a, (qi, vi)) in enumerate(zip(sp_.agents, states, strict=True)):
+            m = a.mass_matrix(qi)
+            r, c = self.h_src[k]
+            hvals.append(m[r, c])
+            g[self.off[k]:self.off[k + 1]] = a.bias(qi, vi, None if fexts is None else
+                                                   fexts[k]) - taus[k]
+        avals, b = [], np.zeros(self.neq)
+        prepared: set[int] = set()
+        for k, cut in enumerate(sp_.cuts):
+            pa = sp_.agents[cut.parent_agent]
+            qp_, vp_ = states[cut.parent_agent]
+            if pa.nv == 0:  # node fixed in the world: no Jacobian, no drift
+                avals.append(np.zeros(0))
+                avals.append(-self.scale[k] * np.ones(6))
+                continue
+            if cut.parent_agent not in prepared:
+                pin.forwardKinematics(pa.model, pa.data, qp_, vp_, np.zeros(pa.nv))
+                pin.computeJointJacobians(pa.model, pa.data, qp_)
+                prepared.add(cut.parent_agent)
+            jac = pin.getFrameJacobian(pa.model, pa.data, cut.parent_frame, pin.LOCAL)
+            f = pa.model.frames[cut.parent_frame]
+            drift = f.placement.actInv(pa.data.a[f.parentJoint]).vector
+            s = self.scale[k]
+            avals.append((s * jac[:, self.a_cols[k]]).ravel())
+            avals.append(-s * np.ones(6))
+            b[6 * k:6 * k + 6] = -s * drift
+        hv = np.concatenate(hvals + [np.zeros(0)])
+        av = np.concatenate(avals + [np.zeros(0)])
+        return self.H.fill(hv), g, self.A.fill(av), b, states
+
+    # ----------------------------------------------------------------- solve
+    def _solve(self, H, g, A, b):
+        n, neq = self.n, self.neq
+        if n == 0:  # nothing moves (fixed base without joints)
+            return np.zeros(0), np.zeros(neq), "solved"
+        if self.method == "kkt_dense":
+            kkt = np.block([[H.toarray(), A.toarray().T], [A.toarray(), np.zeros((neq, neq))]])
+            sol = np.linalg.solve(kkt, np.concatenate([-g, b]))
+            return sol[:n], sol[n:], "solved"
+        if self.method == "kkt_sparse":
+            from scipy.sparse.linalg import splu
+
+            kkt = self.KKT.fill(np.concatenate([H.data, A.data, A.data]))
+            sol = splu(kkt).solve(np.concatenate([-g, b]))
+            return sol[:n], sol[n:], "solved"
+        import proxsuite
+
+        dense = self.method == "proxqp_dense"
+        Hm, Am = (H.toarray(), A.toarray()) if dense else (H, A)
+        if self._qp is None:
+            mod = proxsuite.proxqp.dense if dense else proxsuite.proxqp.sparse
+            qp = mod.QP(n, neq, 0)
+            qp.settings.eps_abs = self.eps
+            qp.settings.eps_rel = 0.0
+            qp.settings.verbose = False
+            qp.settings.max_iter = 1000
+            qp.init(Hm, g, Am, b, None, None, None)
+            self._qp = qp
+        else:
+            self._qp.update(H=Hm, g=g, A=Am, b=b)
+        self._qp.solve()
+        res = self._qp.results
+        status = str(res.info.status).split(".")[-1]
+        if res.info.status != proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED:
+            raise SolverError("coupled dynamics QP", status,
+                              f"{res.info.iter} iterations, eps_abs {self.eps:g}")
+        return np.array(res.x), np.array(res.y), status
+
+    def solve(self, q, v, tau, fext=None) -> CoupledDynamics:
+        """Coupled forward dynamics at lumped state (q, v) and lumped torque ``tau`` [N m]."""
+        H, g, A, b, states = self.assemble(q, v, tau, fext)
+        t0 = time.perf_counter()
+        x, y, status = self._solve(H, g, A, b)
+        ms = 1e3 * (time.perf_counter() - t0)
+        if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))):
+            raise SolverError("coupled dynamics QP", "nan", "non-finite solution")
+        accels = [x[self.off[k]:self.off[k + 1]].copy() for k in range(len(self.split.agents))]
+        wrenches = [self.scale[k] * y[6 * k:6 * k + 6] for k in range(len(self.split.cuts))]
+        cres = float(np.max(np.abs(A @ x - b))) if self.neq else 0.0
+        return CoupledDynamics(
+            a=self.split.gather_tangent(accels), agent_accels=accels, wrenches=wrenches,
+            solve_ms=ms, status=status, method=self.method, consensus_residual=cres,
+            velocity_residual=self.velocity_residual(states),
+        )
+
+    def velocity_residual(self, states) -> float:
+        """max |J_p v_parent - v_ff| over the cuts (velocity consensus)."""
+        worst = 0.0
+        for cut in self.split.cuts:
+            pa = self.split.agents[cut.parent_agent]
+            qp_, vp_ = states[cut.parent_agent]
+            vel = np.zeros(6)
+            if pa.nv > 0:
+                pin.forwardKinematics(pa.model, pa.data, qp_, vp_)
+                vel = pin.getFrameVelocity(pa.model, pa.data, cut.parent_frame, pin.LOCAL).vector
+            worst = max(worst, float(np.max(np.abs(vel - states[cut.child_agent][1][:6]))))
+        return worst
+
+
+def coupled_forward_dynamics(split: CoopSplit, q, v, tau, fext=None,
+                             method: str = "proxqp_sparse") -> CoupledDynamics:
+    """Lumped ddq, agent accelerations and interface wrenches from the cooperative QP.
+
+    The solver (and its sparsity structure) is cached on the split per method.
+    """
+    cache = split.__dict__.setdefault("_coupled_solvers", {})
+    if method not in cache:
+        cache[method] = CoupledSolver(split, method)
+    return cache[method].solve(q, v, tau, fext)

@@ -1,0 +1,217 @@
+"""Replay an ASLB walk (``walk.npz``, format ``aslb-walk/1``) as a self-contained page.
+
+Shows the robot (urdf/aslb.urdf, each agent of the paper's split in its colour: body, right
+leg, left leg), the base trail, the contact force of the stance foot as an arrow and the
+planned footholds as discs.  With simulated trajectories (keys ``sim_*``: at least
+``sim_q_tree``, optionally ``sim_t``, ``sim_contact_force``) a second robot replays the
+simulation beside the plan, offset by :data:`SIM_OFFSET_M` along world -y.
+
+Conventions: ``q_tree`` is Pinocchio's configuration of urdf/aslb.urdf (free flyer first, z-up
+world); ``contact_force`` [N] is expressed in F_B (the URDF base frame: x forward, y up,
+z lateral right), so the world force is ``R_WB f`` with ``R_WB`` from the base quaternion of
+``q_tree``.  Arrows start at the stance foot frame (``right_foot``/``left_foot``) placed from
+``q_tree`` and are drawn at :data:`FORCE_SCALE_M_PER_N` (at most ``MAX_ARROW_M`` long).
+``footholds`` are in the paper's inertial frame F_I (F_B at t = 0, aslb_coop.walking.results):
+world point = M_WB(0) * p with M_WB(0) the base placement of the first sample, its height set
+to the ground (the lower foot's at t = 0).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from aslb_coop.errors import InputError
+from coop_common.meshcat.markers import arrow, disc, line, record_arrow
+from coop_common.meshcat.npz_input import load_result
+
+WALK_FORMAT = "aslb-walk/1"
+WALK_KEYS = {"t": 1, "base_pose": 2, "q_tree": 2, "contact_leg": 1, "contact_force": 2,
+             "footholds": 2}
+SIM_OFFSET_M = 0.8
+MAX_ARROW_M = 0.3
+FORCE_SCALE_M_PER_N = 0.01
+FPS = 30
+FORCE_COLOUR = 0xF032E6  # magenta: far in hue from the agents (red, green, blue)
+SIM_FORCE_COLOUR = 0xFF7F0E
+FOOTHOLD_COLOUR = 0x222222
+TRAIL_COLOUR = 0x1F77B4
+
+
+def load_walk(path: str | Path) -> dict[str, np.ndarray]:
+    """The arrays of a walk result; InputError for anything else."""
+    z = load_result(path, WALK_FORMAT, WALK_KEYS)
+    K = z["t"].shape[0]
+    if K == 0:
+        raise InputError(f"cannot replay '{path}': the walk has no samples")
+    for key in ("base_pose", "q_tree", "contact_leg", "contact_force"):
+        if z[key].shape[0] != K:
+            raise InputError(f"cannot replay '{path}': '{key}' has {z[key].shape[0]} samples, "
+                             f"'t' has {K}")
+    if z["contact_force"].shape[1] != 3 or z["footholds"].shape[-1] != 3:
+        raise InputError(f"cannot replay '{path}': contact_force and footholds must be (., 3)")
+    if "sim_q_tree" in z and z["sim_q_tree"].ndim != 2:
+        raise InputError(f"cannot replay '{path}': 'sim_q_tree' must be (K, nq)")
+    return z
+
+
+def finite_prefix(z: dict[str, np.ndarray]) -> int:
+    """Number of leading simulated samples with finite ``sim_q_tree`` (and force, if any):
+    a diverged simulation is shown up to its last finite sample, and said so."""
+    Q = z["sim_q_tree"]
+    ok = np.all(np.isfinite(Q), axis=1)
+    F = z.get("sim_contact_force")
+    if F is not None and F.shape == (Q.shape[0], 3):
+        ok &= np.all(np.isfinite(F), axis=1)
+    bad = np.flatnonzero(~ok)
+    return int(bad[0]) if bad.size else int(Q.shape[0])
+
+
+def stance_legs(contact_leg: np.ndarray) -> list[str | None]:
+    """'right', 'left' or None per sample from names ('right'/'left'/'none') or numbers.
+
+    Numbers follow the paper's agents (2 = right, 3 = left) or 0 = right, 1 = left;
+    anything else (e.g. -1) means no stance foot.
+    """
+    out: list[str | None] = []
+    for v in np.asarray(contact_leg).tolist():
+        s = str(v).strip().lower()
+        if s.startswith("r") or s in ("0", "2"):
+            out.append("right")
+        elif s.startswith("l") or s in ("1", "3"):
+            out.append("left")
+        else:
+            out.append(None)
+    return out
+
+
+def world_force(q: np.ndarray, f_body: np.ndarray) -> np.ndarray:
+    """R_WB f [N] with R_WB from the free-flyer quaternion [qx, qy, qz, qw] = q[3:7]."""
+    import pinocchio as pin
+
+    R = pin.Quaternion(np.asarray(q[3:7], float)).normalized().toRotationMatrix()
+    return R @ np.asarray(f_body, float)
+
+
+def footholds_world(z: dict[str, np.ndarray], ground_z: float | None = None) -> np.ndarray:
+    """Footholds (S, 3) from F_I (= F_B at the first sample) to Pinocchio's world [m].
+
+    They are ground contacts, so their height is set to ``ground_z`` (default: what F_I gives);
+    this also covers planar plans whose F_I height component is 0.
+    """
+    import pinocchio as pin
+
+    q0 = z["q_tree"][0]
+    R0 = pin.Quaternion(np.asarray(q0[3:7], float)).normalized().toRotationMatrix()
+    w = z["footholds"].reshape(-1, 3) @ R0.T + q0[:3]
+    if ground_z is not None:
+        w[:, 2] = ground_z
+    return w
+
+
+def _force_scale(f: np.ndarray) -> float:
+    fmax = float(np.max(np.linalg.norm(f, axis=1))) if f.size else 0.0
+    return min(FORCE_SCALE_M_PER_N, MAX_ARROW_M / fmax) if fmax > 0 else FORCE_SCALE_M_PER_N
+
+
+def build_walk_scene(z: dict[str, np.ndarray], title: str = "ASLB walk", scene=None):
+    """A :class:`Scene` replaying the walk arrays ``z`` (see :func:`load_walk`)."""
+    import meshcat.animation as ma
+    import pinocchio as pin
+
+    from aslb_coop.core.split import split_model
+    from aslb_coop.robots.loading import load_robot
+    from aslb_coop.views.agents_view import agent_label, joint_owner
+    from coop_common.meshcat.robot_layer import RobotLayer, agent_colour, rgba, visual_geometry
+    from coop_common.meshcat.scene import LOOP_REPETITIONS, Scene, frame_scene
+
+    loaded = load_robot("aslb", fixed_base=False)
+    model = loaded.model
+    if z["q_tree"].shape[1] != model.nq:
+        raise InputError(f"walk q_tree has {z['q_tree'].shape[1]} coordinates, "
+                         f"urdf/aslb.urdf needs {model.nq}")
+    split = split_model(model)
+    owner = joint_owner(model, split)
+    scene = Scene.offline(title=title) if scene is None else scene
+    vis = scene.vis
+    runs: list[tuple[Any, ...]] = [("plan", z["t"], z["q_tree"], z["contact_force"],
+                                    z["contact_leg"], 0.0, FORCE_COLOUR)]
+    sim_note = ""
+    if "sim_q_tree" in z and z["sim_q_tree"].shape[1] == model.nq:
+        st = z.get("sim_t", z["t"])
+        n = finite_prefix(z)
+        if n == 0:
+            sim_note = "simulation not finite from its first sample: not shown"
+        elif n < st.shape[0]:
+            sim_note = f"simulation not finite after t = {float(st[n - 1]):.3f} s: shown to there"
+        if st.shape[0] == z["sim_q_tree"].shape[0] and n > 0:
+            F = z.get("sim_contact_force")
+            legs = z.get("sim_contact_leg", z["contact_leg"])
+            runs.append(("sim", st[:n], z["sim_q_tree"][:n], None if F is None else F[:n],
+                         legs[:n], -SIM_OFFSET_M, SIM_FORCE_COLOUR))
+    feet = {leg: model.getFrameId(f"{leg}_foot") for leg in ("right", "left")}
+    anim = ma.Animation(default_framerate=FPS)
+    data0 = model.createData()
+    pin.framesForwardKinematics(model, data0, z["q_tree"][0])
+    ground = min(data0.oMf[model.getFrameId(f"{leg}_foot")].translation[2]
+                 for leg in ("right", "left"))  # the lower foot at t = 0 stands on the ground
+    holds = footholds_world(z, ground)
+    pts = [holds]
+    dur = max(float(r[1][-1] - r[1][0]) for r in runs) if z["t"].size else 0.0
+    fps = min(FPS, 3000 / dur) if dur > 0 else FPS
+    n_frames = int(np.floor(dur * fps)) + 1
+    anim.default_framerate = fps
+    for name, t, Q, F, legs, dy, fcol in runs:
+        geom, _ = visual_geometry(model, loaded.path)
+        cols = [rgba(agent_colour(int(owner[o.parentJoint])), 1.0 if name == "plan" else 0.6)
+                for o in geom.geometryObjects]
+        layer = RobotLayer(vis, model, geom, name, cols)
+        T = np.eye(4)
+        T[1, 3] = dy
+        vis[name].set_transform(T)
+        base = Q[:, :3] + np.array([0.0, dy, 0.0])
+        line(vis, f"{name}_trail", base, TRAIL_COLOUR)
+        pts.append(base)
+        has_f = F is not None and F.shape == (Q.shape[0], 3)
+        if has_f:
+            arrow(vis, f"{name}_force", fcol, radius=0.012)
+            scale = _force_scale(F)
+            stance = stance_legs(legs) if len(legs) == Q.shape[0] else [None] * Q.shape[0]
+        # every run gets the same number of frames (the longest run's), holding its last
+        # sample: meshcat loops each clip on its own, so equal lengths keep them in step
+        idx = np.clip(np.searchsorted(t, t[0] + np.arange(n_frames) / fps), 0, len(t) - 1)
+        for i, k in enumerate(idx):
+            with anim.at_frame(vis, i) as frame:
+                layer.record(frame, Q[k])
+                if has_f:
+                    leg = stance[k]
+                    if leg is None:
+                        record_arrow(frame, f"{name}_force", np.zeros(3), np.zeros(3))
+                    else:
+                        foot = layer.data.oMf[feet[leg]].translation + np.array([0.0, dy, 0.0])
+                        record_arrow(frame, f"{name}_force", foot,
+                                     scale * world_force(Q[k], F[k]))
+    for s, p in enumerate(holds):
+        disc(vis, f"footholds/{s}", p, 0.03, FOOTHOLD_COLOUR)
+    allp = np.vstack(pts)
+    frame_scene(vis, allp.min(axis=0) - 0.2, allp.max(axis=0) + 0.2)
+    vis.set_animation(anim, play=True, repetitions=LOOP_REPETITIONS)
+    scene.legend = [(f"agent {k + 1}: {agent_label(model, a, k)}", agent_colour(k))
+                    for k, a in enumerate(split.agents)]
+    scene.legend += [("contact force (plan)", FORCE_COLOUR), ("base trail", TRAIL_COLOUR),
+                     ("planned footholds", FOOTHOLD_COLOUR)]
+    if len(runs) > 1:
+        scene.legend.append(("contact force (simulation)", SIM_FORCE_COLOUR))
+        scene.notes.append(f"simulation: translucent robot, {SIM_OFFSET_M} m to the right")
+    if sim_note:
+        scene.notes.append(sim_note)
+    scene.notes.append(f"{len(z['footholds'])} footholds, {dur:.2f} s")
+    return scene
+
+
+def export_walk_html(npz_path: str | Path, html_path: str | Path) -> Path:
+    """Write the walk replay of ``npz_path`` to ``html_path`` (one self-contained page)."""
+    z = load_walk(npz_path)
+    return build_walk_scene(z, title=f"ASLB walk: {Path(npz_path).name}").save_html(html_path)

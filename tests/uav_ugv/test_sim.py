@@ -1,0 +1,158 @@
+"""End-to-end docking: both paper scenarios, the approach constraint, solver-failure handling,
+the ``uav-ugv dock`` CLI (files, JSON, exit codes)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from tests.conftest import assert_one_line_error
+from uav_ugv import lmpc, nmpc
+from uav_ugv.faults import FaultConfig
+from uav_ugv.results import REQUIRED, read_npz
+from uav_ugv.scenarios import make_scenario
+from uav_ugv.sim import simulate
+
+
+def _check_docked(res):
+    s = res.summary()
+    assert s["docked"], s
+    ex, ey, ez = s["final_position_error"]
+    assert abs(ex) <= 0.02 and abs(ey) <= 0.02 and abs(ez) <= 0.01
+    assert s["min_clearance_m"] >= 0.0  # never below the platform surface
+    assert np.all(res.quad_input[:, 0] >= 0) and np.all(res.quad_input[:, 0] <= 12.0 + 1e-9)
+    assert np.all(np.isfinite(res.quad_input))
+    # touchdown: vertical speed relative to the platform bounded by v_td = 0.3 m/s near it
+    near = res.clearance < 0.05
+    assert np.all(res.quad_state[near, 5] <= lmpc.ApproachConstraint().v_td + 0.05)
+    return s
+
+
+def test_proximity_docks_lmpc_only():
+    res = simulate(make_scenario("proximity", duration=12.0))
+    s = _check_docked(res)
+    assert s["switch_time_s"] is None and np.all(res.mode == 1)
+    assert s["nmpc_solve_ms"]["count"] == 0
+
+
+def test_long_range_docks_with_switch():
+    res = simulate(make_scenario("long-range", duration=30.0))
+    s = _check_docked(res)
+    assert s["switch_time_s"] is not None and s["nmpc_solve_ms"]["count"] > 0
+    # one switch NMPC+LMPC -> LMPC, at e <= E_d = 2 m^2
+    k = int(np.argmax(res.mode == 1))
+    assert np.all(res.mode[:k] == 0) and np.all(res.mode[k:] == 1)
+    d = res.quad_state[k, :3] - res.dock_point[k]
+    assert d @ d <= 2.0 + 0.05
+
+
+def test_solver_failures_are_handled(monkeypatch):
+    orig_n, orig_l = nmpc.Nmpc.solve, lmpc.Lmpc.solve
+    calls = {"n": 0, "l": 0}
+
+    def bad_nmpc(self, x_c, x_ref):
+        calls["n"] += 1
+        sol = orig_n(self, x_c, x_ref)
+        if calls["n"] % 3 == 0:  # every third trigger fails
+            sol.ok, sol.status = False, "injected"
+        return sol
+
+    def bad_lmpc(self, *a, **k):
+        calls["l"] += 1
+        sol = orig_l(self, *a, **k)
+        if calls["l"] % 50 == 0:  # NaN solution now and then
+            sol.ok, sol.u = False, np.full(4, np.nan)
+        return sol
+
+    monkeypatch.setattr(nmpc.Nmpc, "solve", bad_nmpc)
+    monkeypatch.setattr(lmpc.Lmpc, "solve", bad_lmpc)
+    res = simulate(make_scenario("long-range", duration=8.0))
+    assert np.all(np.isfinite(res.quad_input))
+    assert res.solver_failures["nmpc"] >= 1 and res.solver_failures["lmpc"] >= 1
+    assert res.summary()["solver_failures"] == (res.solver_failures["nmpc"]
+                                                + res.solver_failures["lmpc"])
+
+
+def test_faults_recorded():
+    f = FaultConfig(delay_s=0.1, loss_prob=0.2, noise_sigma=0.0, wind_n=0.5, seed=3)
+    res = simulate(make_scenario("proximity", duration=3.0), faults=f)
+    s = res.summary()
+    assert s["faults"]["delay_s"] == 0.1 and s["faults"]["loss_prob"] == 0.2
+    assert s["faults"]["packets_lost"] > 0
+    assert np.all(np.isfinite(res.quad_input))
+
+
+def test_cli_writes_npz_pngs_and_json(uav_cli, tmp_path):
+    out = tmp_path / "run"
+    res = uav_cli("dock", "--scenario", "proximity", "--duration", "12", "--out", out,
+                  "--json", "--delay", "0.02", "--seed", "4")
+    assert res.returncode == 0, res.stderr
+    s = json.loads(res.stdout)
+    for key in ("docked", "dock_time_s", "switch_time_s", "final_position_error",
+                "min_clearance_m", "nmpc_solve_ms", "lmpc_solve_ms", "max_thrust_n",
+                "solver_failures", "faults"):
+        assert key in s
+    assert s["docked"] is True and s["faults"]["delay_s"] == 0.02 and s["faults"]["seed"] == 4
+    assert set(s["nmpc_solve_ms"]) >= {"median", "max", "total", "count"}
+    d = read_npz(out / "dock.npz")
+    assert set(REQUIRED) <= set(d)
+    k = d["t"].size
+    assert d["quad_state"].shape == (k, 12) and d["quad_input"].shape == (k, 4)
+    assert d["rover_state"].shape == (k, 5) and d["rover_input"].shape == (k, 2)
+    assert d["dock_point"].shape == (k, 3) and d["mode"].shape == (k,)
+    assert np.isnan(d["switch_time"]) and str(d["frame"]) == "NED z-down"
+    for png in ("states", "inputs", "trajectory", "position_error", "nmpc_time"):
+        assert (out / f"{png}.png").stat().st_size > 1000
+
+
+def test_cli_not_docked_exits_1(uav_cli):
+    res = uav_cli("dock", "--scenario", "long-range", "--duration", "1", "--json")
+    assert res.returncode == 1, res.stderr
+    assert json.loads(res.stdout)["docked"] is False
+
+
+@pytest.mark.parametrize("args,needle", [
+    (("--quad-start", "1,2"), "quad-start"),
+    (("--rover-start", "a,b,c"), "rover-start"),
+    (("--duration", "-3"), "duration"),
+    (("--scenario", "moon"), "scenario"),
+    (("--loss", "1.5"), "loss"),
+    (("--duration", "nan"), "duration"),
+])
+def test_cli_bad_flags_exit_2(uav_cli, tmp_path, args, needle):
+    res = uav_cli("dock", *args, "--out", tmp_path / "x")
+    assert_one_line_error(res, 2, needle)
+    assert not (tmp_path / "x").exists()
+
+
+def test_disturbance_observer_estimates_constant_force():
+    from uav_ugv import models
+    from uav_ugv.governor import DisturbanceObserver
+    from uav_ugv.params import QuadParams
+
+    qp = QuadParams.from_urdf()
+    obs = DisturbanceObserver(qp, 0.02)
+    force = np.array([0.4, -0.3, 0.2])
+    x = np.zeros(12)
+    x[2] = -1.0
+    u = np.array([qp.hover_thrust, 0.0, 0.001, 0.0])
+    for _ in range(300):
+        obs.update(x, u)
+        x = models.rk4(models.quad_dynamics, x, u, 0.02, qp, force)
+    np.testing.assert_allclose(obs.d, force, atol=1e-3)
+
+
+def test_hover_brake_is_finite_and_brakes():
+    from uav_ugv.governor import hover_brake
+    from uav_ugv.params import QuadParams
+
+    qp = QuadParams.from_urdf()
+    x = np.zeros(12)
+    x[3:6] = [2.0, -1.0, 1.5]  # moving, descending
+    u = hover_brake(x, qp)
+    assert np.all(np.isfinite(u)) and np.all(u >= qp.u_min()) and np.all(u <= qp.u_max())
+    assert u[0] > qp.hover_thrust  # more thrust to stop the descent
+    x[3:6] = np.nan
+    assert np.all(np.isfinite(hover_brake(x, qp)))

@@ -3,7 +3,8 @@
 The chain: a 2 kg base box, then ``n`` slender rods (1 kg, 0.2 m) joined by revolute joints
 whose axes cycle z, y, x (a genuinely 3-D chain). The lumped model has ``6 + n`` DoF; split into
 ``k`` consecutive segments (``numpy.array_split``) by
-:func:`aslb_coop.core.split.split_model` at the segment joints, agent ``a`` has ``6 + n_a`` DoF (its interface free flyer and its ``n_a`` joints).
+:func:`aslb_coop.core.split.split_model` at the segment joints, agent ``a`` has ``6 + n_a``
+DoF (its interface free flyer and its ``n_a`` joints).
 """
 
 from __future__ import annotations

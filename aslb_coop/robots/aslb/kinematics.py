@@ -1,7 +1,8 @@
 """ASLB leg kinematics: 5R closure, passive Jacobian, forward and inverse kinematics (Sec. 4.2).
 
 Frames and angles as in :mod:`aslb_coop.robots.aslb.params`.
-``theta_active = [theta0, theta1, theta3]`` [rad]; positions [m] in F_B.  The printed equations contain typos; the derivations used here:
+``theta_active = [theta0, theta1, theta3]`` [rad]; positions [m] in F_B.  The printed
+equations contain typos; the derivations used here:
 
 * eq. (2), both chains to v [F_S]:  r_v1 = a12 + a2 u(th1) + a3 u(th12),
   r_v2 = a14 + a4 u(th3) + a5 u(th34), with u(t) = [cos t, sin t, 0] (the paper repeats a2).

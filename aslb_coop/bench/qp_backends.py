@@ -1,6 +1,6 @@
 """Record the QPs a planner solves, and re-solve each with ProxSuite (dense, sparse) and OSQP.
 
-Problem form (that of :func:`aslb_coop.walking.qp.solve_qp`)::
+Problem form (that of :class:`coop_common.qp.QpProblem`)::
 
     min 1/2 x'Hx + g'x   s.t.   A x = b,   l <= C x <= u
 
@@ -23,6 +23,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from aslb_coop.bench.timing import time_calls
+from coop_common.qp import QpProblem, QpResult, QpSolver, recording
 
 _INF = 1e20
 
@@ -31,9 +32,9 @@ _INF = 1e20
 class RecordedQp:
     """One QP as the planner posed it, and what the planner's solver returned."""
 
-    name: str  # "<module>.<calling function>"
-    args: tuple
-    kwargs: dict[str, Any]
+    name: str  # the problem's name, "<module>.<function>"
+    problem: QpProblem
+    eps: float  # the planner's absolute tolerance
     x: np.ndarray
     status: str
     solve_ms: float
@@ -47,44 +48,28 @@ class QpRecorder:
 
 
 @contextmanager
-def record_qps(module_prefix: str = "aslb_coop.walking") -> Iterator[QpRecorder]:
-    """Wrap ``solve_qp`` wherever a loaded module under ``module_prefix`` imported it."""
-    from aslb_coop.walking import qp as wqp
-
-    original = wqp.solve_qp
+def record_qps() -> Iterator[QpRecorder]:
+    """Record every QP solved through :mod:`coop_common.qp` inside the block."""
     rec = QpRecorder()
 
-    def wrapper(*args, **kwargs):
-        res = original(*args, **kwargs)
-        f = sys._getframe(1)
-        mod = f.f_globals.get("__name__", "?").rsplit(".", 1)[-1]
-        rec.qps.append(RecordedQp(f"{mod}.{f.f_code.co_name}", args, dict(kwargs),
-                                  np.array(res.x, float), res.status, float(res.solve_ms)))
-        return res
+    def hook(solver: QpSolver, res: QpResult) -> None:
+        eps = solver.settings.eps_abs
+        rec.qps.append(RecordedQp(solver.problem.name, solver.problem,
+                                  1e-10 if eps is None else float(eps), np.array(res.x, float),
+                                  res.status, res.solve_ms))
 
-    patched: list[Any] = [m for name, m in list(sys.modules.items())
-               if name.startswith(module_prefix) and getattr(m, "solve_qp", None) is original]
-    for m in patched:
-        m.solve_qp = wrapper
-    try:
+    with recording(hook):
         yield rec
-    finally:
-        for m in patched:
-            m.solve_qp = original
 
 
 def unpack(q: RecordedQp) -> dict[str, Any]:
-    """(H, g, A, b, C, l, u, eps) of a recorded call, dense arrays or None."""
-    names = ("H", "g", "A", "b", "C", "l", "u")
-    vals = dict(zip(names, q.args, strict=False))
-    for k in names:
-        if k in q.kwargs:
-            vals[k] = q.kwargs[k]
-    out: dict[str, Any] = {k: vals.get(k) for k in names}
+    """(H, g, A, b, C, l, u, eps) of a recorded problem, dense arrays or None."""
+    p = q.problem
+    out: dict[str, Any] = {"H": p.H, "g": p.g, "A": p.A, "b": p.b, "C": p.C, "l": p.l, "u": p.u}
     for k in ("H", "A", "C"):
         if out[k] is not None and sp.issparse(out[k]):
             out[k] = out[k].toarray()
-    out["eps"] = q.kwargs.get("eps", 1e-10)
+    out["eps"] = q.eps
     return out
 
 
@@ -137,11 +122,11 @@ def osqp_solve(p: dict[str, Any], eps: float = 1e-8, max_iter: int = 200000,
 
 
 def proxsuite_solve(p: dict[str, Any], sparse: bool):
-    """Setup + solve with ProxSuite through the planner's own wrapper; returns (x, status)."""
-    from aslb_coop.walking.qp import solve_qp
+    """Setup + solve with ProxSuite through the planner's own settings; returns (x, status)."""
+    from aslb_coop.walking.qp import solve_walking_qp
 
-    r = solve_qp(p["H"], p["g"], p["A"], p["b"], p["C"], p["l"], p["u"], sparse=sparse,
-                 eps=p["eps"])
+    r = solve_walking_qp(QpProblem(p["H"], p["g"], p["A"], p["b"], p["C"], p["l"], p["u"]),
+                         sparse=sparse, eps=p["eps"])
     return r.x, r.status
 
 

@@ -84,7 +84,7 @@ def run(cfg) -> dict[str, Any]:
         for i in sorted(set(idx)):
             if time.perf_counter() - t_start > budget_s:
                 break
-            n = int(np.asarray(pick[i].args[1]).size)
+            n = pick[i].problem.n
             if cfg.quick and n > 500:
                 break  # --quick: large QPs keep their planner timings only
             repeats = 1 if n > 500 else (3 if cfg.quick else 7)

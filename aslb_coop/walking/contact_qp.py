@@ -24,7 +24,8 @@ import numpy as np
 
 from aslb_coop.walking.config import WalkConfig
 from aslb_coop.walking.lipm import propagators, rollout
-from aslb_coop.walking.qp import QpResult, solve_qp, violation
+from aslb_coop.walking.qp import solve_walking_qp, violation
+from coop_common.qp import QpProblem, QpResult
 
 FEAS_TOL = 1e-7  # [m, m/s] constraint tolerance to call a contact QP feasible
 
@@ -128,8 +129,9 @@ def binding_family(prob: ContactProblem, x: np.ndarray) -> str:
 
 def solve_contact(prob: ContactProblem, cfg: WalkConfig) -> tuple[QpResult, bool, float]:
     """Solve one contact QP; return (result, feasible, cost per sample)."""
-    res = solve_qp(prob.H, prob.g, prob.A, prob.b, prob.C, prob.lo, prob.hi, max_iter=300,
-                   max_iter_in=50)
+    res = solve_walking_qp(QpProblem(prob.H, prob.g, prob.A, prob.b, prob.C, prob.lo, prob.hi,
+                                     name="contact_qp.solve_contact"),
+                           max_iter=300, max_iter_in=50)
     x = res.x
     ok = bool(np.all(np.isfinite(x)))
     if ok:

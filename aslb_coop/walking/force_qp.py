@@ -29,8 +29,9 @@ from typing import Any, cast
 import numpy as np
 import scipy.sparse as sp
 
-from aslb_coop.walking.qp import QpResult, solve_qp
+from aslb_coop.walking.qp import solve_walking_qp
 from aslb_coop.walking.sparse_rows import RowBuilder
+from coop_common.qp import QpProblem, QpResult
 
 NV = (6, 9, 9)
 OFF = (0, 6, 15)
@@ -285,8 +286,8 @@ def dynamics_residual(p: ForceProblem, x, F, W, tau) -> np.ndarray:
 def solve_force(p: ForceProblem) -> ForceSolution:
     """Assemble and solve the sparse force QP; report residuals and the binding family."""
     H, g, A, b, C, lo, hi, eq, ineq, lay, nom = assemble(p)
-    res = solve_qp(H, g, A, b, C, lo, hi, sparse=True, eps=1e-10, max_iter=1000,
-                   max_iter_in=100)
+    res = solve_walking_qp(QpProblem(H, g, A, b, C, lo, hi, name="force_qp.solve_force"),
+                           sparse=True, eps=1e-10, max_iter=1000, max_iter_in=100)
     full = nom + res.x
     x, F, W = unpack(lay, full)
     tau = recover_torques(p, x, F, W) if np.all(np.isfinite(full)) else np.full((p.N, 6), np.nan)

@@ -21,7 +21,8 @@ from math import comb
 import numpy as np
 
 from aslb_coop.walking.config import WalkConfig
-from aslb_coop.walking.qp import QpResult, solve_qp, violation
+from aslb_coop.walking.qp import solve_walking_qp, violation
+from coop_common.qp import QpProblem, QpResult
 
 
 def bernstein(nb: int, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -106,7 +107,8 @@ def plan_swing(cfg: WalkConfig, start: np.ndarray, goal: np.ndarray, swing_leg: 
         hi = np.tile(hi_box, n - 1) - off
     else:
         C, lo, hi = None, None, None
-    res = solve_qp(H, g, None, None, C, lo, hi, max_iter=500, max_iter_in=50)
+    res = solve_walking_qp(QpProblem(H, g, None, None, C, lo, hi, name="swing_qp.plan_swing"),
+                           max_iter=500, max_iter_in=50)
     vb = res.x
     pos = jbc @ cb + jbv @ vb
     vel = (djc @ cb + djv @ vb) / T

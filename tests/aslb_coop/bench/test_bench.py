@@ -177,14 +177,15 @@ def test_cli_bench_bad_input(aslb_cli, tmp_path):
 def test_qp_backends_agree_on_a_closed_form_qp():
     """min 1/2 |x - e1|^2 s.t. sum x = 1, x <= 0.6: x = [0.6, 0.2, 0.2] for every backend."""
     from aslb_coop.bench.qp_backends import BACKENDS, RecordedQp, compare
-    from aslb_coop.walking.qp import solve_qp
+    from aslb_coop.walking.qp import solve_walking_qp
+    from coop_common.qp import QpProblem
 
-    args = (np.eye(3), -np.array([1.0, 0.0, 0.0]), np.ones((1, 3)), np.ones(1), np.eye(3),
-            np.full(3, -np.inf), np.full(3, 0.6))
-    r = solve_qp(*args)
+    prob = QpProblem(np.eye(3), -np.array([1.0, 0.0, 0.0]), np.ones((1, 3)), np.ones(1),
+                     np.eye(3), np.full(3, -np.inf), np.full(3, 0.6), name="test.closed_form")
+    r = solve_walking_qp(prob)
     expected = np.array([0.6, 0.2, 0.2])
     np.testing.assert_allclose(r.x, expected, atol=1e-8)
-    c = compare(RecordedQp("test.closed_form", args, {}, r.x, r.status, r.solve_ms), repeats=2)
+    c = compare(RecordedQp(prob.name, prob, 1e-10, r.x, r.status, r.solve_ms), repeats=2)
     assert (c["n"], c["n_eq"], c["n_in"]) == (3, 1, 3)
     for b in BACKENDS:
         assert c[b]["us"] > 0 and c[b]["max_dx"] < 1e-4 and c[b]["violation"] < 1e-4, b
@@ -194,12 +195,13 @@ def test_record_qps_sees_the_planner():
     from aslb_coop.bench.qp_backends import record_qps
     from aslb_coop.walking import contact_qp
     from aslb_coop.walking.config import WalkConfig
-    from aslb_coop.walking.qp import solve_qp
-
     cfg = WalkConfig()
+    args = (cfg, np.array([0.01, 0.063, 0.1, 0.0]), 2, np.array([0.1, 0.0]))
     with record_qps() as rec:
-        contact_qp.plan_contact(cfg, np.array([0.01, 0.063, 0.1, 0.0]), 2, np.array([0.1, 0.0]))
-    assert contact_qp.solve_qp is solve_qp  # restored
+        contact_qp.plan_contact(*args)
+    n = len(rec.qps)
+    contact_qp.plan_contact(*args)
+    assert len(rec.qps) == n  # nothing recorded outside the block
     assert len(rec.qps) == cfg.Nn - cfg.Nn_min + 1  # one QP per horizon of the Nn search
     assert {q.name for q in rec.qps} == {"contact_qp.solve_contact"}
 

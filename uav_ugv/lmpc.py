@@ -19,9 +19,9 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
-import proxsuite
 import scipy.linalg
 
+from coop_common.qp import QpProblem, QpSettings, QpSolver
 from uav_ugv.models import NUQ, NXQ, quad_linearization
 from uav_ugv.params import QuadParams
 from uav_ugv.priority import state_error_weight
@@ -156,7 +156,10 @@ class Lmpc:
         self.rbar = self.cfg.r * np.kron(np.diag(counts), np.eye(NUQ))
         self.u_min, self.u_max = qp.u_min(), qp.u_max()
         self._make_coefs()
-        self._qp: dict[int, proxsuite.proxqp.dense.QP] = {}  # warm-started, by row count
+        self._qp: dict[int, QpSolver] = {}  # warm-started, by row count
+        # default eps_primal_inf 1e-4 misreports feasible QPs
+        self._settings = QpSettings(eps_abs=self.cfg.eps_abs, eps_primal_inf=1e-9,
+                                    eps_dual_inf=1e-9)
         self.retries = 0  # cold re-solves after a failed warm-started solve
 
     def solve(self, x_c: np.ndarray, u_c: np.ndarray, x_ref: np.ndarray,
@@ -192,35 +195,20 @@ class Lmpc:
         ub = np.concatenate([np.tile(self.u_max - u_c, mu), [1e3]])
         n_in = rows.shape[0]
         qpsol = self._qp.get(n_in)
-        args = (hq, gq, None, None, rows if n_in else None, lo if n_in else None,
-                hi if n_in else None, lb, ub)
+        problem = QpProblem(hq, gq, C=rows if n_in else None, l=lo, u=hi, lb=lb, ub=ub,
+                            name="lmpc")
         if qpsol is None:
-            qpsol = proxsuite.proxqp.dense.QP(nv + 1, 0, n_in, True)
-            qpsol.settings.eps_abs = cfg.eps_abs
-            qpsol.settings.eps_primal_inf = 1e-9  # default 1e-4 misreports feasible QPs
-            qpsol.settings.eps_dual_inf = 1e-9
-            qpsol.settings.verbose = False
-            qpsol.init(*args, compute_preconditioner=False)
-            qpsol.solve()  # a previous result must exist before warm starting from it (segfault)
-            qpsol.settings.initial_guess = (
-                proxsuite.proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT)
+            qpsol = QpSolver(problem, "dense", self._settings, compute_preconditioner=False)
+            qpsol.warm_start()  # from the second solve on
             self._qp[n_in] = qpsol
         else:
-            qpsol.update(*args, update_preconditioner=False)
-            qpsol.solve()
-        z = np.asarray(qpsol.results.x)
-        status = str(qpsol.results.info.status).split(".")[-1]
+            qpsol.update(problem, update_preconditioner=False)
+        res = qpsol.solve()
+        z, status = res.x, res.status
         ok = bool(np.all(np.isfinite(z))) and "SOLVED" in status.upper()
         if not ok:  # ProxQP's infeasibility test misfires on some warm starts: retry cold
-            cold = proxsuite.proxqp.dense.QP(nv + 1, 0, n_in, True)
-            cold.settings.eps_abs = cfg.eps_abs
-            cold.settings.eps_primal_inf = 1e-9
-            cold.settings.eps_dual_inf = 1e-9
-            cold.settings.verbose = False
-            cold.init(*args, compute_preconditioner=True)
-            cold.solve()
-            z = np.asarray(cold.results.x)
-            status = str(cold.results.info.status).split(".")[-1]
+            res = QpSolver(problem, "dense", self._settings, compute_preconditioner=True).solve()
+            z, status = res.x, res.status
             ok = bool(np.all(np.isfinite(z))) and "SOLVED" in status.upper()
             self.retries += 1
         if not ok:

@@ -24,6 +24,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
+from coop_common.qp import QpProblem, QpSettings, QpSolver
 from uav_ugv.models import NUQ, NXQ, quad_casadi
 from uav_ugv.params import QuadParams
 from uav_ugv.priority import state_error_weight
@@ -217,13 +218,11 @@ class Nmpc:
         self._h_ub = np.tile(self.ubz[bounded], m)
         self._u_lb = np.tile(qp.u_min(), mu)
         self._u_ub = np.tile(qp.u_max(), mu)
-        self._gn_qp = None
+        self._gn_qp: QpSolver | None = None
 
     def _gauss_newton(self, z: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, bool, str]:
         """Condensed Gauss-Newton SQP on U (Mu x 4): QP min |r + J dU|^2 + reg |dU|^2 subject to
         the linearised state bounds and the input box, solved by ProxSuite (warm-started)."""
-        import proxsuite
-
         m = self.cfg.horizon
         uv = z[NXQ * m:].copy()
         nu = uv.size
@@ -236,23 +235,16 @@ class Nmpc:
             lo = np.maximum(self._h_lb - h, -1e20)
             hi = np.minimum(self._h_ub - h, 1e20)
             lb, ub = self._u_lb - uv, self._u_ub - uv
-            qp = self._gn_qp
-            if qp is None:
-                qp = proxsuite.proxqp.dense.QP(nu, 0, h.size, True)
-                qp.settings.eps_abs = 1e-6
-                qp.settings.eps_primal_inf = 1e-9  # default 1e-4 misreports feasible QPs
-                qp.settings.eps_dual_inf = 1e-9
-                qp.settings.verbose = False
-                qp.init(hq, gq, None, None, jh, lo, hi, lb, ub)
-                qp.solve()
-                qp.settings.initial_guess = (
-                    proxsuite.proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT)
-                self._gn_qp = qp
+            problem = QpProblem(hq, gq, C=jh, l=lo, u=hi, lb=lb, ub=ub, name="nmpc gauss-newton")
+            if self._gn_qp is None:
+                # default eps_primal_inf 1e-4 misreports feasible QPs
+                settings = QpSettings(eps_abs=1e-6, eps_primal_inf=1e-9, eps_dual_inf=1e-9)
+                self._gn_qp = QpSolver(problem, "dense", settings)
+                self._gn_qp.warm_start()  # from the second solve on
             else:
-                qp.update(hq, gq, None, None, jh, lo, hi, lb, ub)
-                qp.solve()
-            du = np.asarray(qp.results.x)
-            status = str(qp.results.info.status).split(".")[-1]
+                self._gn_qp.update(problem)
+            res = self._gn_qp.solve()
+            du, status = res.x, res.status
             if not np.all(np.isfinite(du)) or "SOLVED" not in status.upper():
                 return z, False, f"gn qp {status} at iteration {it}"
             uv = uv + du

@@ -28,6 +28,7 @@ import scipy.sparse as sp
 
 from aslb_coop.core.split import CoopSplit
 from aslb_coop.errors import InputError, SolverError
+from coop_common.qp import QpProblem, QpSettings, QpSolver
 
 METHODS = ("proxqp_sparse", "proxqp_dense", "kkt_sparse", "kkt_dense")
 
@@ -122,7 +123,7 @@ class CoupledSolver:
             ar.extend(6 * k + np.arange(6))
             ac.extend(self.off[cut.child_agent] + np.arange(6))
         self.A = _Pattern(np.array(ar, int), np.array(ac, int), (self.neq, self.n))
-        self._qp = None
+        self._qp: QpSolver | None = None
         hc, ac = self.H.csc.tocoo(), self.A.csc.tocoo()  # csc data order
         n = self.n
         self.KKT = _Pattern(np.concatenate([hc.row, ac.row + n, ac.col]),
@@ -191,28 +192,18 @@ class CoupledSolver:
             kkt = self.KKT.fill(np.concatenate([H.data, A.data, A.data]))
             sol = splu(kkt).solve(np.concatenate([-g, b]))
             return sol[:n], sol[n:], "solved"
-        import proxsuite
-
-        dense = self.method == "proxqp_dense"
-        Hm, Am = (H.toarray(), A.toarray()) if dense else (H, A)
+        problem = QpProblem(H, g, A, b, name="coupled dynamics QP")
         if self._qp is None:
-            mod = proxsuite.proxqp.dense if dense else proxsuite.proxqp.sparse
-            qp = mod.QP(n, neq, 0)
-            qp.settings.eps_abs = self.eps
-            qp.settings.eps_rel = 0.0
-            qp.settings.verbose = False
-            qp.settings.max_iter = 1000
-            qp.init(Hm, g, Am, b, None, None, None)
-            self._qp = qp
+            backend = "dense" if self.method == "proxqp_dense" else "sparse"
+            self._qp = QpSolver(problem, backend,
+                                QpSettings(eps_abs=self.eps, eps_rel=0.0, max_iter=1000))
         else:
-            self._qp.update(H=Hm, g=g, A=Am, b=b)
-        self._qp.solve()
-        res = self._qp.results
-        status = str(res.info.status).split(".")[-1]
-        if res.info.status != proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED:
-            raise SolverError("coupled dynamics QP", status,
-                              f"{res.info.iter} iterations, eps_abs {self.eps:g}")
-        return np.array(res.x), np.array(res.y), status
+            self._qp.update(problem)
+        res = self._qp.solve()
+        if not res.ok:
+            raise SolverError("coupled dynamics QP", res.status,
+                              f"{res.iterations} iterations, eps_abs {self.eps:g}")
+        return res.x, res.y, res.status
 
     def solve(self, q, v, tau, fext=None) -> CoupledDynamics:
         """Coupled forward dynamics at lumped state (q, v) and lumped torque ``tau`` [N m]."""

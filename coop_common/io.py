@@ -8,7 +8,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
-from aslb_coop.errors import InputError
+from coop_common.errors import InputError
 
 
 def check_output_dir(out: str | Path, flag: str = "--out") -> Path:

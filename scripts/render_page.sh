@@ -9,4 +9,4 @@ if [ "$#" -lt 2 ]; then
 fi
 PAGE=$(realpath "$1"); OUT=$(realpath -m "$2")
 cd "$(dirname "$0")/.." >/dev/null
-exec python -m aslb_coop.viz.browser "$PAGE" "$OUT" --time-ms "${3:-3000}" --size "${4:-800,600}"
+exec python -m coop_common.meshcat.browser "$PAGE" "$OUT" --time-ms "${3:-3000}" --size "${4:-800,600}"

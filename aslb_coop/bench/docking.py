@@ -109,14 +109,14 @@ def from_theirs(raw: dict[str, Any]) -> list[dict[str, Any]]:
 
 def table(sec: dict[str, Any]) -> list[str]:
     """Text table of the docking section."""
-    from aslb_coop.bench.report import _table
+    from aslb_coop.bench.report import text_table
 
     keys = ("scenario", "solver", "docked", "switch_time_s", "nmpc_count", "nmpc_median_ms",
             "nmpc_max_ms", "nmpc_total_s", "lmpc_count", "lmpc_median_ms", "lmpc_max_ms")
     rows = [[s.get(k) for k in keys] for s in sec["scenarios"] if "unavailable" not in s]
     out = ["docking MPC solve time (paper: NMPC 50-100 ms per trigger, 13.91 s total, MATLAB)"]
     if rows:
-        out += _table(["scenario", "nlp solver", "docked", "switch s", "nmpc n", "nmpc med ms",
+        out += text_table(["scenario", "nlp solver", "docked", "switch s", "nmpc n", "nmpc med ms",
                        "nmpc max ms", "nmpc total s", "lmpc n", "lmpc med ms", "lmpc max ms"],
                       rows)
     for s in sec["scenarios"]:

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 from typing import Any
 
-from aslb_coop.bench.report import _f, coupled_rows, kkt_rows
+from aslb_coop.bench.report import coupled_rows, fmt, kkt_rows
 
 
 def _md(header: list[str], rows: list[list[Any]]) -> list[str]:
     out = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
-    out += ["| " + " | ".join(_f(c) for c in r) + " |" for r in rows]
+    out += ["| " + " | ".join(fmt(c) for c in r) + " |" for r in rows]
     return out + [""]
 
 

@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import Any
 
 
-def _f(x: Any, nd: int = 2) -> str:
+def fmt(x: Any, nd: int = 2) -> str:
     if x is None:
         return "-"
     if isinstance(x, float):
@@ -18,8 +18,8 @@ def _f(x: Any, nd: int = 2) -> str:
     return str(x)
 
 
-def _table(header: list[str], rows: list[list[Any]]) -> list[str]:
-    cells = [header] + [[_f(c) for c in r] for r in rows]
+def text_table(header: list[str], rows: list[list[Any]]) -> list[str]:
+    cells = [header] + [[fmt(c) for c in r] for r in rows]
     w = [max(len(r[i]) for r in cells) for i in range(len(header))]
     line = lambda r: "  ".join(c.rjust(w[i]) if i else c.ljust(w[i]) for i, c in enumerate(r))  # noqa: E731
     return [line(header), "  ".join("-" * x for x in w)] + [line(r) for r in cells[1:]]
@@ -34,8 +34,8 @@ def text_report(res: dict[str, Any]) -> str:
     m = res.get("machine", {})
     ov = res.get("overhead", {})
     out = [f"machine: {m.get('cpu_model')} ({m.get('nproc')} cores), load {m.get('loadavg')}",
-           f"python call overhead {_f(ov.get('python_call_us'), 3)} us; pinocchio dispatch "
-           "(empty model) " + ", ".join(f"{k} {_f(v, 3)}" for k, v in ov.get("dispatch_us",
+           f"python call overhead {fmt(ov.get('python_call_us'), 3)} us; pinocchio dispatch "
+           "(empty model) " + ", ".join(f"{k} {fmt(v, 3)}" for k, v in ov.get("dispatch_us",
                                                                               {}).items()) + " us",
            ""]
     if "robots" in res:
@@ -54,7 +54,7 @@ def text_report(res: dict[str, Any]) -> str:
                      r.get("lumped_instructions"), r.get("agents_max_instructions"),
                      r.get("agents_sum_instructions")])
     if rows:
-        out += _table(["robot", "nv", "agents nv", "lumped", "agt sum", "agt max", "net lumped",
+        out += text_table(["robot", "nv", "agents nv", "lumped", "agt sum", "agt max", "net lumped",
                        "net max", "h lumped", "h max", "instr lumped", "instr max", "instr sum"],
                       rows)
     ch = res.get("chain", {})
@@ -63,7 +63,7 @@ def text_report(res: dict[str, Any]) -> str:
         out += _unavail("chain", ch)
     elif ch:
         out.append("serial chain of n links in k agents (floating base; nv = 6 + n) [us]")
-        out += _table(["n", "k", "nv", "lumped", "agt sum", "agt max", "instr lumped",
+        out += text_table(["n", "k", "nv", "lumped", "agt sum", "agt max", "instr lumped",
                        "instr max", "instr sum"],
                       [[p["n"], p["k"], p["lumped_nv"], p["lumped_us"], p["agents_sum_us"],
                         p["agents_max_us"], p["lumped_instructions"],
@@ -81,7 +81,7 @@ def text_report(res: dict[str, Any]) -> str:
         else:
             out += sec.get("table", [f"{key}: {json.dumps(sec)[:300]}"])
     out.append("")
-    out.append(f"total {_f(res.get('elapsed_s'), 1)} s")
+    out.append(f"total {fmt(res.get('elapsed_s'), 1)} s")
     return "\n".join(out)
 
 
@@ -112,11 +112,11 @@ def _coupled_lines(sec: dict[str, Any]) -> list[str]:
             out += _unavail(f"  {name}", r)
     rows = coupled_rows(sec)
     if rows:
-        out += _table(["robot", "nv", "aba", "method", "total", "solve", "max err"], rows)
+        out += text_table(["robot", "nv", "aba", "method", "total", "solve", "max err"], rows)
     kk = kkt_rows(sec)
     if kk:
         out += ["", "KKT linear algebra only, one state [us]"]
-        out += _table(["robot", "size", "nnz", "sp.bmat", "splu+solve", "spsolve",
+        out += text_table(["robot", "size", "nnz", "sp.bmat", "splu+solve", "spsolve",
                        "dense solve"], kk)
     return out
 

@@ -135,11 +135,12 @@ def _max(xs) -> float | None:
 
 def table(sec: dict[str, Any]) -> list[str]:
     """Text table of the walking section."""
-    from aslb_coop.bench.report import _f, _table
+    from aslb_coop.bench.report import fmt, text_table
 
     out = [f"ASLB walking: {sec['steps']} steps, {sec['qp_calls']} QPs; whole step (plan_step) "
-           f"median {_f(sec['step_ms_median'])} ms, max {_f(sec['step_ms_max'])} ms "
-           f"(target < {sec['sample_period_ms']:.0f} ms); walk total {_f(sec['walk_total_ms'])} ms",
+           f"median {fmt(sec['step_ms_median'])} ms, max {fmt(sec['step_ms_max'])} ms "
+           f"(target < {sec['sample_period_ms']:.0f} ms); "
+           f"walk total {fmt(sec['walk_total_ms'])} ms",
            "per QP type: planner's ProxSuite solve [ms]; re-solve of the same problems "
            "(setup + solve) [us], max |x - x_planner|"]
     if sec.get("walk_failure"):
@@ -156,7 +157,7 @@ def table(sec: dict[str, Any]) -> list[str]:
                      e["osqp"]["us_median"], _e(e["osqp"]["max_dx"]),
                      e["osqp_1e-5"]["us_median"], _e(e["osqp_1e-5"]["max_dx"]),
                      ",".join(e["osqp"]["statuses"])])
-    out += _table(["QP", "calls", "solved", "n/eq/in", "med ms", "max ms", "dense us",
+    out += text_table(["QP", "calls", "solved", "n/eq/in", "med ms", "max ms", "dense us",
                    "sparse us", "osqp us", "osqp dx", "osqp5 us", "osqp5 dx", "osqp status"],
                   rows)
     return out

@@ -89,6 +89,7 @@ def simulate_walk(args: argparse.Namespace, walk_result_or_npz_path, npz_path=No
     import numpy as np
 
     from aslb_coop.errors import InputError
+    from aslb_coop.simulate.online import replan_plan
     from aslb_coop.simulate.rollout import RolloutConfig, rollout
 
     h = float(getattr(args, "sim_dt", 1e-3))
@@ -107,7 +108,7 @@ def simulate_walk(args: argparse.Namespace, walk_result_or_npz_path, npz_path=No
     if getattr(args, "replan", False):
         if control == "ff+pd+att":
             raise InputError("--replan supports --control ff or ff+pd, not ff+pd+att")
-        res, stop = _online(src, control, cfg)
+        res, stop = replan_plan(src, control, cfg)
     else:
         res, stop = rollout(src, control, config=cfg), None
     if npz_path is not None:
@@ -163,21 +164,3 @@ def _attitude_gains(args: argparse.Namespace, control: str):
     if control != "ff+pd+att":
         return None
     return AttitudeGains(**{k: float(v) for k, v in given.items() if v is not None})
-
-
-def _online(src, control: str, cfg):
-    """Closed-loop replanning with the plan's own WalkConfig and number of steps."""
-    import numpy as np
-
-    from aslb_coop.simulate.online import online_rollout
-    from aslb_coop.simulate.plan import load_plan
-    from aslb_coop.walking.config import WalkConfig
-
-    if isinstance(src, str | Path):
-        with np.load(Path(src), allow_pickle=False) as z:
-            cfg_json = str(z["config_json"]) if "config_json" in z.files else None
-    else:
-        cfg_json = getattr(src, "config_json", None)
-    wc = WalkConfig.from_json(cfg_json) if cfg_json else WalkConfig()
-    steps = int(load_plan(src).phase_starts().size)
-    return online_rollout(wc, steps, control, cfg)

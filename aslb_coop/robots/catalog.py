@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-import sysconfig
 from dataclasses import dataclass
 from pathlib import Path
 
 from aslb_coop.errors import RobotNotFoundError
+from coop_common.packages import erd_root
 
 REPO_URDF_DIR = Path(__file__).resolve().parents[2] / "urdf"
 
@@ -43,21 +43,6 @@ ERD_ROBOTS: dict[str, str] = {
 #: Fixed-base robots: arms and the like (everything else gets a free-flyer root by default).
 FIXED_BASE_ROBOTS = frozenset(
     {"panda", "ur3", "ur5", "ur10", "xarm7", "z1", "double_pendulum", "baxter"})
-
-
-def erd_root() -> Path | None:
-    """The installed example-robot-data ``robots/`` folder (any site-packages dir), or None."""
-    import site
-    import sys
-
-    rel = Path("cmeel.prefix/share/example-robot-data/robots")
-    bases = [sysconfig.get_paths()["purelib"], sysconfig.get_paths()["platlib"]]
-    bases += site.getsitepackages() + [site.getusersitepackages()] + sys.path
-    for base in bases:
-        if base and (Path(base) / rel).is_dir():
-            return Path(base) / rel
-    fallback = Path("/opt/openrobots/share/example-robot-data/robots")
-    return fallback if fallback.is_dir() else None
 
 
 def repo_robots() -> dict[str, Path]:
@@ -101,16 +86,6 @@ def resolve_urdf(name_or_path: str | Path) -> Path:
         if entry.name == s:
             return entry.path
     raise RobotNotFoundError(s, [e.name for e in available_robots()])
-
-
-def package_dirs(urdf_path: Path) -> list[str]:
-    """Folders where ``package://`` mesh URIs of this URDF may resolve."""
-    dirs = [str(urdf_path.parent), str(urdf_path.parent.parent),
-            str(urdf_path.parent.parent.parent)]
-    root = erd_root()
-    if root is not None:
-        dirs += [str(root), str(root.parent)]
-    return dirs
 
 
 def default_fixed_base(name_or_path: str | Path) -> bool:

@@ -15,7 +15,8 @@ from pathlib import Path
 from typing import Any, cast
 
 from aslb_coop.errors import RobotNotFoundError, UrdfError
-from aslb_coop.robots.catalog import default_fixed_base, package_dirs, resolve_urdf
+from aslb_coop.robots.catalog import default_fixed_base, resolve_urdf
+from coop_common.packages import package_dirs
 
 
 class MeshWarning(UserWarning):

@@ -160,7 +160,7 @@ class AttitudeController:
         one simulator step from (q, v) under ``tau`` (nv)."""
         from aslb_coop.simulate.contact import contact_block
         from aslb_coop.simulate.integrator import (
-            _chol,
+            cholesky_factor,
             closure_blocks,
             solve_active_set,
         )
@@ -174,7 +174,7 @@ class AttitudeController:
             kp_v, kd_v = gains
             M_eff = kin.M + np.diag(s.h * kd_v + s.h**2 * kp_v)
             f = f - s.h * kp_v * v
-        Mf = _chol(M_eff)
+        Mf = cholesky_factor(M_eff)
         cl = closure_blocks(kin.J_cl, kin.drift_cl, kin.err_cl, v, s, "acc")
         contacts = copy.deepcopy(self.contacts)
 

@@ -68,7 +68,7 @@ class StepInfo:
     assist: np.ndarray | None = None
 
 
-def _chol(M: np.ndarray):
+def cholesky_factor(M: np.ndarray):
     """Cholesky factor of a mass matrix; SolverError if it is not positive definite/finite."""
     try:
         return cho_factor(M)
@@ -153,7 +153,7 @@ def project_state(sim: SimModel, q, v, contacts, s: SimSettings):
         res = max((np.abs(b.gamma).max() for b in blocks), default=0.0)
         if res <= s.proj_tol:
             break
-        Mf = _chol(pos[0])
+        Mf = cholesky_factor(pos[0])
         for b in blocks:
             b.Jf = b.Jc
         dq, _ = solve_rows(Mf, np.zeros(sim.nv), blocks)
@@ -165,7 +165,7 @@ def project_state(sim: SimModel, q, v, contacts, s: SimSettings):
         b.gamma = np.zeros_like(b.gamma)
     if blocks:
         Mv = pos[0] @ v
-        v, _ = solve_rows(_chol(pos[0]), Mv, blocks)
+        v, _ = solve_rows(cholesky_factor(pos[0]), Mv, blocks)
     return q, v, pos
 
 
@@ -200,7 +200,7 @@ def step(sim: SimModel, q, v, tau, contacts: dict[str, FootContact], s: SimSetti
             c.recontact(p_foot[leg], sim.ground_z, same)   # resting: no impact, the
             # acceleration-level active set decides (it lifts again if N would be < 0)
     if landing:
-        Mf = _chol(M)
+        Mf = cholesky_factor(M)
         cl = closure_blocks(J_cl, None, err_cl, v, s, "vel")
         for b in cl:
             b.gamma = -(b.Jc @ v)
@@ -235,7 +235,7 @@ def step(sim: SimModel, q, v, tau, contacts: dict[str, FootContact], s: SimSetti
         kp_v, kd_v = (np.asarray(g, dtype=float) for g in pd_gains)
         M_eff = kin.M + np.diag(s.h * kd_v + s.h**2 * kp_v)
         f = f - s.h * kp_v * v
-    Mf = _chol(M_eff)
+    Mf = cholesky_factor(M_eff)
     cl = closure_blocks(kin.J_cl, kin.drift_cl, kin.err_cl, v, s, "acc")
 
     def rows_acc(leg, c):

@@ -10,6 +10,8 @@ step plans from where the simulation actually is. Stops at a fall or a failing Q
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 
 from aslb_coop.errors import CoopError
@@ -89,3 +91,19 @@ def online_rollout(walk_cfg=None, steps: int = 10, control: str = "ff+pd",
                     np.asarray(rows["q_active"]), np.asarray(rows["torques"]),
                     np.asarray(rows["u"]), np.asarray(rows["leg"], dtype=int), wc.mu)
     return run.finish(plan, ctrl), message
+
+
+def replan_plan(src, control: str = "ff+pd", cfg=None):
+    """:func:`online_rollout` with the WalkConfig and the number of steps of a plan (a walk.npz
+    path or a WalkResult)."""
+    from aslb_coop.simulate.plan import load_plan
+    from aslb_coop.walking.config import WalkConfig
+
+    if isinstance(src, str | Path):
+        with np.load(Path(src), allow_pickle=False) as z:
+            cfg_json = str(z["config_json"]) if "config_json" in z.files else None
+    else:
+        cfg_json = getattr(src, "config_json", None)
+    wc = WalkConfig.from_json(cfg_json) if cfg_json else WalkConfig()
+    steps = int(load_plan(src).phase_starts().size)
+    return online_rollout(wc, steps, control, cfg)

@@ -59,10 +59,10 @@ def compare(plan_src, runs=RUNS, config: RolloutConfig | None = None, online=())
             if res.arrays["sim_q"].size else None
         out[name] = s
     if online:
-        from aslb_coop.cli.walk_simulate import _online
+        from aslb_coop.simulate.online import replan_plan
 
         for mode in online:
-            res, stop = _online(plan_src, mode, base)
+            res, stop = replan_plan(plan_src, mode, base)
             s = res.summary()
             s["replan_stop"] = stop
             s["max_tilt_deg"] = float(tilt_series(res.arrays["sim_q"]).max()) \

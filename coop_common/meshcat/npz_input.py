@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from aslb_coop.errors import InputError
+from coop_common.errors import InputError
 
 
 def load_result(path: str | Path, fmt: str, required: dict[str, int],

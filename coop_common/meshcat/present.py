@@ -20,7 +20,7 @@ def present(build: Callable[[Scene], Scene], title: str, html: str | None, open_
     stops the server and returns 130.
     """
     if html:
-        from aslb_coop.errors import InputError
+        from coop_common.errors import InputError
 
         scene = build(Scene.offline(title=title))
         try:

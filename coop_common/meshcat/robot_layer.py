@@ -16,6 +16,8 @@ from typing import Any
 
 import numpy as np
 
+from coop_common.packages import erd_root, package_dirs
+
 #: agent colours (0xRRGGBB), saturated and far apart in hue so screenshots can find them.
 PALETTE = [0xE6194B, 0x3CB44B, 0x4363D8, 0xF58231, 0x911EB4, 0x42D4F4, 0xF032E6, 0x9A6324]
 NODE_COLOUR = 0xFFD700
@@ -34,8 +36,6 @@ def rgba(colour: int, alpha: float = 1.0) -> np.ndarray:
 
 def mesh_dirs(urdf_path: Path) -> list[str]:
     """Folders where ``package://`` URIs of ``urdf_path`` may resolve."""
-    from aslb_coop.robots.catalog import erd_root, package_dirs
-
     dirs = list(package_dirs(urdf_path))
     root = erd_root()
     if root is not None:

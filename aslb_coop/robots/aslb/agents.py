@@ -55,7 +55,7 @@ class AgentDynamics:
     r_foot: np.ndarray | None
 
 
-def _inertia(li: LinkInertial, offset) -> pin.Inertia:
+def link_inertia(li: LinkInertial, offset) -> pin.Inertia:
     return pin.Inertia(li.mass, np.asarray(offset, float) + np.asarray(li.com), li.matrix())
 
 
@@ -95,7 +95,7 @@ class AslbAgent:
 
     def reduction(self, q_i: np.ndarray, v_i: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """T_i (nv_tree x nv_i) and dT_i/dt of the passive-joint elimination."""
-        from aslb_coop.robots.aslb.closed_loop import _jpa_dot
+        from aslb_coop.robots.aslb.closed_loop import passive_jacobian_dot
 
         if self.leg is None:
             return np.eye(6), np.zeros((6, 6))
@@ -106,7 +106,7 @@ class AslbAgent:
             t[self.theta_iv[k], 6 + j] = 1.0
         th = q_i[7:10]
         jpa = kin.passive_jacobian(th, self.leg)
-        jd = _jpa_dot(th, v_i[6:9], self.leg)
+        jd = passive_jacobian_dot(th, v_i[6:9], self.leg)
         for row, k in ((0, 2), (1, 4)):
             t[self.theta_iv[k], 6:] = jpa[row]
             td[self.theta_iv[k], 6:] = jd[row]
@@ -144,7 +144,7 @@ class AslbAgents:
         by_name = {a.name: a for a in sp.agents}
         base_src = sp.agents[0]
         body_model = pin.Model(base_src.model)
-        body_model.inertias[1] = _inertia(PARAMS.body, np.zeros(3))
+        body_model.inertias[1] = link_inertia(PARAMS.body, np.zeros(3))
         agents = [AslbAgent("body", None, body_model, body_model.createData())]
         for leg in ("right", "left"):
             src = by_name[f"{leg}_shoulder"]
@@ -152,7 +152,7 @@ class AslbAgents:
             g = PARAMS.leg(leg)
             j0 = m.getJointId(f"{leg}_theta0")
             m.jointPlacements[j0] = pin.SE3(np.eye(3), np.array(g.a0))
-            m.inertias[1] = _inertia(PARAMS.hip, g.a0)
+            m.inertias[1] = link_inertia(PARAMS.hip, g.a0)
             iq = [m.joints[m.getJointId(f"{leg}_theta{k}")].idx_q for k in range(5)]
             iv = [m.joints[m.getJointId(f"{leg}_theta{k}")].idx_v for k in range(5)]
             agents.append(AslbAgent(f"{leg}_leg", leg, m, m.createData(), iq, iv,

@@ -35,7 +35,7 @@ def _random_state(rng: np.random.Generator):
 
 def reference_wrenches(q_a, v_a, ddq_tree, foot_forces_b) -> dict[str, np.ndarray]:
     """Body-on-leg wrench at F_B [N; N m] per leg from lumped RNEA (see module docstring)."""
-    from aslb_coop.robots.aslb.agents import _inertia
+    from aslb_coop.robots.aslb.agents import link_inertia
     from aslb_coop.robots.aslb.closed_loop import active_to_tree, tree_model, velocity_map
 
     model = tree_model()
@@ -57,7 +57,7 @@ def reference_wrenches(q_a, v_a, ddq_tree, foot_forces_b) -> dict[str, np.ndarra
     out = {}
     for leg in LEGS:
         j0 = model.getJointId(f"{leg}_theta0")
-        hip = _inertia(PARAMS.hip, PARAMS.leg(leg).a0)
+        hip = link_inertia(PARAMS.hip, PARAMS.leg(leg).a0)
         f_hip = hip * a_b + v_b.cross(hip * v_b)
         out[leg] = (f_hip + data.liMi[j0].act(data.f[j0])).vector
     return out

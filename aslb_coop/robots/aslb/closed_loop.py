@@ -16,7 +16,6 @@ Coordinates
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -25,16 +24,10 @@ import pinocchio as pin
 from aslb_coop.errors import InputError
 from aslb_coop.robots.aslb import kinematics as kin
 from aslb_coop.robots.aslb.params import ACTIVE_INDICES, LEGS, LOOP_CLOSURES, foot_frame
-from aslb_coop.robots.catalog import resolve_urdf
+from aslb_coop.robots.aslb.urdf import tree_model
 
 NQ_ACTIVE = 13
 NV_ACTIVE = 12
-
-
-@lru_cache(maxsize=1)
-def tree_model() -> pin.Model:
-    """Pinocchio model of urdf/aslb.urdf with a free-flyer root (cached; do not mutate)."""
-    return pin.buildModelFromUrdf(str(resolve_urdf("aslb")), pin.JointModelFreeFlyer())
 
 
 def joint_v_index(model: pin.Model, leg: str, k: int) -> int:
@@ -101,9 +94,9 @@ def velocity_map(q_a, model: pin.Model | None = None) -> np.ndarray:
     return t
 
 
-def _jpa_dot(theta_a, theta_dot, leg: str) -> np.ndarray:
+def passive_jacobian_dot(theta_a, theta_dot, leg: str) -> np.ndarray:
     """d/dt J_pa (2x3) = -J_p^{-1} (dJ_a/dt + dJ_p/dt J_pa)."""
-    g = kin._geom(leg)
+    g = kin.leg_geometry(leg)
     tp = kin.passive_angles(theta_a, leg)
     j_a, j_p = kin.closure_jacobians(theta_a, tp, leg)
     jpa = -np.linalg.solve(j_p, j_a)
@@ -111,7 +104,7 @@ def _jpa_dot(theta_a, theta_dot, leg: str) -> np.ndarray:
     w2, w4 = jpa @ np.array([w1, w3])
     t1, t3 = theta_a[1], theta_a[2]
     t12, t34 = t1 + tp[0], t3 + tp[1]
-    u = kin._u
+    u = kin.unit
     dj_a = np.column_stack([-g.a2 * w1 * u(t1) - g.a3 * (w1 + w2) * u(t12),
                             g.a4 * w3 * u(t3) + g.a5 * (w3 + w4) * u(t34)])
     dj_p = np.column_stack([-g.a3 * (w1 + w2) * u(t12), g.a5 * (w3 + w4) * u(t34)])
@@ -130,7 +123,7 @@ def velocity_map_dot(q_a, v_a, model: pin.Model | None = None) -> np.ndarray:
     td = np.zeros((model.nv, NV_ACTIVE))
     for n, leg in enumerate(LEGS):
         cols = slice(6 + 3 * n, 9 + 3 * n)
-        jd = _jpa_dot(th[leg], v[cols], leg)
+        jd = passive_jacobian_dot(th[leg], v[cols], leg)
         td[joint_v_index(model, leg, 2), cols] = jd[0]
         td[joint_v_index(model, leg, 4), cols] = jd[1]
     return td

@@ -20,6 +20,7 @@ import numpy as np
 
 from aslb_coop.errors import InputError, UnreachableTargetError
 from aslb_coop.robots.aslb.params import PARAMS, Branch, LegGeometry
+from aslb_coop.robots.aslb.urdf import tree_model
 
 __all__ = [
     "ClosureFailure",
@@ -50,7 +51,8 @@ def rot_z(t: float) -> np.ndarray:
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
-def _u(t: float) -> np.ndarray:
+def unit(t: float) -> np.ndarray:
+    """[cos t, sin t]."""
     return np.array([np.cos(t), np.sin(t)])
 
 
@@ -58,7 +60,8 @@ def _perp(t: float) -> np.ndarray:
     return np.array([-np.sin(t), np.cos(t)])
 
 
-def _geom(leg: str | LegGeometry) -> LegGeometry:
+def leg_geometry(leg: str | LegGeometry) -> LegGeometry:
+    """The geometry of leg ``leg`` (a name or already a geometry)."""
     return leg if isinstance(leg, LegGeometry) else PARAMS.leg(leg)
 
 
@@ -74,10 +77,10 @@ def passive_angles(theta_active, leg: str | LegGeometry) -> tuple[float, float]:
 
     Raises ClosureFailure (an UnreachableTargetError) if the loop cannot assemble.
     """
-    g = _geom(leg)
+    g = leg_geometry(leg)
     th = _active(theta_active)
     t1, t3 = th[1], th[2]
-    dvec = (np.array(g.a12[:2]) - np.array(g.a14[:2]) + g.a2 * _u(t1) - g.a4 * _u(t3))
+    dvec = (np.array(g.a12[:2]) - np.array(g.a14[:2]) + g.a2 * unit(t1) - g.a4 * unit(t3))
     a_c, b_c = 2.0 * g.a3 * dvec[0], 2.0 * g.a3 * dvec[1]
     e_c = g.a5**2 - g.a3**2 - dvec @ dvec
     rho = np.hypot(a_c, b_c)
@@ -85,7 +88,7 @@ def passive_angles(theta_active, leg: str | LegGeometry) -> tuple[float, float]:
         gap = (abs(e_c) - rho) / (2.0 * max(g.a3, 1e-12)) if rho > 0 else np.inf
         raise ClosureFailure(g.name, float(max(gap, 0.0)), "5R loop cannot close")
     t12 = np.arctan2(b_c, a_c) - g.assembly * np.arccos(np.clip(e_c / rho, -1.0, 1.0))
-    w = dvec + g.a3 * _u(t12)
+    w = dvec + g.a3 * unit(t12)
     t34 = np.arctan2(w[1], w[0])
     return float(_wrap(t12 - t1)), float(_wrap(t34 - t3))
 
@@ -100,7 +103,7 @@ def closure_jacobians(theta_active, theta_passive,
 
     Raises ClosureFailure at the parallel singularity (links a3, a5 aligned: J_p singular).
     """
-    g = _geom(leg)
+    g = leg_geometry(leg)
     t1, t3 = float(theta_active[1]), float(theta_active[2])
     t12, t34 = t1 + float(theta_passive[0]), t3 + float(theta_passive[1])
     j_a = np.column_stack([g.a2 * _perp(t1) + g.a3 * _perp(t12),
@@ -129,7 +132,7 @@ def passive_bias(theta_active, theta_dot, leg: str | LegGeometry) -> np.ndarray:
 
     From d^2/dt^2 (r_v1 - r_v2) = 0 with the centripetal terms of both chains.
     """
-    g = _geom(leg)
+    g = leg_geometry(leg)
     th = _active(theta_active)
     tp = passive_angles(th, g)
     j_a, j_p = closure_jacobians(th, tp, g)
@@ -138,29 +141,29 @@ def passive_bias(theta_active, theta_dot, leg: str | LegGeometry) -> np.ndarray:
     t1, t3 = th[1], th[2]
     t12, t34 = t1 + tp[0], t3 + tp[1]
     w12, w34 = w1 + wp[0], w3 + wp[1]
-    cen = (-g.a2 * w1**2 * _u(t1) - g.a3 * w12**2 * _u(t12)
-           + g.a4 * w3**2 * _u(t3) + g.a5 * w34**2 * _u(t34))
+    cen = (-g.a2 * w1**2 * unit(t1) - g.a3 * w12**2 * unit(t12)
+           + g.a4 * w3**2 * unit(t3) + g.a5 * w34**2 * unit(t34))
     return -np.linalg.solve(j_p, cen)
 
 
 def foot_position(theta_active, leg: str | LegGeometry) -> np.ndarray:
     """Foot point r_c [m, F_B], eq. (10): a0 + Rx(th0)(a14 + Rz(th3) a4 + Rz(th34)(a5 + a6))."""
-    g = _geom(leg)
+    g = leg_geometry(leg)
     th = _active(theta_active)
     _, t4 = passive_angles(th, g)
     t3, t34 = th[2], th[2] + t4
-    p = np.array(g.a14) + np.r_[g.a4 * _u(t3) + g.a56 * _u(t34), 0.0]
+    p = np.array(g.a14) + np.r_[g.a4 * unit(t3) + g.a56 * unit(t34), 0.0]
     return np.array(g.a0) + rot_x(th[0]) @ p
 
 
 def foot_jacobian(theta_active, leg: str | LegGeometry) -> np.ndarray:
     """d r_c / d theta_active (3x3) [m/rad, F_B], through the passive Jacobian (eq. 4, 10)."""
-    g = _geom(leg)
+    g = leg_geometry(leg)
     th = _active(theta_active)
     _, t4 = passive_angles(th, g)
     t3, t34 = th[2], th[2] + t4
     jpa = passive_jacobian(th, g)
-    p = np.array(g.a14) + np.r_[g.a4 * _u(t3) + g.a56 * _u(t34), 0.0]
+    p = np.array(g.a14) + np.r_[g.a4 * unit(t3) + g.a56 * unit(t34), 0.0]
     r0 = rot_x(th[0])
     jac = np.zeros((3, 3))
     jac[:, 0] = np.cross([1.0, 0.0, 0.0], r0 @ p)
@@ -199,7 +202,7 @@ def inverse_kinematics(r_c, leg: str | LegGeometry, branch: Branch | None = None
     ``distance`` is exact for the reach annulus of chain 2 and the hip cylinder, and the closure
     gap at v (a lower-bound estimate) for chain 1 and for crossing the parallel singularity.
     """
-    g = _geom(leg)
+    g = leg_geometry(leg)
     br = branch or g.branch
     r = np.asarray(r_c, dtype=float).reshape(-1)
     if r.shape != (3,) or not np.all(np.isfinite(r)):
@@ -217,7 +220,7 @@ def inverse_kinematics(r_c, leg: str | LegGeometry, branch: Branch | None = None
     t3, t4 = _two_link(pc, g.a4, g.a56, br.knee, g.name, "outside the reach of chain 2")
     t34 = t3 + t4
     # chain 1 (eq. 17-20): v from joint 1, lengths a2, a3
-    v = np.array(g.a14[:2]) + g.a4 * _u(t3) + g.a5 * _u(t34)
+    v = np.array(g.a14[:2]) + g.a4 * unit(t3) + g.a5 * unit(t34)
     rcl = v - np.array(g.a12[:2])
     t1, t2 = _two_link(rcl, g.a2, g.a3, br.elbow, g.name,
                        "closure point v outside the reach of chain 1")
@@ -231,10 +234,10 @@ def inverse_kinematics(r_c, leg: str | LegGeometry, branch: Branch | None = None
 
 def leg_branch_of(theta_active, leg: str | LegGeometry) -> Branch:
     """Branch signs (knee, elbow, hip) realised by a configuration."""
-    g = _geom(leg)
+    g = leg_geometry(leg)
     th = _active(theta_active)
     t2, t4 = passive_angles(th, g)
-    p = np.array(g.a14[:2]) + g.a4 * _u(th[2]) + g.a56 * _u(th[2] + t4)
+    p = np.array(g.a14[:2]) + g.a4 * unit(th[2]) + g.a56 * unit(th[2] + t4)
     return Branch(knee=int(np.sign(t4)), elbow=int(np.sign(t2)), hip=int(np.sign(p[1])))
 
 
@@ -257,11 +260,9 @@ def tree_configuration(base_pose, theta_right, theta_left, model=None) -> np.nda
 
     ``base_pose``: pinocchio.SE3 of F_B in the world or [x, y, z, qx, qy, qz, qw];
     ``theta_right``/``theta_left``: active [theta0, theta1, theta3] [rad].  ``model`` defaults to
-    :func:`aslb_coop.robots.aslb.closed_loop.tree_model`.
+    :func:`aslb_coop.robots.aslb.urdf.tree_model`.
     """
     if model is None:
-        from aslb_coop.robots.aslb.closed_loop import tree_model
-
         model = tree_model()
     q = np.zeros(model.nq)
     q[:7] = _base_vector(base_pose)

@@ -9,6 +9,7 @@ housing, the shoulder revolute ``<leg>_theta0`` (axis x, eq. 10), then two seria
 
 from __future__ import annotations
 
+from functools import lru_cache
 from pathlib import Path
 
 from aslb_coop.robots.aslb.params import PARAMS, AslbParams, LinkInertial
@@ -104,6 +105,16 @@ def urdf_xml(p: AslbParams = PARAMS) -> str:
                           (g.a56, 0, 0)))
     out.append("</robot>\n")
     return "".join(out)
+
+
+@lru_cache(maxsize=1)
+def tree_model():
+    """Pinocchio model of urdf/aslb.urdf with a free-flyer root (cached; do not mutate)."""
+    import pinocchio as pin
+
+    from aslb_coop.robots.catalog import resolve_urdf
+
+    return pin.buildModelFromUrdf(str(resolve_urdf("aslb")), pin.JointModelFreeFlyer())
 
 
 def main() -> None:

@@ -17,18 +17,14 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="print the certificate as JSON")
 
 
-def _aslb_hook(args: argparse.Namespace):
-    """The ASLB-specific certificate (closed 5R loops), if its module exists."""
-    import importlib
-    import importlib.util
-
+def _aslb_certificate(args: argparse.Namespace):
+    """The ASLB certificate (closed 5R loops, passive joints reduced), or None for other robots
+    or explicit cuts."""
     if args.robot != "aslb" or args.cut:
         return None
-    if importlib.util.find_spec("aslb_coop.robots.aslb.agents") is None:
-        return None
-    mod = importlib.import_module("aslb_coop.robots.aslb.agents")
-    fn = getattr(mod, "certify_aslb", None)
-    return None if fn is None else fn(samples=args.samples, seed=args.seed)
+    from aslb_coop.robots.aslb.certificate import certify_aslb
+
+    return certify_aslb(samples=args.samples, seed=args.seed, method=args.method)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -41,7 +37,7 @@ def run(args: argparse.Namespace) -> int:
 
     if args.samples < 1:
         raise InputError(f"--samples must be >= 1, got {args.samples}")
-    cert = _aslb_hook(args)
+    cert = _aslb_certificate(args)
     if cert is None:
         from aslb_coop.cli.split import load_split
 

@@ -48,7 +48,7 @@ def run(args: argparse.Namespace) -> int:
     if out.exists() and not out.is_dir():
         raise InputError(f"--out '{out}' exists and is not a folder")
     if args.robot == "aslb" and not args.cut:  # the paper's three agents, passive joints reduced
-        from aslb_coop.robots.aslb.agents import write_aslb_split
+        from aslb_coop.robots.aslb.export import write_aslb_split
 
         try:
             write_aslb_split(out)

@@ -181,12 +181,6 @@ class AslbAgents:
                 (np.r_[q[:7], q[7:10]], np.r_[v[:6], v[6:9]]),
                 (np.r_[q[:7], q[10:13]], np.r_[v[:6], v[9:12]])]
 
-    def merge_state(self, states) -> tuple[np.ndarray, np.ndarray]:
-        """Lumped active (q_a, v_a) from agent states (the legs' duplicated roots dropped)."""
-        (q1, v1), (q2, v2), (q3, v3) = states
-        return np.r_[q1, q2[7:], q3[7:]], np.r_[v1, v2[6:], v3[6:]]
-
-    # ------------------------------------------------------------------ eq. (28)
     def agent_dynamics(self, agent: int, q_i, v_i) -> AgentDynamics:
         """M_i, C_i, G_i, S_i, J_C,i, J_A,i and r_c,i of eq. (27)-(28) at (q_i, v_i)."""
         ag = self.agent(agent)
@@ -211,24 +205,3 @@ class AslbAgents:
             dyn.J_contact = rot.T @ jw[:3] @ t
             dyn.r_foot = rot.T @ (d.oMf[ag.foot_frame].translation - d.oMi[1].translation)
         return dyn
-
-    def coupled_forward_dynamics(self, q_a, v_a, tau, foot_forces=None, method="proxqp_sparse"):
-        """Coupled QP of the three agents, see :func:`aslb_coop.robots.aslb.coupled.
-        aslb_coupled_forward_dynamics` (foot forces [N] in F_B)."""
-        from aslb_coop.robots.aslb.coupled import aslb_coupled_forward_dynamics
-
-        return aslb_coupled_forward_dynamics(self, q_a, v_a, tau, foot_forces, method)
-
-
-def certify_aslb(samples: int = 20, seed: int = 0):
-    """Certificate of the ASLB agents (``aslb-coop check aslb``), see :mod:`aslb_certificate`."""
-    from aslb_coop.robots.aslb.certificate import certify_aslb as _certify
-
-    return _certify(samples=samples, seed=seed)
-
-
-def write_aslb_split(out):
-    """Write the three agents (URDFs + graph.json) for ``aslb-coop split aslb --out DIR``."""
-    from aslb_coop.robots.aslb.export import write_aslb_split as _write
-
-    return _write(out)

@@ -63,8 +63,10 @@ def reference_wrenches(q_a, v_a, ddq_tree, foot_forces_b) -> dict[str, np.ndarra
     return out
 
 
-def certify_aslb(samples: int = 20, seed: int = 0, tol: float = TOLERANCE) -> Certificate:
-    """Certify the three reduced ASLB agents (nv 6, 9, 9) against the closed-loop tree."""
+def certify_aslb(samples: int = 20, seed: int = 0, tol: float = TOLERANCE,
+                 method: str = "proxqp_sparse") -> Certificate:
+    """Certify the three reduced ASLB agents (nv 6, 9, 9) against the closed-loop tree, the
+    coupled dynamics solved with ``method`` (see :data:`aslb_coop.robots.aslb.coupled.METHODS`)."""
     from aslb_coop.robots.aslb.agents import AslbAgents
     from aslb_coop.robots.aslb.closed_loop import constraint_forward_dynamics, lumped_dynamics
     from aslb_coop.robots.aslb.coupled import aslb_coupled_forward_dynamics
@@ -78,7 +80,7 @@ def certify_aslb(samples: int = 20, seed: int = 0, tol: float = TOLERANCE) -> Ce
     times = []
     for _ in range(int(samples)):
         qa, va, tau, f_b = _random_state(rng)
-        res = aslb_coupled_forward_dynamics(agents, qa, va, tau, f_b)
+        res = aslb_coupled_forward_dynamics(agents, qa, va, tau, f_b, method)
         rot = pin.XYZQUATToSE3(qa[:7]).rotation
         f_w = {leg: rot @ f for leg, f in f_b.items()}
         ddq = constraint_forward_dynamics(qa, va, tau, f_w)
@@ -94,6 +96,6 @@ def certify_aslb(samples: int = 20, seed: int = 0, tol: float = TOLERANCE) -> Ce
         robot="aslb", max_accel_error=e_acc, max_wrench_error=e_w, lumped_nv=12,
         agents=[{"name": a.name, "nq": a.nq, "nv": a.nv} for a in agents.agents], passed=ok,
         samples=int(samples), seed=int(seed), cuts=["right_theta0", "left_theta0"],
-        method="proxqp_sparse", tolerance=tol, max_consensus_residual=e_c,
+        method=method, tolerance=tol, max_consensus_residual=e_c,
         median_solve_ms=float(np.median(times)),
     )

@@ -22,8 +22,9 @@ import scipy.sparse as sp
 
 from aslb_coop.errors import InputError, SolverError
 from aslb_coop.robots.aslb.agents import AslbAgents
+from coop_common.qp import QpProblem, QpSettings, solve_qp
 
-METHODS = ("proxqp_sparse", "kkt_dense")
+METHODS = ("proxqp_sparse", "proxqp_dense", "kkt_sparse", "kkt_dense")
 
 
 @dataclass
@@ -89,27 +90,25 @@ def aslb_coupled_forward_dynamics(agents: AslbAgents, q_a, v_a, tau,
     h_mat, g, a_mat, b, off = assemble(agents, q_a, v_a, tau, foot_forces)
     n, neq = h_mat.shape[0], a_mat.shape[0]
     t0 = time.perf_counter()
-    if method == "kkt_dense":
-        kkt = np.block([[h_mat.toarray(), a_mat.toarray().T],
-                        [a_mat.toarray(), np.zeros((neq, neq))]])
-        sol = np.linalg.solve(kkt, np.concatenate([-g, b]))
+    if method.startswith("kkt"):
+        if method == "kkt_dense":
+            kkt = np.block([[h_mat.toarray(), a_mat.toarray().T],
+                            [a_mat.toarray(), np.zeros((neq, neq))]])
+            sol = np.linalg.solve(kkt, np.concatenate([-g, b]))
+        else:
+            from scipy.sparse.linalg import splu
+
+            kkt = sp.bmat([[h_mat, a_mat.T], [a_mat, None]], format="csc")
+            sol = splu(kkt).solve(np.concatenate([-g, b]))
         x, y, status = sol[:n], sol[n:], "solved"
     else:
-        import proxsuite
-
-        qp = proxsuite.proxqp.sparse.QP(n, neq, 0)
-        qp.settings.eps_abs = eps
-        qp.settings.eps_rel = 0.0
-        qp.settings.verbose = False
-        qp.settings.max_iter = 1000
-        qp.init(h_mat, g, a_mat, b, None, None, None)
-        qp.solve()
-        res = qp.results
-        status = str(res.info.status).split(".")[-1]
-        if res.info.status != proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED:
-            raise SolverError("ASLB coupled dynamics QP", status,
-                              f"primal residual {res.info.pri_res:.3g}")
-        x, y = np.array(res.x), np.array(res.y)
+        backend = "dense" if method == "proxqp_dense" else "sparse"
+        problem = QpProblem(h_mat, g, a_mat, b, name="ASLB coupled dynamics QP")
+        res = solve_qp(problem, backend, QpSettings(eps_abs=eps, eps_rel=0.0, max_iter=1000))
+        status = res.status
+        if not res.ok:
+            raise SolverError(problem.name, status, f"primal residual {res.primal_residual:.3g}")
+        x, y = res.x, res.y
     solve_ms = 1e3 * (time.perf_counter() - t0)
     if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))):
         raise SolverError("ASLB coupled dynamics QP", "nan", "non-finite solution")

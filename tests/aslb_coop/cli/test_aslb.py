@@ -24,3 +24,10 @@ def test_check_aslb_json_passes_with_agents_6_9_9(aslb_cli):
     cert = json.loads(res.stdout)
     assert [a["nv"] for a in cert["agents"]] == [6, 9, 9]
     assert cert["max_accel_error"] <= 1e-8 and cert["max_wrench_error"] <= 1e-8
+
+
+def test_check_aslb_honours_method(aslb_cli):
+    res = aslb_cli("check", "aslb", "--method", "kkt_dense", "--samples", "3", "--json")
+    assert res.returncode == 0, res.stderr
+    cert = json.loads(res.stdout)
+    assert cert["method"] == "kkt_dense" and cert["passed"]

@@ -12,8 +12,10 @@ import scipy.linalg as sla
 from aslb_coop.errors import InputError
 from aslb_coop.robots.aslb import closed_loop as cl
 from aslb_coop.robots.aslb import kinematics as kin
-from aslb_coop.robots.aslb.agents import AslbAgents, certify_aslb, write_aslb_split
-from aslb_coop.robots.aslb.certificate import reference_wrenches
+from aslb_coop.robots.aslb.agents import AslbAgents
+from aslb_coop.robots.aslb.certificate import certify_aslb, reference_wrenches
+from aslb_coop.robots.aslb.coupled import aslb_coupled_forward_dynamics
+from aslb_coop.robots.aslb.export import write_aslb_split
 from aslb_coop.robots.aslb.params import INITIAL_FEET, LEGS, PARAMS
 
 A23 = np.array([[0, 0, 1, 0], [0, 0, 0, 1], [1, 0, 0, 0], [0, 1, 0, 0]], dtype=float)
@@ -65,7 +67,7 @@ def test_agents_sum_to_lumped_dynamics(agents, rng):
         assert parts[1].S.shape == (9, 3) and parts[1].J_contact.shape == (3, 9)
 
 
-@pytest.mark.parametrize("method", ["proxqp_sparse", "kkt_dense"])
+@pytest.mark.parametrize("method", ["proxqp_sparse", "proxqp_dense", "kkt_sparse", "kkt_dense"])
 def test_coupled_agents_reproduce_lumped_accelerations(agents, rng, method):
     for _ in range(4):
         qa, va = _state(rng)
@@ -73,7 +75,7 @@ def test_coupled_agents_reproduce_lumped_accelerations(agents, rng, method):
         f_b = {leg: rng.uniform(-20, 20, 3) for leg in LEGS}
         rot = pin.XYZQUATToSE3(qa[:7]).rotation
         f_w = {leg: rot @ f for leg, f in f_b.items()}
-        res = agents.coupled_forward_dynamics(qa, va, tau, f_b, method=method)
+        res = aslb_coupled_forward_dynamics(agents, qa, va, tau, f_b, method=method)
         a_lumped = cl.lumped_forward_dynamics(qa, va, tau, f_w)
         assert np.max(np.abs(res.a - a_lumped)) <= 1e-8
         ddq = cl.constraint_forward_dynamics(qa, va, tau, f_w)
@@ -154,4 +156,4 @@ def test_bad_agent_inputs(agents):
         agents.agent_dynamics(2, np.zeros(7), np.zeros(6))
     qa, va = np.r_[0, 0, 0, 0, 0, 0, 1.0, np.zeros(6)], np.zeros(12)
     with pytest.raises(InputError):
-        agents.coupled_forward_dynamics(qa, va, np.zeros(5))
+        aslb_coupled_forward_dynamics(agents, qa, va, np.zeros(5))

@@ -1,91 +1,33 @@
 """Docking MPC solve times vs the paper (Sec. 9.2, Fig. 25: 0.05-0.1 s per NMPC trigger, 13.91 s
 in total, MATLAB on an i7-4720HQ).
 
-Source of the figures, in order of preference: ``benchmarks/bench_docking.py`` (the docking
-engineer's benchmark, reused not duplicated: ``bench(solvers, repeat)``, closed-loop long-range
-runs per NMPC solver + proximity runs for the LMPC), else the documented
-``uav-ugv dock --scenario NAME --json`` output (``nmpc_solve_ms`` {median, max, total, count},
-``lmpc_solve_ms`` {median, max, count}, ``docked``), run in a subprocess.
+The figures come from the docking package's own benchmark (``bench(solvers, repeat)``:
+closed-loop long-range runs per NMPC solver + proximity runs for the LMPC), run in-process and
+found through the ``coop_toolkit.benchmarks`` entry point ``docking``; without it the section is
+reported unavailable.
 """
 
 from __future__ import annotations
 
-import importlib.util
 import json
-import subprocess
-import sys
-from pathlib import Path
+from importlib.metadata import entry_points
 from typing import Any
 
 PAPER: dict[str, Any] = {"nmpc_per_trigger_s": [0.05, 0.1], "nmpc_total_s": 13.91,
          "machine": "Intel Core i7-4720HQ @ 2.60 GHz, MATLAB 2019b"}
-SCENARIOS = ("proximity", "long-range")
-BENCH_FILE = Path(__file__).resolve().parents[2] / "benchmarks" / "bench_docking.py"
+ENTRY_POINT_GROUP = "coop_toolkit.benchmarks"
 
 
-def _their_benchmark():
-    """``bench`` of ``benchmarks/bench_docking.py``, or None."""
-    if not BENCH_FILE.is_file():
-        return None
-    spec = importlib.util.spec_from_file_location("bench_docking", BENCH_FILE)
-    if spec is None or spec.loader is None:
-        return None
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return getattr(mod, "bench", None)
-
-
-def dock_cli(scenario: str, duration: float | None, solver: str | None = None,
-             timeout: float = 900) -> dict[str, Any]:
-    """``uav-ugv dock --scenario S --json [--solver X]`` in a subprocess; its JSON + wall time."""
-    cmd = [sys.executable, "-m", "uav_ugv", "dock", "--scenario", scenario, "--json"]
-    if solver is not None:
-        cmd += ["--solver", solver]
-    if duration is not None:
-        cmd += ["--duration", str(duration)]
-    import time
-
-    t0 = time.perf_counter()
-    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
-    wall = time.perf_counter() - t0
-    if proc.returncode not in (0, 1):  # 1 = ran but did not dock: still timed
-        last = (proc.stderr.strip().splitlines() or ["no output"])[-1]
-        raise RuntimeError(f"uav-ugv dock exited {proc.returncode}: {last}")
-    res = json.loads(proc.stdout)
-    res["wall_s"] = wall
-    return res
-
-
-def summarise(name: str, res: dict[str, Any], solver: str | None = None) -> dict[str, Any]:
-    """The figures compared with the paper, from one dock result."""
-    n = res.get("nmpc_solve_ms") or {}
-    lm = res.get("lmpc_solve_ms") or {}
-    out = {
-        "scenario": name,
-        "solver": solver or "default",
-        "switch_time_s": res.get("switch_time_s"),
-        "docked": res.get("docked"),
-        "dock_time_s": res.get("dock_time_s"),
-        "nmpc_median_ms": n.get("median"),
-        "nmpc_max_ms": n.get("max"),
-        "nmpc_total_s": None if n.get("total") is None else n["total"] / 1e3,
-        "nmpc_count": n.get("count"),
-        "lmpc_median_ms": lm.get("median"),
-        "lmpc_max_ms": lm.get("max"),
-        "lmpc_count": lm.get("count"),
-        "wall_s": res.get("wall_s"),
-    }
-    med = out["nmpc_median_ms"]
-    if med:
-        out["paper_over_ours_per_trigger"] = [1e3 * PAPER["nmpc_per_trigger_s"][0] / med,
-                                              1e3 * PAPER["nmpc_per_trigger_s"][1] / med]
-    if out["nmpc_total_s"]:
-        out["paper_over_ours_total"] = PAPER["nmpc_total_s"] / out["nmpc_total_s"]
-    return out
+def docking_benchmark():
+    """The registered docking benchmark ``bench(solvers, repeat) -> dict``."""
+    found = entry_points(group=ENTRY_POINT_GROUP, name="docking")
+    if not found:
+        raise RuntimeError(f"no '{ENTRY_POINT_GROUP}' entry point 'docking' (install uav_ugv)")
+    return next(iter(found)).load()
 
 
 def from_theirs(raw: dict[str, Any]) -> list[dict[str, Any]]:
-    """Rows of :func:`table` from ``bench_docking.bench`` output (long-range per solver; the
+    """Rows of :func:`table` from the docking benchmark's output (long-range per solver; the
     LMPC figures pool long-range and proximity runs)."""
     rows = []
     lm = raw.get("lmpc", {})
@@ -132,27 +74,17 @@ def table(sec: dict[str, Any]) -> list[str]:
 
 
 def run(cfg) -> dict[str, Any]:
-    """Docking section: both paper scenarios (``--quick`` shortens them)."""
+    """Docking section: both paper scenarios (``--quick`` runs each once)."""
     from aslb_coop.bench.runner import guarded
 
-    theirs = guarded(_their_benchmark)
-    if callable(theirs):
-        repeat = 1 if cfg.quick else 3
-        raw = theirs(list(cfg.nmpc_solvers), repeat)
-        sec = {"source": f"benchmarks/bench_docking.py bench(solvers, repeat={repeat})",
-               "raw": raw, "scenarios": from_theirs(raw)}
-    else:
-        runs = [("proximity", None)] + [("long-range", s) for s in cfg.nmpc_solvers]
-        sec = {"source": "uav-ugv dock --json", "scenarios": []}
-        for scen, solver in runs:
-            r = guarded(lambda a=scen, b=solver: summarise(
-                a, dock_cli(a, cfg.docking_duration_s, b), b))
-            r.setdefault("scenario", scen)
-            r.setdefault("solver", solver or "default")
-            sec["scenarios"].append(r)
-    sec["paper"] = PAPER
-    if "table" not in sec and "scenarios" in sec:
-        sec["table"] = guarded(lambda: table(sec))
-        if isinstance(sec["table"], dict):
-            sec["table"] = [f"docking: {json.dumps(sec)[:300]}"]
+    bench = guarded(docking_benchmark)
+    if not callable(bench):
+        return bench
+    repeat = 1 if cfg.quick else 3
+    raw = bench(list(cfg.nmpc_solvers), repeat)
+    sec = {"source": f"uav_ugv.bench.bench(solvers, repeat={repeat})", "raw": raw,
+           "scenarios": from_theirs(raw), "paper": PAPER}
+    sec["table"] = guarded(lambda: table(sec))
+    if isinstance(sec["table"], dict):
+        sec["table"] = [f"docking: {json.dumps(sec)[:300]}"]
     return sec

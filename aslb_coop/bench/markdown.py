@@ -92,7 +92,7 @@ def performance_md(res: dict[str, Any], note: str = "", plots: str | None = None
             out += [f"Unavailable in this run: {sec['unavailable']}", ""]
         else:
             out += ["```"] + list(sec.get("table", [])) + ["```", ""]
-            if key == "docking" and str(sec.get("source", "")).startswith("benchmarks/"):
+            if key == "docking" and str(sec.get("source", "")).startswith("uav_ugv.bench"):
                 out += [f"Source: `{sec['source']}`; the LMPC columns pool the LMPC calls of "
                         "all its runs (long-range and proximity), hence the same figures on "
                         "every row. Paper: MATLAB 2019b on an Intel Core i7-4720HQ.", ""]

@@ -29,7 +29,6 @@ class BenchConfig:
     chain_ks: list[int] = field(default_factory=lambda: [3, 6])
     qp_repeats: int = 200
     walking_steps: int = 4
-    docking_duration_s: float | None = None  # None: the scenario's own duration
     nmpc_solvers: list[str] = field(default_factory=lambda: ["ipopt", "sqpmethod", "gn-proxqp"])
     seed: int = 0
     sections: list[str] = field(default_factory=lambda: list(SECTIONS))

@@ -1,8 +1,8 @@
-#!/usr/bin/env python
-"""NMPC / LMPC solve times of the docking controller (issue 4 targets: NMPC median <= 5 ms per
+"""NMPC / LMPC solve times of the docking controller (targets: NMPC median <= 5 ms per
 trigger, LMPC median <= 0.5 ms).
 
-``python benchmarks/bench_docking.py [--solvers ipopt,sqpmethod] [--repeat 3] [--json]``
+``python -m uav_ugv.bench [--solvers ipopt,sqpmethod] [--repeat 3] [--json]``; ``aslb-coop bench``
+runs :func:`bench` in-process through the ``coop_toolkit.benchmarks`` entry point ``docking``.
 
 Closed-loop timings: the long-range scenario (NMPC triggers + LMPC) and proximity (LMPC only)
 are simulated ``--repeat`` times per NMPC solver; the medians of the per-call times are reported
@@ -22,6 +22,7 @@ import numpy as np
 
 
 def bench(solvers: list[str], repeat: int) -> dict:
+    """Closed-loop NMPC timings per solver (long-range) and LMPC timings (all runs) [ms]."""
     from uav_ugv.governor import GovernorConfig
     from uav_ugv.nmpc import NmpcConfig
     from uav_ugv.scenarios import make_scenario

@@ -1,9 +1,9 @@
 #!/usr/bin/env python
-"""Random nominal docking starts (issue 4 target): quad within 20 m of the rover, rover speed up
+"""Random nominal docking starts (target): quad within 20 m of the rover, rover speed up
 to 1 m/s, random headings, some turning (|wz| <= 0.2 rad/s), no faults.
 
 ``python benchmarks/dock_random_starts.py [--n 30] [--seed 2]``: one line per run and a tally of
-runs meeting |ex|, |ey| <= 2 cm, |ez| <= 1 cm, clearance >= 0.  (``uav-ugv sweep`` of issue 8 is
+runs meeting |ex|, |ey| <= 2 cm, |ez| <= 1 cm, clearance >= 0.  (``uav-ugv sweep`` is
 the parallel, fault-aware version of this.)
 """
 

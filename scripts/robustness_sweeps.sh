@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Robustness sweeps of docs/robustness.md (issue 8). CPU heavy: run on a quiet machine.
+# Robustness sweeps of docs/robustness.md. CPU heavy: run on a quiet machine.
 # Usage: scripts/robustness_sweeps.sh [OUT_ROOT] [N_NOMINAL] [N_FAULT]
 set -uo pipefail
 out=${1:-runs/robustness}

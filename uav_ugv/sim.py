@@ -1,7 +1,7 @@
 """Closed-loop docking simulation: rover (leader) + quad (follower) under the governor.
 
 Period dt = LMPC dt (0.02 s); plants integrated with RK4 (zero-order hold).  Fault hooks from
-``uav_ugv.faults`` (engineer H7): the rover -> quad neighbour channel (delay, loss, forward
+``uav_ugv.faults``: the rover -> quad neighbour channel (delay, loss, forward
 prediction), state-estimate noise on both agents, a wind force on the quad, rover manoeuvres.
 Docked: |ex|, |ey| <= tol_xy, |ez| <= tol_z and relative speed <= tol_v held for hold_s
 (true states; e = quad minus the rover's docking point, NED).

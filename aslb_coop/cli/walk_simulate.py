@@ -1,24 +1,8 @@
 """Hook of ``aslb-coop walk --simulate [--control ff|ff+pd|ff+pd+att]``.
 
-Wired in aslb_coop/cli/walk.py.
-
-How to wire it (H3's command file)::
-
-    from aslb_coop.cli.walk_simulate import add_simulate_arguments, simulate_walk  # cheap import
-
-    def configure(p):
-        ...
-        add_simulate_arguments(p)
-
-    def run(args):
-        res = walk(cfg, steps=args.steps)
-        with atomic_output_dir(args.out) as tmp:
-            write_npz(res, tmp / "walk.npz")          # ... plots
-        npz = Path(args.out) / "walk.npz"
-        sim = simulate_walk(args, npz)    # {} without --simulate; adds sim_* keys to walk.npz
-        # then the --html export (so the replay shows plan and simulation side by side)
-        summary = res.summary()
-        summary.update(sim)               # the simulation keys join the --json object
+Used by :mod:`aslb_coop.cli.walk`: ``add_simulate_arguments`` in ``configure``; after the plan is
+written, ``simulate_walk(args, out / "walk.npz")`` (``{}`` without ``--simulate``) returns the
+keys that join the ``--json`` summary.
 
 ``simulate_walk`` rolls the plan out (``aslb_coop.simulate.rollout``), adds the ``sim_*``
 trajectories to the given walk.npz (atomically, plan keys untouched) and returns the keys to
@@ -42,7 +26,7 @@ SUMMARY_KEYS = ("simulated_mean_body_velocity", "plan_tracking_rmse", "max_foot_
 
 def add_simulate_arguments(parser: argparse.ArgumentParser) -> None:
     """Add --simulate, --control, --sim-dt, --kp, --kd to the ``walk`` parser."""
-    g = parser.add_argument_group("forward-dynamics simulation of the plan (issue 9)")
+    g = parser.add_argument_group("forward-dynamics simulation of the plan")
     g.add_argument("--simulate", action="store_true",
                    help="roll the plan out in constrained forward dynamics (Pinocchio)")
     g.add_argument("--control", choices=("ff", "ff+pd", "ff+pd+att"), default=None,

@@ -1,9 +1,10 @@
-"""Forward-dynamics rollout of ASLB walking plans (issue 9): is the planned gait realisable?
+"""Forward-dynamics rollout of ASLB walking plans: is the planned gait realisable?
 
 ``rollout(walk_npz_or_result, control="ff+pd") -> SimResult``; building blocks in
 :mod:`.model` (tree + loop closures + feet), :mod:`.contact` (unilateral Coulomb contact),
 :mod:`.integrator` (constraint dynamics, impacts, drift stabilisation, semi-implicit Euler),
-:mod:`.control` (``ff`` and ``ff+pd``), :mod:`.cli_hook` (``aslb-coop walk --simulate``).
+:mod:`.control` (``ff`` and ``ff+pd``); the ``aslb-coop walk --simulate`` hook is
+:mod:`aslb_coop.cli.walk_simulate`.
 """
 
 from aslb_coop.simulate.control import DEFAULT_KD, DEFAULT_KP, MODES, PlanController, PlanReference

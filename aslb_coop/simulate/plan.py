@@ -56,7 +56,7 @@ def _get(src, key):
 
 def load_plan(src) -> WalkPlan:
     """A WalkPlan from a path to walk.npz, a mapping of arrays, or an object with those
-    attributes (e.g. H3's walk result; an object with ``npz_arrays()`` is asked for them)."""
+    attributes (e.g. a WalkResult; an object with ``npz_arrays()`` is asked for them)."""
     if isinstance(src, WalkPlan):
         return src
     if isinstance(src, str | Path):

@@ -24,7 +24,7 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--no-plots", action="store_true", help="skip the PNGs")
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     p.add_argument("--html", metavar="FILE", help="also export a self-contained 3D replay")
-    f = p.add_argument_group("faults (issue 8)")
+    f = p.add_argument_group("faults")
     f.add_argument("--delay", type=float, default=0.0, metavar="SECONDS",
                    help="latency of the rover -> quad state messages [s]")
     f.add_argument("--loss", type=float, default=0.0, metavar="P", help="packet loss prob.")

@@ -24,7 +24,7 @@ EXTRA_GROUPS = {"noise": ("noise_sigma", "estimate noise sigma [mm]", 1000.0),
                 "wind": ("wind_n", "wind gust bound [N]", 1.0),
                 "rover_accel": ("rover_accel", "rover acceleration [m/s^2]", 1.0),
                 "rover_turn": ("rover_turn_rate", "rover turn rate [rad/s]", 1.0)}
-#: docking tolerance of issue 4: |ex|, |ey| <= 2 cm, |ez| <= 1 cm
+#: docking tolerance: |ex|, |ey| <= 2 cm, |ez| <= 1 cm
 TOL_XY_M, TOL_Z_M = 0.02, 0.01
 
 

@@ -49,7 +49,7 @@ def _get(obj, name, default=None):
 
 
 def result_fields(res) -> dict:
-    """Outcome columns of one ``DockResult`` (its JSON summary keys, issue 4 item 8)."""
+    """Outcome columns of one ``DockResult`` (its JSON summary keys)."""
     summary = res.summary() if hasattr(res, "summary") and callable(res.summary) else res
     err = list(_get(summary, "final_position_error", None) or [math.nan] * 3)
     nm = _get(summary, "nmpc_solve_ms", None) or {}

@@ -141,7 +141,7 @@ class ScenarioSpec:
 
 @dataclass(frozen=True)
 class SamplingConfig:
-    """Ranges of the random starts (defaults follow issue 8: within 20 m, rover up to 1 m/s)."""
+    """Ranges of the random starts (defaults: within 20 m, rover up to 1 m/s)."""
 
     max_range_m: float = 20.0
     altitude_m: tuple[float, float] = (1.0, 4.0)  # height above ground of the quad start

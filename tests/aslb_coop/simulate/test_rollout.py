@@ -1,4 +1,4 @@
-"""Forward-dynamics simulator of the ASLB (issue 9): real properties, short rollouts."""
+"""Forward-dynamics simulator of the ASLB: real properties, short rollouts."""
 
 from __future__ import annotations
 

@@ -62,11 +62,6 @@ def python_overhead(n_args: int = 3, n: int = 5000) -> Timing:
     return time_calls(_noop, (None,) * n_args, n=n)
 
 
-def time_repeated(fn: Callable[[], Any], repeats: int = 5, warmup: int = 1) -> Timing:
-    """Median of a few runs of an expensive callable (a whole solve, a whole step) [us]."""
-    return time_calls(fn, (), n=max(1, repeats), warmup=warmup)
-
-
 def net(t: Timing, overhead: Timing) -> float:
     """C++ cost estimate ``t.median - overhead.median`` floored at 0 [us]."""
     return max(0.0, t.median_us - overhead.median_us)

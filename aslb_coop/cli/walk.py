@@ -12,8 +12,8 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--vref", default="0.1,0,0",
                    help="u_B,ref 'vx,vy,vz' in F_B [m/s] (x forward, y up, z right)")
     p.add_argument("--mu", type=float, default=0.7, help="friction coefficient (default 0.7)")
-    p.add_argument("--out", default="walk_out",
-                   help="output folder for walk.npz + PNG plots (default walk_out)")
+    p.add_argument("--out", default="results/walk",
+                   help="output folder for walk.npz + PNG plots (default results/walk)")
     p.add_argument("--json", action="store_true", help="print one JSON summary on stdout")
     p.add_argument("--html", default=None, help="also export a meshcat replay HTML file")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")

@@ -116,12 +116,6 @@ class CoopSplit:
         """Sum of the agents' nv (lumped nv + 6 per cut)."""
         return sum(a.nv for a in self.agents)
 
-    def agent_index(self, name: str) -> int:
-        for k, a in enumerate(self.agents):
-            if a.name == name:
-                return k
-        raise KeyError(name)
-
     def lumped_to_agents(self, q: np.ndarray, v: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
         """Agent states ``(q_i, v_i)``; free-flyer roots get their interface frame's placement and
         LOCAL spatial velocity (so velocity consensus holds by construction)."""

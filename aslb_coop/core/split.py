@@ -104,10 +104,6 @@ def _copy_limits(src: pin.Model, dst: pin.Model, pairs_q, pairs_v) -> None:
         setattr(dst, name, arr)
 
 
-def _frame(name: str, joint: int, parent_frame: int, placement: pin.SE3, ftype) -> pin.Frame:
-    return pin.Frame(name, joint, parent_frame, placement, ftype)
-
-
 def _build_agent(lumped: pin.Model, name: str, owned: list[int], cut: int | None) -> AgentModel:
     """Agent model: optional free-flyer root at the cut's interface frame + owned joints/bodies."""
     m = pin.Model()
@@ -120,7 +116,8 @@ def _build_agent(lumped: pin.Model, name: str, owned: list[int], cut: int | None
         ff = m.addJoint(0, pin.JointModelFreeFlyer(), pin.SE3.Identity(), f"{name}_root_joint")
         fj = m.addJointFrame(ff, 0)
         interface = m.addFrame(
-            _frame(f"{name}_interface", ff, fj, pin.SE3.Identity(), pin.FrameType.OP_FRAME), False
+            pin.Frame(f"{name}_interface", ff, fj, pin.SE3.Identity(), pin.FrameType.OP_FRAME),
+            False,
         )
         jmap[lumped.parents[cut]] = ff
         fmap[0] = interface  # frames whose parent lies outside hang from the interface
@@ -143,7 +140,7 @@ def _build_agent(lumped: pin.Model, name: str, owned: list[int], cut: int | None
         f = lumped.frames[fid]
         if f.parentJoint not in jmap or (cut is not None and f.parentJoint == lumped.parents[cut]):
             continue
-        new = _frame(f.name, jmap[f.parentJoint], fmap.get(f.parentFrame, fmap[0]),
+        new = pin.Frame(f.name, jmap[f.parentJoint], fmap.get(f.parentFrame, fmap[0]),
                      f.placement, f.type)
         fmap[fid] = m.addFrame(new, False)
         if f.type == pin.FrameType.BODY:
@@ -198,7 +195,7 @@ def split_model(model: pin.Model, cuts: list[str] | None = None) -> CoopSplit:
                 continue
             pj = a.joint_map.get(model.parents[c], 0)
             fid = a.model.addFrame(
-                _frame(f"{agents[kc].name}_node", pj, 0, model.jointPlacements[c],
+                pin.Frame(f"{agents[kc].name}_node", pj, 0, model.jointPlacements[c],
                        pin.FrameType.OP_FRAME), False)
             a.data = a.model.createData()
             a.nodes.append(node)

@@ -120,8 +120,6 @@ def model_from_urdf_string(text: str, fixed_base: bool = False, path: str = "<st
     except Exception as err:  # Pinocchio raises RuntimeError/ValueError with long texts
         msg = " ".join(str(err).split())[:200]
         raise UrdfError(path, f"Pinocchio could not build the model ({msg})") from None
-    if model.nv == 0 and model.nbodies <= 1 and fixed_base:
-        pass  # a rigid fixed body is a valid (trivial) model
     return model
 
 

@@ -97,3 +97,11 @@ def balanced(sim):
     sol = np.linalg.lstsq(A, kin.b, rcond=None)[0]
     assert np.abs(A @ sol - kin.b).max() < 1e-9   # static equilibrium exists
     return q, S @ sol[:6], np.r_[sol[-6:]]
+
+
+def pytest_collection_modifyitems(config, items):
+    """CLI runs are end-to-end runs: mark them ``slow`` (``pytest -m "not slow"`` skips them)."""
+    for item in items:
+        if {"aslb_cli", "uav_cli"} & set(getattr(item, "fixturenames", ())) \
+                or "cli" in item.name.split("[")[0]:
+            item.add_marker(pytest.mark.slow)

@@ -11,6 +11,8 @@ import pytest
 
 from tests.conftest import assert_one_line_error
 
+pytestmark = pytest.mark.slow  # end-to-end CLI runs
+
 STEPS = ["certificate", "agents_page", "walk", "dock_proximity", "dock_long_range"]
 
 

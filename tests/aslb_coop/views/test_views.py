@@ -409,6 +409,7 @@ def _listeners(port: int) -> list[str]:
     return out
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not Path("/proc/net/tcp").exists(), reason="needs Linux /proc/net/tcp")
 def test_live_server_local_only_and_ctrl_c(tmp_path):
     dock = synth_dock(tmp_path / "dock.npz", K=10)

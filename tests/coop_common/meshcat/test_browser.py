@@ -17,7 +17,7 @@ from coop_common.meshcat.browser import BrowserSession, find_chromium
 from coop_common.meshcat.robot_layer import NODE_COLOUR, PALETTE
 from tests._viz_data import synth_dock, synth_walk
 
-pytestmark = [pytest.mark.browser,
+pytestmark = [pytest.mark.browser, pytest.mark.slow,
               pytest.mark.filterwarnings("ignore:zmq.eventloop.ioloop is deprecated")]
 
 CHROMIUM = find_chromium()

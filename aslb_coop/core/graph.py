@@ -174,14 +174,3 @@ def expand(m: np.ndarray | sp.spmatrix, p: int) -> sp.csr_matrix:
     if p < 1:
         raise InputError(f"signal size p must be >= 1, got {p}")
     return sp.kron(sp.csr_matrix(m), sp.identity(p, format="csr"), format="csr")
-
-
-def aslb_graph() -> CoopGraph:
-    """The paper's ASLB graph (Sec. 4.3): Agent 1 (body) owns nodes 1, 2; Agent 2 (right leg) node
-    3; Agent 3 (left leg) node 4; rigid bidirectional links 3<->1 and 2<->4, unit weights.
-
-    Its adjacency equals eq. (23) and its paper Laplacian eq. (24).
-    """
-    agents = [GraphAgent("body", [0, 1]), GraphAgent("right_leg", [2]), GraphAgent("left_leg", [3])]
-    edges = [GraphEdge(2, 0), GraphEdge(0, 2), GraphEdge(1, 3), GraphEdge(3, 1)]
-    return CoopGraph(agents, edges)

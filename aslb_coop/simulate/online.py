@@ -25,7 +25,6 @@ from aslb_coop.simulate.rollout import RolloutConfig, Runner, aslb_sim_model, ch
 def online_rollout(walk_cfg=None, steps: int = 10, control: str = "ff+pd",
                    config: RolloutConfig | None = None) -> tuple[SimResult, str]:
     """Walk ``steps`` steps replanning from the simulated state; (SimResult, stop message)."""
-    from aslb_coop.core.graph import aslb_graph
     from aslb_coop.robots.aslb import kinematics as kin
     from aslb_coop.robots.aslb.agents import AslbAgents
     from aslb_coop.robots.aslb.params import nominal_base_rotation
@@ -40,7 +39,7 @@ def online_rollout(walk_cfg=None, steps: int = 10, control: str = "ff+pd",
     u_ref = np.asarray(wc.u_ref, float)
     check_vref(wc, u_ref)
     agents = AslbAgents.build()
-    consensus = aslb_graph().consensus_matrix(6).toarray()
+    consensus = agents.graph.consensus_matrix(6).toarray()
     sim = aslb_sim_model()
     st = initial_state(wc)
     q0 = kin.tree_configuration(np.r_[st.base_pos, st.base_quat], st.theta[2], st.theta[3],

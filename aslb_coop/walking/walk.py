@@ -45,13 +45,12 @@ class _Log:
 
 def walk(cfg: WalkConfig, steps: int = 10, agents=None, on_step=None) -> WalkResult:
     """Walk ``steps`` steps with u_B,ref = cfg.u_ref; never raises on a failing QP (see status)."""
-    from aslb_coop.core.graph import aslb_graph
     from aslb_coop.robots.aslb.agents import AslbAgents
 
     u_ref = np.asarray(cfg.u_ref, float)
     check_vref(cfg, u_ref)
     agents = agents or AslbAgents.build()
-    consensus = aslb_graph().consensus_matrix(6).toarray()
+    consensus = agents.graph.consensus_matrix(6).toarray()
     tree = None
     from aslb_coop.robots.aslb.closed_loop import tree_model
 

@@ -15,7 +15,7 @@ Built from :func:`aslb_coop.core.split.split_model` of the tree model (cuts at
 
 Agents are numbered as in the paper: 1 floating base (nv 6), 2 right leg (nv 9), 3 left leg
 (nv 9).  Leg state: q_i = [root xyz, quat xyzw (= base), theta0, theta1, theta3] (nq 10), v_i =
-[root v, omega in F_B (= base), three active rates] (nv 9).  Graph: ``aslb_graph()``, eq. (23).
+[root v, omega in F_B (= base), three active rates] (nv 9).  Graph: the split's, eq. (23).
 """
 
 from __future__ import annotations
@@ -135,7 +135,6 @@ class AslbAgents:
     @classmethod
     def build(cls) -> AslbAgents:
         """Split the tree model with the split core and reduce the legs."""
-        from aslb_coop.core.graph import aslb_graph
         from aslb_coop.core.split import split_model
         from aslb_coop.robots.aslb.closed_loop import tree_model
 
@@ -157,7 +156,7 @@ class AslbAgents:
             iv = [m.joints[m.getJointId(f"{leg}_theta{k}")].idx_v for k in range(5)]
             agents.append(AslbAgent(f"{leg}_leg", leg, m, m.createData(), iq, iv,
                                     m.getFrameId(foot_frame(leg))))
-        return cls(agents, sp, aslb_graph())
+        return cls(agents, sp, sp.graph)  # eq. (23): nodes 0, 1 of the body, 2 and 3 of the legs
 
     # ------------------------------------------------------------------ access
     def agent(self, agent: int) -> AslbAgent:

@@ -2,7 +2,7 @@
 
 Same structure as :mod:`aslb_coop.core.coupled` (H = diag{M_i}, g = col{C_i v_i + G_i - S_i tau_i
 - J_C,i' F_C,i}, equality rows = the acceleration consensus of eq. (26) built from
-``aslb_graph().consensus_matrix(6)`` on the node-stacked accelerations [J_A,1 a_1; J_A,2 a_1;
+``agents.graph.consensus_matrix(6)`` on the node-stacked accelerations [J_A,1 a_1; J_A,2 a_1;
 J_A,3 a_2; J_A,4 a_3]), but on the agents of :mod:`aslb_coop.robots.aslb.agents`, whose legs
 carry the 5R closure reduced into their coordinates.  All nodes sit at F_B with constant Jacobians
 [I6 0], so the consensus drift is zero.

@@ -7,8 +7,17 @@ import json
 import numpy as np
 import pytest
 
-from aslb_coop.core.graph import CoopGraph, GraphAgent, GraphEdge, aslb_graph, expand
+from aslb_coop.core.graph import CoopGraph, GraphAgent, GraphEdge, expand
+from aslb_coop.core.split import split_model
 from aslb_coop.errors import InputError
+
+
+def aslb_graph() -> CoopGraph:
+    """The ASLB's graph as the split core builds it (cuts at both theta0 joints)."""
+    from aslb_coop.robots.aslb.urdf import tree_model
+
+    return split_model(tree_model(), ["right_theta0", "left_theta0"]).graph
+
 
 EQ23 = np.array([[0, 0, 1, 0], [0, 0, 0, 1], [1, 0, 0, 0], [0, 1, 0, 0]], float)
 
@@ -99,8 +108,6 @@ def test_from_dict_malformed():
 
 def test_sparse_variants_equal_dense():
     import scipy.sparse as sp
-
-    from aslb_coop.core.graph import aslb_graph
 
     g = aslb_graph()
     for dense, sparse in [(g.adjacency(), g.adjacency(sparse=True)),

@@ -13,12 +13,11 @@ from aslb_coop.walking.walk import initial_state
 
 @pytest.fixture(scope="module")
 def step1():
-    from aslb_coop.core.graph import aslb_graph
     from aslb_coop.robots.aslb.agents import AslbAgents
 
     cfg = WalkConfig()
     agents = AslbAgents.build()
-    cons = aslb_graph().consensus_matrix(6).toarray()
+    cons = agents.graph.consensus_matrix(6).toarray()
     sp = plan_step(cfg, agents, initial_state(cfg), np.asarray(cfg.u_ref), cons)
     return cfg, sp
 

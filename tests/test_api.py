@@ -6,8 +6,12 @@ import importlib
 
 import pytest
 
+PACKAGES = ["coop_common", "coop_common.meshcat", "aslb_coop", "aslb_coop.core",
+            "aslb_coop.robots", "aslb_coop.robots.aslb", "aslb_coop.simulate", "aslb_coop.views",
+            "aslb_coop.walking", "uav_ugv", "uav_ugv.sweep"]
 
-@pytest.mark.parametrize("package", ["aslb_coop", "uav_ugv"])
+
+@pytest.mark.parametrize("package", PACKAGES)
 def test_every_exported_name_resolves(package):
     mod = importlib.import_module(package)
     missing = [name for name in mod.__all__ if getattr(mod, name, None) is None]

@@ -38,6 +38,7 @@ def run(cfg) -> dict[str, Any]:
         lumped_forward_dynamics,
         tree_model,
     )
+    from aslb_coop.robots.aslb.coupled import aslb_coupled_forward_dynamics
 
     rng = np.random.default_rng(cfg.seed)
     model = tree_model()
@@ -64,8 +65,8 @@ def run(cfg) -> dict[str, Any]:
         ref = lumped_forward_dynamics(q_a, v_a, tau, None, model)
         t_lump.append(time_calls(lumped_forward_dynamics, (q_a, v_a, tau, None, model), n=3,
                                  warmup=0).median_us)
-        res = agents.coupled_forward_dynamics(q_a, v_a, tau)
-        t_coop.append(time_calls(agents.coupled_forward_dynamics, (q_a, v_a, tau), n=3,
+        res = aslb_coupled_forward_dynamics(agents, q_a, v_a, tau)
+        t_coop.append(time_calls(aslb_coupled_forward_dynamics, (agents, q_a, v_a, tau), n=3,
                                  warmup=0).median_us)
         a = getattr(res, "a", getattr(res, "ddq", None))
         if a is not None:

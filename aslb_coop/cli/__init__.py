@@ -1,0 +1,1 @@
+"""``aslb-coop`` subcommands (one module each: ``configure(parser)``, ``run(args)``), the demo."""

@@ -1,0 +1,1 @@
+"""``uav-ugv`` subcommands (one module each: ``configure(parser)``, ``run(args)``)."""

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import importlib
+import types
 
 import pytest
 
@@ -16,6 +17,9 @@ def test_every_exported_name_resolves(package):
     mod = importlib.import_module(package)
     missing = [name for name in mod.__all__ if getattr(mod, name, None) is None]
     assert missing == []
+    # a second look: no exported name is shadowed by a submodule of the same name
+    shadowed = [name for name in mod.__all__ if isinstance(getattr(mod, name), types.ModuleType)]
+    assert shadowed == []
 
 
 def test_unknown_attribute_raises():

@@ -7,22 +7,18 @@
 :mod:`aslb_coop.cli.walk_simulate`.
 """
 
-from __future__ import annotations
+from aslb_coop.simulate.control import DEFAULT_KD, DEFAULT_KP, MODES, PlanController, PlanReference
+from aslb_coop.simulate.diagnose import PlanConsistency, plan_consistency
+from aslb_coop.simulate.integrator import SimSettings, initial_contacts, step
+from aslb_coop.simulate.model import SimModel, build_sim_model
+from aslb_coop.simulate.online import online_rollout, replan_plan
+from aslb_coop.simulate.plan import WalkPlan, load_plan
+from aslb_coop.simulate.result import SimResult
+from aslb_coop.simulate.rollout import RolloutConfig, aslb_sim_model, rollout
 
-from coop_common.lazy import lazy_exports
-
-_LAZY = {
-    "DEFAULT_KD": "control", "DEFAULT_KP": "control", "MODES": "control",
-    "PlanController": "control", "PlanReference": "control",
-    "PlanConsistency": "diagnose", "plan_consistency": "diagnose",
-    "SimSettings": "integrator", "initial_contacts": "integrator", "step": "integrator",
-    "SimModel": "model", "build_sim_model": "model",
-    "online_rollout": "online", "replan_plan": "online",
-    "WalkPlan": "plan", "load_plan": "plan",
-    "SimResult": "result",
-    "RolloutConfig": "rollout", "aslb_sim_model": "rollout", "rollout": "rollout",
-}
-
-__all__ = sorted(_LAZY)
-
-__getattr__, __dir__ = lazy_exports(__name__, _LAZY, __all__)
+__all__ = [
+    "DEFAULT_KD", "DEFAULT_KP", "MODES", "PlanConsistency", "PlanController", "PlanReference",
+    "RolloutConfig", "SimModel", "SimResult", "SimSettings", "WalkPlan", "aslb_sim_model",
+    "build_sim_model", "initial_contacts", "load_plan", "online_rollout", "plan_consistency",
+    "replan_plan", "rollout", "step",
+]

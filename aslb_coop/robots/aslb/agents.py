@@ -27,7 +27,7 @@ import pinocchio as pin
 
 from aslb_coop.errors import InputError
 from aslb_coop.robots.aslb import kinematics as kin
-from aslb_coop.robots.aslb.params import ACTIVE_INDICES, PARAMS, LinkInertial, foot_frame
+from aslb_coop.robots.aslb.params import PARAMS, LinkInertial, foot_frame
 
 AGENT_NAMES = ("body", "right_leg", "left_leg")
 AGENT_LEGS: tuple[str | None, ...] = (None, "right", "left")
@@ -95,21 +95,16 @@ class AslbAgent:
 
     def reduction(self, q_i: np.ndarray, v_i: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """T_i (nv_tree x nv_i) and dT_i/dt of the passive-joint elimination."""
-        from aslb_coop.robots.aslb.closed_loop import passive_jacobian_dot
+        from aslb_coop.robots.aslb.closed_loop import leg_velocity_map, leg_velocity_map_dot
 
         if self.leg is None:
             return np.eye(6), np.zeros((6, 6))
         t = np.zeros((self.model.nv, 9))
         td = np.zeros_like(t)
         t[:6, :6] = np.eye(6)
-        for j, k in enumerate(ACTIVE_INDICES):
-            t[self.theta_iv[k], 6 + j] = 1.0
         th = q_i[7:10]
-        jpa = kin.passive_jacobian(th, self.leg)
-        jd = passive_jacobian_dot(th, v_i[6:9], self.leg)
-        for row, k in ((0, 2), (1, 4)):
-            t[self.theta_iv[k], 6:] = jpa[row]
-            td[self.theta_iv[k], 6:] = jd[row]
+        t[self.theta_iv, 6:] = leg_velocity_map(th, self.leg)
+        td[self.theta_iv, 6:] = leg_velocity_map_dot(th, v_i[6:9], self.leg)
         return t, td
 
 

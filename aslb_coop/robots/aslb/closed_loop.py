@@ -78,6 +78,24 @@ def tree_to_active(q_tree, model: pin.Model | None = None) -> np.ndarray:
     return np.concatenate([np.ravel(x) for x in out])
 
 
+def leg_velocity_map(theta_a, leg: str) -> np.ndarray:
+    """T of one leg (5 x 3): rates of theta0..theta4 from the active rates, eq. (4)."""
+    t = np.zeros((5, 3))
+    for j, k in enumerate(ACTIVE_INDICES):
+        t[k, j] = 1.0
+    jpa = kin.passive_jacobian(theta_a, leg)
+    t[2], t[4] = jpa[0], jpa[1]
+    return t
+
+
+def leg_velocity_map_dot(theta_a, theta_dot, leg: str) -> np.ndarray:
+    """dT/dt of one leg (5 x 3) along the active rates ``theta_dot``."""
+    td = np.zeros((5, 3))
+    jd = passive_jacobian_dot(theta_a, theta_dot, leg)
+    td[2], td[4] = jd[0], jd[1]
+    return td
+
+
 def velocity_map(q_a, model: pin.Model | None = None) -> np.ndarray:
     """T = d v_tree / d v_a (16 x 12), passive rows from eq. (4)."""
     model = model or tree_model()
@@ -85,12 +103,8 @@ def velocity_map(q_a, model: pin.Model | None = None) -> np.ndarray:
     t = np.zeros((model.nv, NV_ACTIVE))
     t[:6, :6] = np.eye(6)
     for n, leg in enumerate(LEGS):
-        cols = slice(6 + 3 * n, 9 + 3 * n)
-        for j, k in enumerate(ACTIVE_INDICES):
-            t[joint_v_index(model, leg, k), 6 + 3 * n + j] = 1.0
-        jpa = kin.passive_jacobian(th[leg], leg)
-        t[joint_v_index(model, leg, 2), cols] = jpa[0]
-        t[joint_v_index(model, leg, 4), cols] = jpa[1]
+        rows = [joint_v_index(model, leg, k) for k in range(5)]
+        t[rows, 6 + 3 * n:9 + 3 * n] = leg_velocity_map(th[leg], leg)
     return t
 
 
@@ -122,10 +136,8 @@ def velocity_map_dot(q_a, v_a, model: pin.Model | None = None) -> np.ndarray:
         raise InputError(f"active velocity must be {NV_ACTIVE} finite numbers")
     td = np.zeros((model.nv, NV_ACTIVE))
     for n, leg in enumerate(LEGS):
-        cols = slice(6 + 3 * n, 9 + 3 * n)
-        jd = passive_jacobian_dot(th[leg], v[cols], leg)
-        td[joint_v_index(model, leg, 2), cols] = jd[0]
-        td[joint_v_index(model, leg, 4), cols] = jd[1]
+        rows = [joint_v_index(model, leg, k) for k in range(5)]
+        td[rows, 6 + 3 * n:9 + 3 * n] = leg_velocity_map_dot(th[leg], v[6 + 3 * n:9 + 3 * n], leg)
     return td
 
 

@@ -49,11 +49,19 @@ def _run(module: str, args: list[str], cwd: Path) -> str:
     return proc.stdout
 
 
+#: fields that are themselves round-off measures, and whose algorithm changed after the snapshot
+#: (the ASLB's coupled QP now runs in the generic CoupledSolver): compared to ``ROUNDOFF`` [abs]
+ROUNDOFF_FIELDS = {"check_aslb": ("max_accel_error", "max_wrench_error", "max_consensus_residual")}
+ROUNDOFF = 1e-11
+
+
 def _compare(name: str, observed) -> None:
     path = SNAPSHOTS / f"{name}.json"
     if UPDATE:
         path.write_text(json.dumps(observed, indent=2, sort_keys=True) + "\n")
     expected = json.loads(path.read_text())
+    for key in ROUNDOFF_FIELDS.get(name, ()):
+        assert abs(observed.pop(key) - expected.pop(key)) <= ROUNDOFF, f"{name}: {key}"
     assert observed == expected, f"{name} differs from {path}"
 
 

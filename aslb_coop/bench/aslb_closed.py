@@ -38,7 +38,7 @@ def run(cfg) -> dict[str, Any]:
         lumped_forward_dynamics,
         tree_model,
     )
-    from aslb_coop.robots.aslb.coupled import aslb_coupled_forward_dynamics
+    from aslb_coop.robots.aslb.reduced import aslb_coupled_forward_dynamics
 
     rng = np.random.default_rng(cfg.seed)
     model = tree_model()

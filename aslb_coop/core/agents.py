@@ -12,6 +12,34 @@ import numpy as np
 import pinocchio as pin
 
 from aslb_coop.core.graph import CoopGraph
+from aslb_coop.errors import InputError
+
+
+def support_dofs(model: pin.Model, joint: int) -> np.ndarray:
+    """Velocity indices of the joints supporting ``joint`` (root .. joint)."""
+    idx: list[int] = []
+    for j in model.supports[joint]:
+        jm = model.joints[j]
+        if j > 0:
+            idx.extend(range(jm.idx_v, jm.idx_v + jm.nv))
+    return np.array(idx, int)
+
+
+def mass_pattern(model: pin.Model) -> tuple[np.ndarray, np.ndarray]:
+    """(rows, cols) of the structurally non-zero entries of M (ancestor-related dofs)."""
+    rows, cols = [], []
+    for j in range(1, model.njoints):
+        sup = support_dofs(model, j)
+        jm = model.joints[j]
+        own = np.arange(jm.idx_v, jm.idx_v + jm.nv)
+        for r in own:
+            for c in sup:
+                rows.append(r)
+                cols.append(c)
+                if c not in own:
+                    rows.append(c)
+                    cols.append(r)
+    return np.array(rows, int), np.array(cols, int)
 
 
 @dataclass
@@ -57,6 +85,10 @@ class AgentModel:
         return self.model.nv
 
     # ---------------------------------------------------------------- eq. (28) terms
+    def mass_pattern(self) -> tuple[np.ndarray, np.ndarray]:
+        """(rows, cols) of the structurally non-zero entries of M_i."""
+        return mass_pattern(self.model)
+
     def mass_matrix(self, q: np.ndarray) -> np.ndarray:
         """M_i(q_i) of eq. (28) [kg, kg m^2], symmetric (CRBA)."""
         if self.nv == 0:  # Pinocchio algorithms are not safe on joint-less models
@@ -168,6 +200,8 @@ class CoopSplit:
         """Per-agent external-force vectors (LOCAL joint frames) from a lumped one."""
         if fext is None:
             return None
+        if len(fext) != self.model.njoints:
+            raise InputError(f"fext needs {self.model.njoints} forces (one per joint)")
         outs = []
         for a in self.agents:
             fa = [pin.Force.Zero() for _ in range(a.model.njoints)]

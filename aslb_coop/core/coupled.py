@@ -21,14 +21,43 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from typing import Any, Protocol
 
 import numpy as np
 import pinocchio as pin
 import scipy.sparse as sp
 
+from aslb_coop.core.agents import support_dofs
+from aslb_coop.core.graph import CoopGraph
 from aslb_coop.core.split import CoopSplit
 from aslb_coop.errors import InputError, SolverError
 from coop_common.qp import QpProblem, QpSettings, QpSolver
+
+
+class SplitLike(Protocol):
+    """What :class:`CoupledSolver` needs of a split: agents (``nv``, ``model``/``data`` of a
+    parent, ``mass_pattern``, ``mass_matrix``, ``bias``), cuts, graph and the lumped maps.
+    :class:`CoopSplit` is one; the ASLB's reduced split another."""
+
+    agents: list[Any]
+    cuts: list[Any]
+    graph: CoopGraph
+
+    @property
+    def lumped_nq(self) -> int: ...
+
+    @property
+    def lumped_nv(self) -> int: ...
+
+    def lumped_to_agents(self, q: np.ndarray, v: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
+        ...
+
+    def scatter_tangent(self, x: np.ndarray) -> list[np.ndarray]: ...
+
+    def scatter_fext(self, fext: Any) -> Any: ...
+
+    def gather_tangent(self, xs: list[np.ndarray]) -> np.ndarray: ...
+
 
 METHODS = ("proxqp_sparse", "proxqp_dense", "kkt_sparse", "kkt_dense")
 
@@ -45,33 +74,6 @@ class CoupledDynamics:
     method: str
     consensus_residual: float  # max |A x - b| (acceleration level)
     velocity_residual: float  # max velocity-consensus mismatch at linked nodes [m/s, rad/s]
-
-
-def _support_dofs(model: pin.Model, joint: int) -> np.ndarray:
-    """Velocity indices of the joints supporting ``joint`` (root .. joint)."""
-    idx: list[int] = []
-    for j in model.supports[joint]:
-        jm = model.joints[j]
-        if j > 0:
-            idx.extend(range(jm.idx_v, jm.idx_v + jm.nv))
-    return np.array(idx, int)
-
-
-def _mass_pattern(model: pin.Model) -> tuple[np.ndarray, np.ndarray]:
-    """(rows, cols) of the structurally non-zero entries of M (ancestor-related dofs)."""
-    rows, cols = [], []
-    for j in range(1, model.njoints):
-        sup = _support_dofs(model, j)
-        jm = model.joints[j]
-        own = np.arange(jm.idx_v, jm.idx_v + jm.nv)
-        for r in own:
-            for c in sup:
-                rows.append(r)
-                cols.append(c)
-                if c not in own:
-                    rows.append(c)
-                    cols.append(r)
-    return np.array(rows, int), np.array(cols, int)
 
 
 class _Pattern:
@@ -92,7 +94,7 @@ class _Pattern:
 class CoupledSolver:
     """Build-then-solve: the QP structure of one split is built once, values updated per state."""
 
-    def __init__(self, split: CoopSplit, method: str = "proxqp_sparse", eps: float = 1e-12):
+    def __init__(self, split: SplitLike, method: str = "proxqp_sparse", eps: float = 1e-12):
         if method not in METHODS:
             raise InputError(f"unknown coupled-dynamics method '{method}' (choose {METHODS})")
         self.split, self.method, self.eps = split, method, eps
@@ -105,7 +107,7 @@ class CoupledSolver:
                       for c in split.cuts]
         hr, hc, self.h_src = [], [], []
         for k, a in enumerate(split.agents):
-            r, c = _mass_pattern(a.model)
+            r, c = a.mass_pattern()
             hr.append(r + self.off[k])
             hc.append(c + self.off[k])
             self.h_src.append((r, c))
@@ -115,7 +117,7 @@ class CoupledSolver:
         for k, cut in enumerate(split.cuts):
             pa = split.agents[cut.parent_agent]
             pj = pa.model.frames[cut.parent_frame].parentJoint
-            cols = _support_dofs(pa.model, pj)
+            cols = support_dofs(pa.model, pj)
             self.a_cols.append(cols)
             for i in range(6):
                 ar.extend([6 * k + i] * len(cols))
@@ -141,8 +143,6 @@ class CoupledSolver:
                 raise InputError(f"{nm} has size {x.size}, expected {n}")
             if not np.all(np.isfinite(x)):
                 raise InputError(f"{nm} contains NaN or inf")
-        if fext is not None and len(fext) != sp_.model.njoints:
-            raise InputError(f"fext needs {sp_.model.njoints} forces (one per joint)")
         states = sp_.lumped_to_agents(q, v)
         taus = sp_.scatter_tangent(tau)
         fexts = sp_.scatter_fext(fext)

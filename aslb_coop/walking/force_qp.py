@@ -5,7 +5,7 @@ x_k = [x_1; x_2; x_3] (24) at samples k = 1..N+1, inputs at k = 1..N: contact fo
 on the contact foot), node wrenches W_1..W_4 (4 x 6) and the active torques tau_2, tau_3.
 
 Sign convention (derived; the printed (45) has G on the wrong side): every node wrench W_m is
-the wrench the BODY applies on the LEG at F_B (as :mod:`aslb_coop.robots.aslb.coupled`), so
+the wrench the BODY applies on the LEG at F_B (as :mod:`aslb_coop.robots.aslb.reduced`), so
 
   body : M (x_{k+1} - x_k) + dt C x_k = dt (-G - J_A' W_1 - J_A' W_2)
   leg i: M (x_{k+1} - x_k) + dt C x_k = dt (-G + S tau_i + J_A' W_node(i) + [J_C' F_C if contact])

@@ -17,7 +17,7 @@ _LAZY = {
     "loop_constraint_models": "closed_loop", "lumped_dynamics": "closed_loop",
     "lumped_forward_dynamics": "closed_loop", "constraint_forward_dynamics": "closed_loop",
     "AslbAgents": "agents", "AgentDynamics": "agents",
-    "aslb_coupled_forward_dynamics": "coupled",
+    "aslb_coupled_forward_dynamics": "reduced", "ReducedSplit": "reduced",
     "certify_aslb": "certificate",
     "write_aslb_split": "export",
 }

@@ -4,9 +4,10 @@ For ``samples`` random states (base pose ``pin.SE3.Random`` after ``pin.seed(see
 uniform within 4 cm of the Sec. 6 initial feet, inverted on the declared branch; v_a, tau
 standard normal; foot forces normal(0, 10 N) in F_B, all from ``numpy`` with ``seed``):
 
-* accelerations: the coupled QP of :mod:`aslb_coop.robots.aslb.coupled`, mapped to the tree
-  (``T a + Tdot v``), against ``pinocchio.constraintDynamics`` of the tree with the loop
-  constraints (max-norm over the 16 tree dofs);
+* accelerations: the generic coupled QP on the reduced agents
+  (:mod:`aslb_coop.robots.aslb.reduced`), mapped to the tree (``T a + Tdot v``), against
+  ``pinocchio.constraintDynamics`` of the tree with the loop constraints (max-norm over the 16
+  tree dofs);
 * interface wrenches: the QP multipliers (body-on-leg at F_B) against an independent
   Newton-Euler balance of each leg: lumped RNEA's transmitted wrench across ``<leg>_theta0``
   (the loop forces are internal to the leg subtree and cancel) moved to F_B, plus the inertial
@@ -66,10 +67,10 @@ def reference_wrenches(q_a, v_a, ddq_tree, foot_forces_b) -> dict[str, np.ndarra
 def certify_aslb(samples: int = 20, seed: int = 0, tol: float = TOLERANCE,
                  method: str = "proxqp_sparse") -> Certificate:
     """Certify the three reduced ASLB agents (nv 6, 9, 9) against the closed-loop tree, the
-    coupled dynamics solved with ``method`` (see :data:`aslb_coop.robots.aslb.coupled.METHODS`)."""
+    coupled dynamics solved with ``method`` (see :data:`aslb_coop.core.coupled.METHODS`)."""
     from aslb_coop.robots.aslb.agents import AslbAgents
     from aslb_coop.robots.aslb.closed_loop import constraint_forward_dynamics, lumped_dynamics
-    from aslb_coop.robots.aslb.coupled import aslb_coupled_forward_dynamics
+    from aslb_coop.robots.aslb.reduced import aslb_coupled_forward_dynamics
 
     if int(samples) < 1:
         raise InputError(f"--samples must be >= 1, got {samples}")

@@ -14,9 +14,9 @@ from aslb_coop.robots.aslb import closed_loop as cl
 from aslb_coop.robots.aslb import kinematics as kin
 from aslb_coop.robots.aslb.agents import AslbAgents
 from aslb_coop.robots.aslb.certificate import certify_aslb, reference_wrenches
-from aslb_coop.robots.aslb.coupled import aslb_coupled_forward_dynamics
 from aslb_coop.robots.aslb.export import write_aslb_split
 from aslb_coop.robots.aslb.params import INITIAL_FEET, LEGS, PARAMS
+from aslb_coop.robots.aslb.reduced import aslb_coupled_forward_dynamics
 
 A23 = np.array([[0, 0, 1, 0], [0, 0, 0, 1], [1, 0, 0, 0], [0, 1, 0, 0]], dtype=float)
 

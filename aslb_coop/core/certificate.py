@@ -8,6 +8,7 @@ the lumped RNEA joint wrenches moved to each cut's interface frame (interface wr
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -64,6 +65,23 @@ def interface_wrenches(model, q, v, a, fext=None) -> dict[int, np.ndarray]:
             for j in range(1, model.njoints)}
 
 
+def certificate_loop(check: Callable[[], tuple[float, float, float, float]], samples: int,
+                     seed: int, tol: float, **fields: Any) -> Certificate:
+    """Run ``check()`` (one random sample -> accel error, wrench error, consensus residual,
+    solve ms) ``samples`` times; the certificate of the maxima (``fields``: robot, agents, ...)."""
+    e_acc = e_w = e_c = 0.0
+    times = []
+    for _ in range(int(samples)):
+        acc, wrench, consensus, ms = check()
+        e_acc, e_w, e_c = max(e_acc, acc), max(e_w, wrench), max(e_c, consensus)
+        times.append(ms)
+    ok = bool(np.isfinite(e_acc) and np.isfinite(e_w) and e_acc <= tol and e_w <= tol)
+    return Certificate(max_accel_error=e_acc, max_wrench_error=e_w, passed=ok,
+                       samples=int(samples), seed=int(seed), tolerance=tol,
+                       max_consensus_residual=e_c, median_solve_ms=float(np.median(times)),
+                       **fields)
+
+
 def certify(model_or_name, cuts: list[str] | None = None, fixed_base: bool | None = None,
             samples: int = 20, seed: int = 0, method: str = "proxqp_sparse",
             tol: float = TOLERANCE) -> Certificate:
@@ -94,24 +112,20 @@ def certify(model_or_name, cuts: list[str] | None = None, fixed_base: bool | Non
     pin.seed(int(seed))  # randomConfiguration draws from Pinocchio's own generator
     lo, hi = finite_limits(model)
     data = model.createData()
-    e_acc = e_w = e_c = 0.0
-    times = []
-    for _ in range(int(samples)):
+    def check() -> tuple[float, float, float, float]:
         q = pin.randomConfiguration(model, lo, hi)
         v = rng.normal(size=model.nv)
         tau = rng.normal(size=model.nv)
         a_ref = pin.aba(model, data, q, v, tau)
         res = solver.solve(q, v, tau)
-        e_acc = max(e_acc, float(np.max(np.abs(res.a - a_ref), initial=0.0)))
         w_ref = interface_wrenches(model, q, v, a_ref)
+        e_w = 0.0
         for c, w in zip(split.cuts, res.wrenches, strict=True):
             e_w = max(e_w, float(np.max(np.abs(w - w_ref[c.lumped_joint]))))
-        e_c = max(e_c, res.consensus_residual)
-        times.append(res.solve_ms)
-    ok = bool(np.isfinite(e_acc) and np.isfinite(e_w) and e_acc <= tol and e_w <= tol)
-    return Certificate(
-        robot=str(name), max_accel_error=e_acc, max_wrench_error=e_w, lumped_nv=model.nv,
-        agents=[{"name": a.name, "nq": a.nq, "nv": a.nv} for a in split.agents], passed=ok,
-        samples=int(samples), seed=int(seed), cuts=[c.joint for c in split.cuts], method=method,
-        tolerance=tol, max_consensus_residual=e_c, median_solve_ms=float(np.median(times)),
-    )
+        return (float(np.max(np.abs(res.a - a_ref), initial=0.0)), e_w, res.consensus_residual,
+                res.solve_ms)
+
+    return certificate_loop(
+        check, samples, seed, tol, robot=str(name), lumped_nv=model.nv,
+        agents=[{"name": a.name, "nq": a.nq, "nv": a.nv} for a in split.agents],
+        cuts=[c.joint for c in split.cuts], method=method)

@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from aslb_coop.core.certificate import TOLERANCE, Certificate
+from aslb_coop.core.certificate import TOLERANCE, Certificate, certificate_loop
 from aslb_coop.errors import InputError
 from aslb_coop.robots.aslb.params import INITIAL_FEET, LEGS, PARAMS, foot_frame
 
@@ -77,26 +77,21 @@ def certify_aslb(samples: int = 20, seed: int = 0, tol: float = TOLERANCE,
     agents = AslbAgents.build()
     rng = np.random.default_rng(seed)
     pin.seed(int(seed))
-    e_acc = e_w = e_c = 0.0
-    times = []
-    for _ in range(int(samples)):
+    def check() -> tuple[float, float, float, float]:
         qa, va, tau, f_b = _random_state(rng)
         res = aslb_coupled_forward_dynamics(agents, qa, va, tau, f_b, method)
         rot = pin.XYZQUATToSE3(qa[:7]).rotation
         f_w = {leg: rot @ f for leg, f in f_b.items()}
         ddq = constraint_forward_dynamics(qa, va, tau, f_w)
         dyn = lumped_dynamics(qa, va)
-        e_acc = max(e_acc, float(np.max(np.abs(dyn.T @ res.a + dyn.Tdot @ va - ddq))))
+        e_acc = float(np.max(np.abs(dyn.T @ res.a + dyn.Tdot @ va - ddq)))
         w_ref = reference_wrenches(qa, va, ddq, f_b)
+        e_w = 0.0
         for leg in LEGS:
             e_w = max(e_w, float(np.max(np.abs(res.wrenches[leg] - w_ref[leg]))))
-        e_c = max(e_c, res.consensus_residual)
-        times.append(res.solve_ms)
-    ok = bool(np.isfinite(e_acc) and np.isfinite(e_w) and e_acc <= tol and e_w <= tol)
-    return Certificate(
-        robot="aslb", max_accel_error=e_acc, max_wrench_error=e_w, lumped_nv=12,
-        agents=[{"name": a.name, "nq": a.nq, "nv": a.nv} for a in agents.agents], passed=ok,
-        samples=int(samples), seed=int(seed), cuts=["right_theta0", "left_theta0"],
-        method=method, tolerance=tol, max_consensus_residual=e_c,
-        median_solve_ms=float(np.median(times)),
-    )
+        return e_acc, e_w, res.consensus_residual, res.solve_ms
+
+    return certificate_loop(
+        check, samples, seed, tol, robot="aslb", lumped_nv=12,
+        agents=[{"name": a.name, "nq": a.nq, "nv": a.nv} for a in agents.agents],
+        cuts=["right_theta0", "left_theta0"], method=method)

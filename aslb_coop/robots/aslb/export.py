@@ -29,27 +29,33 @@ def _agent_models(agents: AslbAgents):
 
 
 def graph_json(agents: AslbAgents, urdfs: list[str]) -> dict[str, Any]:
-    """``graph.json`` content: the graph of eq. (23), agents (tree and reduced sizes), loops."""
-    g = agents.graph.to_dict()
-    rows = []
-    for k, ag in enumerate(agents.agents):
+    """``graph.json`` content in the schema of :func:`aslb_coop.core.export.graph_dict` (graph of
+    eq. 23, agents, cuts, lumped sizes), each agent also giving its tree sizes, its active and
+    passive joints and its loop closures; ``nq``/``nv`` are the reduced sizes."""
+    from aslb_coop.core.agents import CoopSplit
+    from aslb_coop.core.export import graph_dict
+    from aslb_coop.robots.aslb.reduced import ReducedSplit
+
+    view = CoopSplit(model=agents.split.model, data=agents.split.data,
+                     agents=_agent_models(agents), cuts=ReducedSplit(agents).cuts,
+                     graph=agents.graph)
+    g = graph_dict(view, urdfs)
+    for k, (row, ag) in enumerate(zip(g["agents"], agents.agents, strict=True)):
         leg = ag.leg
-        rows.append({
-            "name": ag.name, "paper_agent": k + 1, "nq": ag.nq, "nv": ag.nv,
+        row.update({
+            "paper_agent": k + 1, "nq": ag.nq, "nv": ag.nv,
             "tree_nq": ag.model.nq, "tree_nv": ag.model.nv,
-            "nodes": agents.graph.agents[k].nodes, "root": "free_flyer", "urdf": urdfs[k],
             "joints": [] if leg is None else [f"{leg}_theta{i}" for i in range(5)],
             "active_joints": [] if leg is None else [f"{leg}_theta{i}" for i in (0, 1, 3)],
             "passive_joints": [] if leg is None else [f"{leg}_theta2", f"{leg}_theta4"],
             "loop_closures": [dataclasses.asdict(lc) for lc in LOOP_CLOSURES if lc.leg == leg],
         })
-    g["agents"] = rows
     g["lumped"] = {"name": "aslb", "nq": 13, "nv": 12, "tree_nq": 17, "tree_nv": 16}
+    g["wrench_convention"] = "[force N, torque N m] applied by the body on the leg at F_B, F_B axes"
     g["conventions"] = {
         "nodes": "all four nodes at the origin of F_B (nodes 1 and 2 coincide), LOCAL [v; w]",
         "leg_state": "q = [root xyz, quat xyzw (= base), theta0, theta1, theta3]; "
                      "v = [root v, w in F_B (= base), active rates]",
-        "wrench": "[force N, torque N m] applied by the body on the leg at F_B, F_B axes",
         "reduction": "passive joints eliminated by the closed form (5)-(9) and J_pa of (4)",
     }
     return g

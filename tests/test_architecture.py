@@ -125,6 +125,25 @@ def test_no_private_names_across_modules():
     assert bad == []
 
 
+def test_no_private_attributes_of_imported_modules():
+    """``kin._x`` where ``kin`` is an imported project module (or a name imported from one)."""
+    bad = []
+    for m, path in MODULES.items():
+        tree = ast.parse(path.read_text())
+        aliases = set()
+        for node in ast.walk(tree):
+            if isinstance(node, ast.ImportFrom) and (node.module or "").split(".")[0] in PACKAGES:
+                aliases |= {a.asname or a.name for a in node.names}
+            elif isinstance(node, ast.Import):
+                aliases |= {(a.asname or a.name).split(".")[0] for a in node.names
+                            if a.name.split(".")[0] in PACKAGES}
+        bad += [(m, node.value.id, node.attr) for node in ast.walk(tree)
+                if isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name)
+                and node.value.id in aliases and node.attr.startswith("_")
+                and not node.attr.startswith("__")]
+    assert bad == []
+
+
 def test_package_boundaries():
     graph = _graph()
     bad = []

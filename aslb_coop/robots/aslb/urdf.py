@@ -4,7 +4,7 @@ Run ``python -m aslb_coop.robots.aslb.urdf`` to rewrite the committed file.  Per
 housing, the shoulder revolute ``<leg>_theta0`` (axis x, eq. 10), then two serial chains of the 5R
 (``theta1 -> theta2`` ending at frame ``<leg>_v1``; ``theta3 -> theta4`` carrying ``<leg>_v2`` and
 ``<leg>_foot``).  The loop v1 == v2 is NOT in the URDF: it is declared in
-``aslb_params.LOOP_CLOSURES`` and built by :mod:`aslb_coop.robots.aslb.closed_loop`.
+``params.LOOP_CLOSURES`` and built by :mod:`aslb_coop.robots.aslb.closed_loop`.
 """
 
 from __future__ import annotations

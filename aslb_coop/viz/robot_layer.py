@@ -98,6 +98,109 @@ def primitive_geometry(model: Any) -> Any:
     return gm
 
 
+def mesh_triangles(path: str | Path, scale: Any = 1.0) -> tuple[np.ndarray, np.ndarray]:
+    """(vertices [m] (n, 3), triangles (m, 3) int) of a mesh file, every block of it, scaled.
+
+    Collada through pycollada (every ``<triangles>``/``<polylist>`` block with its node
+    transform and the file's unit, indices offset per block; broken material references are
+    ignored), STL and OBJ through trimesh.
+    """
+    path = str(path)
+    if path.lower().endswith(".dae"):
+        vertices, triangles = _collada_triangles(path)
+    else:
+        import trimesh
+
+        mesh = trimesh.load(path, force="mesh", process=False)
+        vertices, triangles = np.asarray(mesh.vertices, float), np.asarray(mesh.faces)
+    scale = np.asarray(scale, float).reshape(1, -1)
+    return vertices * scale, np.asarray(triangles, dtype=np.int64).reshape(-1, 3)
+
+
+def _node_matrix(node: Any, ns: str) -> np.ndarray:
+    """4x4 transform of one ``<node>`` from its matrix/translate/rotate/scale children."""
+    M = np.eye(4)
+    for el in node:
+        tag = el.tag.replace(ns, "")
+        vals = np.array(el.text.split(), float) if el.text else np.zeros(0)
+        T = np.eye(4)
+        if tag == "matrix":
+            T = vals.reshape(4, 4)
+        elif tag == "translate":
+            T[:3, 3] = vals
+        elif tag == "scale":
+            T[:3, :3] = np.diag(vals)
+        elif tag == "rotate":
+            axis, angle = vals[:3] / np.linalg.norm(vals[:3]), np.radians(vals[3])
+            K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+            T[:3, :3] = np.eye(3) + np.sin(angle) * K + (1 - np.cos(angle)) * K @ K
+        else:
+            continue
+        M = M @ T
+    return M
+
+
+def _collada_instances(doc: Any) -> list[tuple[Any, np.ndarray]]:
+    """(geometry, 4x4 matrix) of every geometry instanced in the visual scene's node tree,
+    read from the XML so that a broken material binding does not drop the instance."""
+    root = doc.xmlnode.getroot()
+    ns = root.tag[: root.tag.index("}") + 1] if root.tag.startswith("{") else ""
+    by_id = {g.id: g for g in doc.geometries}
+    out: list[tuple[Any, np.ndarray]] = []
+
+    def walk(node: Any, M: np.ndarray) -> None:
+        M = M @ _node_matrix(node, ns)
+        for child in node:
+            tag = child.tag.replace(ns, "")
+            if tag == "instance_geometry" and child.get("url", "")[1:] in by_id:
+                out.append((by_id[child.get("url")[1:]], M))
+            elif tag == "node":
+                walk(child, M)
+
+    for scene in root.iter(f"{ns}visual_scene"):
+        for node in scene.findall(f"{ns}node"):
+            walk(node, np.eye(4))
+    return out or [(g, np.eye(4)) for g in doc.geometries]
+
+
+def _collada_triangles(path: str) -> tuple[np.ndarray, np.ndarray]:
+    import collada
+
+    doc = collada.Collada(path, ignore=[collada.common.DaeUnsupportedError,
+                                        collada.common.DaeBrokenRefError])
+    unit = float(doc.assetInfo.unitmeter or 1.0)
+    verts: list[np.ndarray] = []
+    tris: list[np.ndarray] = []
+    offset = 0
+    for geometry, M in _collada_instances(doc):
+        for prim in geometry.primitives:
+            if isinstance(prim, collada.polylist.Polylist | collada.polygons.Polygons):
+                prim = prim.triangleset()
+            if not isinstance(prim, collada.triangleset.TriangleSet):
+                continue  # lines
+            index = np.asarray(prim.vertex_index, np.int64).reshape(-1, 3)
+            used, local = np.unique(index, return_inverse=True)  # referenced vertices only
+            v = np.asarray(prim.vertex, float).reshape(-1, 3)[used]
+            verts.append(v @ M[:3, :3].T + M[:3, 3])
+            tris.append(local.reshape(-1, 3) + offset)
+            offset += len(used)
+    if not verts:
+        return np.zeros((0, 3)), np.zeros((0, 3), np.int64)
+    return unit * np.vstack(verts), np.vstack(tris)
+
+
+def bvh_from_triangles(vertices: np.ndarray, triangles: np.ndarray) -> Any:
+    """A coal triangle mesh (what Pinocchio's meshcat loader sends as triangles)."""
+    import coal
+
+    bvh = coal.BVHModelOBBRSS()
+    bvh.beginModel(len(triangles), len(vertices))
+    bvh.addVertices(np.ascontiguousarray(vertices, float))
+    bvh.addTriangles(np.ascontiguousarray(triangles, np.int64))
+    bvh.endModel()
+    return bvh
+
+
 def visual_geometry(model: Any, urdf_path: Path | None) -> tuple[Any, str]:
     """(GeometryModel, "urdf"|"primitives"): the URDF visuals if they all load."""
     import pinocchio as pin
@@ -128,9 +231,14 @@ class RobotLayer:
         for obj, c in zip(geom.geometryObjects, colours, strict=True):
             obj.meshColor = np.asarray(c, float)
             obj.overrideMaterial = True
-            if obj.meshPath.lower().endswith(".dae"):
-                # Collada keeps its own materials in meshcat's loader: send the triangles
-                # Pinocchio already loaded (scale applied) so the agent colour shows
+            if not (obj.meshPath and Path(obj.meshPath).is_file()):
+                continue
+            # send the file's own triangles (scale applied) as a plain triangle mesh:
+            # meshcat's Collada loader keeps the file's materials (no agent colour) and
+            # coal's loader does not offset the indices of a file's second mesh block
+            vertices, triangles = mesh_triangles(obj.meshPath, obj.meshScale)
+            if len(triangles):
+                obj.geometry = bvh_from_triangles(vertices, triangles)
                 obj.meshPath = ""
                 obj.meshScale = np.ones(3)
         self.viz = MeshcatVisualizer(model, None, geom)

@@ -1,0 +1,57 @@
+"""The physics-engine interface that the closed-loop walking controller drives.
+
+Every engine exposes the ASLB state in the coordinates of the Pinocchio tree model of
+``urdf/aslb.urdf`` with a free-flyer root (``aslb_coop.simulate.rollout.aslb_sim_model``):
+``q = [p_world (3), quat_xyzw (4), joints (nq - 7)]`` and ``v = [v_local (3), w_local (3),
+joint rates]`` (Pinocchio's free-flyer velocity, expressed in the base frame). World frame:
+z up, ground plane ``z = ground_z``. Torques are the six active joint torques [N m] in the
+order of ``SimModel.act_v`` (right leg, then left leg); passive joints are unactuated.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
+
+@dataclass
+class EngineState:
+    """A measured instant. t [s]; q, v as above; per leg ('right', 'left'): foot contact flag
+    and contact force on the foot in the world frame [N] (zero when not in contact)."""
+
+    t: float
+    q: np.ndarray
+    v: np.ndarray
+    contact: dict[str, bool] = field(default_factory=dict)
+    foot_force: dict[str, np.ndarray] = field(default_factory=dict)
+
+
+@runtime_checkable
+class Engine(Protocol):
+    """A simulator of the ASLB driven by the six active joint torques only."""
+
+    name: str
+    h: float  # physics time step [s]
+
+    def reset(self, q: np.ndarray, v: np.ndarray) -> None:
+        """Place the robot at (q, v) (loop closures consistent), time 0, forces cleared."""
+        ...
+
+    def step(self, tau: np.ndarray, n: int = 1) -> None:
+        """Advance ``n`` physics steps holding the active torques ``tau`` [N m] (6,)."""
+        ...
+
+    def state(self) -> EngineState:
+        """The current state (a copy)."""
+        ...
+
+    def set_external_force(self, f_world: np.ndarray) -> None:
+        """An external force [N] (3,) on the body (base_link origin), world frame, held until
+        changed; ``np.zeros(3)`` removes it."""
+        ...
+
+    def closure_residual(self) -> float:
+        """Largest 5R loop-closure position error [m] at the current state."""
+        ...

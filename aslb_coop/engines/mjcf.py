@@ -1,0 +1,203 @@
+"""URDF -> MJCF: a MuJoCo model with the same rigid-body dynamics as a Pinocchio tree model.
+
+One MJCF body per Pinocchio joint, nested as the kinematic tree, placed by the joint
+placements; its inertial is the Pinocchio body inertia (fixed links already merged: mass, CoM,
+full rotational inertia at the CoM, ``fullinertia``), so ``mj_fullM`` equals ``crba`` up to the
+free-joint velocity convention. A free root becomes a ``<freejoint>`` at the root body origin.
+Revolute and prismatic joints keep their axes, ranges, armature and viscous damping (zero when
+the model has none). Loop closures (pairs of frames that must coincide) become site-based
+``<equality><connect>`` constraints; point feet become small spheres (condim 3, pyramidal
+cone) that collide with the ground plane only; the actuated joints get plain motors (gear 1,
+``ctrlrange`` = the effort limit), so ``ctrl`` is the joint torque [N m].
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from xml.sax.saxutils import quoteattr
+
+import numpy as np
+import pinocchio as pin
+
+from aslb_coop.exceptions import InputError
+
+_AXES = {"RX": (1.0, 0.0, 0.0), "RY": (0.0, 1.0, 0.0), "RZ": (0.0, 0.0, 1.0),
+         "PX": (1.0, 0.0, 0.0), "PY": (0.0, 1.0, 0.0), "PZ": (0.0, 0.0, 1.0)}
+_BIG = 1e300
+
+
+@dataclass(frozen=True)
+class PointFoot:
+    """A contact point: ``frame`` of the model (its parent body and local position) and the
+    sphere ``radius`` [m] modelling it."""
+
+    name: str
+    frame: str
+    radius: float = 0.002
+
+
+@dataclass(frozen=True)
+class MjcfSettings:
+    """Physics options written into the MJCF (MuJoCo units).
+
+    h [s]: time step; mu [-]: Coulomb friction of feet and ground (the max is used);
+    contact_solref = (time constant [s], damping ratio [-]) and contact_solimp (impedance
+    d0, dwidth, width [m], midpoint, power) of the foot contacts; closure_solref/solimp of the
+    connect constraints; ground_z [m]: height of the ground plane; torque_limit [N m]: motor
+    ctrlrange when the model has no finite effort limit."""
+
+    h: float = 1e-3
+    mu: float = 0.7
+    integrator: str = "implicitfast"
+    solver: str = "Newton"
+    iterations: int = 100
+    tolerance: float = 1e-10
+    ls_iterations: int = 50
+    noslip_iterations: int = 0
+    impratio: float = 1.0
+    contact_solref: tuple[float, float] = (0.004, 1.0)
+    contact_solimp: tuple[float, ...] = (0.95, 0.99, 0.001, 0.5, 2.0)
+    closure_solref: tuple[float, float] = (0.002, 1.0)
+    closure_solimp: tuple[float, ...] = (0.99, 0.999, 0.001, 0.5, 2.0)
+    ground_z: float = 0.0
+    torque_limit: float = 12.0
+    gravity: tuple[float, float, float] = (0.0, 0.0, -9.81)
+
+
+def _f(x) -> str:
+    return " ".join(repr(float(v)) for v in np.ravel(x))
+
+
+def _pose(m: pin.SE3) -> str:
+    quat = pin.Quaternion(m.rotation)
+    return f'pos="{_f(m.translation)}" quat="{_f([quat.w, quat.x, quat.y, quat.z])}"'
+
+
+def _body_name(model: pin.Model, j: int) -> str:
+    """The link attached at joint ``j`` (first BODY frame with identity placement), else the
+    joint name."""
+    for f in model.frames:
+        if f.parentJoint == j and f.type == pin.FrameType.BODY and f.placement.isIdentity():
+            return f.name
+    return model.names[j]
+
+
+def _joint_xml(model: pin.Model, j: int) -> str:
+    jm = model.joints[j]
+    kind = jm.shortname().replace("JointModel", "")
+    name = quoteattr(model.names[j])
+    if kind == "FreeFlyer":
+        return f"<freejoint name={name}/>"
+    if kind in _AXES or kind in ("RevoluteUnaligned", "PrismaticUnaligned"):
+        axis = _AXES[kind] if kind in _AXES else np.asarray(jm.extract().axis)
+        mtype = "slide" if kind.startswith("P") else "hinge"
+    else:
+        raise InputError(f"MJCF: joint '{model.names[j]}' of type {kind} is not supported "
+                         "(revolute, prismatic or a free root)")
+    iq, iv = jm.idx_q, jm.idx_v
+    lo, hi = float(model.lowerPositionLimit[iq]), float(model.upperPositionLimit[iq])
+    rng = f' range="{_f([lo, hi])}"' if abs(lo) < _BIG and abs(hi) < _BIG and lo < hi else ""
+    arm, damp = float(model.armature[iv]), float(model.damping[iv])
+    extra = (f' armature="{arm!r}"' if arm else "") + (f' damping="{damp!r}"' if damp else "")
+    return f'<joint name={name} type="{mtype}" axis="{_f(axis)}"{rng}{extra}/>'
+
+
+def _inertial_xml(model: pin.Model, j: int) -> str:
+    ine = model.inertias[j]
+    im = np.asarray(ine.inertia)
+    full = [im[0, 0], im[1, 1], im[2, 2], im[0, 1], im[0, 2], im[1, 2]]
+    return (f'<inertial pos="{_f(ine.lever)}" mass="{float(ine.mass)!r}" '
+            f'fullinertia="{_f(full)}"/>')
+
+
+def _frame(model: pin.Model, name: str) -> tuple[int, pin.SE3]:
+    if not model.existFrame(name):
+        raise InputError(f"MJCF: frame '{name}' not in the model")
+    fr = model.frames[model.getFrameId(name)]
+    return int(fr.parentJoint), fr.placement
+
+
+def mjcf_from_model(model: pin.Model, closures: Sequence[tuple[str, str]],
+                    feet: Sequence[PointFoot], actuated: Sequence[str],
+                    settings: MjcfSettings | None = None, name: str = "robot") -> str:
+    """MJCF text of ``model`` with loop ``closures`` (pairs of frame names), point ``feet`` and
+    motors on the ``actuated`` joints (in ``ctrl`` order)."""
+    s = settings or MjcfSettings()
+    attached: dict[int, list[str]] = {}
+    for k, pair in enumerate(closures):
+        for side, fname in zip("ab", pair, strict=True):
+            j, place = _frame(model, fname)
+            attached.setdefault(j, []).append(
+                f'<site name="closure{k}_{side}" pos="{_f(place.translation)}" size="0.003"/>')
+    for ft in feet:
+        j, place = _frame(model, ft.frame)
+        attached.setdefault(j, []).append(
+            f'<geom name={quoteattr(ft.name)} type="sphere" size="{float(ft.radius)!r}" '
+            f'pos="{_f(place.translation)}" contype="1" conaffinity="0" condim="3" '
+            f'friction="{s.mu!r} 0 0" solref="{_f(s.contact_solref)}" '
+            f'solimp="{_f(s.contact_solimp)}"/>')
+    children: dict[int, list[int]] = {}
+    for j in range(1, model.njoints):
+        children.setdefault(int(model.parents[j]), []).append(j)
+
+    def body(j: int, indent: str) -> list[str]:
+        place = model.jointPlacements[j]
+        out = [f"{indent}<body name={quoteattr(_body_name(model, j))} {_pose(place)}>",
+               f"{indent}  {_joint_xml(model, j)}", f"{indent}  {_inertial_xml(model, j)}"]
+        out += [f"{indent}  {x}" for x in attached.get(j, [])]
+        for c in children.get(j, []):
+            out += body(c, indent + "  ")
+        return out + [f"{indent}</body>"]
+
+    lines = [f"<mujoco model={quoteattr(name)}>",
+             '  <compiler angle="radian" inertiafromgeom="false" autolimits="true"/>',
+             f'  <option timestep="{s.h!r}" integrator="{s.integrator}" cone="pyramidal" '
+             f'solver="{s.solver}" iterations="{s.iterations}" tolerance="{s.tolerance!r}" '
+             f'ls_iterations="{s.ls_iterations}" noslip_iterations="{s.noslip_iterations}" '
+             f'impratio="{s.impratio!r}" gravity="{_f(s.gravity)}"/>',
+             '  <default><geom contype="0" conaffinity="0"/></default>',
+             "  <worldbody>",
+             f'    <geom name="ground" type="plane" size="0 0 1" pos="0 0 {s.ground_z!r}" '
+             f'contype="0" conaffinity="1" condim="3" friction="{s.mu!r} 0 0"/>']
+    for j in children.get(0, []):
+        lines += body(j, "    ")
+    lines.append("  </worldbody>")
+    if closures:
+        lines.append("  <equality>")
+        lines += [f'    <connect name="closure{k}" site1="closure{k}_a" site2="closure{k}_b" '
+                  f'solref="{_f(s.closure_solref)}" solimp="{_f(s.closure_solimp)}"/>'
+                  for k in range(len(closures))]
+        lines.append("  </equality>")
+    if actuated:
+        lines.append("  <actuator>")
+        for jn in actuated:
+            if not model.existJointName(jn):
+                raise InputError(f"MJCF: actuated joint '{jn}' not in the model")
+            lim = float(model.effortLimit[model.joints[model.getJointId(jn)].idx_v])
+            lim = lim if 0.0 < lim < _BIG else s.torque_limit
+            lines.append(f'    <motor name={quoteattr(jn)} joint={quoteattr(jn)} gear="1" '
+                         f'ctrlrange="{_f([-lim, lim])}"/>')
+        lines.append("  </actuator>")
+    lines.append("</mujoco>")
+    return "\n".join(lines) + "\n"
+
+
+def mjcf_from_urdf(urdf_text: str, closures: Sequence[tuple[str, str]],
+                   feet: Sequence[PointFoot], actuated: Sequence[str],
+                   settings: MjcfSettings | None = None) -> str:
+    """MJCF text of a URDF (free-floating root) with its closures, feet and motors."""
+    try:
+        model = pin.buildModelFromXML(urdf_text, pin.JointModelFreeFlyer())
+    except (RuntimeError, ValueError) as err:
+        raise InputError(f"MJCF: cannot parse the URDF: {err}") from None
+    return mjcf_from_model(model, closures, feet, actuated, settings, name=model.name)
+
+
+def write_mjcf(path: str | Path, text: str) -> Path:
+    """Write MJCF ``text`` to ``path`` (parent folders created); returns the path."""
+    p = Path(path)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    p.write_text(text)
+    return p

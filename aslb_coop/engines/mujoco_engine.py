@@ -1,0 +1,185 @@
+"""The ASLB in MuJoCo behind the :class:`~aslb_coop.engines.base.Engine` interface.
+
+Model: :func:`~aslb_coop.engines.aslb_mjcf.aslb_mjcf` (same masses and inertias as the
+Pinocchio tree, 5R loops as ``connect`` equalities, spherical point feet of 2 mm radius).
+
+Physics options (see :class:`~aslb_coop.engines.mjcf.MjcfSettings`), chosen for stiff point
+contacts with little slip at h = 1 ms:
+
+* ``implicitfast`` integrator (semi-implicit Euler; implicit in joint damping if any);
+* Newton solver, tolerance 1e-10, up to 100 iterations: the constraint forces converge;
+* pyramidal friction cone (condim 3), ``impratio`` 1: the cone edges are as stiff as the
+  normal direction (a pyramidal cone is already a hard cone in MuJoCo's soft model);
+* foot contacts: ``solref`` (4 ms, damping ratio 1) = 2 h x 2, the stiffest stable time
+  constant at h = 1 ms with margin; ``solimp`` (0.95, 0.99, 1 mm): the penetration under the
+  full weight stays ~0.1 mm;
+* loop closures: ``solref`` (2 ms, 1), ``solimp`` (0.99, 0.999, 1 mm): residual ~1e-6 m;
+* ``noslip_iterations`` (default 10): a post-solve projection that removes the creep of soft
+  friction, so a sticking foot does not drift.
+
+State: :mod:`.mj_coordinates` converts to the Pinocchio tree coordinates. The contact forces
+and flags of :meth:`MujocoEngine.state` are those of the last physics step (MuJoCo computes
+them at the start of a step); after ``reset`` they are those at the reset state with zero
+torque.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import mujoco
+import numpy as np
+
+from aslb_coop.aslb_params import LEGS
+from aslb_coop.closed_loop import tree_model
+from aslb_coop.engines.aslb_mjcf import FOOT_RADIUS, aslb_mjcf
+from aslb_coop.engines.base import EngineState
+from aslb_coop.engines.mj_coordinates import MjCoordinates
+from aslb_coop.engines.mjcf import MjcfSettings, write_mjcf
+from aslb_coop.exceptions import InputError
+
+#: MuJoCo options of the engine (h, mu and ground set by the constructor).
+DEFAULT_SETTINGS = MjcfSettings(noslip_iterations=10)
+
+
+def _vector(x, n: int, what: str) -> np.ndarray:
+    a = np.asarray(x, dtype=float).reshape(-1)
+    if a.shape != (n,) or not np.all(np.isfinite(a)):
+        raise InputError(f"{what} must be {n} finite numbers")
+    return a
+
+
+class MujocoEngine:
+    """MuJoCo simulator of the ASLB: friction ``mu`` [-], step ``h`` [s], ground ``ground_z`` [m].
+
+    ``closure_tol`` [m]: largest loop-closure error accepted by :meth:`reset`.
+    """
+
+    name = "mujoco"
+
+    def __init__(self, mu: float = 0.7, h: float = 1e-3, ground_z: float = 0.0,
+                 settings: MjcfSettings | None = None, foot_radius: float = FOOT_RADIUS,
+                 closure_tol: float = 1e-6) -> None:
+        if not (0.0 < h <= 1e-2) or not (mu >= 0.0):
+            raise InputError(f"mujoco engine: need 0 < h <= 0.01 s and mu >= 0 (got h={h}, "
+                             f"mu={mu})")
+        self.h, self.mu, self.ground_z = float(h), float(mu), float(ground_z)
+        self.closure_tol = float(closure_tol)
+        self.settings = replace(settings or DEFAULT_SETTINGS)
+        self.mjcf = aslb_mjcf(mu, h, ground_z, foot_radius, self.settings)
+        self.model = mujoco.MjModel.from_xml_string(self.mjcf)
+        self.data = mujoco.MjData(self.model)
+        self._kin = mujoco.MjData(self.model)
+        self.coords = MjCoordinates.match(tree_model(), self.model)
+        m = self.model
+        self._foot_geom = {leg: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, leg)
+                           for leg in LEGS}
+        self._base = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "base_link")
+        self._lever_local = -np.array(m.body_ipos[self._base])  # CoM -> origin [m, body]
+        sid = [int(m.eq_obj1id[k]) for k in range(m.neq)] + [int(m.eq_obj2id[k])
+                                                             for k in range(m.neq)]
+        self._sites_a, self._sites_b = np.array(sid[:m.neq]), np.array(sid[m.neq:])
+        self._f_ext = np.zeros(3)
+        self._f6 = np.zeros(6)
+
+    # -- Engine interface -------------------------------------------------------------------
+    def reset(self, q: np.ndarray, v: np.ndarray) -> None:
+        """Place the robot at (q, v): InputError if a loop is open by more than
+        ``closure_tol``; v is projected (mass metric) onto the closures' tangent space."""
+        c = self.coords
+        q = _vector(q, c.nq, "q")
+        v = _vector(v, c.nv, "v")
+        m, d = self.model, self.data
+        mujoco.mj_resetData(m, d)
+        d.qpos[:], d.qvel[:] = c.to_mj(q, v)
+        res = self.closure_residual()
+        if res > self.closure_tol:
+            raise InputError(f"mujoco engine: loop closure open by {res:.3g} m at reset "
+                             f"(tolerance {self.closure_tol:g} m)")
+        d.qvel[:] = self._project_velocity(np.array(d.qvel))
+        self._f_ext[:] = 0.0
+        mujoco.mj_forward(m, d)
+
+    def step(self, tau: np.ndarray, n: int = 1) -> None:
+        """``n`` physics steps with the active torques ``tau`` [N m] (clamped to +-12 N m)."""
+        m, d = self.model, self.data
+        d.ctrl[:] = _vector(tau, m.nu, "tau")
+        if not np.any(self._f_ext):
+            d.xfrc_applied[self._base] = 0.0
+            mujoco.mj_step(m, d, nstep=int(n))
+            return
+        for _ in range(int(n)):
+            mujoco.mj_step1(m, d)
+            r = np.array(d.xmat[self._base]).reshape(3, 3) @ self._lever_local
+            d.xfrc_applied[self._base, :3] = self._f_ext
+            d.xfrc_applied[self._base, 3:] = np.cross(r, self._f_ext)
+            mujoco.mj_step2(m, d)
+
+    def state(self) -> EngineState:
+        """Time [s], (q, v) in Pinocchio coordinates, contact flags and world foot forces [N]."""
+        d = self.data
+        q, v = self.coords.to_pin(d.qpos, d.qvel)
+        forces = {leg: np.zeros(3) for leg in LEGS}
+        for i in range(d.ncon):
+            con = d.contact[i]
+            for leg, g in self._foot_geom.items():
+                if g in (con.geom1, con.geom2):
+                    mujoco.mj_contactForce(self.model, d, i, self._f6)
+                    fw = con.frame.reshape(3, 3).T @ self._f6[:3]
+                    forces[leg] += fw if g == con.geom2 else -fw
+        contact = {leg: bool(forces[leg][2] > 0.0) for leg in LEGS}
+        return EngineState(float(d.time), q, v, contact, forces)
+
+    def set_external_force(self, f_world: np.ndarray) -> None:
+        """Force [N] (world) at the base_link origin, held until changed (zeros: none)."""
+        self._f_ext[:] = _vector(f_world, 3, "external force")
+
+    def closure_residual(self) -> float:
+        """Largest distance between the two anchors of a connect constraint [m]."""
+        k = self._kin
+        k.qpos[:] = self.data.qpos
+        mujoco.mj_kinematics(self.model, k)
+        if self._sites_a.size == 0:
+            return 0.0
+        gap = k.site_xpos[self._sites_a] - k.site_xpos[self._sites_b]
+        return float(np.linalg.norm(gap, axis=1).max())
+
+    # -- extras -----------------------------------------------------------------------------
+    def write_mjcf(self, path) -> None:
+        """Write the MJCF of this engine to ``path``."""
+        write_mjcf(path, self.mjcf)
+
+    def mass_matrix(self) -> np.ndarray:
+        """MuJoCo's joint-space inertia at the current qpos (MuJoCo coordinates) [SI]."""
+        k = self._kin
+        k.qpos[:] = self.data.qpos
+        mujoco.mj_forward(self.model, k)
+        return full_mass_matrix(self.model, k)
+
+    def _project_velocity(self, qvel: np.ndarray) -> np.ndarray:
+        """Mass-orthogonal projection of qvel onto ker J (J: connect-anchor Jacobian)."""
+        if self._sites_a.size == 0:
+            return qvel
+        m, k = self.model, self._kin
+        k.qpos[:] = self.data.qpos
+        mujoco.mj_forward(m, k)
+        jac = np.zeros((3 * m.neq, m.nv))
+        ja, jb = np.zeros((3, m.nv)), np.zeros((3, m.nv))
+        for i, (a, b) in enumerate(zip(self._sites_a, self._sites_b, strict=True)):
+            mujoco.mj_jacSite(m, k, ja, None, int(a))
+            mujoco.mj_jacSite(m, k, jb, None, int(b))
+            jac[3 * i:3 * i + 3] = ja - jb
+        minv_jt = np.linalg.solve(full_mass_matrix(m, k), jac.T)
+        lam = np.linalg.lstsq(jac @ minv_jt, jac @ qvel, rcond=1e-10)[0]
+        return qvel - minv_jt @ lam
+
+
+
+def full_mass_matrix(model, data) -> np.ndarray:
+    """Dense joint-space inertia of ``data`` (after mj_forward) [SI]; MuJoCo 3 and 4 APIs."""
+    out = np.zeros((model.nv, model.nv))
+    try:
+        mujoco.mj_fullM(model, data, out)
+    except TypeError:
+        mujoco.mj_fullM(model, out, data.qM)
+    return out

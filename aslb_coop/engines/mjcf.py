@@ -44,9 +44,11 @@ class MjcfSettings:
 
     h [s]: time step; mu [-]: Coulomb friction of feet and ground (the max is used);
     contact_solref = (time constant [s], damping ratio [-]) and contact_solimp (impedance
-    d0, dwidth, width [m], midpoint, power) of the foot contacts; closure_solref/solimp of the
-    connect constraints; ground_z [m]: height of the ground plane; torque_limit [N m]: motor
-    ctrlrange when the model has no finite effort limit."""
+    d0, dwidth, width [m], midpoint, power) of the foot contacts (also set on the ground, since
+    MuJoCo averages the two geoms' values); closure_solref/solimp of the connect constraints;
+    noslip_iterations: post-solve friction projection (0: off); ground_z [m]: height of the
+    ground plane; torque_limit [N m]: motor ctrlrange when the model has no finite effort
+    limit."""
 
     h: float = 1e-3
     mu: float = 0.7
@@ -55,12 +57,12 @@ class MjcfSettings:
     iterations: int = 100
     tolerance: float = 1e-10
     ls_iterations: int = 50
-    noslip_iterations: int = 0
+    noslip_iterations: int = 10
     impratio: float = 1.0
-    contact_solref: tuple[float, float] = (0.004, 1.0)
-    contact_solimp: tuple[float, ...] = (0.95, 0.99, 0.001, 0.5, 2.0)
+    contact_solref: tuple[float, float] = (0.002, 1.0)
+    contact_solimp: tuple[float, ...] = (0.99, 0.999, 0.001, 0.5, 2.0)
     closure_solref: tuple[float, float] = (0.002, 1.0)
-    closure_solimp: tuple[float, ...] = (0.99, 0.999, 0.001, 0.5, 2.0)
+    closure_solimp: tuple[float, ...] = (0.999, 0.9999, 0.001, 0.5, 2.0)
     ground_z: float = 0.0
     torque_limit: float = 12.0
     gravity: tuple[float, float, float] = (0.0, 0.0, -9.81)
@@ -160,7 +162,8 @@ def mjcf_from_model(model: pin.Model, closures: Sequence[tuple[str, str]],
              '  <default><geom contype="0" conaffinity="0"/></default>',
              "  <worldbody>",
              f'    <geom name="ground" type="plane" size="0 0 1" pos="0 0 {s.ground_z!r}" '
-             f'contype="0" conaffinity="1" condim="3" friction="{s.mu!r} 0 0"/>']
+             f'contype="0" conaffinity="1" condim="3" friction="{s.mu!r} 0 0" '
+             f'solref="{_f(s.contact_solref)}" solimp="{_f(s.contact_solimp)}"/>']
     for j in children.get(0, []):
         lines += body(j, "    ")
     lines.append("  </worldbody>")

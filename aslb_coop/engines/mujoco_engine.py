@@ -4,18 +4,18 @@ Model: :func:`~aslb_coop.engines.aslb_mjcf.aslb_mjcf` (same masses and inertias 
 Pinocchio tree, 5R loops as ``connect`` equalities, spherical point feet of 2 mm radius).
 
 Physics options (see :class:`~aslb_coop.engines.mjcf.MjcfSettings`), chosen for stiff point
-contacts with little slip at h = 1 ms:
+contacts with little slip; measured at h = 1 ms on a robot standing under joint PD:
 
 * ``implicitfast`` integrator (semi-implicit Euler; implicit in joint damping if any);
 * Newton solver, tolerance 1e-10, up to 100 iterations: the constraint forces converge;
-* pyramidal friction cone (condim 3), ``impratio`` 1: the cone edges are as stiff as the
-  normal direction (a pyramidal cone is already a hard cone in MuJoCo's soft model);
-* foot contacts: ``solref`` (4 ms, damping ratio 1) = 2 h x 2, the stiffest stable time
-  constant at h = 1 ms with margin; ``solimp`` (0.95, 0.99, 1 mm): the penetration under the
-  full weight stays ~0.1 mm;
-* loop closures: ``solref`` (2 ms, 1), ``solimp`` (0.99, 0.999, 1 mm): residual ~1e-6 m;
-* ``noslip_iterations`` (default 10): a post-solve projection that removes the creep of soft
-  friction, so a sticking foot does not drift.
+* pyramidal friction cone (condim 3), ``impratio`` 1;
+* foot contacts (feet and ground alike, MuJoCo averages them): ``solref`` (2 h, damping ratio
+  1), the stiffest time constant MuJoCo integrates stably, and ``solimp`` (0.99, 0.999, 1 mm):
+  penetration under the full weight ~1.5e-6 m (3e-5 m with MuJoCo's default impedance);
+* loop closures: ``solref`` (2 h, 1), ``solimp`` (0.999, 0.9999, 1 mm): residual ~1e-6 m under
+  the standing load (~1e-5 m with solimp 0.99);
+* ``noslip_iterations`` 10: a post-solve projection that removes the creep of soft friction
+  (a standing foot drifts 0.03 mm in 0.3 s without it, < 1 um with it), at ~0.5 us per step.
 
 State: :mod:`.mj_coordinates` converts to the Pinocchio tree coordinates. The contact forces
 and flags of :meth:`MujocoEngine.state` are those of the last physics step (MuJoCo computes
@@ -38,8 +38,9 @@ from aslb_coop.engines.mj_coordinates import MjCoordinates
 from aslb_coop.engines.mjcf import MjcfSettings, write_mjcf
 from aslb_coop.exceptions import InputError
 
-#: MuJoCo options of the engine (h, mu and ground set by the constructor).
-DEFAULT_SETTINGS = MjcfSettings(noslip_iterations=10)
+#: MuJoCo options of the engine (h, mu, ground and the 2 h time constants set by the
+#: constructor).
+DEFAULT_SETTINGS = MjcfSettings()
 
 
 def _vector(x, n: int, what: str) -> np.ndarray:
@@ -65,7 +66,8 @@ class MujocoEngine:
                              f"mu={mu})")
         self.h, self.mu, self.ground_z = float(h), float(mu), float(ground_z)
         self.closure_tol = float(closure_tol)
-        self.settings = replace(settings or DEFAULT_SETTINGS)
+        self.settings = settings or replace(DEFAULT_SETTINGS, contact_solref=(2.0 * h, 1.0),
+                                            closure_solref=(2.0 * h, 1.0))
         self.mjcf = aslb_mjcf(mu, h, ground_z, foot_radius, self.settings)
         self.model = mujoco.MjModel.from_xml_string(self.mjcf)
         self.data = mujoco.MjData(self.model)

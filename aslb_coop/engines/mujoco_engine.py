@@ -36,7 +36,7 @@ from aslb_coop.engines.aslb_mjcf import FOOT_RADIUS, aslb_mjcf
 from aslb_coop.engines.base import EngineState
 from aslb_coop.engines.mj_coordinates import MjCoordinates
 from aslb_coop.engines.mjcf import MjcfSettings, write_mjcf
-from aslb_coop.exceptions import InputError
+from aslb_coop.exceptions import InputError, SolverError
 
 #: MuJoCo options of the engine (h, mu, ground and the 2 h time constants set by the
 #: constructor).
@@ -103,19 +103,24 @@ class MujocoEngine:
         mujoco.mj_forward(m, d)
 
     def step(self, tau: np.ndarray, n: int = 1) -> None:
-        """``n`` physics steps with the active torques ``tau`` [N m] (clamped to +-12 N m)."""
+        """``n`` physics steps with the active torques ``tau`` [N m] (clamped to +-12 N m);
+        SolverError if MuJoCo diverges."""
         m, d = self.model, self.data
         d.ctrl[:] = _vector(tau, m.nu, "tau")
+        bad = d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number
         if not np.any(self._f_ext):
             d.xfrc_applied[self._base] = 0.0
             mujoco.mj_step(m, d, nstep=int(n))
-            return
-        for _ in range(int(n)):
-            mujoco.mj_step1(m, d)
-            r = np.array(d.xmat[self._base]).reshape(3, 3) @ self._lever_local
-            d.xfrc_applied[self._base, :3] = self._f_ext
-            d.xfrc_applied[self._base, 3:] = np.cross(r, self._f_ext)
-            mujoco.mj_step2(m, d)
+        else:
+            for _ in range(int(n)):
+                mujoco.mj_step1(m, d)
+                r = np.array(d.xmat[self._base]).reshape(3, 3) @ self._lever_local
+                d.xfrc_applied[self._base, :3] = self._f_ext
+                d.xfrc_applied[self._base, 3:] = np.cross(r, self._f_ext)
+                mujoco.mj_step2(m, d)
+        if d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number != bad:
+            raise SolverError("mujoco step", "unstable",
+                              "non-finite or huge accelerations (MuJoCo reset the state)")
 
     def state(self) -> EngineState:
         """Time [s], (q, v) in Pinocchio coordinates, contact flags and world foot forces [N]."""

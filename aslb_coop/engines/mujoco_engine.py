@@ -112,12 +112,14 @@ class MujocoEngine:
             d.xfrc_applied[self._base] = 0.0
             mujoco.mj_step(m, d, nstep=int(n))
         else:
-            for _ in range(int(n)):
-                mujoco.mj_step1(m, d)
-                r = np.array(d.xmat[self._base]).reshape(3, 3) @ self._lever_local
+            rot = np.zeros(9)
+            a = self.coords.root_q + 3
+            for _ in range(int(n)):    # the CoM -> origin lever at the step's start attitude
+                mujoco.mju_quat2Mat(rot, d.qpos[a:a + 4])
                 d.xfrc_applied[self._base, :3] = self._f_ext
-                d.xfrc_applied[self._base, 3:] = np.cross(r, self._f_ext)
-                mujoco.mj_step2(m, d)
+                d.xfrc_applied[self._base, 3:] = np.cross(rot.reshape(3, 3) @ self._lever_local,
+                                                          self._f_ext)
+                mujoco.mj_step(m, d)
         if d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number != bad:
             raise SolverError("mujoco step", "unstable",
                               "non-finite or huge accelerations (MuJoCo reset the state)")

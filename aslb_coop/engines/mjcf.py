@@ -48,7 +48,8 @@ class MjcfSettings:
     MuJoCo averages the two geoms' values); closure_solref/solimp of the connect constraints;
     noslip_iterations: post-solve friction projection (0: off); ground_z [m]: height of the
     ground plane; torque_limit [N m]: motor ctrlrange when the model has no finite effort
-    limit."""
+    limit; visual_radius [m]: capsules drawn from each body to its child joints, closure
+    points and feet (massless, no collisions; 0: none)."""
 
     h: float = 1e-3
     mu: float = 0.7
@@ -66,6 +67,7 @@ class MjcfSettings:
     ground_z: float = 0.0
     torque_limit: float = 12.0
     gravity: tuple[float, float, float] = (0.0, 0.0, -9.81)
+    visual_radius: float = 0.006
 
 
 def _f(x) -> str:
@@ -144,11 +146,22 @@ def mjcf_from_model(model: pin.Model, closures: Sequence[tuple[str, str]],
     for j in range(1, model.njoints):
         children.setdefault(int(model.parents[j]), []).append(j)
 
+    ends: dict[int, list[np.ndarray]] = {}
+    for j in range(2, model.njoints):
+        ends.setdefault(int(model.parents[j]), []).append(model.jointPlacements[j].translation)
+    for fname in [f for pair in closures for f in pair] + [ft.frame for ft in feet]:
+        j, place = _frame(model, fname)
+        ends.setdefault(j, []).append(place.translation)
+
     def body(j: int, indent: str) -> list[str]:
         place = model.jointPlacements[j]
         out = [f"{indent}<body name={quoteattr(_body_name(model, j))} {_pose(place)}>",
                f"{indent}  {_joint_xml(model, j)}", f"{indent}  {_inertial_xml(model, j)}"]
         out += [f"{indent}  {x}" for x in attached.get(j, [])]
+        if s.visual_radius > 0:   # massless, non-colliding sticks to the child joints and sites
+            out += [f'{indent}  <geom type="capsule" size="{s.visual_radius!r}" '
+                    f'fromto="0 0 0 {_f(p)}" group="1" rgba="0.7 0.7 0.75 1"/>'
+                    for p in ends.get(j, []) if np.linalg.norm(p) > 1e-9]
         for c in children.get(j, []):
             out += body(c, indent + "  ")
         return out + [f"{indent}</body>"]

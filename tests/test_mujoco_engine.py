@@ -235,3 +235,61 @@ def test_bad_inputs(engine):
         engine.set_external_force([np.nan, 0.0, 0.0])
     with pytest.raises(InputError):
         MujocoEngine(h=0.0)
+
+
+GENERIC_URDF = """<?xml version="1.0"?>
+<robot name="generic">
+  <link name="base"><inertial><origin xyz="0.01 -0.02 0.03" rpy="0.1 0.2 0.3"/><mass value="1.5"/>
+    <inertia ixx="0.02" ixy="0.001" ixz="-0.002" iyy="0.03" iyz="0.0015" izz="0.025"/>
+  </inertial></link>
+  <link name="arm"><inertial><origin xyz="0.1 0.01 0" rpy="0 0.4 0"/><mass value="0.4"/>
+    <inertia ixx="0.001" ixy="0.0001" ixz="0" iyy="0.004" iyz="-0.0002" izz="0.0045"/>
+  </inertial></link>
+  <link name="slider"><inertial><origin xyz="0 0.05 0.02"/><mass value="0.2"/>
+    <inertia ixx="0.0003" ixy="0" ixz="0.00002" iyy="0.0002" iyz="0" izz="0.0004"/>
+  </inertial></link>
+  <link name="tip"/>
+  <joint name="hinge" type="revolute"><parent link="base"/><child link="arm"/>
+    <origin xyz="0.05 0.1 -0.02" rpy="0.3 -0.2 0.5"/><axis xyz="0.6 0 0.8"/>
+    <limit lower="-2" upper="2" effort="5" velocity="10"/><dynamics damping="0.01"/></joint>
+  <joint name="slide" type="prismatic"><parent link="arm"/><child link="slider"/>
+    <origin xyz="0.2 0 0" rpy="-0.4 0.1 0.2"/><axis xyz="0 1 0"/>
+    <limit lower="-0.1" upper="0.1" effort="20" velocity="1"/></joint>
+  <joint name="tip_joint" type="fixed"><parent link="slider"/><child link="tip"/>
+    <origin xyz="0 0.1 0"/></joint>
+</robot>
+"""
+
+
+def test_generic_urdf_rotated_frames_and_full_inertias():
+    from aslb_coop.engines.mj_coordinates import MjCoordinates
+    from aslb_coop.engines.mjcf import PointFoot, mjcf_from_urdf
+
+    text = mjcf_from_urdf(GENERIC_URDF, [], [PointFoot("tip", "tip", 0.01)], ["hinge", "slide"])
+    m = mujoco.MjModel.from_xml_string(text)
+    d = mujoco.MjData(m)
+    model = pin.buildModelFromXML(GENERIC_URDF, pin.JointModelFreeFlyer())
+    data = model.createData()
+    coords = MjCoordinates.match(model, m)
+    assert np.allclose(m.actuator_ctrlrange, [[-5, 5], [-20, 20]])
+    hinge = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "hinge")
+    assert m.dof_damping[m.jnt_dofadr[hinge]] == pytest.approx(0.01)
+    rng = np.random.default_rng(0)
+    for _ in range(5):
+        q = pin.randomConfiguration(model, -np.ones(model.nq), np.ones(model.nq))
+        v = rng.normal(size=model.nv)
+        d.qpos[:], d.qvel[:] = coords.to_mj(q, v)
+        mujoco.mj_forward(m, d)
+        T = coords.velocity_map(q)
+        m_mj = full_mass_matrix(m, d)
+        m_pin = pin.crba(model, data, q)
+        m_pin = np.triu(m_pin) + np.triu(m_pin, 1).T
+        assert np.abs(T.T @ m_mj @ T - m_pin).max() < 1e-9
+        tdot_v = np.zeros(model.nv)
+        tdot_v[:3] = T[:3, :3] @ np.cross(v[3:6], v[:3])
+        b_mj = d.qfrc_bias + m_mj @ tdot_v - d.qfrc_passive    # MuJoCo's damping is passive
+        b_pin = pin.rnea(model, data, q, v, np.zeros(model.nv)) + model.damping * v
+        assert np.abs(T.T @ b_mj - b_pin).max() < 1e-9
+        pin.framesForwardKinematics(model, data, q)
+        tip = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "tip")
+        assert np.allclose(d.geom_xpos[tip], data.oMf[model.getFrameId("tip")].translation)

@@ -153,6 +153,34 @@ def test_flight_keeps_loops_closed_and_momentum_follows_gravity():
     assert np.allclose(p1 - p0, [0.0, 0.0, -PARAMS.total_mass * G * 1.0], atol=1e-3)
 
 
+def flight_gap(h: float, duration: float = 0.3) -> float:
+    """Largest configuration gap [rad or m] between MuJoCo and the Pinocchio simulator
+    (aslb_coop.simulate.integrator) after ``duration`` s of flight under the same torques."""
+    from aslb_coop.simulate.contact import FootContact
+    from aslb_coop.simulate.integrator import SimSettings, step
+    from aslb_coop.simulate.rollout import aslb_sim_model
+
+    q, v = random_state(np.random.default_rng(2))
+    q[2], v = 10.0, 0.1 * v
+    eng = MujocoEngine(h=h)
+    eng.reset(q, v)
+    sim, settings = aslb_sim_model(), SimSettings(h=h)
+    free = {leg: FootContact() for leg in LEGS}
+    qp, vp = q.copy(), v.copy()
+    for k in range(int(round(duration / h))):
+        tau = 0.05 * np.sin(2 * np.pi * np.array([1.0, 2.0, 1.5, 1.2, 1.8, 1.1]) * k * h)
+        eng.step(tau)
+        qp, vp, *_ = step(sim, qp, vp, tree_torque(tau), free, settings)
+    assert np.abs(vp[6:]).max() > 5.0        # the legs moved
+    return float(np.abs(pin.difference(sim.model, qp, eng.state().q)).max())
+
+
+def test_flight_agrees_with_the_pinocchio_simulator():
+    coarse, fine = flight_gap(1e-3), flight_gap(5e-4)
+    assert coarse < 1e-3
+    assert fine < coarse / 1.5          # both integrators converge to the same motion, O(h)
+
+
 def test_dropped_robot_comes_to_rest_on_its_feet():
     eng = MujocoEngine(mu=0.7, h=1e-3)
     q0 = standing_state(0.01)

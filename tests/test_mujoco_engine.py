@@ -49,6 +49,16 @@ def standing_state(drop: float) -> np.ndarray:
     return q
 
 
+def pd_step(eng: MujocoEngine, q_ref: np.ndarray) -> None:
+    """One step under joint PD (40 N m/rad, 1 N m s/rad) towards the active angles of q_ref."""
+    model = tree_model()
+    act_v = [model.joints[model.getJointId(f"{leg}_theta{k}")].idx_v
+             for leg in LEGS for k in (0, 1, 3)]
+    s = eng.state()
+    err = tree_to_active(q_ref)[7:] - tree_to_active(s.q)[7:]
+    eng.step(40.0 * err - 1.0 * s.v[act_v])
+
+
 def feet_world(q: np.ndarray) -> dict[str, np.ndarray]:
     model = tree_model()
     data = model.createData()
@@ -185,15 +195,11 @@ def test_dropped_robot_comes_to_rest_on_its_feet():
     eng = MujocoEngine(mu=0.7, h=1e-3)
     q0 = standing_state(0.01)
     eng.reset(q0, np.zeros(16))
-    model = tree_model()
-    act_v = [model.joints[model.getJointId(f"{leg}_theta{k}")].idx_v
-             for leg in LEGS for k in (0, 1, 3)]
-    ref = tree_to_active(q0)[7:]
     weight = PARAMS.total_mass * G
     worst, feet_mid = 0.0, None
     for k in range(1000):
         s = eng.state()
-        eng.step(40.0 * (ref - tree_to_active(s.q)[7:]) - 1.0 * s.v[act_v])
+        pd_step(eng, q0)
         worst = max(worst, eng.closure_residual())
         if k == 400:
             feet_mid = feet_world(s.q)
@@ -208,6 +214,34 @@ def test_dropped_robot_comes_to_rest_on_its_feet():
                 assert abs(feet[leg][2]) < 1e-4                  # penetration [m]
                 assert np.linalg.norm(feet[leg][:2] - feet_mid[leg][:2]) < 1e-5  # no creep
     assert worst < 1e-4
+
+
+def test_foot_forces_are_the_contact_rows_generalized_force():
+    """Each foot's world force, mapped through the Jacobian of its contact point, equals the
+    generalized force of that contact's constraint rows (MuJoCo's efc_J' efc_force)."""
+    eng = MujocoEngine(mu=0.7, h=1e-3)
+    eng.reset(standing_state(0.002), np.zeros(16))
+    eng.set_external_force(np.array([6.0, 3.0, 0.0]))   # loads the feet tangentially
+    q0 = standing_state(0.002)
+    for _ in range(60):
+        pd_step(eng, q0)
+    s = eng.state()
+    m, d = eng.model, eng.data
+    assert d.ncon == 2 and all(s.contact.values())
+    for i in range(d.ncon):
+        con = d.contact[i]
+        leg = next(leg for leg in LEGS if eng.model.geom(leg).id in (con.geom1, con.geom2))
+        rows = np.zeros(d.nefc)
+        adr = con.efc_address
+        rows[adr:adr + 4] = d.efc_force[adr:adr + 4]        # 4 pyramid edges (condim 3)
+        qfrc = np.zeros(m.nv)
+        mujoco.mj_mulJacTVec(m, d, qfrc, rows)
+        jacp = np.zeros((3, m.nv))
+        mujoco.mj_jac(m, d, jacp, None, con.pos, m.geom_bodyid[m.geom(leg).id])
+        assert np.linalg.norm(s.foot_force[leg][:2]) > 0.5        # tangential load [N]
+        assert np.allclose(jacp.T @ s.foot_force[leg], qfrc, atol=1e-9)
+        f = s.foot_force[leg]
+        assert abs(f[0]) + abs(f[1]) <= 0.7 * f[2] + 1e-9       # MuJoCo's pyramid
 
 
 def test_external_force_acts_at_the_base_origin():

@@ -294,6 +294,8 @@ def test_bad_inputs(engine):
     with pytest.raises(InputError):
         engine.step(np.zeros(5))
     with pytest.raises(InputError):
+        engine.step(np.zeros(6), 0)
+    with pytest.raises(InputError):
         engine.set_external_force([np.nan, 0.0, 0.0])
     with pytest.raises(InputError):
         MujocoEngine(h=0.0)

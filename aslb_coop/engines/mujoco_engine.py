@@ -17,6 +17,12 @@ contacts with little slip; measured at h = 1 ms on a robot standing under joint 
 * ``noslip_iterations`` 10: a post-solve projection that removes the creep of soft friction
   (a standing foot drifts 0.03 mm in 0.3 s without it, < 1 um with it), at ~0.5 us per step.
 
+Time step: h = 1 ms (default) integrates these contacts stably (drops from 20 cm settle, the
+resting normal force fluctuates by < 0.1 % of the weight); at 2 ms the same time constants
+chatter. The loop residual of semi-implicit Euler grows as (h omega)^2 with the joint rates
+omega: ~3e-6 m at 5 rad/s, 7e-4 m at 40 rad/s (h = 1 ms); ``integrator="RK4"`` in the
+settings keeps it at 2e-6 m at 40 rad/s for ~4x the cost (7 -> 25 us per step).
+
 State: :mod:`.mj_coordinates` converts to the Pinocchio tree coordinates. The contact forces
 and flags of :meth:`MujocoEngine.state` are those of the last physics step (MuJoCo computes
 them at the start of a step); after ``reset`` they are those at the reset state with zero
@@ -107,6 +113,8 @@ class MujocoEngine:
         SolverError if MuJoCo diverges."""
         m, d = self.model, self.data
         d.ctrl[:] = _vector(tau, m.nu, "tau")
+        if int(n) < 1:
+            raise InputError(f"mujoco engine: the number of steps must be >= 1, got {n}")
         bad = d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number
         if not np.any(self._f_ext):
             d.xfrc_applied[self._base] = 0.0

@@ -191,9 +191,11 @@ def test_flight_agrees_with_the_pinocchio_simulator():
     assert fine < coarse / 1.5          # both integrators converge to the same motion, O(h)
 
 
-def test_dropped_robot_comes_to_rest_on_its_feet():
-    eng = MujocoEngine(mu=0.7, h=1e-3)
+@pytest.mark.parametrize("ground_z", [0.0, 0.25])
+def test_dropped_robot_comes_to_rest_on_its_feet(ground_z):
+    eng = MujocoEngine(mu=0.7, h=1e-3, ground_z=ground_z)
     q0 = standing_state(0.01)
+    q0[2] += ground_z
     eng.reset(q0, np.zeros(16))
     weight = PARAMS.total_mass * G
     worst, feet_mid = 0.0, None
@@ -211,7 +213,7 @@ def test_dropped_robot_comes_to_rest_on_its_feet():
             assert np.abs(s.v).max() < 0.05
             feet = feet_world(s.q)
             for leg in LEGS:
-                assert abs(feet[leg][2]) < 1e-4                  # penetration [m]
+                assert abs(feet[leg][2] - ground_z) < 1e-4       # penetration [m]
                 assert np.linalg.norm(feet[leg][:2] - feet_mid[leg][:2]) < 1e-5  # no creep
     assert worst < 1e-4
 
@@ -357,3 +359,37 @@ def test_generic_urdf_rotated_frames_and_full_inertias():
         pin.framesForwardKinematics(model, data, q)
         tip = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "tip")
         assert np.allclose(d.geom_xpos[tip], data.oMf[model.getFrameId("tip")].translation)
+
+
+BOX_URDF = """<?xml version="1.0"?>
+<robot name="box">
+  <link name="box"><inertial><mass value="2.0"/>
+    <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.02" iyz="0" izz="0.025"/></inertial></link>
+""" + "".join(f"""  <link name="c{i}"/>
+  <joint name="j{i}" type="fixed"><parent link="box"/><child link="c{i}"/>
+    <origin xyz="{sx * 0.1} {sy * 0.05} -0.02"/></joint>
+""" for i, (sx, sy) in enumerate([(1, 1), (1, -1), (-1, 1), (-1, -1)])) + "</robot>\n"
+
+
+@pytest.mark.parametrize("push", [0.5, 1.5])
+def test_pyramidal_friction_sticks_below_and_slides_at_mu(push):
+    """A box on four point feet pushed along x by push * mu m g: it sticks below the limit,
+    above it accelerates at F/m - mu g (the pyramid touches the Coulomb cone on its axes;
+    3 %: the soft contacts rock a little while sliding)."""
+    from aslb_coop.engines.mjcf import MjcfSettings, PointFoot, mjcf_from_urdf
+
+    mu, mass, h = 0.5, 2.0, 1e-3
+    feet = [PointFoot(f"c{i}", f"c{i}", 0.002) for i in range(4)]
+    text = mjcf_from_urdf(BOX_URDF, [], feet, [], MjcfSettings(mu=mu, h=h, ground_z=-0.022))
+    m = mujoco.MjModel.from_xml_string(text)
+    d = mujoco.MjData(m)
+    mujoco.mj_step(m, d, nstep=200)                     # settle
+    force = push * mu * mass * G
+    d.xfrc_applied[m.body("box").id, 0] = force
+    x0, v0 = d.qpos[0], d.qvel[0]
+    mujoco.mj_step(m, d, nstep=300)
+    if push < 1:
+        assert abs(d.qpos[0] - x0) < 1e-5 and abs(d.qvel[0]) < 1e-5
+    else:
+        accel = (d.qvel[0] - v0) / (300 * h)
+        assert (force / mass - accel) / G == pytest.approx(mu, rel=0.03)

@@ -54,13 +54,14 @@ class MjcfSettings:
     h: float = 1e-3
     mu: float = 0.7
     integrator: str = "implicitfast"
+    cone: str = "pyramidal"
     solver: str = "Newton"
     iterations: int = 100
     tolerance: float = 1e-10
     ls_iterations: int = 50
     noslip_iterations: int = 10
     impratio: float = 1.0
-    contact_solref: tuple[float, float] = (0.002, 1.0)
+    contact_solref: tuple[float, float] = (0.005, 1.0)
     contact_solimp: tuple[float, ...] = (0.99, 0.999, 0.001, 0.5, 2.0)
     closure_solref: tuple[float, float] = (0.002, 1.0)
     closure_solimp: tuple[float, ...] = (0.999, 0.9999, 0.001, 0.5, 2.0)
@@ -168,7 +169,7 @@ def mjcf_from_model(model: pin.Model, closures: Sequence[tuple[str, str]],
 
     lines = [f"<mujoco model={quoteattr(name)}>",
              '  <compiler angle="radian" inertiafromgeom="false" autolimits="true"/>',
-             f'  <option timestep="{s.h!r}" integrator="{s.integrator}" cone="pyramidal" '
+             f'  <option timestep="{s.h!r}" integrator="{s.integrator}" cone="{s.cone}" '
              f'solver="{s.solver}" iterations="{s.iterations}" tolerance="{s.tolerance!r}" '
              f'ls_iterations="{s.ls_iterations}" noslip_iterations="{s.noslip_iterations}" '
              f'impratio="{s.impratio!r}" gravity="{_f(s.gravity)}"/>',

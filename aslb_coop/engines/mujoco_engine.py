@@ -9,9 +9,10 @@ contacts with little slip; measured at h = 1 ms on a robot standing under joint 
 * ``implicitfast`` integrator (semi-implicit Euler; implicit in joint damping if any);
 * Newton solver, tolerance 1e-10, up to 100 iterations: the constraint forces converge;
 * pyramidal friction cone (condim 3), ``impratio`` 1;
-* foot contacts (feet and ground alike, MuJoCo averages them): ``solref`` (2 h, damping ratio
-  1), the stiffest time constant MuJoCo integrates stably, and ``solimp`` (0.99, 0.999, 1 mm):
-  penetration under the full weight ~1.5e-6 m (3e-5 m with MuJoCo's default impedance);
+* foot contacts (feet and ground alike, MuJoCo averages them): ``solref`` (5 ms, damping
+  ratio 1) and ``solimp`` (0.99, 0.999, 1 mm): penetration under the full weight ~9e-6 m
+  (3e-5 m with MuJoCo's default impedance). Stiffer (2 ms = 2 h, 1.4e-6 m) is stable at rest
+  but a sliding contact then chatters (a box sliding at mu hops by up to 10 mm, 1 mm at 5 ms);
 * loop closures: ``solref`` (2 h, 1), ``solimp`` (0.999, 0.9999, 1 mm): residual ~1e-6 m under
   the standing load (~1e-5 m with solimp 0.99);
 * ``noslip_iterations`` 10: a post-solve projection that removes the creep of soft friction
@@ -44,7 +45,7 @@ from aslb_coop.engines.mj_coordinates import MjCoordinates
 from aslb_coop.engines.mjcf import MjcfSettings, write_mjcf
 from aslb_coop.exceptions import InputError, SolverError
 
-#: MuJoCo options of the engine (h, mu, ground and the 2 h time constants set by the
+#: MuJoCo options of the engine (h, mu, ground and the 2 h closure time constant set by the
 #: constructor).
 DEFAULT_SETTINGS = MjcfSettings()
 
@@ -72,8 +73,7 @@ class MujocoEngine:
                              f"mu={mu})")
         self.h, self.mu, self.ground_z = float(h), float(mu), float(ground_z)
         self.closure_tol = float(closure_tol)
-        self.settings = settings or replace(DEFAULT_SETTINGS, contact_solref=(2.0 * h, 1.0),
-                                            closure_solref=(2.0 * h, 1.0))
+        self.settings = settings or replace(DEFAULT_SETTINGS, closure_solref=(2.0 * h, 1.0))
         self.mjcf = aslb_mjcf(mu, h, ground_z, foot_radius, self.settings)
         self.model = mujoco.MjModel.from_xml_string(self.mjcf)
         self.data = mujoco.MjData(self.model)

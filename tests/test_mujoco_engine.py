@@ -284,7 +284,8 @@ def test_make_engine_without_mujoco(monkeypatch):
         make_engine("mujoco")
 
 
-def test_divergence_raises():
+def test_divergence_raises(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)     # MuJoCo logs its warning to ./MUJOCO_LOG.TXT
     eng = MujocoEngine(h=1e-3)
     q, v = random_state(np.random.default_rng(11))
     eng.reset(q, 1e6 * v)      # absurd joint rates: accelerations beyond MuJoCo's bound

@@ -9,9 +9,15 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from aslb_coop.aslb_params import ACTIVE_INDICES, LEGS, LOOP_CLOSURES, foot_frame, joint_names
 from aslb_coop.engines.mjcf import MjcfSettings, PointFoot, mjcf_from_urdf
-from aslb_coop.robots import resolve_urdf
+from aslb_coop.robots.aslb.params import (
+    ACTIVE_INDICES,
+    LEGS,
+    LOOP_CLOSURES,
+    foot_frame,
+    joint_names,
+)
+from aslb_coop.robots.catalog import resolve_urdf
 
 #: Radius of the foot spheres [m]: small, so that rolling moves the contact point little.
 FOOT_RADIUS = 0.002

@@ -6,7 +6,7 @@ import importlib
 from difflib import get_close_matches
 
 from aslb_coop.engines.base import Engine
-from aslb_coop.exceptions import InputError
+from aslb_coop.errors import InputError
 
 #: Engine name -> (module, class). Modules are imported on demand.
 ENGINES: dict[str, tuple[str, str]] = {

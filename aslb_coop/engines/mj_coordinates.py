@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from aslb_coop.exceptions import InputError
+from aslb_coop.errors import InputError
 
 
 @dataclass(frozen=True)

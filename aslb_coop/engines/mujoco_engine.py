@@ -37,13 +37,13 @@ from dataclasses import replace
 import mujoco
 import numpy as np
 
-from aslb_coop.aslb_params import LEGS
-from aslb_coop.closed_loop import tree_model
 from aslb_coop.engines.aslb_mjcf import FOOT_RADIUS, aslb_mjcf
 from aslb_coop.engines.base import EngineState
 from aslb_coop.engines.mj_coordinates import MjCoordinates
 from aslb_coop.engines.mjcf import MjcfSettings, write_mjcf
-from aslb_coop.exceptions import InputError, SolverError
+from aslb_coop.errors import InputError, SolverError
+from aslb_coop.robots.aslb.closed_loop import tree_model
+from aslb_coop.robots.aslb.params import LEGS
 
 #: MuJoCo options of the engine (h, mu, ground and the 2 h closure time constant set by the
 #: constructor).

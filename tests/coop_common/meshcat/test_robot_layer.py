@@ -10,10 +10,10 @@ import numpy as np
 import pytest
 import umsgpack
 
-from aslb_coop.model_loading import load_robot
-from aslb_coop.robots import available_robots
-from aslb_coop.viz.robot_layer import PALETTE, RobotLayer, mesh_dirs, rgba
-from aslb_coop.viz.scene import Scene
+from aslb_coop.robots.catalog import available_robots
+from aslb_coop.robots.loading import load_robot
+from coop_common.meshcat.robot_layer import PALETTE, RobotLayer, mesh_dirs, rgba
+from coop_common.meshcat.scene import Scene
 
 pytestmark = [pytest.mark.slow, pytest.mark.filterwarnings("ignore::DeprecationWarning")]
 

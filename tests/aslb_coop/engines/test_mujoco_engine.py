@@ -9,13 +9,19 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from aslb_coop import kinematics as kin
-from aslb_coop.aslb_params import INITIAL_FEET, LEGS, PARAMS, foot_frame, nominal_base_rotation
-from aslb_coop.closed_loop import tree_model, tree_to_active, tree_torque, velocity_map
 from aslb_coop.engines import Engine, make_engine
 from aslb_coop.engines.aslb_mjcf import aslb_mjcf
 from aslb_coop.engines.mujoco_engine import MujocoEngine, full_mass_matrix
-from aslb_coop.exceptions import InputError, SolverError
+from aslb_coop.errors import InputError, SolverError
+from aslb_coop.robots.aslb import kinematics as kin
+from aslb_coop.robots.aslb.closed_loop import tree_model, tree_to_active, tree_torque, velocity_map
+from aslb_coop.robots.aslb.params import (
+    INITIAL_FEET,
+    LEGS,
+    PARAMS,
+    foot_frame,
+    nominal_base_rotation,
+)
 
 G = 9.81
 

@@ -174,10 +174,7 @@ class DistributedSolver:
         self.order = list(range(len(self.agents)))  # parents precede children
         self.cut_index = {c.child_agent: i for i, c in enumerate(split.cuts)}
         root = self.agents[0]
-        self.root_inertia = (root.model.inertias[1] if root.role == BODY else None)
-        self.root_k = (root.model.inertias[1].matrix()
-                       - sum((self.agents[c].ie for c in root.children), np.zeros((6, 6)))
-                       if root.role == BODY else None)
+        self.root_k = root.model.inertias[1].matrix() if root.role == BODY else None
         self._a = np.zeros(lumped.nv)
         self._zero6 = np.zeros(6)
 
@@ -294,7 +291,7 @@ class DistributedSolver:
             mbar = self.root_k.copy()
             rhs = root.tau - pin.nonLinearEffects(root.model, root.data, root.q, root.v)
             for c in root.children:
-                mbar += up[c][0]
+                mbar += ia[c]
                 rhs -= bias[c]
             acc[0] = np.linalg.solve(mbar, rhs)
             out[root.lv] = acc[0]

@@ -32,6 +32,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import pinocchio as pin
+from scipy.linalg.lapack import dposv
 
 from .exceptions import InputError
 from .split import CoopSplit, root_joint
@@ -47,10 +48,16 @@ class DistributedDynamics:
     agent_accels: list[np.ndarray]  # per agent, free-flyer part in the interface frame
     wrenches: list[np.ndarray]  # per cut (split.cuts order): parent-on-child, interface frame
     solve_ms: float  # wall time of the whole solve [ms]
-    consensus_residual: float = 0.0  # max |driven root accel - prescribed| [m/s^2, rad/s^2]
+    root_checks: list = field(default_factory=list)  # (ABA output, prescribed root accel.)
     velocity_residual: float = 0.0  # velocities are shared by construction
     status: str = "solved"
     method: str = "distributed"
+
+    @property
+    def consensus_residual(self) -> float:
+        """max |root acceleration ABA reproduced - the one its parent sent| [m/s^2, rad/s^2]."""
+        return max((float(np.max(np.abs(d[:6] - a))) for d, a in self.root_checks),
+                   default=0.0)
 
 
 def local_gravity(quat_xyzw, g: np.ndarray) -> np.ndarray:
@@ -62,6 +69,26 @@ def local_gravity(quat_xyzw, g: np.ndarray) -> np.ndarray:
     return np.array([gx - 2 * w * cx + 2 * (y * cz - z * cy),
                      gy - 2 * w * cy + 2 * (z * cx - x * cz),
                      gz - 2 * w * cz + 2 * (x * cy - y * cx), 0.0, 0.0, 0.0])
+
+
+def _runs(dst, src) -> list[tuple[slice, slice]]:
+    """``x[dst] = y[src]`` as a few slice copies (runs where both indices step by one)."""
+    dst, src = np.asarray(dst, int), np.asarray(src, int)
+    out: list[tuple[slice, slice]] = []
+    i = 0
+    while i < len(dst):
+        j = i + 1
+        while j < len(dst) and dst[j] == dst[j - 1] + 1 and src[j] == src[j - 1] + 1:
+            j += 1
+        out.append((slice(int(dst[i]), int(dst[j - 1]) + 1), slice(int(src[i]), int(src[j - 1]) + 1)))
+        i = j
+    return out
+
+
+def spd_solve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``a^-1 b`` for a small symmetric positive definite ``a`` (LAPACK ``dposv``)."""
+    _, x, info = dposv(a, b)
+    return x if info == 0 else np.linalg.solve(a, b)
 
 
 def _matrix(fn, placement: pin.SE3, cls) -> np.ndarray:
@@ -90,10 +117,9 @@ class _Agent:
     ie_mass: float = 0.0
     to_interface_motion: np.ndarray = field(default_factory=lambda: np.eye(6))
     to_interface_force: np.ndarray = field(default_factory=lambda: np.eye(6))
-    aq: np.ndarray = field(default_factory=lambda: np.zeros(0, int))  # agent q idx (own joints)
-    lq: np.ndarray = field(default_factory=lambda: np.zeros(0, int))  # matching lumped q idx
-    av: np.ndarray = field(default_factory=lambda: np.zeros(0, int))
-    lv: np.ndarray = field(default_factory=lambda: np.zeros(0, int))
+    q_runs: list = field(default_factory=list)  # (agent slice, lumped slice) copies of q
+    v_runs: list = field(default_factory=list)  # same for v and tau
+    out_runs: list = field(default_factory=list)  # (lumped slice, agent slice) for ddq
 
 
 def _child_model(model: pin.Model, placement: pin.SE3) -> pin.Model:
@@ -190,20 +216,20 @@ class DistributedSolver:
             iq[:7] = self.root_iq
             iv[:6] = np.arange(j0.idx_v, j0.idx_v + 6)
         ag.iq, ag.iv = iq, iv
-        ag.aq, ag.lq = np.asarray(a.agent_iq, int), np.asarray(a.lumped_iq, int)
-        ag.av, ag.lv = np.asarray(a.agent_iv, int), np.asarray(a.lumped_iv, int)
+        if ag.parent is None or ag.root_source == "lumped":
+            ag.q_runs, ag.v_runs = _runs(np.arange(m.nq), iq), _runs(np.arange(m.nv), iv)
+        else:
+            ag.q_runs, ag.v_runs = _runs(a.agent_iq, a.lumped_iq), _runs(a.agent_iv, a.lumped_iv)
+        ag.out_runs = _runs(a.lumped_iv, a.agent_iv)
 
     # ------------------------------------------------------------------ state
     def _scatter(self, ag: _Agent, q, v, tau) -> None:
         """Agent state: its own coordinates, and its root at its parent joint's frame."""
-        if ag.parent is None or ag.root_source == "lumped":
-            np.take(q, ag.iq, out=ag.q)
-            np.take(v, ag.iv, out=ag.v)
-            np.take(tau, ag.iv, out=ag.tau)
-            return
-        ag.q[ag.aq] = q[ag.lq]
-        ag.v[ag.av] = v[ag.lv]
-        ag.tau[ag.av] = tau[ag.lv]
+        for dst, src in ag.q_runs:
+            ag.q[dst] = q[src]
+        for dst, src in ag.v_runs:
+            ag.v[dst] = v[src]
+            ag.tau[dst] = tau[src]
         if ag.root_source == "fk":
             d = self.split.data
             ag.q[:7] = pin.SE3ToXYZQUAT(d.oMi[ag.parent_joint])
@@ -239,7 +265,7 @@ class DistributedSolver:
         """Accelerations of an agent with children (its own coordinates, moved root)."""
         if ag.parent is None:
             mm, _, _, h = up
-            return np.linalg.solve(mm, ag.tau - h)
+            return spd_solve(mm, ag.tau - h)
         x = up[4]
         return np.r_[a_root, x[:, 6] - x[:, :6] @ a_root]
 
@@ -293,15 +319,16 @@ class DistributedSolver:
             for c in root.children:
                 mbar += ia[c]
                 rhs -= bias[c]
-            acc[0] = np.linalg.solve(mbar, rhs)
-            out[root.lv] = acc[0]
+            acc[0] = spd_solve(mbar, rhs)
+            for dst, src in root.out_runs:
+                out[dst] = acc[0][src]
             for c in root.children:
                 a_in[c] = acc[0]
         elif root.role == FIXED:
             acc[0] = np.zeros(0)
             for c in root.children:
                 a_in[c] = self._zero6
-        res = 0.0
+        checks: list = []
         for k in self.order:
             ag = agents[k]
             if ag.role == LEAF:
@@ -309,7 +336,7 @@ class DistributedSolver:
                 a_root = a_in[k]
                 ag.tau[:6] = y @ (a_root - ddq0)  # drives the root to a_root
                 ddq = pin.aba(ag.model, ag.data, ag.q, ag.v, ag.tau)
-                res = max(res, float(np.max(np.abs(ddq[:6] - a_root))))
+                checks.append((ddq, a_root))
             elif ag.role == GENERIC:
                 ddq = self._generic_down(ag, up[k], a_in[k])
                 jac, drift = up[k][1], up[k][2]
@@ -322,10 +349,11 @@ class DistributedSolver:
                 ddq = ddq.copy()
                 ddq[:6] = ag.to_interface_motion @ ddq[:6]
             acc[k] = ddq
-            out[ag.lv] = ddq[ag.av]
+            for dst, src in ag.out_runs:
+                out[dst] = ddq[src]
         ms = 1e3 * (time.perf_counter() - t0)
         return DistributedDynamics(a=out.copy(), agent_accels=acc, wrenches=wrenches,
-                                   solve_ms=ms, consensus_residual=res)
+                                   solve_ms=ms, root_checks=checks)
 
 
 def distributed_forward_dynamics(split: CoopSplit, q, v, tau) -> DistributedDynamics:

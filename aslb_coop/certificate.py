@@ -71,6 +71,7 @@ def certify(model_or_name, cuts: list[str] | None = None, fixed_base: bool | Non
     import pinocchio as pin
 
     from .coupled import CoupledSolver
+    from .distributed import DistributedSolver
     from .model_loading import load_robot
     from .split import massless_subtrees, split_model
 
@@ -89,7 +90,7 @@ def certify(model_or_name, cuts: list[str] | None = None, fixed_base: bool | Non
         raise InputError(f"{name}: singular mass matrix, joints {', '.join(light[:3])}{more} move "
                          "massless subtrees (forward dynamics undefined)")
     split = split_model(model, cuts)
-    solver = CoupledSolver(split, method)
+    solver = DistributedSolver(split) if method == "distributed" else CoupledSolver(split, method)
     rng = np.random.default_rng(seed)
     pin.seed(int(seed))  # randomConfiguration draws from Pinocchio's own generator
     lo, hi = finite_limits(model)

@@ -80,7 +80,8 @@ def _runs(dst, src) -> list[tuple[slice, slice]]:
         j = i + 1
         while j < len(dst) and dst[j] == dst[j - 1] + 1 and src[j] == src[j - 1] + 1:
             j += 1
-        out.append((slice(int(dst[i]), int(dst[j - 1]) + 1), slice(int(src[i]), int(src[j - 1]) + 1)))
+        out.append((slice(int(dst[i]), int(dst[j - 1]) + 1),
+                    slice(int(src[i]), int(src[j - 1]) + 1)))
         i = j
     return out
 

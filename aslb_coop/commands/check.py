@@ -12,7 +12,8 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--samples", type=int, default=20, help="random states (default 20)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--method", default="proxqp_sparse",
-                   choices=["proxqp_sparse", "proxqp_dense", "kkt_sparse", "kkt_dense"],
+                   choices=["proxqp_sparse", "proxqp_dense", "kkt_sparse", "kkt_dense",
+                            "distributed"],
                    help="coupled-dynamics solver (default proxqp_sparse)")
     p.add_argument("--json", action="store_true", help="print the certificate as JSON")
 

@@ -1,0 +1,86 @@
+"""Compiled agents' EoM (adam -> CasADi C -> gcc) vs Pinocchio; threaded map vs sequential."""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from aslb_coop.bench import codegen
+from aslb_coop.bench.cases import robot_case
+from aslb_coop.bench.eom import random_state
+from aslb_coop.bench.parallel import ParallelEom, pack_state, unpack
+
+
+@pytest.fixture(scope="module")
+def cache(tmp_path_factory):
+    old = os.environ.get("ASLB_COOP_CACHE")
+    os.environ["ASLB_COOP_CACHE"] = str(tmp_path_factory.mktemp("casadi_cache"))
+    yield os.environ["ASLB_COOP_CACHE"]
+    if old is None:
+        del os.environ["ASLB_COOP_CACHE"]
+    else:
+        os.environ["ASLB_COOP_CACHE"] = old
+
+
+@pytest.fixture(scope="module", params=["bolt", "ur5"])
+def compiled(request, cache):
+    if codegen.find_compiler() is None:
+        pytest.skip("no C compiler")
+    return ParallelEom(robot_case(request.param))
+
+
+def _pinocchio(model, q, v):
+    d = model.createData()
+    m = pin.crba(model, d, q)
+    g = pin.computeGeneralizedGravity(model, d, q).copy()
+    cv = pin.nonLinearEffects(model, d, q, v) - g
+    return np.triu(m) + np.triu(m, 1).T, cv, g
+
+
+def test_compiled_functions_equal_pinocchio(compiled, rng):
+    pe = compiled
+    assert pe.compiled.compiled and pe.compiled.library.startswith(os.environ["ASLB_COOP_CACHE"])
+    for fn, eom, mc in [(pe.lumped, pe.lumped_eom, pe.case.lumped),
+                        *zip(pe.agents, pe.eoms, pe.case.agents, strict=True)]:
+        q, v = random_state(mc.model, rng)
+        m, cv, g = unpack(eom, fn(pack_state(eom, mc.model, q, v)))
+        m_ref, cv_ref, g_ref = _pinocchio(mc.model, q, v)
+        np.testing.assert_allclose(m, m_ref, atol=1e-10)
+        np.testing.assert_allclose(cv, cv_ref, atol=1e-9)
+        np.testing.assert_allclose(g, g_ref, atol=1e-10)
+
+
+def test_threaded_map_equals_sequential(compiled, rng):
+    pe = compiled
+    q, v = random_state(pe.case.lumped.model, rng)
+    _, xs, big = pe.inputs(q, v, rng)
+    par, ser = np.asarray(pe.parallel(big)), np.asarray(pe.serial(big))
+    for j, y in enumerate(pe.sequential(xs)):
+        y = np.asarray(y).reshape(-1)
+        np.testing.assert_array_equal(par[:len(y), j], y)
+        np.testing.assert_array_equal(ser[:len(y), j], y)
+        assert not par[len(y):, j].any()
+
+
+def test_library_is_cached(compiled):
+    again = ParallelEom(compiled.case)
+    assert again.compiled.cached and again.compiled.library == compiled.compiled.library
+
+
+def test_fallback_without_compiler_is_interpreted(monkeypatch, rng, cache):
+    monkeypatch.delenv("CC", raising=False)
+    monkeypatch.setattr(codegen.shutil, "which", lambda _name: None)
+    monkeypatch.setattr(codegen, "_WARNED", set())
+    case = robot_case("bolt")
+    with pytest.warns(UserWarning, match="no C compiler"):
+        pe = ParallelEom(case)
+    assert not pe.compiled.compiled and pe.compiled.library is None
+    mc, eom = case.agents[1], pe.eoms[1]
+    q, v = random_state(mc.model, rng)
+    m, cv, g = unpack(eom, pe.agents[1](pack_state(eom, mc.model, q, v)))
+    m_ref, cv_ref, g_ref = _pinocchio(mc.model, q, v)
+    np.testing.assert_allclose(m, m_ref, atol=1e-10)
+    np.testing.assert_allclose(cv + g, cv_ref + g_ref, atol=1e-9)

@@ -84,3 +84,25 @@ def test_fallback_without_compiler_is_interpreted(monkeypatch, rng, cache):
     m_ref, cv_ref, g_ref = _pinocchio(mc.model, q, v)
     np.testing.assert_allclose(m, m_ref, atol=1e-10)
     np.testing.assert_allclose(cv + g, cv_ref + g_ref, atol=1e-9)
+
+
+def test_bench_rows(monkeypatch, cache):
+    """The runner carries robots.<r>.agents_parallel_us and coupled.<r>.methods.distributed."""
+    import json
+
+    from aslb_coop.bench import parallel
+    from aslb_coop.bench.runner import BenchConfig, run_all
+
+    sweep = parallel.chain_sweep
+    monkeypatch.setattr(parallel, "chain_sweep", lambda ns, k, calls: sweep([6], k, 50))
+    cfg = BenchConfig.make(["bolt"], quick=True)
+    cfg.sections, cfg.calls, cfg.qp_repeats = ["robots", "coupled", "agents_parallel"], 1000, 3
+    res = run_all(cfg, command="test")
+    assert res["robots"]["bolt"]["agents_parallel_us"] > 0
+    dist = res["coupled"]["bolt"]["methods"]["distributed"]
+    assert dist["total_us"] > 0 and dist["max_accel_error"] < 1e-10
+    sec = res["agents_parallel"]
+    assert sec["chain"]["points"][0]["n"] == 6
+    assert sec["robots"]["bolt"]["parallel_vs_sequential_max_abs"] == 0.0
+    assert any(line.lstrip().startswith("chain6") for line in sec["table"])
+    json.dumps(res)

@@ -180,3 +180,55 @@ def parallel_entry(case, calls: int = 1000, threads: int = 2, seed: int = 0) -> 
     out["speedup_vs_sequential"] = out["sequential_us"] / out["parallel_us"]
     out["speedup_vs_lumped"] = out["lumped_us"] / out["parallel_us"]
     return out
+
+
+def chain_sweep(ns: list[int], k: int = 2, calls: int = 1000, threads: int = 2
+                ) -> dict[str, Any]:
+    """:func:`parallel_entry` of the serial chain of ``n`` links in ``k`` agents, per ``n``;
+    ``pays_from_n``: the smallest ``n`` whose threaded critical path beats the sequential sum
+    (resp. the lumped model), None if none does."""
+    from .cases import chain_bench_case
+
+    points = [{"n": n, "k": k, **parallel_entry(chain_bench_case(n, k), calls, threads)}
+              for n in ns if k <= n]
+    first = lambda key: next((p["n"] for p in points if p["parallel_us"] < p[key]),  # noqa: E731
+                             None)
+    return {"k": k, "points": points, "pays_from_n": {"vs_sequential": first("sequential_us"),
+                                                      "vs_lumped": first("lumped_us")}}
+
+
+def table(sec: dict[str, Any]) -> list[str]:
+    """Text lines of the section (robots, then the chain sweep)."""
+    head = ["agents' EoM (compiled CasADi M, C v, G) evaluated in parallel: median [us]; "
+            "parallel = one threaded map call (wall clock)",
+            f"  {'case':<10} {'nv':>4} {'agents nv':<14} {'lumped':>8} {'sequential':>10} "
+            f"{'serial map':>10} {'parallel':>8} {'agent max':>9}"]
+    rows = [(name, r) for name, r in sec.get("robots", {}).items()]
+    rows += [(f"chain{p['n']}", p) for p in sec.get("chain", {}).get("points", [])]
+    for name, r in rows:
+        if "unavailable" in r:
+            head.append(f"  {name:<10} unavailable ({r['unavailable']})")
+            continue
+        head.append(f"  {name:<10} {r['lumped_nv']:>4} {'+'.join(map(str, r['agents_nv'])):<14} "
+                    f"{r['lumped_us']:>8.1f} {r['sequential_us']:>10.1f} "
+                    f"{r['serial_map_us']:>10.1f} {r['parallel_us']:>8.1f} "
+                    f"{r['agents_max_us']:>9.1f}")
+    pays = sec.get("chain", {}).get("pays_from_n")
+    if pays:
+        head.append(f"  chain: threads beat the sequential sum from n = {pays['vs_sequential']}, "
+                    f"the lumped model from n = {pays['vs_lumped']} (None: not in the sweep)")
+    return head
+
+
+def run(cfg) -> dict[str, Any]:
+    """Section ``agents_parallel``: the robots of ``cfg`` and the chain sweep."""
+    from .cases import robot_case
+    from .runner import guarded
+
+    out: dict[str, Any] = {"robots": {}}
+    for name in cfg.robots:
+        out["robots"][name] = guarded(lambda n=name: parallel_entry(robot_case(n), cfg.calls))
+    ns = sorted(set(cfg.chain_ns) | {60})
+    out["chain"] = guarded(lambda: chain_sweep(ns, 2, cfg.calls))
+    out["table"] = table(out)
+    return out

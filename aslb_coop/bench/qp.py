@@ -23,6 +23,7 @@ def coupled_entry(model, repeats: int, calls: int, seed: int = 0) -> dict[str, A
     import pinocchio as pin
 
     from ..coupled import METHODS, CoupledSolver
+    from ..distributed import DistributedSolver
     from ..split import split_model
 
     rng = np.random.default_rng(seed)
@@ -42,8 +43,9 @@ def coupled_entry(model, repeats: int, calls: int, seed: int = 0) -> dict[str, A
         "states": len(states),
         "methods": {},
     }
-    for method in METHODS:
-        solver = CoupledSolver(split, method)
+    for method in (*METHODS, "distributed"):
+        solver = (DistributedSolver(split) if method == "distributed"
+                  else CoupledSolver(split, method))
         solver.solve(*states[0])  # warm-up (first call builds the QP)
         total, solve, err = [], [], 0.0
         for (q, v, tau), a_ref in zip(states, ref, strict=True):

@@ -15,7 +15,8 @@ from dataclasses import asdict, dataclass, field
 from typing import Any
 
 DEFAULT_ROBOTS = ("aslb", "bolt", "solo12", "talos", "g1")
-SECTIONS = ("robots", "chain", "aslb_closed_loop", "coupled", "walking", "docking")
+SECTIONS = ("robots", "chain", "aslb_closed_loop", "coupled", "walking", "docking",
+            "agents_parallel")
 
 
 @dataclass
@@ -192,10 +193,14 @@ def run_all(cfg: BenchConfig, command: str = "", progress: Callable[[str], None]
         say("chain: growth with DoF")
         result["chain"] = guarded(lambda: run_chain(cfg, disp))
     for name, mod in (("aslb_closed_loop", "aslb_closed"), ("coupled", "qp"),
-                      ("walking", "walking"), ("docking", "docking")):
+                      ("walking", "walking"), ("docking", "docking"),
+                      ("agents_parallel", "parallel")):
         if name in cfg.sections:
             say(name)
             result[name] = guarded(lambda m=mod: _section(m).run(cfg))
+    for name, r in result.get("agents_parallel", {}).get("robots", {}).items():
+        if isinstance(result.get("robots", {}).get(name), dict):
+            result["robots"][name]["agents_parallel_us"] = r.get("parallel_us")
     result["elapsed_s"] = time.perf_counter() - t0
     result["machine"]["loadavg_end"] = machine_info()["loadavg"]
     return result

@@ -218,11 +218,11 @@ class AslbAgents:
         return aslb_coupled_forward_dynamics(self, q_a, v_a, tau, foot_forces, method)
 
 
-def certify_aslb(samples: int = 20, seed: int = 0):
+def certify_aslb(samples: int = 20, seed: int = 0, method: str = "proxqp_sparse"):
     """Certificate of the ASLB agents (``aslb-coop check aslb``), see :mod:`aslb_certificate`."""
     from .aslb_certificate import certify_aslb as _certify
 
-    return _certify(samples=samples, seed=seed)
+    return _certify(samples=samples, seed=seed, method=method)
 
 
 def write_aslb_split(out):

@@ -63,10 +63,12 @@ def reference_wrenches(q_a, v_a, ddq_tree, foot_forces_b) -> dict[str, np.ndarra
     return out
 
 
-def certify_aslb(samples: int = 20, seed: int = 0, tol: float = TOLERANCE) -> Certificate:
+def certify_aslb(samples: int = 20, seed: int = 0, tol: float = TOLERANCE,
+                 method: str = "proxqp_sparse") -> Certificate:
     """Certify the three reduced ASLB agents (nv 6, 9, 9) against the closed-loop tree."""
     from .aslb_agents import AslbAgents
     from .aslb_coupled import aslb_coupled_forward_dynamics
+    from .aslb_distributed import aslb_distributed_forward_dynamics
     from .closed_loop import constraint_forward_dynamics, lumped_dynamics
 
     if int(samples) < 1:
@@ -78,7 +80,9 @@ def certify_aslb(samples: int = 20, seed: int = 0, tol: float = TOLERANCE) -> Ce
     times = []
     for _ in range(int(samples)):
         qa, va, tau, f_b = _random_state(rng)
-        res = aslb_coupled_forward_dynamics(agents, qa, va, tau, f_b)
+        res = (aslb_distributed_forward_dynamics(agents, qa, va, tau, f_b)
+               if method == "distributed" else
+               aslb_coupled_forward_dynamics(agents, qa, va, tau, f_b, method))
         rot = pin.XYZQUATToSE3(qa[:7]).rotation
         f_w = {leg: rot @ f for leg, f in f_b.items()}
         ddq = constraint_forward_dynamics(qa, va, tau, f_w)
@@ -94,6 +98,6 @@ def certify_aslb(samples: int = 20, seed: int = 0, tol: float = TOLERANCE) -> Ce
         robot="aslb", max_accel_error=e_acc, max_wrench_error=e_w, lumped_nv=12,
         agents=[{"name": a.name, "nq": a.nq, "nv": a.nv} for a in agents.agents], passed=ok,
         samples=int(samples), seed=int(seed), cuts=["right_theta0", "left_theta0"],
-        method="proxqp_sparse", tolerance=tol, max_consensus_residual=e_c,
+        method=method, tolerance=tol, max_consensus_residual=e_c,
         median_solve_ms=float(np.median(times)),
     )

@@ -109,3 +109,38 @@ def test_bad_sizes_are_input_errors():
     solver = DistributedSolver(split_model(model))
     with pytest.raises(InputError, match="sizes"):
         solver.solve(np.zeros(3), np.zeros(model.nv), np.zeros(model.nv))
+
+
+def test_aslb_reduced_agents(rng):
+    """The 5R-reduced ASLB agents: closed-loop reference (certificate) and the coupled QP."""
+    from aslb_coop.aslb_agents import AslbAgents
+    from aslb_coop.aslb_certificate import certify_aslb
+    from aslb_coop.aslb_coupled import aslb_coupled_forward_dynamics
+    from aslb_coop.aslb_distributed import aslb_distributed_forward_dynamics
+    from aslb_coop.aslb_params import INITIAL_FEET, LEGS
+    from aslb_coop.kinematics import inverse_kinematics
+
+    cert = certify_aslb(samples=4, seed=2, tol=TOL, method="distributed")
+    assert cert.passed and cert.method == "distributed", (cert.max_accel_error,
+                                                          cert.max_wrench_error)
+    agents = AslbAgents.build()
+    q = np.concatenate([pin.SE3ToXYZQUAT(pin.SE3.Random())]
+                       + [inverse_kinematics(INITIAL_FEET[leg] + 0.02, leg) for leg in LEGS])
+    v, tau = rng.normal(size=12), rng.normal(size=6)
+    forces = {leg: rng.normal(scale=10.0, size=3) for leg in LEGS}
+    ref = aslb_coupled_forward_dynamics(agents, q, v, tau, forces, method="kkt_dense")
+    res = aslb_distributed_forward_dynamics(agents, q, v, tau, forces)
+    np.testing.assert_allclose(res.a, ref.a, atol=1e-9)
+    for leg in LEGS:
+        np.testing.assert_allclose(res.wrenches[leg], ref.wrenches[leg], atol=1e-9)
+    assert res.consensus_residual == 0.0
+
+
+def test_cli_check_distributed(aslb_cli):
+    import json
+
+    res = aslb_cli("check", "bolt", "--method", "distributed", "--samples", "3", "--json")
+    assert res.returncode == 0, res.stderr
+    cert = json.loads(res.stdout)
+    assert cert["passed"] and cert["method"] == "distributed"
+    assert cert["max_accel_error"] < TOL and cert["max_wrench_error"] < TOL

@@ -29,7 +29,8 @@ def _aslb_hook(args: argparse.Namespace):
         return None
     mod = importlib.import_module("aslb_coop.aslb_agents")
     fn = getattr(mod, "certify_aslb", None)
-    return None if fn is None else fn(samples=args.samples, seed=args.seed)
+    extra = {"method": "distributed"} if args.method == "distributed" else {}
+    return None if fn is None else fn(samples=args.samples, seed=args.seed, **extra)
 
 
 def run(args: argparse.Namespace) -> int:

@@ -15,11 +15,15 @@ Timed at one random state, median over ``calls`` [us], inputs already ``casadi.D
 * ``parallel_us``: one call of ``switch.map(k, "thread", threads)``: the agents really run
   concurrently on ``threads`` OS threads; this is the measured wall-clock critical path;
 * ``agents_max_us``: the slowest agent alone (the ideal critical path); ``lumped_us``: the
-  lumped model's function.
+  lumped model's function;
+* ``parallel_cpu_per_wall``: process CPU time / wall time over the threaded calls (about 2
+  when two threads really overlapped, below 1 when the machine did not give us a core).
 """
 
 from __future__ import annotations
 
+import os
+import time
 from dataclasses import dataclass
 from typing import Any
 
@@ -149,6 +153,15 @@ class ParallelEom:
         return self.serial_map(self.index, big)
 
 
+def cpu_per_wall(fn, calls: int) -> float:
+    """Process CPU time over wall time of ``calls`` calls: > 1 only if threads overlapped, < 1
+    when the process did not get a whole core (a shared, loaded machine)."""
+    c0, w0 = time.process_time(), time.perf_counter()
+    for _ in range(calls):
+        fn()
+    return (time.process_time() - c0) / max(time.perf_counter() - w0, 1e-12)
+
+
 def parallel_entry(case, calls: int = 1000, threads: int = 2, seed: int = 0) -> dict[str, Any]:
     """Timings [us] of the lumped, sequential, serial-map and threaded evaluations of a case."""
     from .eom import random_state
@@ -177,6 +190,8 @@ def parallel_entry(case, calls: int = 1000, threads: int = 2, seed: int = 0) -> 
         "agents_sum_us": sum(agents),
         "parallel_vs_sequential_max_abs": err,
     }
+    out["parallel_cpu_per_wall"] = cpu_per_wall(lambda: pe.parallel(big), calls)
+    out["loadavg"] = list(os.getloadavg())
     out["speedup_vs_sequential"] = out["sequential_us"] / out["parallel_us"]
     out["speedup_vs_lumped"] = out["lumped_us"] / out["parallel_us"]
     return out

@@ -237,12 +237,13 @@ class DistributedSolver:
             ag.v[:6] = d.v[ag.parent_joint].vector
 
     # ------------------------------------------------------------------ up / down
-    def _generic_up(self, ag: _Agent, ia: list, b: list) -> tuple:
+    def _generic_up(self, ag: _Agent, ia: list, b: list, fext: list | None) -> tuple:
         """CRBA/RNEA terms plus the children's condensed blocks; condensed if below a cut."""
         m, d = ag.model, ag.data
         pin.forwardKinematics(m, d, ag.q, ag.v, np.zeros(m.nv))
         drift = [np.array(d.a[j].vector) if j else self._zero6 for j in ag.attach]
-        h = pin.nonLinearEffects(m, d, ag.q, ag.v).copy()
+        h = (pin.nonLinearEffects(m, d, ag.q, ag.v).copy() if fext is None else
+             pin.rnea(m, d, ag.q, ag.v, np.zeros(m.nv), fext).copy())
         pin.computeJointJacobians(m, d, ag.q)
         mm = pin.crba(m, d, ag.q)
         mm = np.triu(mm) + np.triu(mm, 1).T
@@ -279,14 +280,18 @@ class DistributedSolver:
         return b
 
     # ------------------------------------------------------------------ solve
-    def solve(self, q, v, tau) -> DistributedDynamics:
-        """Coupled forward dynamics at lumped state (q, v) and lumped torque ``tau`` [N m]."""
+    def solve(self, q, v, tau, fext=None) -> DistributedDynamics:
+        """Coupled forward dynamics at lumped state (q, v) and lumped torque ``tau`` [N m];
+        ``fext``: optional lumped external forces (one per joint, LOCAL joint frames)."""
         t0 = time.perf_counter()
         sp_ = self.split
         if q.shape != (sp_.lumped_nq,) or v.shape != (sp_.lumped_nv,) or \
                 tau.shape != (sp_.lumped_nv,):
             raise InputError(f"q, v, tau need sizes {sp_.lumped_nq}, {sp_.lumped_nv}, "
                              f"{sp_.lumped_nv}; got {np.size(q)}, {np.size(v)}, {np.size(tau)}")
+        if fext is not None and len(fext) != sp_.model.njoints:
+            raise InputError(f"fext needs {sp_.model.njoints} forces (one per joint)")
+        fx = sp_.scatter_fext(fext) if fext is not None else [None] * len(self.agents)
         if self.needs_fk:
             pin.forwardKinematics(sp_.model, sp_.data, q, v)
         agents = self.agents
@@ -300,13 +305,14 @@ class DistributedSolver:
             ag = agents[k]
             if ag.role == LEAF:
                 ag.tau[:6] = 0.0
-                ddq0 = pin.aba(ag.model, ag.data, ag.q, ag.v, ag.tau)
+                ddq0 = (pin.aba(ag.model, ag.data, ag.q, ag.v, ag.tau) if fx[k] is None else
+                        pin.aba(ag.model, ag.data, ag.q, ag.v, ag.tau, fx[k]))
                 y = ag.data.Yaba[1].copy()
                 up[k] = (y, ddq0[:6])
                 ia[k] = y - ag.ie
                 bias[k] = self._leaf_bias(ag, y, ddq0[:6])
             elif ag.role == GENERIC:
-                up[k] = self._generic_up(ag, ia, bias)
+                up[k] = self._generic_up(ag, ia, bias, fx[k])
                 if ag.parent is not None:
                     ia[k], bias[k] = up[k][5], up[k][6]
         a_in: list = [None] * n  # down each edge: the child's root acceleration (6)
@@ -317,6 +323,8 @@ class DistributedSolver:
         if root.role == BODY:
             mbar = self.root_k.copy()
             rhs = root.tau - pin.nonLinearEffects(root.model, root.data, root.q, root.v)
+            if fx[0] is not None:  # a force on the free body is its generalized force
+                rhs += fx[0][1].vector
             for c in root.children:
                 mbar += ia[c]
                 rhs -= bias[c]
@@ -336,7 +344,8 @@ class DistributedSolver:
                 y, ddq0 = up[k]
                 a_root = a_in[k]
                 ag.tau[:6] = y @ (a_root - ddq0)  # drives the root to a_root
-                ddq = pin.aba(ag.model, ag.data, ag.q, ag.v, ag.tau)
+                ddq = (pin.aba(ag.model, ag.data, ag.q, ag.v, ag.tau) if fx[k] is None else
+                       pin.aba(ag.model, ag.data, ag.q, ag.v, ag.tau, fx[k]))
                 checks.append((ddq, a_root))
             elif ag.role == GENERIC:
                 ddq = self._generic_down(ag, up[k], a_in[k])

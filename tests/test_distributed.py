@@ -30,23 +30,28 @@ def test_certificate_robots_to_1e10(robot):
     assert cert.max_consensus_residual < TOL
 
 
-def _compare(model, split, rng, trials=3):
+def _compare(model, split, rng, trials=4):
     """Distributed vs ABA, RNEA wrenches and the KKT agent accelerations at random states."""
     solver = DistributedSolver(split)
     kkt = CoupledSolver(split, "kkt_dense")
     data = model.createData()
     lo, hi = finite_limits(model)
-    for _ in range(trials):
+    for trial in range(trials):
         q = pin.randomConfiguration(model, lo, hi)
         v, tau = rng.normal(size=model.nv), 5.0 * rng.normal(size=model.nv)
-        a_ref = pin.aba(model, data, q, v, tau)
-        res = solver.solve(q, v, tau)
+        fext = None
+        if trial == 3:  # external forces on every other joint (LOCAL frames)
+            fext = [pin.Force(rng.normal(size=6)) if j % 2 else pin.Force.Zero()
+                    for j in range(model.njoints)]
+        a_ref = (pin.aba(model, data, q, v, tau) if fext is None else
+                 pin.aba(model, data, q, v, tau, fext))
+        res = solver.solve(q, v, tau, fext)
         tol = TOL * max(1.0, float(np.max(np.abs(a_ref))) / 100.0)  # long chains: 1e3 rad/s^2
         np.testing.assert_allclose(res.a, a_ref, atol=tol, rtol=0)
-        w_ref = interface_wrenches(model, q, v, a_ref)
+        w_ref = interface_wrenches(model, q, v, a_ref, fext)
         for c, w in zip(split.cuts, res.wrenches, strict=True):
             np.testing.assert_allclose(w, w_ref[c.lumped_joint], atol=tol, rtol=0)
-        ref = kkt.solve(q, v, tau)
+        ref = kkt.solve(q, v, tau, fext)
         for x, y in zip(ref.agent_accels, res.agent_accels, strict=True):
             np.testing.assert_allclose(y, x, atol=10 * tol, rtol=0)
         assert res.consensus_residual < tol
@@ -75,6 +80,12 @@ def test_fixed_base_root_with_joints_and_prismatic_cut(rng):
     solver = _compare(model, split_model(model, ["panda_joint4", "panda_finger_joint1"]), rng)
     assert solver.agents[0].role == "generic"
     assert any(a.ie_mass > 0 for a in solver.agents)
+
+
+def test_floating_bodies_with_external_forces(rng):
+    """bolt: the free-body root and its leaves, with forces on the base and the legs."""
+    model = load_model("bolt")
+    _compare(model, split_model(model), rng)
 
 
 def test_each_agent_satisfies_eq28(rng):

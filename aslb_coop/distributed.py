@@ -274,9 +274,9 @@ class DistributedSolver:
     def _leaf_bias(self, ag: _Agent, y: np.ndarray, ddq0: np.ndarray) -> np.ndarray:
         """``b`` of ``W = IA a_root + b`` from the ABA pass at zero root torque."""
         b = -(y @ ddq0)
-        if ag.ie_mass:  # regulariser's own gravity and gyroscopic wrench, taken out again
-            g = local_gravity(ag.q[3:7], self.gravity)
-            b[:3] += ag.ie_mass * (g[:3] - np.cross(ag.v[3:6], ag.v[:3]))
+        # the regulariser's mass: its own gravity and gyroscopic wrench, taken out again
+        g = local_gravity(ag.q[3:7], self.gravity)
+        b[:3] += ag.ie_mass * (g[:3] - np.cross(ag.v[3:6], ag.v[:3]))
         return b
 
     # ------------------------------------------------------------------ solve
@@ -307,10 +307,10 @@ class DistributedSolver:
                 ag.tau[:6] = 0.0
                 ddq0 = (pin.aba(ag.model, ag.data, ag.q, ag.v, ag.tau) if fx[k] is None else
                         pin.aba(ag.model, ag.data, ag.q, ag.v, ag.tau, fx[k]))
-                y = ag.data.Yaba[1].copy()
+                y = ag.data.Yaba[1]  # a view: the second pass recomputes the same values
                 up[k] = (y, ddq0[:6])
                 ia[k] = y - ag.ie
-                bias[k] = self._leaf_bias(ag, y, ddq0[:6])
+                bias[k] = self._leaf_bias(ag, y, ddq0[:6]) if ag.ie_mass else -(y @ ddq0[:6])
             elif ag.role == GENERIC:
                 up[k] = self._generic_up(ag, ia, bias, fx[k])
                 if ag.parent is not None:

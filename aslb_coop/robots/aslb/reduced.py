@@ -137,18 +137,22 @@ def aslb_coupled_forward_dynamics(agents: AslbAgents, q_a, v_a, tau,
                                   method: str = "proxqp_sparse") -> AslbCoupledResult:
     """Accelerations of the three coupled agents and the body-on-leg wrenches (eq. 26, 28), by
     the generic :class:`~aslb_coop.core.coupled.CoupledSolver` (built once per agents and
-    method); ``tau``: the 6 active torques [N m], foot forces [N] in F_B."""
+    method; ``"distributed"``: the generic divide and conquer); ``tau``: the 6 active torques
+    [N m], foot forces [N] in F_B."""
     from aslb_coop.core.coupled import METHODS, CoupledSolver
+    from aslb_coop.core.distributed import DistributedSolver
     from aslb_coop.robots.aslb.closed_loop import selection_matrix
 
-    if method not in METHODS:
-        raise InputError(f"unknown method '{method}' (choose {', '.join(METHODS)})")
+    if method not in (*METHODS, "distributed"):
+        raise InputError(f"unknown method '{method}' (choose {', '.join(METHODS)}, distributed)")
     t = np.asarray(tau, dtype=float).reshape(-1)
     if t.shape != (6,) or not np.all(np.isfinite(t)):
         raise InputError("tau must hold 6 finite active torques [N m]")
     cache = agents.__dict__.setdefault("_coupled_solvers", {})
     if method not in cache:
-        cache[method] = CoupledSolver(ReducedSplit(agents), method)
+        split = ReducedSplit(agents)
+        cache[method] = (DistributedSolver(split) if method == "distributed"
+                         else CoupledSolver(split, method))
     res = cache[method].solve(q_a, v_a, selection_matrix() @ t, foot_forces)
     return AslbCoupledResult(a=res.a, agent_accels=res.agent_accels,
                              wrenches=dict(zip(LEGS, res.wrenches, strict=True)),

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from conftest import assert_one_line_error
 
-from uav_ugv import lmpc, nmpc
+from uav_ugv import lmpc, rti
 from uav_ugv.faults import FaultConfig
 from uav_ugv.results import REQUIRED, read_npz
 from uav_ugv.scenarios import make_scenario
@@ -49,7 +49,7 @@ def test_long_range_docks_with_switch():
 
 
 def test_solver_failures_are_handled(monkeypatch):
-    orig_n, orig_l = nmpc.Nmpc.solve, lmpc.Lmpc.solve
+    orig_n, orig_l = rti.RtiNmpc.solve, lmpc.Lmpc.solve  # the default NMPC
     calls = {"n": 0, "l": 0}
 
     def bad_nmpc(self, x_c, x_ref):
@@ -66,7 +66,7 @@ def test_solver_failures_are_handled(monkeypatch):
             sol.ok, sol.u = False, np.full(4, np.nan)
         return sol
 
-    monkeypatch.setattr(nmpc.Nmpc, "solve", bad_nmpc)
+    monkeypatch.setattr(rti.RtiNmpc, "solve", bad_nmpc)
     monkeypatch.setattr(lmpc.Lmpc, "solve", bad_lmpc)
     res = simulate(make_scenario("long-range", duration=8.0))
     assert np.all(np.isfinite(res.quad_input))

@@ -19,8 +19,9 @@ from typing import cast
 import numpy as np
 
 from .lmpc import Lmpc, LmpcConfig
-from .nmpc import Nmpc, NmpcConfig
+from .nmpc import NmpcConfig
 from .params import QuadParams, RoverParams
+from .rti import make_nmpc
 
 
 @dataclass
@@ -148,8 +149,8 @@ class Governor:
         self.qp, self.rp, self.cfg = qp, rp, cfg or GovernorConfig()
         self.z_dock = -rp.dock_height
         self.lmpc = Lmpc(qp, self.cfg.lmpc, self.cfg.priorities, a_ij)
-        self.nmpc = Nmpc(qp, self.cfg.nmpc, self.cfg.priorities, a_ij,
-                         z_max=self.z_dock - 0.05)
+        self.nmpc = make_nmpc(qp, self.cfg.nmpc, self.cfg.priorities, a_ij,
+                              z_max=self.z_dock - 0.05)
         self.mode: int | None = None
         self.plan_t: np.ndarray | None = None  # times of the plan points
         self.plan_x: np.ndarray | None = None

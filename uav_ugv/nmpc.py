@@ -7,7 +7,9 @@ W = priority.state_error_weight(Qs) (79), Q = 5 I, R = I, Qs = 40 I.
 Constraints: X_{k+1} = X_k + dt f(X_k, U_k) (X_0 = x_c), input bounds (0 <= f <= 12 N),
 |roll|, |pitch| <= tilt_max, |v| <= v_max, |w| <= w_max, z <= z_max (above the platform).
 
-Solvers (``NmpcConfig.solver``): "ipopt" (default, warm-started primal-dual), "sqpmethod"
+The problem (cost, constraints, model, a known external force d) is ``nmpc_problem.NmpcProblem``.
+Solvers (``NmpcConfig.solver``): "rti" (the default of the governor: ``rti.RtiNmpc``, compiled
+real-time iterations), "ipopt" (warm-started primal-dual; the reference), "sqpmethod"
 (CasADi SQP, QP plugin ``qpsol``, e.g. "qrqp", "osqp", "proxqp"), or "gn-proxqp": our condensed
 (single-shooting, 12 decision variables) Gauss-Newton SQP -- the cost is a sum of squares --
 with CasADi-generated residual and state-bound Jacobians and warm-started ProxSuite QPs, 2
@@ -24,11 +26,12 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from .models import NUQ, NXQ, quad_casadi
+from .models import NUQ, NXQ
+from .nmpc_problem import BOUNDED, NmpcProblem
 from .params import QuadParams
 from .priority import state_error_weight
 
-SOLVERS = ("ipopt", "sqpmethod", "gn-proxqp")
+SOLVERS = ("rti", "ipopt", "sqpmethod", "gn-proxqp")
 
 
 @dataclass
@@ -41,7 +44,7 @@ class NmpcConfig:
     q: float = 5.0
     r: float = 1.0
     qs: float = 40.0
-    solver: str = "ipopt"
+    solver: str = "rti"
     qpsol: str = "qrqp"
     max_iter: int = 50
     gn_iters: int = 2
@@ -70,14 +73,19 @@ class Nmpc:
     def __init__(self, qp: QuadParams, cfg: NmpcConfig | None = None,
                  priorities: dict[str, int] | None = None, a_ij: float = 1.0,
                  z_max: float = -0.15) -> None:
-        self.qp, self.cfg = qp, cfg or NmpcConfig()
-        if self.cfg.solver not in SOLVERS:
+        self.qp, self.cfg = qp, cfg or NmpcConfig(solver="ipopt")
+        if self.cfg.solver not in SOLVERS[1:]:
             from .exceptions import ScenarioError
 
-            raise ScenarioError(f"unknown NMPC solver '{self.cfg.solver}' (choose {SOLVERS})")
+            raise ScenarioError(f"NMPC solver '{self.cfg.solver}' is not one of {SOLVERS[1:]}"
+                                " (rti: uav_ugv.rti.RtiNmpc)")
         self.w = state_error_weight(self.cfg.qs * np.eye(NXQ), a_ij, priorities)
         self.u_hover = np.array([qp.hover_thrust, 0, 0, 0])
         self.z_max = z_max
+        self.d = np.zeros(3)  # known external force [N] (world NED), see set_disturbance
+        c = self.cfg
+        self.problem = NmpcProblem(qp, c.horizon, c.control_horizon, c.dt, self.w, c.q, c.r,
+                                   z_max)
         self._build()
         self._warm: np.ndarray | None = None
         self._lam_x: np.ndarray | None = None
@@ -86,37 +94,13 @@ class Nmpc:
     # ------------------------------------------------------------------ problem
     def _build(self) -> None:
         cfg, qp = self.cfg, self.qp
-        m, mu, dt = cfg.horizon, cfg.control_horizon, cfg.dt
-        f = quad_casadi(qp)
-        x = ca.SX.sym("X", NXQ, m)
-        u = ca.SX.sym("U", NUQ, mu)
-        x_c = ca.SX.sym("x_c", NXQ)
-        xref = ca.SX.sym("xref", NXQ, m)
-        lw = np.linalg.cholesky(self.w + 1e-12 * np.eye(NXQ)).T  # |r|^2 = |e|^2_W
-        res, gs = [], []
-        prev = x_c
-        for k in range(m):
-            uk = u[:, min(k, mu - 1)]
-            gs.append(x[:, k] - (prev + dt * f(prev, uk, ca.DM.zeros(3))))
-            prev = x[:, k]
-            res.append(ca.mtimes(ca.DM(lw), x[:, k] - xref[:, k]))
-            res.append(np.sqrt(cfg.q) * (x[:, k] - x_c))
-            res.append(np.sqrt(cfg.r) * (uk - self.u_hover))
-        z = ca.vertcat(ca.vec(x), ca.vec(u))
-        r = ca.vertcat(*res)
-        g = ca.vertcat(*gs)
-        p = ca.vertcat(x_c, ca.vec(xref))
+        prob = self.problem
+        z, r, g = prob.transcription()
+        p = prob.p
         self.nz, self.ng = z.shape[0], g.shape[0]
-        # bounds on z
-        inf = np.inf
-        xl = np.tile([-inf, -inf, -inf, -qp.v_max, -qp.v_max, -qp.v_max, -qp.tilt_max,
-                      -qp.tilt_max, -inf, -qp.w_max, -qp.w_max, -qp.w_max], m)
-        xu = np.tile([inf, inf, self.z_max, qp.v_max, qp.v_max, qp.v_max, qp.tilt_max,
-                      qp.tilt_max, inf, qp.w_max, qp.w_max, qp.w_max], m)
-        self.lbz = np.concatenate([xl, np.tile(qp.u_min(), mu)])
-        self.ubz = np.concatenate([xu, np.tile(qp.u_max(), mu)])
+        self.lbz, self.ubz = prob.decision_bounds(qp.tilt_max)
         if cfg.solver == "gn-proxqp":
-            self._build_condensed(f, p)
+            self._build_condensed()
             return
         nlp = {"x": z, "p": p, "f": 0.5 * ca.dot(r, r), "g": g}
         opts: dict[str, Any]
@@ -127,7 +111,9 @@ class Nmpc:
                     # at most ~10 % faster per trigger (within noise), identical plans
                     "ipopt.nlp_scaling_method": "none", "ipopt.mu_strategy": "adaptive",
                     "ipopt.bound_mult_init_method": "mu-based",
-                    "ipopt.fixed_variable_treatment": "make_parameter"}
+                    "ipopt.fixed_variable_treatment": "make_parameter",
+                    # a solve never outlasts the trigger period (Mu intervals)
+                    "ipopt.max_wall_time": cfg.control_horizon * cfg.dt}
         else:  # sqpmethod
             opts = {"qpsol": cfg.qpsol, "print_time": False, "print_header": False,
                     "print_iteration": False, "print_status": False, "max_iter": cfg.max_iter,
@@ -142,11 +128,25 @@ class Nmpc:
         m, mu = self.cfg.horizon, self.cfg.control_horizon
         return np.concatenate([np.tile(x_c, m), np.tile(self.u_hover, mu)])
 
-    def solve(self, x_c: np.ndarray, x_ref: np.ndarray) -> NmpcSolution:
-        """Plan from x_c tracking x_ref (M, 12) (the neighbour predicted at t + k dt)."""
+    def set_disturbance(self, d: np.ndarray | None) -> None:
+        """Known constant external force d [N] (world NED) for the next solves (None: zero)."""
+        self.d = np.zeros(3) if d is None else np.array(d, float).reshape(3)
+
+    def solve(self, x_c: np.ndarray, x_ref: np.ndarray,
+              d: np.ndarray | None = None) -> NmpcSolution:
+        """Plan from x_c tracking x_ref (M, 12) (the neighbour predicted at t + k dt); ``d`` [N]
+        a known external force (default: the one of ``set_disturbance``).  Non-finite inputs
+        return at once, before any solver call: ok False, status "nonfinite-input", a hover
+        plan at x_c."""
         t0, c0 = time.perf_counter(), time.thread_time()
         m, mu = self.cfg.horizon, self.cfg.control_horizon
-        p = np.concatenate([x_c, x_ref.ravel()])  # column-major vec of (12, M) == row ravel
+        if d is not None:
+            self.set_disturbance(d)
+        if not (np.all(np.isfinite(x_c)) and np.all(np.isfinite(x_ref))
+                and np.all(np.isfinite(self.d))):
+            return nonfinite_solution(x_c, self.u_hover, m, t0, c0)
+        p = self.problem.parameters(x_c, x_ref, self.d)
+        self.lbz, self.ubz = self.problem.decision_bounds(float(p[-1]))
         z0 = self._shifted_warm(x_c)
         status, ok = "ok", True
         try:
@@ -191,32 +191,13 @@ class Nmpc:
         us = np.repeat(us[-1:], mu, axis=0)
         return np.concatenate([xs.ravel(), us.ravel()])
 
-    def _build_condensed(self, f: ca.Function, p: ca.SX) -> None:
+    def _build_condensed(self) -> None:
         """Single-shooting (condensed) residuals r(U), bounded states h(U) and Jacobians."""
-        cfg, qp = self.cfg, self.qp
-        m, mu, dt = cfg.horizon, cfg.control_horizon, cfg.dt
-        u = ca.SX.sym("U", NUQ, mu)
-        x_c = p[:NXQ]
-        xref = ca.reshape(p[NXQ:], NXQ, m)
-        lw = np.linalg.cholesky(self.w + 1e-12 * np.eye(NXQ)).T
-        res, hs, xs = [], [], []
-        x = x_c
-        bounded = [2, 3, 4, 5, 6, 7, 9, 10, 11]  # z, v, roll, pitch, w
-        for k in range(m):
-            uk = u[:, min(k, mu - 1)]
-            x = x + dt * f(x, uk, ca.DM.zeros(3))
-            xs.append(x)
-            res += [ca.mtimes(ca.DM(lw), x - xref[:, k]), np.sqrt(cfg.q) * (x - x_c),
-                    np.sqrt(cfg.r) * (uk - self.u_hover)]
-            hs.append(x[bounded])
-        uv = ca.vec(u)
-        r, h = ca.vertcat(*res), ca.vertcat(*hs)
-        self._cond = ca.Function("cond", [uv, p], [r, ca.jacobian(r, uv), h,
-                                                   ca.jacobian(h, uv), ca.vertcat(*xs)])
-        self._h_lb = np.tile(self.lbz[bounded], m)
-        self._h_ub = np.tile(self.ubz[bounded], m)
-        self._u_lb = np.tile(qp.u_min(), mu)
-        self._u_ub = np.tile(qp.u_max(), mu)
+        prob = self.problem
+        uv, r, xs = prob.condensed()
+        h = ca.vertcat(*[xs[k * NXQ + i] for k in range(self.cfg.horizon) for i in BOUNDED])
+        self._cond = ca.Function("cond", [uv, prob.p], [r, ca.jacobian(r, uv), h,
+                                                        ca.jacobian(h, uv), xs])
         self._gn_qp = None
 
     def _gauss_newton(self, z: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, bool, str]:
@@ -225,6 +206,9 @@ class Nmpc:
         import proxsuite
 
         m = self.cfg.horizon
+        sel = list(BOUNDED)
+        h_lb, h_ub = np.tile(self.lbz[sel], m), np.tile(self.ubz[sel], m)
+        u_lb, u_ub = self.lbz[NXQ * m:], self.ubz[NXQ * m:]
         uv = z[NXQ * m:].copy()
         nu = uv.size
         status = "ok"
@@ -233,9 +217,9 @@ class Nmpc:
             r, h = r.ravel(), h.ravel()
             hq = jr.T @ jr + 1e-6 * np.eye(nu)
             gq = jr.T @ r
-            lo = np.maximum(self._h_lb - h, -1e20)
-            hi = np.minimum(self._h_ub - h, 1e20)
-            lb, ub = self._u_lb - uv, self._u_ub - uv
+            lo = np.maximum(h_lb - h, -1e20)
+            hi = np.minimum(h_ub - h, 1e20)
+            lb, ub = u_lb - uv, u_ub - uv
             qp = self._gn_qp
             if qp is None:
                 qp = proxsuite.proxqp.dense.QP(nu, 0, h.size, True)
@@ -243,6 +227,7 @@ class Nmpc:
                 qp.settings.eps_primal_inf = 1e-9  # default 1e-4 misreports feasible QPs
                 qp.settings.eps_dual_inf = 1e-9
                 qp.settings.verbose = False
+                qp.settings.max_iter = 200  # bounded: a few ms at most
                 qp.init(hq, gq, None, None, jh, lo, hi, lb, ub)
                 qp.solve()
                 qp.settings.initial_guess = (
@@ -253,10 +238,19 @@ class Nmpc:
                 qp.solve()
             du = np.asarray(qp.results.x)
             status = str(qp.results.info.status).split(".")[-1]
-            if not np.all(np.isfinite(du)) or "SOLVED" not in status.upper():
+            if not np.all(np.isfinite(du)) or (
+                    qp.results.info.status != proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED):
                 return z, False, f"gn qp {status} at iteration {it}"
             uv = uv + du
             if np.linalg.norm(du) < 1e-5:
                 break
         xs = self._cond.call([uv, p])[4].full().ravel()
         return np.concatenate([xs, uv]), True, status
+
+
+def nonfinite_solution(x_c: np.ndarray, u_hover: np.ndarray, m: int, t0: float,
+                       c0: float) -> NmpcSolution:
+    """The documented answer to non-finite inputs: not ok, a hover plan at x_c (M + 1, 12)."""
+    x_plan = np.tile(np.asarray(x_c, float), (m + 1, 1))
+    return NmpcSolution(x_plan, np.tile(u_hover, (m, 1)), 1e3 * (time.perf_counter() - t0),
+                        False, "nonfinite-input", 1e3 * (time.thread_time() - c0))

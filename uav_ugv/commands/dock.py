@@ -19,7 +19,8 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--rover-speed", type=float, metavar="V", help="rover speed [m/s]")
     p.add_argument("--rover-yaw-rate", type=float, metavar="W", help="rover yaw rate [rad/s]")
     p.add_argument("--duration", type=float, metavar="T", help="simulated time [s]")
-    p.add_argument("--solver", default="ipopt", help="NMPC solver: ipopt | sqpmethod | gn-proxqp")
+    p.add_argument("--solver", default="rti",
+                   help="NMPC solver: rti (default) | ipopt | sqpmethod | gn-proxqp")
     p.add_argument("--out", metavar="DIR", help="output folder (dock.npz, summary.json, PNGs)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNGs")
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")

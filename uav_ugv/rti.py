@@ -1,0 +1,190 @@
+"""Real-time-iteration NMPC: one Gauss-Newton QP per trigger on the condensed problem (64)-(65).
+
+The problem is ``nmpc_problem.NmpcProblem`` (the one IPOPT solves), in its single-shooting form:
+decision U (Mu x 4), states X_k(U) by Euler rollout from x_c.  At every trigger, from the
+previous solution shifted by Mu intervals (the trigger period), ONE compiled CasADi call returns
+the condensed Gauss-Newton QP
+
+    min_dU  0.5 dU^T (J^T J + reg I) dU + (J^T r)^T dU
+    s.t.    h_lb(p) - h(U) <= (dh/dU) dU <= h_ub(p) - h(U),   u_min - U <= dU <= u_max - U
+
+(r the residuals of (65), J = dr/dU, h the bounded states X_1..X_M: z <= z_max (above the
+platform), |v| <= v_max, |roll|, |pitch| <= tilt(d), |w| <= w_max), and the predicted states
+X(U) with dX/dU.  A persistent dense ProxSuite QP is updated in place and warm-started; U + dU is
+the new plan and X(U) + dX/dU dU its states (the real-time-iteration step, no second rollout).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+import proxsuite
+
+from .codegen import CompiledFunctions, compile_functions
+from .models import NUQ, NXQ
+from .nmpc import Nmpc, NmpcConfig, NmpcSolution, nonfinite_solution
+from .nmpc_problem import BOUNDED, NmpcProblem
+from .params import QuadParams
+from .priority import state_error_weight
+
+BIG = 1e20  #: ProxSuite's "no bound"
+SOLVED = proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED
+
+
+@dataclass
+class RtiConfig:
+    """QP settings: Levenberg regularisation, ProxSuite tolerance and iteration bound."""
+
+    reg: float = 1e-6
+    eps_abs: float = 1e-7
+    max_iter: int = 200  # ~0.1 ms per iteration at most here: far below the trigger period
+    compile: bool = True
+
+
+def condensed_qp_function(prob: NmpcProblem, reg: float) -> ca.Function:
+    """``rti_qp(U, p) -> (H, g, C^T, lo, hi, lb, ub, X, (dX/dU)^T)`` of the condensed GN QP.
+
+    Matrices are returned transposed so that CasADi's column-major output, read row-major by
+    numpy, is the matrix itself: C = dh/dU (nh, nv), dX/dU (12 M, nv); H is symmetric.
+    """
+    uv, r, xs = prob.condensed()
+    m = prob.horizon
+    h = ca.vertcat(*[xs[k * NXQ + i] for k in range(m) for i in BOUNDED])
+    h_lb, h_ub = prob.state_bounds_symbolic()
+    jr = ca.jacobian(r, uv)
+    jh = ca.jacobian(h, uv)
+    jx = ca.jacobian(xs, uv)
+    n = uv.shape[0]
+    hess = ca.mtimes(jr.T, jr) + reg * ca.DM.eye(n)
+    grad = ca.mtimes(jr.T, r)
+    u_lb, u_ub = prob.input_bounds()
+    lo = ca.fmax(h_lb - h, -BIG)
+    hi = ca.fmin(h_ub - h, BIG)
+    outs = [ca.densify(hess), grad, ca.densify(jh.T), lo, hi, ca.DM(u_lb) - uv,
+            ca.DM(u_ub) - uv, xs, ca.densify(jx.T)]
+    names = ["H", "g", "Ct", "lo", "hi", "lb", "ub", "X", "dXt"]
+    return ca.Function("rti_qp", [uv, prob.p], outs, ["U", "p"], names)
+
+
+class RtiNmpc:
+    """NMPC by real-time iterations (same interface as ``nmpc.Nmpc``)."""
+
+    def __init__(self, qp: QuadParams, cfg: NmpcConfig | None = None,
+                 priorities: dict[str, int] | None = None, a_ij: float = 1.0,
+                 z_max: float = -0.15, rti: RtiConfig | None = None) -> None:
+        self.qp, self.cfg = qp, cfg or NmpcConfig()
+        self.rti = rti or RtiConfig()
+        c = self.cfg
+        self.w = state_error_weight(c.qs * np.eye(NXQ), a_ij, priorities)
+        self.z_max = z_max
+        self.problem = NmpcProblem(qp, c.horizon, c.control_horizon, c.dt, self.w, c.q, c.r,
+                                   z_max)
+        self.u_hover = self.problem.u_hover
+        self.d = np.zeros(3)
+        fn = condensed_qp_function(self.problem, self.rti.reg)
+        if self.rti.compile:
+            self.code: CompiledFunctions = compile_functions([fn], "uav_ugv_rti")
+        else:
+            self.code = CompiledFunctions({fn.name(): fn}, False, reason="compile off")
+        self.function = self.code["rti_qp"]
+        m, mu = c.horizon, c.control_horizon
+        self.nv, self.nh = NUQ * mu, len(BOUNDED) * m
+        # preallocated buffers (CasADi writes into them in place)
+        self._u = np.zeros(self.nv)
+        self._p = np.zeros(self.problem.np)
+        nv, nh = self.nv, self.nh
+        self._out = [np.zeros((nv, nv)), np.zeros(nv), np.zeros((nh, nv)), np.zeros(nh),
+                     np.zeros(nh), np.zeros(nv), np.zeros(nv), np.zeros(NXQ * m),
+                     np.zeros((NXQ * m, nv))]
+        buf, self._eval = self.function.buffer()
+        buf.set_arg(0, memoryview(self._u))
+        buf.set_arg(1, memoryview(self._p))
+        for i, arr in enumerate(self._out):
+            buf.set_res(i, memoryview(arr.reshape(-1)))
+        self._buf = buf  # keeps the buffer (and its pointers) alive
+        self._qp: proxsuite.proxqp.dense.QP | None = None
+        self._warm_u: np.ndarray | None = None
+        self.qp_calls = 0
+
+    # ------------------------------------------------------------------ interface
+    def set_disturbance(self, d: np.ndarray | None) -> None:
+        """Known constant external force d [N] (world NED) for the next solves (None: zero)."""
+        self.d = np.zeros(3) if d is None else np.array(d, float).reshape(3)
+
+    def reset(self) -> None:
+        """Forget the warm start (next trigger starts from hover)."""
+        self._warm_u = None
+
+    def evaluate(self, u: np.ndarray, p: np.ndarray) -> list[np.ndarray]:
+        """The QP data at (U, p), copied out of the buffers (one call)."""
+        self._u[:] = u
+        self._p[:] = p
+        self._eval()
+        return [a.copy() for a in self._out]
+
+    def solve(self, x_c: np.ndarray, x_ref: np.ndarray,
+              d: np.ndarray | None = None) -> NmpcSolution:
+        """One real-time iteration from x_c tracking x_ref (M, 12); ``d`` [N] a known external
+        force (default: the one of ``set_disturbance``).  Non-finite inputs return at once,
+        before any solver call: ok False, status "nonfinite-input", a hover plan at x_c."""
+        t0, c0 = time.perf_counter(), time.thread_time()
+        m, mu = self.cfg.horizon, self.cfg.control_horizon
+        if d is not None:
+            self.set_disturbance(d)
+        if not (np.all(np.isfinite(x_c)) and np.all(np.isfinite(x_ref))
+                and np.all(np.isfinite(self.d))):
+            return nonfinite_solution(x_c, self.u_hover, m, t0, c0)
+        if self._warm_u is None:
+            self._u[:] = np.tile(self.u_hover, mu)
+        else:  # shifted by Mu intervals: every move becomes the held last one
+            self._u[:] = np.tile(self._warm_u[-NUQ:], mu)
+        self.problem.parameters(x_c, x_ref, self.d, out=self._p)
+        self._eval()
+        hq, gq, rows, lo, hi, lb, ub, xs, dx_du = self._out  # rows = dh/dU (nh, nv)
+        qp = self._qp
+        if qp is None:
+            qp = proxsuite.proxqp.dense.QP(self.nv, 0, self.nh, True)
+            qp.settings.eps_abs = self.rti.eps_abs
+            qp.settings.eps_primal_inf = 1e-9  # default 1e-4 misreports feasible QPs
+            qp.settings.eps_dual_inf = 1e-9
+            qp.settings.max_iter = self.rti.max_iter
+            qp.settings.verbose = False
+            qp.init(hq, gq, None, None, rows, lo, hi, lb, ub)
+            qp.solve()
+            qp.settings.initial_guess = (
+                proxsuite.proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT)
+            self._qp = qp
+        else:
+            qp.update(hq, gq, None, None, rows, lo, hi, lb, ub)
+            qp.solve()
+        self.qp_calls += 1
+        du = qp.results.x
+        status = qp.results.info.status
+        ok = status == SOLVED and bool(np.all(np.isfinite(du)))
+        if not ok:
+            self._warm_u = None
+            sol = nonfinite_solution(x_c, self.u_hover, m, t0, c0)
+            sol.status = f"qp {str(status).split('.')[-1]}"
+            return sol
+        u = self._u + du
+        x_plan = np.empty((m + 1, NXQ))
+        x_plan[0] = x_c
+        x_plan[1:] = (xs + dx_du @ du).reshape(m, NXQ)
+        us = u.reshape(mu, NUQ)
+        u_plan = np.vstack([us, np.repeat(us[-1:], m - mu, axis=0)])
+        self._warm_u = u
+        return NmpcSolution(x_plan, u_plan, 1e3 * (time.perf_counter() - t0), True, "ok",
+                            1e3 * (time.thread_time() - c0))
+
+
+def make_nmpc(qp: QuadParams, cfg: NmpcConfig | None = None,
+              priorities: dict[str, int] | None = None, a_ij: float = 1.0,
+              z_max: float = -0.15):
+    """The NMPC of ``cfg.solver``: ``RtiNmpc`` for "rti", else ``nmpc.Nmpc``."""
+    cfg = cfg or NmpcConfig()
+    if cfg.solver == "rti":
+        return RtiNmpc(qp, cfg, priorities, a_ij, z_max)
+    return Nmpc(qp, cfg, priorities, a_ij, z_max)

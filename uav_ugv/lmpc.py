@@ -10,7 +10,8 @@ Cost (67), decision du (Mu x 4) and one slack s >= 0 of the approach constraints
   + rho s + rho_q s^2
 with W = priority.state_error_weight(Qs) (79), Qs the DARE solution at hover (Fig. 18a).
 Constraints: u_min <= u_c + du <= u_max (0 <= f <= 12 N) and, on every predicted state, the
-approach constraint (``ApproachConstraint``).  Solved with ProxSuite (dense).
+approach constraint (``ApproachConstraint``).  The QP data come from one compiled CasADi call
+(``lmpc_qp``); solved with a persistent dense ProxSuite QP.
 """
 
 from __future__ import annotations
@@ -22,9 +23,13 @@ import numpy as np
 import proxsuite
 import scipy.linalg
 
+from .codegen import CompiledFunctions, compile_functions
+from .lmpc_qp import BIG, lmpc_qp_function, parameter_size
 from .models import NUQ, NXQ, quad_linearization
 from .params import QuadParams
 from .priority import state_error_weight
+
+SOLVED = proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED
 
 
 @dataclass(frozen=True)
@@ -56,6 +61,7 @@ class LmpcConfig:
     rho: float = 100.0  # linear slack penalty (ProxQP misreports infeasibility at 1e4)
     rho_quad: float = 1e4  # quadratic slack penalty
     eps_abs: float = 1e-6
+    max_iter: int = 100  # ProxSuite iterations: ~10 us each here, far below the 20 ms period
     constraint_steps: int = 5  # predicted steps (evenly spread) carrying the approach rows
     approach: ApproachConstraint = field(default_factory=ApproachConstraint)
 
@@ -139,121 +145,124 @@ def hover_dare(qp: QuadParams, cfg: LmpcConfig) -> tuple[np.ndarray, np.ndarray,
 
 
 class Lmpc:
-    """Implicit LMPC tracking a reference sequence (M, 12) with the approach constraint."""
+    """Implicit LMPC tracking a reference sequence (M, 12) with the approach constraint.
+
+    Built once: the QP data of a step come from one compiled CasADi call (``lmpc_qp``) written
+    into preallocated buffers, and a persistent dense ProxSuite QP is updated in place and
+    warm-started (no per-step array allocation before the returned solution)."""
 
     def __init__(self, qp: QuadParams, cfg: LmpcConfig | None = None,
-                 priorities: dict[str, int] | None = None, a_ij: float = 1.0) -> None:
+                 priorities: dict[str, int] | None = None, a_ij: float = 1.0,
+                 compile: bool = True) -> None:
         self.qp, self.cfg = qp, cfg or LmpcConfig()
         self.qs, _, _ = hover_dare(qp, self.cfg)
         self.w = state_error_weight(self.qs, a_ij, priorities)
-        m, mu = self.cfg.horizon, self.cfg.control_horizon
-        wbar = np.kron(np.eye(m), self.w)
-        wbar[-NXQ:, -NXQ:] += self.qs  # terminal state (70) weighted by Qs
-        self.wbar = wbar
-        self.qbar = self.cfg.q * np.eye(m * NXQ)
-        self.wq = self.wbar + self.qbar
+        cfg, m, mu = self.cfg, self.cfg.horizon, self.cfg.control_horizon
         counts = np.array([1] * (mu - 1) + [m - mu + 1], float)  # steps each du is applied
-        self.rbar = self.cfg.r * np.kron(np.diag(counts), np.eye(NUQ))
+        self.rbar = cfg.r * np.kron(np.diag(counts), np.eye(NUQ))
         self.u_min, self.u_max = qp.u_min(), qp.u_max()
         self._make_coefs()
-        self._qp: dict[int, proxsuite.proxqp.dense.QP] = {}  # warm-started, by row count
+        self.d = np.zeros(3)  # known external force [N] (world NED), see set_disturbance
+        fn = lmpc_qp_function(qp, cfg.dt, m, mu, self.w, self.qs, cfg.q, self.rbar, cfg.rho,
+                              cfg.rho_quad, self._coef_cone, self._steps, cfg.approach)
+        self.code = (compile_functions([fn], "uav_ugv_lmpc") if compile
+                     else CompiledFunctions({fn.name(): fn}, False, reason="compile off"))
+        nv, nr = mu * NUQ + 1, self._coef_cone.shape[0] * self._steps.size
+        self.nv, self.n_rows = nv, nr
+        self._p = np.zeros(parameter_size(m))
+        self._out = [np.zeros((nv, nv)), np.zeros(nv), np.zeros((nr, nv)), np.zeros(nr),
+                     np.zeros(nv), np.zeros(nv), np.zeros(m * NXQ), np.zeros((m * NXQ, nv - 1))]
+        self._lo = np.full(nr, -BIG)
+        buf, self._eval = self.code["lmpc_qp"].buffer()
+        buf.set_arg(0, memoryview(self._p))
+        for i, arr in enumerate(self._out):
+            buf.set_res(i, memoryview(arr.reshape(-1)))
+        self._buf = buf  # keeps the buffers' pointers alive
+        self._xp = np.zeros(m * NXQ)
+        self._uc, self._u = np.zeros(NUQ), np.zeros(NUQ)
+        self._solver = self._new_qp()
+        self._started = False
         self.retries = 0  # cold re-solves after a failed warm-started solve
+
+    def _new_qp(self) -> proxsuite.proxqp.dense.QP:
+        qpsol = proxsuite.proxqp.dense.QP(self.nv, 0, self.n_rows, True)
+        qpsol.settings.eps_abs = self.cfg.eps_abs
+        qpsol.settings.eps_primal_inf = 1e-9  # default 1e-4 misreports feasible QPs
+        qpsol.settings.eps_dual_inf = 1e-9
+        qpsol.settings.max_iter = self.cfg.max_iter
+        qpsol.settings.max_iter_in = self.cfg.max_iter
+        qpsol.settings.check_duality_gap = True  # stale warm-start multipliers otherwise pass
+        qpsol.settings.verbose = False
+        return qpsol
+
+    def set_disturbance(self, d: np.ndarray | None) -> None:
+        """Known constant external force d [N] (world NED) used when ``solve`` gets none."""
+        self.d = np.zeros(3) if d is None else np.array(d, float).reshape(3)
 
     def solve(self, x_c: np.ndarray, u_c: np.ndarray, x_ref: np.ndarray,
               dock: np.ndarray | None = None, cone: bool = True,
               f_ext: np.ndarray | None = None) -> LmpcSolution:
         """One LMPC step from (x_c, u_c) tracking ``x_ref`` (M, 12); ``dock`` (M, 3) the predicted
-        docking points for the approach constraint (None: no constraint); ``f_ext`` [N] an
-        estimated external force on the quad (inertial), held over the horizon."""
+        docking points for the approach constraint (None: no constraint); ``f_ext`` [N] a known
+        external force on the quad (inertial), held over the horizon (default: the one of
+        ``set_disturbance``).  Non-finite inputs return at once, before any solver call:
+        ok False, status "nonfinite-input", u = hover thrust, x_pred = x_c repeated."""
         t0, c0 = time.perf_counter(), time.thread_time()
-        cfg, m, mu = self.cfg, self.cfg.horizon, self.cfg.control_horizon
-        u_c = np.clip(u_c, self.u_min, self.u_max)
-        a, b, c = discretise(self.qp, x_c, u_c, cfg.dt)
-        if f_ext is not None:
-            c = c.copy()
-            c[3:6] += cfg.dt * np.asarray(f_ext) / self.qp.mass
-        g, hb = prediction(a, b, c, m, mu)
-        e0 = (x_ref - x_c).ravel() - g
-        # Qs (DARE) is computed at yaw 0: express p and v in the current heading frame, where
-        # the hover linearisation at yaw psi equals the one at yaw 0 (P_psi = T^T P_0 T)
-        tr = heading_transform(x_c[8])
-        hb_r = np.matmul(tr, hb.reshape(m, NXQ, -1)).reshape(hb.shape)
-        g_r = (g.reshape(m, NXQ) @ tr.T).ravel()
-        e0_r = (e0.reshape(m, NXQ) @ tr.T).ravel()
-        nv = mu * NUQ
-        hq = np.zeros((nv + 1, nv + 1))
-        hq[:nv, :nv] = 2 * (hb_r.T @ (self.wq @ hb_r) + self.rbar)
-        hq[nv, nv] = 2.0 * cfg.rho_quad
-        gq = np.zeros(nv + 1)
-        gq[:nv] = 2 * (-hb_r.T @ (self.wbar @ e0_r) + hb_r.T @ (self.qbar @ g_r))
-        gq[nv] = cfg.rho
-        rows, lo, hi = self._approach_rows(x_c, g, hb, dock, cone)
-        lb = np.concatenate([np.tile(self.u_min - u_c, mu), [0.0]])
-        ub = np.concatenate([np.tile(self.u_max - u_c, mu), [1e3]])
-        n_in = rows.shape[0]
-        qpsol = self._qp.get(n_in)
-        args = (hq, gq, None, None, rows if n_in else None, lo if n_in else None,
-                hi if n_in else None, lb, ub)
-        if qpsol is None:
-            qpsol = proxsuite.proxqp.dense.QP(nv + 1, 0, n_in, True)
-            qpsol.settings.eps_abs = cfg.eps_abs
-            qpsol.settings.eps_primal_inf = 1e-9  # default 1e-4 misreports feasible QPs
-            qpsol.settings.eps_dual_inf = 1e-9
-            qpsol.settings.verbose = False
-            qpsol.init(*args, compute_preconditioner=False)
+        m = self.cfg.horizon
+        d = self.d if f_ext is None else f_ext
+        if not (np.isfinite(x_c).all() and np.isfinite(u_c).all() and np.isfinite(x_ref).all()
+                and np.isfinite(d).all() and (dock is None or np.isfinite(dock).all())):
+            u = np.array([self.qp.hover_thrust, 0.0, 0.0, 0.0])
+            return LmpcSolution(u, np.tile(np.asarray(x_c, float), (m, 1)),
+                                1e3 * (time.perf_counter() - t0), False, "nonfinite-input",
+                                0.0, 1e3 * (time.thread_time() - c0))
+        p, n = self._p, NXQ * m
+        p[0:12] = x_c
+        p[12:16] = u_c
+        p[16:16 + n] = x_ref.reshape(-1)  # row ravel of (M, 12) == column-major vec of (12, M)
+        if dock is not None:
+            p[16 + n:16 + n + 3 * m] = dock.reshape(-1)
+        p[16 + n + 3 * m:19 + n + 3 * m] = d
+        p[-2], p[-1] = float(dock is not None), float(cone)
+        self._eval()
+        hq, gq, rows, hi, lb, ub, g, hb = self._out
+        qpsol = self._solver
+        if not self._started:
+            qpsol.init(hq, gq, None, None, rows, self._lo, hi, lb, ub,
+                       compute_preconditioner=False)
             qpsol.solve()  # a previous result must exist before warm starting from it (segfault)
             qpsol.settings.initial_guess = (
                 proxsuite.proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT)
-            self._qp[n_in] = qpsol
+            self._started = True
         else:
-            qpsol.update(*args, update_preconditioner=False)
+            qpsol.update(hq, gq, None, None, rows, self._lo, hi, lb, ub,
+                         update_preconditioner=False)
             qpsol.solve()
-        z = np.asarray(qpsol.results.x)
-        status = str(qpsol.results.info.status).split(".")[-1]
-        ok = bool(np.all(np.isfinite(z))) and "SOLVED" in status.upper()
+        z = qpsol.results.x
+        ok = qpsol.results.info.status == SOLVED and bool(np.isfinite(z).all())
+        status = "ok"
         if not ok:  # ProxQP's infeasibility test misfires on some warm starts: retry cold
-            cold = proxsuite.proxqp.dense.QP(nv + 1, 0, n_in, True)
-            cold.settings.eps_abs = cfg.eps_abs
-            cold.settings.eps_primal_inf = 1e-9
-            cold.settings.eps_dual_inf = 1e-9
-            cold.settings.verbose = False
-            cold.init(*args, compute_preconditioner=True)
+            cold = self._new_qp()
+            cold.init(hq, gq, None, None, rows, self._lo, hi, lb, ub,
+                      compute_preconditioner=True)
             cold.solve()
-            z = np.asarray(cold.results.x)
-            status = str(cold.results.info.status).split(".")[-1]
-            ok = bool(np.all(np.isfinite(z))) and "SOLVED" in status.upper()
+            z = cold.results.x
+            ok = cold.results.info.status == SOLVED and bool(np.isfinite(z).all())
+            status = "ok" if ok else str(cold.results.info.status).split(".")[-1]
             self.retries += 1
         if not ok:
-            z = np.zeros(nv + 1)
-        du = z[:nv]
-        x_pred = (g + hb @ du).reshape(m, NXQ) + x_c
-        u = np.clip(u_c + du[:NUQ], self.u_min, self.u_max)
+            z = np.zeros(self.nv)
+        du = z[:-1]
+        np.dot(hb, du, out=self._xp)
+        self._xp += g
+        x_pred = self._xp.reshape(m, NXQ)
+        x_pred += x_c
+        np.clip(u_c, self.u_min, self.u_max, out=self._uc)
+        np.add(self._uc, du[:NUQ], out=self._u)
+        np.clip(self._u, self.u_min, self.u_max, out=self._u)
         ms = 1e3 * (time.perf_counter() - t0)
         cpu = 1e3 * (time.thread_time() - c0)
-        return LmpcSolution(u, x_pred, ms, ok, status, float(z[nv]), cpu)
-
-    def _approach_rows(self, x_c, g, hb, dock, cone):
-        """Rows C dx - s <= d of the approach constraint at the steps ``constraint_steps``."""
-        nv = hb.shape[1]
-        if dock is None:
-            return np.zeros((0, nv + 1)), np.zeros(0), np.zeros(0)
-        ap, m = self.cfg.approach, self.cfg.horizon
-        steps = self._steps
-        coef = self._coef_cone if cone else self._coef_base  # (r, 12)
-        hb3 = hb.reshape(m, NXQ, nv)[steps]
-        xs = (x_c + g.reshape(m, NXQ))[steps]  # predicted states at du = 0
-        d = dock[steps]
-        zd = d[:, 2:3]
-        bound = [zd - ap.clearance_min, ap.v_td + ap.alpha * zd]
-        if cone:
-            for k in (0, 1):
-                for sgn in (1.0, -1.0):  # kappa sgn (x_k - d_k) + z <= z_dock + b
-                    bound.append(zd + ap.b + ap.kappa * sgn * d[:, k:k + 1])
-        bound = np.hstack(bound)  # (steps, r)
-        rows = np.matmul(coef, hb3).reshape(-1, nv)
-        rhs = (bound - xs @ coef.T).ravel()
-        rows = np.hstack([rows, -np.ones((rows.shape[0], 1))])
-        return rows, np.full(rhs.shape, -1e20), rhs
+        return LmpcSolution(self._u.copy(), x_pred.copy(), ms, ok, status, float(z[-1]), cpu)
 
     def _make_coefs(self) -> None:
         ap = self.cfg.approach

@@ -151,6 +151,8 @@ class RtiNmpc:
             qp.settings.eps_primal_inf = 1e-9  # default 1e-4 misreports feasible QPs
             qp.settings.eps_dual_inf = 1e-9
             qp.settings.max_iter = self.rti.max_iter
+            qp.settings.max_iter_in = self.rti.max_iter
+            qp.settings.check_duality_gap = True  # stale warm-start multipliers otherwise pass
             qp.settings.verbose = False
             qp.init(hq, gq, None, None, rows, lo, hi, lb, ub)
             qp.solve()

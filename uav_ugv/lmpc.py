@@ -183,6 +183,7 @@ class Lmpc:
         self._solver = self._new_qp()
         self._started = False
         self.retries = 0  # cold re-solves after a failed warm-started solve
+        self.qp_calls = 0  # QP solves (cold re-solves not counted)
 
     def _new_qp(self) -> proxsuite.proxqp.dense.QP:
         qpsol = proxsuite.proxqp.dense.QP(self.nv, 0, self.n_rows, True)
@@ -238,6 +239,7 @@ class Lmpc:
             qpsol.update(hq, gq, None, None, rows, self._lo, hi, lb, ub,
                          update_preconditioner=False)
             qpsol.solve()
+        self.qp_calls += 1
         z = qpsol.results.x
         ok = qpsol.results.info.status == SOLVED and bool(np.isfinite(z).all())
         status = "ok"

@@ -11,7 +11,7 @@ the condensed Gauss-Newton QP
 (r the residuals of (65), J = dr/dU, h the bounded states X_1..X_M: z <= z_max (above the
 platform), |v| <= v_max, |roll|, |pitch| <= tilt(d), |w| <= w_max), and the predicted states
 X(U) with dX/dU.  A persistent dense ProxSuite QP is updated in place and warm-started; U + dU is
-the new plan and X(U) + dX/dU dU its states (the real-time-iteration step, no second rollout).
+the new plan, its states the Euler rollout of U + dU (a second, small compiled call).
 """
 
 from __future__ import annotations
@@ -42,6 +42,8 @@ class RtiConfig:
     eps_abs: float = 1e-7
     max_iter: int = 200  # ~0.1 ms per iteration at most here: far below the trigger period
     compile: bool = True
+    iterations: int = 1  # Gauss-Newton iterations per trigger (1: real-time iteration)
+    step_tol: float = 1e-9  # stop iterating when max |dU| is below this
 
 
 def condensed_qp_function(prob: NmpcProblem, reg: float) -> ca.Function:
@@ -69,6 +71,12 @@ def condensed_qp_function(prob: NmpcProblem, reg: float) -> ca.Function:
     return ca.Function("rti_qp", [uv, prob.p], outs, ["U", "p"], names)
 
 
+def rollout_function(prob: NmpcProblem) -> ca.Function:
+    """``rti_rollout(U, p) -> X`` (12 M): the Euler states of the inputs U (the plan)."""
+    uv, _, xs = prob.condensed()
+    return ca.Function("rti_rollout", [uv, prob.p], [xs], ["U", "p"], ["X"])
+
+
 class RtiNmpc:
     """NMPC by real-time iterations (same interface as ``nmpc.Nmpc``)."""
 
@@ -84,11 +92,13 @@ class RtiNmpc:
                                    z_max)
         self.u_hover = self.problem.u_hover
         self.d = np.zeros(3)
-        fn = condensed_qp_function(self.problem, self.rti.reg)
+        fns = [condensed_qp_function(self.problem, self.rti.reg),
+               rollout_function(self.problem)]
         if self.rti.compile:
-            self.code: CompiledFunctions = compile_functions([fn], "uav_ugv_rti")
+            self.code: CompiledFunctions = compile_functions(fns, "uav_ugv_rti")
         else:
-            self.code = CompiledFunctions({fn.name(): fn}, False, reason="compile off")
+            self.code = CompiledFunctions({f.name(): f for f in fns}, False,
+                                          reason="compile off")
         self.function = self.code["rti_qp"]
         m, mu = c.horizon, c.control_horizon
         self.nv, self.nh = NUQ * mu, len(BOUNDED) * m
@@ -105,8 +115,15 @@ class RtiNmpc:
         for i, arr in enumerate(self._out):
             buf.set_res(i, memoryview(arr.reshape(-1)))
         self._buf = buf  # keeps the buffer (and its pointers) alive
+        self._u_new, self._x_new = np.zeros(self.nv), np.zeros(NXQ * m)
+        rbuf, self._rollout = self.code["rti_rollout"].buffer()
+        rbuf.set_arg(0, memoryview(self._u_new))
+        rbuf.set_arg(1, memoryview(self._p))
+        rbuf.set_res(0, memoryview(self._x_new))
+        self._rbuf = rbuf
         self._qp: proxsuite.proxqp.dense.QP | None = None
         self._warm_u: np.ndarray | None = None
+        self._start: np.ndarray | None = None
         self.qp_calls = 0
 
     # ------------------------------------------------------------------ interface
@@ -116,7 +133,11 @@ class RtiNmpc:
 
     def reset(self) -> None:
         """Forget the warm start (next trigger starts from hover)."""
-        self._warm_u = None
+        self._warm_u = self._start = None
+
+    def start_from(self, u: np.ndarray) -> None:
+        """Use U (Mu, 4) unshifted as the linearisation point of the next solve."""
+        self._start = np.array(u, float).reshape(-1)
 
     def evaluate(self, u: np.ndarray, p: np.ndarray) -> list[np.ndarray]:
         """The QP data at (U, p), copied out of the buffers (one call)."""
@@ -125,25 +146,9 @@ class RtiNmpc:
         self._eval()
         return [a.copy() for a in self._out]
 
-    def solve(self, x_c: np.ndarray, x_ref: np.ndarray,
-              d: np.ndarray | None = None) -> NmpcSolution:
-        """One real-time iteration from x_c tracking x_ref (M, 12); ``d`` [N] a known external
-        force (default: the one of ``set_disturbance``).  Non-finite inputs return at once,
-        before any solver call: ok False, status "nonfinite-input", a hover plan at x_c."""
-        t0, c0 = time.perf_counter(), time.thread_time()
-        m, mu = self.cfg.horizon, self.cfg.control_horizon
-        if d is not None:
-            self.set_disturbance(d)
-        if not (np.all(np.isfinite(x_c)) and np.all(np.isfinite(x_ref))
-                and np.all(np.isfinite(self.d))):
-            return nonfinite_solution(x_c, self.u_hover, m, t0, c0)
-        if self._warm_u is None:
-            self._u[:] = np.tile(self.u_hover, mu)
-        else:  # shifted by Mu intervals: every move becomes the held last one
-            self._u[:] = np.tile(self._warm_u[-NUQ:], mu)
-        self.problem.parameters(x_c, x_ref, self.d, out=self._p)
-        self._eval()
-        hq, gq, rows, lo, hi, lb, ub, xs, dx_du = self._out  # rows = dh/dU (nh, nv)
+    def _qp_step(self):
+        """Solve the QP of the buffers' data (persistent, warm-started): (dU, status)."""
+        hq, gq, rows, lo, hi, lb, ub = self._out[:7]  # rows = dh/dU (nh, nv)
         qp = self._qp
         if qp is None:
             qp = proxsuite.proxqp.dense.QP(self.nv, 0, self.nh, True)
@@ -163,21 +168,51 @@ class RtiNmpc:
             qp.update(hq, gq, None, None, rows, lo, hi, lb, ub)
             qp.solve()
         self.qp_calls += 1
-        du = qp.results.x
-        status = qp.results.info.status
-        ok = status == SOLVED and bool(np.all(np.isfinite(du)))
-        if not ok:
-            self._warm_u = None
-            sol = nonfinite_solution(x_c, self.u_hover, m, t0, c0)
-            sol.status = f"qp {str(status).split('.')[-1]}"
-            return sol
-        u = self._u + du
+        return qp.results.x, qp.results.info.status
+
+    def solve(self, x_c: np.ndarray, x_ref: np.ndarray,
+              d: np.ndarray | None = None) -> NmpcSolution:
+        """One real-time iteration from x_c tracking x_ref (M, 12); ``d`` [N] a known external
+        force (default: the one of ``set_disturbance``).  Non-finite inputs return at once,
+        before any solver call: ok False, status "nonfinite-input", a hover plan at x_c."""
+        t0, c0 = time.perf_counter(), time.thread_time()
+        m, mu = self.cfg.horizon, self.cfg.control_horizon
+        if d is not None:
+            self.set_disturbance(d)
+        if not (np.all(np.isfinite(x_c)) and np.all(np.isfinite(x_ref))
+                and np.all(np.isfinite(self.d))):
+            return nonfinite_solution(x_c, self.u_hover, m, t0, c0)
+        if self._start is not None:
+            self._u[:] = self._start
+            self._start = None
+        elif self._warm_u is None:
+            self._u[:] = np.tile(self.u_hover, mu)
+        else:  # shifted by Mu intervals: every move becomes the held last one
+            self._u[:] = np.tile(self._warm_u[-NUQ:], mu)
+        self.problem.parameters(x_c, x_ref, self.d, out=self._p)
+        du = np.zeros(self.nv)
+        status = None
+        for _ in range(self.rti.iterations):
+            if status is not None:  # further Gauss-Newton iterations (not real-time)
+                self._u += du
+            self._eval()
+            du, status = self._qp_step()
+            if status != SOLVED or not np.all(np.isfinite(du)):
+                self._warm_u = None
+                sol = nonfinite_solution(x_c, self.u_hover, m, t0, c0)
+                sol.status = f"qp {str(status).split('.')[-1]}"
+                return sol
+            if np.max(np.abs(du)) < self.rti.step_tol:
+                break
+        u = self._u_new
+        np.add(self._u, du, out=u)
+        self._rollout()  # the plan: Euler states of the new inputs
         x_plan = np.empty((m + 1, NXQ))
         x_plan[0] = x_c
-        x_plan[1:] = (xs + dx_du @ du).reshape(m, NXQ)
+        x_plan[1:] = self._x_new.reshape(m, NXQ)
         us = u.reshape(mu, NUQ)
         u_plan = np.vstack([us, np.repeat(us[-1:], m - mu, axis=0)])
-        self._warm_u = u
+        self._warm_u = u.copy()
         return NmpcSolution(x_plan, u_plan, 1e3 * (time.perf_counter() - t0), True, "ok",
                             1e3 * (time.thread_time() - c0))
 

@@ -2,7 +2,7 @@
 """NMPC / LMPC solve times of the docking controller (issue 4 targets: NMPC median <= 5 ms per
 trigger, LMPC median <= 0.5 ms).
 
-``python benchmarks/bench_docking.py [--solvers ipopt,sqpmethod] [--repeat 3] [--json]``
+``python benchmarks/bench_docking.py [--solvers rti,ipopt] [--repeat 3] [--json]``
 
 Closed-loop timings: the long-range scenario (NMPC triggers + LMPC) and proximity (LMPC only)
 are simulated ``--repeat`` times per NMPC solver; the medians of the per-call times are reported
@@ -48,6 +48,7 @@ def bench(solvers: list[str], repeat: int) -> dict:
         allc = np.concatenate(nmc)
         out["nmpc"][solver] = {
             "median_ms": float(np.median(allnm)), "p90_ms": float(np.percentile(allnm, 90)),
+            "p99_ms": float(np.percentile(allnm, 99)),
             "max_ms": float(allnm.max()), "total_ms_per_run": float(allnm.sum() / repeat),
             "cpu_median_ms": float(np.median(allc)), "cpu_p90_ms": float(np.percentile(allc, 90)),
             "cpu_total_ms_per_run": float(allc.sum() / repeat),
@@ -63,12 +64,15 @@ def bench(solvers: list[str], repeat: int) -> dict:
                    "cpu_median_ms": float(np.median(lmc)),
                    "cpu_p90_ms": float(np.percentile(lmc, 90))}
     out["load_average"] = os.getloadavg()
+    from uav_ugv.codegen import builds
+
+    out["codegen"] = builds()  # compiled-code builds and cache hits (not in the solve times)
     return out
 
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--solvers", default="ipopt,sqpmethod,gn-proxqp")
+    ap.add_argument("--solvers", default="rti,ipopt,sqpmethod,gn-proxqp")
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--json", action="store_true")
     a = ap.parse_args()

@@ -233,3 +233,22 @@ def test_iteration_bound_reports_failure_exactly():
     assert not sol.ok and "MAX_ITER" in sol.status
     assert np.all(np.isfinite(sol.u))
     assert np.all(sol.u >= QP.u_min()) and np.all(sol.u <= QP.u_max())
+
+
+def test_failed_qp_is_reported_and_the_warm_start_dropped(monkeypatch):
+    """A QP that does not end PROXQP_SOLVED (here: its iteration bound) is a failed trigger;
+    the next trigger restarts from hover."""
+    rt = rti.RtiNmpc(QP, NmpcConfig(), None, A_IJ, Z_MAX)
+    x = np.r_[0, 0, -1.0, np.zeros(9)]
+    ref = np.tile(x, (10, 1))
+    ref[:, 0] = 3.0
+    assert rt.solve(x, ref).ok
+    rt._qp.settings.max_iter = 1
+    rt._qp.settings.max_iter_in = 1
+    sol = rt.solve(x, ref)
+    assert not sol.ok and "MAX_ITER" in sol.status
+    assert np.all(np.isfinite(sol.u_plan))
+    rt._qp.settings.max_iter = rt._qp.settings.max_iter_in = 200
+    again = rt.solve(x, ref)
+    assert again.ok
+    np.testing.assert_allclose(rt._u, np.tile(rt.u_hover, 3))  # linearised at hover again

@@ -225,7 +225,12 @@ def test_failing_solvers_never_reach_the_vehicle(monkeypatch):
 
     monkeypatch.setattr(nmpc.Nmpc, "_build", flaky_build)
     monkeypatch.setattr(lmpc.Lmpc, "solve", flaky_solve)
-    res = simulate(custom((0.0, 0.0, -1.5), (4.0, 0.0, 0.0), 0.3, 0.0, 3.0), None)
+    from uav_ugv.governor import GovernorConfig
+    from uav_ugv.nmpc import NmpcConfig
+    from uav_ugv.sim import SimConfig
+
+    cfg = SimConfig(governor=GovernorConfig(nmpc=NmpcConfig(solver="ipopt")))  # NLP faults
+    res = simulate(custom((0.0, 0.0, -1.5), (4.0, 0.0, 0.0), 0.3, 0.0, 3.0), cfg)
     qp = QuadParams.from_urdf()
     assert np.all(np.isfinite(res.quad_input)) and np.all(np.isfinite(res.quad_state))
     assert np.all(res.quad_input >= qp.u_min() - 1e-12)

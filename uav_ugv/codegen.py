@@ -32,6 +32,7 @@ FLAGS: tuple[str, ...] = ("-O2", "-shared", "-fPIC")
 NO_COMPILE_ENV = "COOP_NO_COMPILE"
 CACHE_ENV = "COOP_CODEGEN_CACHE"
 _said: set[str] = set()
+_builds: list[dict] = []
 
 
 @dataclass
@@ -53,6 +54,19 @@ class CompiledFunctions:
 
     def __getitem__(self, name: str) -> ca.Function:
         return self.functions[name]
+
+
+def builds() -> list[dict]:
+    """What ``compile_functions`` did in this process, one dict per call: name, compiled,
+    cache_hit, build_s [s], path, reason (for run reports: build time apart from run time)."""
+    return [dict(b) for b in _builds]
+
+
+def _record(name: str, res: CompiledFunctions) -> CompiledFunctions:
+    _builds.append({"name": name, "compiled": res.compiled, "cache_hit": res.cache_hit,
+                    "build_s": round(res.build_s, 6),
+                    "path": None if res.path is None else str(res.path), "reason": res.reason})
+    return res
 
 
 def cache_dir() -> Path:
@@ -150,7 +164,7 @@ def compile_functions(funcs: list[ca.Function], name: str, *, cache: Path | None
                if os.environ.get(NO_COMPILE_ENV, "0") not in ("", "0")
                else "no C compiler found (cc/gcc)")
         say_once(f"CasADi code generation: {why}; using the interpreted functions")
-        return CompiledFunctions(interpreted, False, reason=why)
+        return _record(name, CompiledFunctions(interpreted, False, reason=why))
     t0 = time.perf_counter()
     source = generate_source(funcs, name)
     key = source_key(source, cc, flags)
@@ -164,6 +178,7 @@ def compile_functions(funcs: list[ca.Function], name: str, *, cache: Path | None
     except (OSError, RuntimeError) as err:
         why = f"build failed ({str(err).splitlines()[0][:160]})"
         say_once(f"CasADi code generation: {why}; using the interpreted functions")
-        return CompiledFunctions(interpreted, False, reason=why, key=key)
+        return _record(name, CompiledFunctions(interpreted, False, reason=why, key=key))
     build_s = 0.0 if hit else time.perf_counter() - t0
-    return CompiledFunctions(loaded, True, cache_hit=hit, build_s=build_s, path=target, key=key)
+    return _record(name, CompiledFunctions(loaded, True, cache_hit=hit, build_s=build_s,
+                                           path=target, key=key))

@@ -30,7 +30,8 @@ class BenchConfig:
     qp_repeats: int = 200
     walking_steps: int = 4
     docking_duration_s: float | None = None  # None: the scenario's own duration
-    nmpc_solvers: list[str] = field(default_factory=lambda: ["ipopt", "sqpmethod", "gn-proxqp"])
+    nmpc_solvers: list[str] = field(
+        default_factory=lambda: ["rti", "ipopt", "sqpmethod", "gn-proxqp"])
     seed: int = 0
     sections: list[str] = field(default_factory=lambda: list(SECTIONS))
 
@@ -46,7 +47,7 @@ class BenchConfig:
             c.chain_ks = [3]
             c.qp_repeats = 30
             c.walking_steps = 2
-            c.nmpc_solvers = ["ipopt"]
+            c.nmpc_solvers = ["rti", "ipopt"]  # RTI beside its same-run IPOPT baseline
         return c
 
 

@@ -83,6 +83,9 @@ def run(args: argparse.Namespace) -> int:
     cfg = SimConfig(governor=GovernorConfig(nmpc=NmpcConfig(solver=args.solver)))
     res = simulate(scenario, cfg, faults)
     summary = res.summary()
+    from ..codegen import builds
+
+    summary["codegen"] = builds()  # compiled-code builds / cache hits, apart from solve times
     if args.out:
         from ..results import read_npz, write_npz, write_summary
 

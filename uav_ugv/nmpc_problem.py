@@ -14,6 +14,7 @@ states a function of U; for the Gauss-Newton solvers).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import casadi as ca
@@ -30,7 +31,7 @@ def tilt_limit(qp: QuadParams, d: np.ndarray | None = None) -> float:
     the thrust left at f_max still holds the weight and d_z: f_max cos(tilt) >= m g + d_z."""
     dz = 0.0 if d is None else float(d[2])
     c = (qp.hover_thrust + dz) / qp.f_max
-    return float(min(qp.tilt_max, np.arccos(np.clip(c, -1.0, 1.0))))
+    return min(qp.tilt_max, math.acos(min(1.0, max(-1.0, c))))
 
 
 @dataclass

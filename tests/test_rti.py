@@ -235,20 +235,33 @@ def test_iteration_bound_reports_failure_exactly():
     assert np.all(sol.u >= QP.u_min()) and np.all(sol.u <= QP.u_max())
 
 
-def test_failed_qp_is_reported_and_the_warm_start_dropped(monkeypatch):
-    """A QP that does not end PROXQP_SOLVED (here: its iteration bound) is a failed trigger;
-    the next trigger restarts from hover."""
-    rt = rti.RtiNmpc(QP, NmpcConfig(), None, A_IJ, Z_MAX)
+@pytest.mark.parametrize("qp_solver", ["daqp", "proxsuite"])
+def test_failed_qp_is_reported_and_the_warm_start_dropped(qp_solver):
+    """A QP that does not end optimal (here: its iteration bound) is a failed trigger; the next
+    trigger restarts from hover."""
+    pytest.importorskip(qp_solver)
+    rt = rti.RtiNmpc(QP, NmpcConfig(), None, A_IJ, Z_MAX,
+                     rti.RtiConfig(qp_solver=qp_solver, max_iter=1))
     x = np.r_[0, 0, -1.0, np.zeros(9)]
     ref = np.tile(x, (10, 1))
-    ref[:, 0] = 3.0
-    assert rt.solve(x, ref).ok
-    rt._qp.settings.max_iter = 1
-    rt._qp.settings.max_iter_in = 1
+    ref[:, 0], ref[:, 2] = 8.0, -3.0  # far: several constraints become active
     sol = rt.solve(x, ref)
-    assert not sol.ok and "MAX_ITER" in sol.status
+    assert not sol.ok and sol.status in ("qp iteration limit", "qp PROXQP_MAX_ITER_REACHED")
     assert np.all(np.isfinite(sol.u_plan))
-    rt._qp.settings.max_iter = rt._qp.settings.max_iter_in = 200
-    again = rt.solve(x, ref)
-    assert again.ok
+    rt.rti.max_iter = 200
+    if rt._qp is not None:
+        rt._qp.settings.max_iter = rt._qp.settings.max_iter_in = 200
+    assert rt.solve(x, ref).ok
     np.testing.assert_allclose(rt._u, np.tile(rt.u_hover, 3))  # linearised at hover again
+
+
+def test_daqp_and_proxsuite_take_the_same_step(recorded):
+    pytest.importorskip("daqp")
+    a = rti.RtiNmpc(QP, NmpcConfig(), None, A_IJ, Z_MAX, rti.RtiConfig(qp_solver="daqp"))
+    b = rti.RtiNmpc(QP, NmpcConfig(), None, A_IJ, Z_MAX, rti.RtiConfig(qp_solver="proxsuite"))
+    for x_c, x_ref, u0, _ in recorded[::4]:
+        a.start_from(u0)
+        b.start_from(u0)
+        sa, sb = a.solve(x_c, x_ref), b.solve(x_c, x_ref)
+        assert sa.ok and sb.ok
+        np.testing.assert_allclose(sa.u_plan, sb.u_plan, atol=1e-5)

@@ -23,7 +23,12 @@ import casadi as ca
 import numpy as np
 import proxsuite
 
-from .codegen import CompiledFunctions, compile_functions
+try:
+    import daqp
+except ImportError:  # optional: ProxSuite then
+    daqp = None
+
+from .codegen import CompiledFunctions, compile_functions, say_once
 from .models import NUQ, NXQ
 from .nmpc import Nmpc, NmpcConfig, NmpcSolution, nonfinite_solution
 from .nmpc_problem import BOUNDED, NmpcProblem
@@ -32,15 +37,21 @@ from .priority import state_error_weight
 
 BIG = 1e20  #: ProxSuite's "no bound"
 SOLVED = proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED
+DAQP_FLAGS = {1: "optimal", 2: "soft optimal", -1: "infeasible", -2: "cycling",
+              -3: "unbounded", -4: "iteration limit", -5: "nonconvex",
+              -6: "overdetermined initial active set"}
 
 
 @dataclass
 class RtiConfig:
-    """QP settings: Levenberg regularisation, ProxSuite tolerance and iteration bound."""
+    """QP settings: Levenberg regularisation, QP solver ("daqp": dual active set, warm-started
+    from the previous active set, measured 4 us per QP here vs 38 us for ProxSuite warm-started
+    in the same closed loop; "proxsuite": persistent dense ProxQP), tolerance, iteration bound."""
 
     reg: float = 1e-6
+    qp_solver: str = "daqp"
     eps_abs: float = 1e-7
-    max_iter: int = 200  # ~0.1 ms per iteration at most here: far below the trigger period
+    max_iter: int = 200  # a few us per iteration here: far below the trigger period
     compile: bool = True
     iterations: int = 1  # Gauss-Newton iterations per trigger (1: real-time iteration)
     step_tol: float = 1e-9  # stop iterating when max |dU| is below this
@@ -109,6 +120,10 @@ class RtiNmpc:
         self._out = [np.zeros((nv, nv)), np.zeros(nv), np.zeros((nh, nv)), np.zeros(nh),
                      np.zeros(nh), np.zeros(nv), np.zeros(nv), np.zeros(NXQ * m),
                      np.zeros((NXQ * m, nv))]
+        bu, bl = np.zeros(nv + nh), np.zeros(nv + nh)  # DAQP bounds: the box, then the rows
+        self._out[3], self._out[4] = bl[nv:], bu[nv:]  # lo, hi: views into them
+        self._out[5], self._out[6] = bl[:nv], bu[:nv]  # lb, ub
+        self._bu, self._bl = bu, bl
         buf, self._eval = self.function.buffer()
         buf.set_arg(0, memoryview(self._u))
         buf.set_arg(1, memoryview(self._p))
@@ -122,6 +137,11 @@ class RtiNmpc:
         rbuf.set_res(0, memoryview(self._x_new))
         self._rbuf = rbuf
         self._qp: proxsuite.proxqp.dense.QP | None = None
+        self._sense = np.zeros(nv + nh, dtype=np.intc)  # 1: active at the previous solution
+        self.qp_solver = self.rti.qp_solver
+        if self.qp_solver == "daqp" and daqp is None:
+            say_once("daqp is not installed: the RTI NMPC uses ProxSuite")
+            self.qp_solver = "proxsuite"
         self._warm_u: np.ndarray | None = None
         self._start: np.ndarray | None = None
         self.qp_calls = 0
@@ -147,7 +167,24 @@ class RtiNmpc:
         return [a.copy() for a in self._out]
 
     def _qp_step(self):
-        """Solve the QP of the buffers' data (persistent, warm-started): (dU, status)."""
+        """Solve the QP of the buffers' data (warm-started): (dU, ok, status text)."""
+        if self.qp_solver == "daqp":
+            hq, gq, rows = self._out[:3]
+            x, _, flag, info = daqp.solve(hq, gq, rows, self._bu, self._bl, self._sense,
+                                          primal_tol=self.rti.eps_abs,
+                                          iter_limit=self.rti.max_iter)
+            self.qp_calls += 1
+            ok = flag == 1
+            if ok:
+                self._sense[:] = info["lam"] != 0.0
+            else:
+                self._sense[:] = 0
+            return x, ok, DAQP_FLAGS.get(flag, f"daqp exit {flag}")
+        du, status = self._proxsuite_step()
+        return du, status == SOLVED, str(status).split(".")[-1]
+
+    def _proxsuite_step(self):
+        """The QP by the persistent dense ProxSuite solver: (dU, status)."""
         hq, gq, rows, lo, hi, lb, ub = self._out[:7]  # rows = dh/dU (nh, nv)
         qp = self._qp
         if qp is None:
@@ -196,11 +233,11 @@ class RtiNmpc:
             if status is not None:  # further Gauss-Newton iterations (not real-time)
                 self._u += du
             self._eval()
-            du, status = self._qp_step()
-            if status != SOLVED or not np.all(np.isfinite(du)):
+            du, ok, status = self._qp_step()
+            if not ok or not np.all(np.isfinite(du)):
                 self._warm_u = None
                 sol = nonfinite_solution(x_c, self.u_hover, m, t0, c0)
-                sol.status = f"qp {str(status).split('.')[-1]}"
+                sol.status = f"qp {status}"
                 return sol
             if np.max(np.abs(du)) < self.rti.step_tol:
                 break

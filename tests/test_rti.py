@@ -58,6 +58,14 @@ def test_iterated_gauss_newton_reaches_ipopt_optimum(recorded):
         assert a.ok and b.ok, (a.status, b.status)
         np.testing.assert_allclose(b.u_plan, a.u_plan, atol=2e-4)
         np.testing.assert_allclose(b.x_plan, a.x_plan, atol=1e-4)
+    x_c, x_ref, u0, _ = recorded[10]  # with a known force pushing down and sideways
+    d = np.array([1.5, -1.0, 1.2])
+    a = ip.solve(x_c, x_ref, d=d)
+    gn.start_from(u0)
+    b = gn.solve(x_c, x_ref, d=d)
+    assert a.ok and b.ok
+    np.testing.assert_allclose(b.u_plan, a.u_plan, atol=2e-4)
+    assert np.max(np.abs(a.x_plan[:, 6:8])) <= tilt_limit(QP, d) + 1e-6 < QP.tilt_max
 
 
 def test_real_time_iteration_first_control_close_to_ipopt(recorded):

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import casadi as ca
+import numpy as np
 
 LOG = logging.getLogger(__name__)
 FLAGS: tuple[str, ...] = ("-O2", "-shared", "-fPIC")
@@ -69,6 +70,18 @@ def _record(name: str, res: CompiledFunctions) -> CompiledFunctions:
     return res
 
 
+def bind(function: ca.Function, args: list[np.ndarray], results: list[np.ndarray]):
+    """(buffer, evaluate): ``evaluate()`` reads ``args`` and writes ``results`` in place
+    (``Function.buffer``: no allocation per call).  Each array must be contiguous and hold the
+    nonzeros of its slot, read column-major (CasADi checks the sizes); keep ``buffer`` alive."""
+    buf, evaluate = function.buffer()
+    for i, a in enumerate(args):
+        buf.set_arg(i, memoryview(a.reshape(-1)))  # type: ignore[call-arg, arg-type]
+    for i, r in enumerate(results):
+        buf.set_res(i, memoryview(r.reshape(-1)))  # type: ignore[call-arg, arg-type]
+    return buf, evaluate
+
+
 def cache_dir() -> Path:
     """The cache folder (not created): ``$COOP_CODEGEN_CACHE``, else
     ``$XDG_CACHE_HOME/coop-codegen``, else ``~/.cache/coop-codegen``."""
@@ -109,7 +122,7 @@ def generate_source(funcs: list[ca.Function], name: str) -> str:
 def source_key(source: str, compiler: str, flags: tuple[str, ...]) -> str:
     """SHA-256 of the source, the compiler, its flags and the CasADi version (hex)."""
     h = hashlib.sha256()
-    for part in (source, compiler, " ".join(flags), ca.__version__):
+    for part in (source, compiler, " ".join(flags), ca.CasadiMeta.version()):
         h.update(part.encode())
         h.update(b"\0")
     return h.hexdigest()

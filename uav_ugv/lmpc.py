@@ -16,6 +16,7 @@ approach constraint (``ApproachConstraint``).  The QP data come from one compile
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field
 
@@ -23,7 +24,7 @@ import numpy as np
 import proxsuite
 import scipy.linalg
 
-from .codegen import CompiledFunctions, compile_functions
+from .codegen import CompiledFunctions, bind, compile_functions
 from .lmpc_qp import BIG, lmpc_qp_function, parameter_size
 from .models import NUQ, NXQ, quad_linearization
 from .params import QuadParams
@@ -173,11 +174,8 @@ class Lmpc:
         self._out = [np.zeros((nv, nv)), np.zeros(nv), np.zeros((nr, nv)), np.zeros(nr),
                      np.zeros(nv), np.zeros(nv), np.zeros(m * NXQ), np.zeros((m * NXQ, nv - 1))]
         self._lo = np.full(nr, -BIG)
-        buf, self._eval = self.code["lmpc_qp"].buffer()
-        buf.set_arg(0, memoryview(self._p))
-        for i, arr in enumerate(self._out):
-            buf.set_res(i, memoryview(arr.reshape(-1)))
-        self._buf = buf  # keeps the buffers' pointers alive
+        # the buffers keep CasADi's pointers alive
+        self._buf, self._eval = bind(self.code["lmpc_qp"], [self._p], self._out)
         self._xp = np.zeros(m * NXQ)
         self._uc, self._u = np.zeros(NUQ), np.zeros(NUQ)
         self._solver = self._new_qp()
@@ -211,12 +209,6 @@ class Lmpc:
         t0, c0 = time.perf_counter(), time.thread_time()
         m = self.cfg.horizon
         d = self.d if f_ext is None else f_ext
-        if not (np.isfinite(x_c).all() and np.isfinite(u_c).all() and np.isfinite(x_ref).all()
-                and np.isfinite(d).all() and (dock is None or np.isfinite(dock).all())):
-            u = np.array([self.qp.hover_thrust, 0.0, 0.0, 0.0])
-            return LmpcSolution(u, np.tile(np.asarray(x_c, float), (m, 1)),
-                                1e3 * (time.perf_counter() - t0), False, "nonfinite-input",
-                                0.0, 1e3 * (time.thread_time() - c0))
         p, n = self._p, NXQ * m
         p[0:12] = x_c
         p[12:16] = u_c
@@ -225,6 +217,11 @@ class Lmpc:
             p[16 + n:16 + n + 3 * m] = dock.reshape(-1)
         p[16 + n + 3 * m:19 + n + 3 * m] = d
         p[-2], p[-1] = float(dock is not None), float(cone)
+        if not math.isfinite(p.sum()):  # NaN / inf anywhere in the inputs (no temporary array)
+            u = np.array([self.qp.hover_thrust, 0.0, 0.0, 0.0])
+            return LmpcSolution(u, np.tile(np.asarray(x_c, float), (m, 1)),
+                                1e3 * (time.perf_counter() - t0), False, "nonfinite-input",
+                                0.0, 1e3 * (time.thread_time() - c0))
         self._eval()
         hq, gq, rows, hi, lb, ub, g, hb = self._out
         qpsol = self._solver

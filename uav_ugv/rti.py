@@ -16,6 +16,7 @@ the new plan, its states the Euler rollout of U + dU (a second, small compiled c
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass
 
@@ -28,7 +29,7 @@ try:
 except ImportError:  # optional: ProxSuite then
     daqp = None
 
-from .codegen import CompiledFunctions, compile_functions, say_once
+from .codegen import CompiledFunctions, bind, compile_functions, say_once
 from .models import NUQ, NXQ
 from .nmpc import Nmpc, NmpcConfig, NmpcSolution, nonfinite_solution
 from .nmpc_problem import BOUNDED, NmpcProblem
@@ -124,18 +125,11 @@ class RtiNmpc:
         self._out[3], self._out[4] = bl[nv:], bu[nv:]  # lo, hi: views into them
         self._out[5], self._out[6] = bl[:nv], bu[:nv]  # lb, ub
         self._bu, self._bl = bu, bl
-        buf, self._eval = self.function.buffer()
-        buf.set_arg(0, memoryview(self._u))
-        buf.set_arg(1, memoryview(self._p))
-        for i, arr in enumerate(self._out):
-            buf.set_res(i, memoryview(arr.reshape(-1)))
-        self._buf = buf  # keeps the buffer (and its pointers) alive
+        # the buffers keep CasADi's pointers alive
+        self._buf, self._eval = bind(self.function, [self._u, self._p], self._out)
         self._u_new, self._x_new = np.zeros(self.nv), np.zeros(NXQ * m)
-        rbuf, self._rollout = self.code["rti_rollout"].buffer()
-        rbuf.set_arg(0, memoryview(self._u_new))
-        rbuf.set_arg(1, memoryview(self._p))
-        rbuf.set_res(0, memoryview(self._x_new))
-        self._rbuf = rbuf
+        self._rbuf, self._rollout = bind(self.code["rti_rollout"], [self._u_new, self._p],
+                                         [self._x_new])
         self._qp: proxsuite.proxqp.dense.QP | None = None
         self._sense = np.zeros(nv + nh, dtype=np.intc)  # 1: active at the previous solution
         self.qp_solver = self.rti.qp_solver
@@ -216,8 +210,8 @@ class RtiNmpc:
         m, mu = self.cfg.horizon, self.cfg.control_horizon
         if d is not None:
             self.set_disturbance(d)
-        if not (np.all(np.isfinite(x_c)) and np.all(np.isfinite(x_ref))
-                and np.all(np.isfinite(self.d))):
+        self.problem.parameters(x_c, x_ref, self.d, out=self._p)
+        if not math.isfinite(self._p.sum()):  # NaN / inf in x_c, x_ref or d
             return nonfinite_solution(x_c, self.u_hover, m, t0, c0)
         if self._start is not None:
             self._u[:] = self._start
@@ -226,7 +220,6 @@ class RtiNmpc:
             self._u[:] = np.tile(self.u_hover, mu)
         else:  # shifted by Mu intervals: every move becomes the held last one
             self._u[:] = np.tile(self._warm_u[-NUQ:], mu)
-        self.problem.parameters(x_c, x_ref, self.d, out=self._p)
         du = np.zeros(self.nv)
         status = None
         for _ in range(self.rti.iterations):

@@ -95,6 +95,7 @@ def from_theirs(raw: dict[str, Any]) -> list[dict[str, Any]]:
                "dock_time_s": r.get("dock_time_s"), "switch_time_s": r.get("switch_time_s"),
                "nmpc_count": r.get("triggers_per_run"), "nmpc_median_ms": r.get("median_ms"),
                "nmpc_max_ms": r.get("max_ms"), "nmpc_p90_ms": r.get("p90_ms"),
+               "nmpc_p99_ms": r.get("p99_ms"), "nmpc_cpu_median_ms": r.get("cpu_median_ms"),
                "nmpc_total_s": r["total_ms_per_run"] / 1e3 if "total_ms_per_run" in r else None,
                "lmpc_count": lm.get("count"), "lmpc_median_ms": lm.get("median_ms"),
                "lmpc_max_ms": lm.get("max_ms")}
@@ -104,6 +105,10 @@ def from_theirs(raw: dict[str, Any]) -> list[dict[str, Any]]:
         if row["nmpc_total_s"]:
             row["paper_over_ours_total"] = PAPER["nmpc_total_s"] / row["nmpc_total_s"]
         rows.append(row)
+    base = raw.get("nmpc", {}).get("ipopt", {}).get("median_ms")
+    for row in rows:  # same-run speed-up over the IPOPT reference
+        if base and row["nmpc_median_ms"]:
+            row["ipopt_over_this_median"] = base / row["nmpc_median_ms"]
     return rows
 
 

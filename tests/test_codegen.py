@@ -47,17 +47,19 @@ def test_compiled_equals_interpreted_and_second_build_is_a_cache_hit(tmp_path, r
     # another problem (another source) is another object; no temporary file is left behind
     third = codegen.compile_functions(_funcs(scale=2.0), "cgtest", cache=tmp_path)
     assert third.path != first.path and not third.cache_hit
-    assert sorted(p.suffix for p in tmp_path.iterdir()) == [".c", ".c", ".so", ".so"]
+    assert sorted(p.suffix for p in tmp_path.iterdir() if p.suffix != ".lock") == [
+        ".c", ".c", ".so", ".so"]
 
 
 def _build(cache: str, q) -> None:
     res = codegen.compile_functions(_funcs(scale=3.0), "cgrace", cache=Path(cache))
-    q.put((res.compiled, str(res.path)))
+    q.put((res.compiled, str(res.path), res.cache_hit))
 
 
 @needs_cc
 def test_concurrent_builds_of_the_same_object(tmp_path):
-    """Two processes building the same object at once both load a complete one."""
+    """Two processes building the same object at once: one builds, the other waits and
+    reuses it; both load a complete object."""
     ctx = mp.get_context("spawn")
     q = ctx.Queue()
     procs = [ctx.Process(target=_build, args=(str(tmp_path), q)) for _ in range(2)]
@@ -66,12 +68,13 @@ def test_concurrent_builds_of_the_same_object(tmp_path):
     for p in procs:
         p.join(60)
     got = [q.get(timeout=5) for _ in procs]
-    assert all(ok for ok, _ in got) and len({p for _, p in got}) == 1
+    assert all(ok for ok, _, _ in got) and len({p for _, p, _ in got}) == 1
+    assert sorted(hit for _, _, hit in got) == [False, True]  # built once, reused once
     res = codegen.compile_functions(_funcs(scale=3.0), "cgrace", cache=tmp_path)
     assert res.cache_hit
     np.testing.assert_allclose(np.array(res["cg_f"](np.ones(3), np.ones(2))[0]).ravel(),
                                np.sin(1.0) + 3.0)
-    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".") and p.suffix != ".lock"]
 
 
 def test_cache_folder_follows_xdg_and_override(monkeypatch, tmp_path):

@@ -6,8 +6,8 @@
 lives in a user cache folder (``$XDG_CACHE_HOME`` or ``~/.cache``, subfolder ``coop-codegen``;
 ``COOP_CODEGEN_CACHE`` overrides it) under a name keyed by the SHA-256 of the C source, the
 compiler, its flags and the CasADi version, so a second run (or another process of a sweep)
-reuses it.  Writes are atomic (temporary file + ``os.replace``): concurrent processes building
-the same object each produce a complete file and one of them wins.
+reuses it.  Writes are atomic (temporary file + ``os.replace``) and a build holds a lock file, so
+concurrent processes (a sweep's workers) build an object once and the others wait and reuse it.
 
 Without a compiler, or with ``COOP_NO_COMPILE=1``, the interpreted Functions are returned and
 this is said once per process (one ``logging`` warning line).
@@ -15,6 +15,7 @@ this is said once per process (one ``logging`` warning line).
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import logging
 import os
@@ -27,6 +28,11 @@ from pathlib import Path
 
 import casadi as ca
 import numpy as np
+
+try:
+    import fcntl
+except ImportError:  # not POSIX
+    fcntl = None  # type: ignore[assignment]
 
 LOG = logging.getLogger(__name__)
 FLAGS: tuple[str, ...] = ("-O2", "-shared", "-fPIC")
@@ -139,6 +145,21 @@ def _atomic_write_text(path: Path, text: str) -> None:
         raise
 
 
+@contextlib.contextmanager
+def build_lock(target: Path):
+    """Exclusive advisory lock on ``.<target>.lock`` beside ``target`` (POSIX ``flock``; no
+    lock elsewhere: the atomic writes still keep every object whole)."""
+    target.parent.mkdir(parents=True, exist_ok=True)
+    with open(target.parent / f".{target.name}.lock", "a") as fh:
+        if fcntl is not None:
+            fcntl.flock(fh, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            if fcntl is not None:
+                fcntl.flock(fh, fcntl.LOCK_UN)
+
+
 def build_shared_object(source: str, target: Path, compiler: str,
                         flags: tuple[str, ...] = FLAGS) -> None:
     """Compile ``source`` into ``target`` atomically (temporary object, then ``os.replace``).
@@ -186,7 +207,10 @@ def compile_functions(funcs: list[ca.Function], name: str, *, cache: Path | None
     hit = target.exists()
     try:
         if not hit:
-            build_shared_object(source, target, cc, flags)
+            with build_lock(target):  # another process may be building it: wait, then reuse
+                hit = target.exists()
+                if not hit:
+                    build_shared_object(source, target, cc, flags)
         loaded = {n: ca.external(n, str(target)) for n in interpreted}
     except (OSError, RuntimeError) as err:
         why = f"build failed ({str(err).splitlines()[0][:160]})"

@@ -52,9 +52,9 @@ def test_solver_failures_are_handled(monkeypatch):
     orig_n, orig_l = rti.RtiNmpc.solve, lmpc.Lmpc.solve  # the default NMPC
     calls = {"n": 0, "l": 0}
 
-    def bad_nmpc(self, x_c, x_ref):
+    def bad_nmpc(self, x_c, x_ref, *a, **k):
         calls["n"] += 1
-        sol = orig_n(self, x_c, x_ref)
+        sol = orig_n(self, x_c, x_ref, *a, **k)
         if calls["n"] % 3 == 0:  # every third trigger fails
             sol.ok, sol.status = False, "injected"
         return sol

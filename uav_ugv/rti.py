@@ -10,8 +10,9 @@ the condensed Gauss-Newton QP
 
 (r the residuals of (65), J = dr/dU, h the bounded states X_1..X_M: z <= z_max (above the
 platform), |v| <= v_max, |roll|, |pitch| <= tilt(d), |w| <= w_max), and the predicted states
-X(U) with dX/dU.  A persistent dense ProxSuite QP is updated in place and warm-started; U + dU is
-the new plan, its states the Euler rollout of U + dU (a second, small compiled call).
+X(U) with dX/dU, written into preallocated buffers.  The QP is solved by DAQP warm-started from
+the previous active set (or a persistent, warm-started dense ProxSuite QP); U + dU is the new
+plan, its states the Euler rollout of U + dU (a second, small compiled call).
 """
 
 from __future__ import annotations
@@ -148,6 +149,7 @@ class RtiNmpc:
     def reset(self) -> None:
         """Forget the warm start (next trigger starts from hover)."""
         self._warm_u = self._start = None
+        self._sense[:] = 0
 
     def start_from(self, u: np.ndarray) -> None:
         """Use U (Mu, 4) unshifted as the linearisation point of the next solve."""

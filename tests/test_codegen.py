@@ -130,3 +130,16 @@ def test_controllers_solve_without_a_compiler(monkeypatch, tmp_path):
     assert a.ok and b.ok
     np.testing.assert_allclose(a.u_plan, with_cc[0].u_plan, atol=1e-9)
     np.testing.assert_allclose(b.u, with_cc[1].u, atol=1e-9)
+
+
+def test_dock_json_reports_the_builds_apart_from_solve_times(uav_cli):
+    import json
+
+    res = uav_cli("dock", "--scenario", "long-range", "--duration", "1", "--json")
+    assert res.returncode in (0, 1), res.stderr
+    summary = json.loads(res.stdout)
+    names = {b["name"] for b in summary["codegen"]}
+    assert names == {"uav_ugv_rti", "uav_ugv_lmpc"}
+    for b in summary["codegen"]:
+        assert b["build_s"] >= 0.0 and (b["compiled"] or b["reason"])
+    assert summary["nmpc_solve_ms"]["count"] >= 3  # RTI triggers every 0.3 s

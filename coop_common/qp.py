@@ -1,17 +1,20 @@
-"""The QP layer: problem data, a persistent ProxSuite solver, a result record.
+"""The QP layer: problem data, a persistent solver behind one API, a result record.
 
 Build-then-solve, in the style of qpsolvers' ``Problem``/``Solution``::
 
     min_x 1/2 x'Hx + g'x   s.t.   A x = b,   l <= C x <= u,   lb <= x <= ub
 
-``QpSolver(problem)`` builds ProxSuite's sparse or dense QP once; :meth:`QpSolver.update`
-changes values (same sizes), :meth:`QpSolver.solve` solves, warm-started from the previous
-result once :meth:`QpSolver.warm_start` has been called.  :func:`solve_qp` is build + solve.
-ProxSuite's statuses are kept as strings (``"PROXQP_SOLVED"``, ...); :func:`raise_for_status`
-turns a failure into the caller's :class:`~coop_common.errors.SolverError` subclass.
+``QpSolver(problem, backend)`` builds the backend's solver once: ProxSuite's ``"dense"`` or
+``"sparse"`` ProxQP, or ``"daqp"`` (dual active set, small dense QPs).  :meth:`QpSolver.update`
+changes values from a new same-sized problem; :meth:`QpSolver.update_values` changes some values
+in place without building one (the hot path of the controllers); :meth:`QpSolver.solve` solves,
+warm-started from the previous result once :meth:`QpSolver.warm_start` has been called.
+:func:`solve_qp` is build + solve.  Statuses are the backends' own (:mod:`coop_common.qp_data`);
+:func:`raise_for_status` turns a failure into the caller's
+:class:`~coop_common.errors.SolverError` subclass.
 
-Every solver built or updated is reported to the recorders of :func:`recording` (used by the
-benchmarks to re-solve the problems a planner posed with other backends).
+Every solve is reported to the recorders of :func:`recording` (used by the benchmarks to
+re-solve the problems a planner posed with other backends).
 """
 
 from __future__ import annotations
@@ -19,90 +22,31 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
-import scipy.sparse as sp
 
 from coop_common.errors import SolverError
+from coop_common.qp_daqp import DaqpBackend
+from coop_common.qp_data import (
+    DAQP_STATUSES,
+    INF,
+    SOLVED,
+    SOLVED_STATUSES,
+    STATUSES,
+    QpProblem,
+    QpResult,
+    QpSettings,
+)
+from coop_common.qp_proxsuite import ProxSuiteBackend
 
-#: ProxSuite's infinity: bounds beyond it (and +-inf, NaN) are sent as +-INF
-INF = 1e20
-#: the ProxSuite status of a solved problem
-SOLVED = "PROXQP_SOLVED"
-STATUSES = ("PROXQP_SOLVED", "PROXQP_MAX_ITER_REACHED", "PROXQP_PRIMAL_INFEASIBLE",
-            "PROXQP_DUAL_INFEASIBLE", "PROXQP_SOLVED_CLOSEST_PRIMAL_FEASIBLE", "PROXQP_NOT_RUN")
+__all__ = ["BACKENDS", "DAQP_STATUSES", "INF", "SOLVED", "SOLVED_STATUSES", "STATUSES",
+           "QpProblem", "QpResult", "QpSettings", "QpSolver", "raise_for_status", "recording",
+           "solve_qp"]
 
-
-@dataclass
-class QpProblem:
-    """QP data; matrices dense arrays or ``scipy.sparse``; unused blocks ``None``."""
-
-    H: Any
-    g: np.ndarray
-    A: Any = None
-    b: np.ndarray | None = None
-    C: Any = None
-    l: np.ndarray | None = None  # noqa: E741
-    u: np.ndarray | None = None
-    lb: np.ndarray | None = None  # box bounds (ProxSuite's box constraints)
-    ub: np.ndarray | None = None
-    name: str = "QP"
-
-    @property
-    def n(self) -> int:
-        return int(np.asarray(self.g).shape[0])
-
-    @property
-    def n_eq(self) -> int:
-        return 0 if self.A is None else int(self.A.shape[0])
-
-    @property
-    def n_in(self) -> int:
-        return 0 if self.C is None else int(self.C.shape[0])
-
-    @property
-    def has_box(self) -> bool:
-        return self.lb is not None or self.ub is not None
-
-
-@dataclass
-class QpSettings:
-    """ProxSuite settings; ``None`` keeps ProxSuite's default."""
-
-    eps_abs: float | None = None
-    eps_rel: float | None = None
-    max_iter: int | None = None
-    max_iter_in: int | None = None
-    eps_primal_inf: float | None = None
-    eps_dual_inf: float | None = None
-    primal_infeasibility_solving: bool | None = None
-
-
-@dataclass
-class QpResult:
-    """Solution of one QP: primal x, duals y (equalities) and z (inequalities, then box)."""
-
-    x: np.ndarray
-    y: np.ndarray
-    z: np.ndarray
-    status: str
-    iterations: int
-    setup_time_s: float  # build or update [s]
-    solve_time_s: float  # solve call [s]
-    objective: float
-    primal_residual: float
-    dual_residual: float
-
-    @property
-    def ok(self) -> bool:
-        return self.status == SOLVED
-
-    @property
-    def solve_ms(self) -> float:
-        """Setup + solve [ms]."""
-        return 1e3 * (self.setup_time_s + self.solve_time_s)
+BACKENDS = ("dense", "sparse", "daqp")
+VALUE_NAMES = ("H", "g", "A", "b", "C", "l", "u", "lb", "ub")
 
 
 @dataclass
@@ -123,101 +67,78 @@ def recording(hook: Callable[[QpSolver, QpResult], None]) -> Iterator[None]:
         _RECORDERS.hooks.remove(hook)
 
 
-def _bounds(v, m: int, sign: float) -> np.ndarray:
-    if v is None:
-        return np.full(m, sign * INF)
-    v = np.asarray(v, dtype=float)
-    return np.where(np.isfinite(v), v, sign * INF)
-
-
 class QpSolver:
-    """A persistent ProxSuite QP (``backend`` "sparse" or "dense") built once from a problem."""
+    """A persistent QP solver (``backend`` one of :data:`BACKENDS`) built once from a problem."""
 
     def __init__(self, problem: QpProblem, backend: str = "dense",
                  settings: QpSettings | None = None, *,
                  compute_preconditioner: bool | None = None) -> None:
-        from proxsuite import proxqp
-
-        if backend not in ("sparse", "dense"):
-            raise ValueError(f"unknown QP backend '{backend}' (sparse or dense)")
+        if backend not in BACKENDS:
+            raise ValueError(f"unknown QP backend '{backend}' (one of {', '.join(BACKENDS)})")
         self.backend = backend
         self.settings = settings or QpSettings()
         self.problem = problem
         self._warm = self._solved = False
         t0 = time.perf_counter()
-        n, n_eq, n_in = problem.n, problem.n_eq, problem.n_in
-        if backend == "sparse":
-            self._qp = proxqp.sparse.QP(n, n_eq, n_in, problem.has_box) if problem.has_box \
-                else proxqp.sparse.QP(n, n_eq, n_in)
-        else:
-            self._qp = proxqp.dense.QP(n, n_eq, n_in, problem.has_box) if problem.has_box \
-                else proxqp.dense.QP(n, n_eq, n_in)
-        for f in fields(self.settings):
-            value = getattr(self.settings, f.name)
-            if value is not None:
-                setattr(self._qp.settings, f.name, value)
-        self._qp.settings.verbose = False
-        kw = {} if compute_preconditioner is None else \
-            {"compute_preconditioner": compute_preconditioner}
-        self._qp.init(*self._args(problem), **kw)
+        self._impl: ProxSuiteBackend | DaqpBackend = (
+            DaqpBackend(problem, self.settings) if backend == "daqp" else
+            ProxSuiteBackend(problem, self.settings, backend == "sparse", compute_preconditioner))
         self._setup_s = time.perf_counter() - t0
-
-    def _matrix(self, M):
-        if M is None:
-            return None
-        if self.backend == "sparse":
-            return sp.csc_matrix(M)
-        return M.toarray() if sp.issparse(M) else M
-
-    def _args(self, p: QpProblem) -> tuple:
-        n_in = p.n_in
-        args: tuple = (self._matrix(p.H), p.g, self._matrix(p.A), p.b, self._matrix(p.C),
-                       _bounds(p.l, n_in, -1.0) if n_in else None,
-                       _bounds(p.u, n_in, 1.0) if n_in else None)
-        if p.has_box:
-            args += (_bounds(p.lb, p.n, -1.0), _bounds(p.ub, p.n, 1.0))
-        return args
 
     def update(self, problem: QpProblem, *, update_preconditioner: bool | None = None) -> None:
         """New values of the same-sized problem (ProxSuite's default preconditioner update
         unless ``update_preconditioner`` is given)."""
         t0 = time.perf_counter()
         self.problem = problem
-        kw = {} if update_preconditioner is None else \
-            {"update_preconditioner": update_preconditioner}
-        self._qp.update(*self._args(problem), **kw)
+        self._impl.update(problem, update_preconditioner)
         self._setup_s = time.perf_counter() - t0
 
+    def update_values(self, *, update_preconditioner: bool | None = None, **values) -> None:
+        """Change the given entries of (H, g, A, b, C, l, u, lb, ub) in place; the others stay.
+
+        Bounds come in pairs (``l`` with ``u``, ``lb`` with ``ub``: ProxSuite replaces a pair
+        as a whole). No other checks and no copies where the backend can avoid them: dense
+        arrays of the built sizes, bounds finite or +-:data:`INF` (the caller's buffers may be
+        reused afterwards).
+        """
+        t0 = time.perf_counter()
+        if ("l" in values) != ("u" in values) or ("lb" in values) != ("ub" in values):
+            raise ValueError("QP bounds are updated in pairs: l with u, lb with ub")
+        self._impl.update_values(values, update_preconditioner)
+        if _RECORDERS.hooks:  # keep a snapshot for the recorders only
+            unknown = set(values) - set(VALUE_NAMES)
+            if unknown:
+                raise ValueError(f"unknown QP values {sorted(unknown)}")
+            snapshot: dict[str, Any] = {k: np.array(v) for k, v in values.items()
+                                        if v is not None}
+            self.problem = replace(self.problem, **snapshot)
+        self._setup_s = time.perf_counter() - t0
+
+    def configure(self, **settings) -> None:
+        """Change settings (fields of :class:`QpSettings`) of the built solver."""
+        self.settings = replace(self.settings, **settings)
+        self._impl.configure(self.settings)
+
     def warm_start(self) -> None:
-        """Start every later solve from the previous result (from the second solve on: ProxSuite
-        needs a previous result first)."""
+        """Start every later solve from the previous result (ProxSuite: from the second solve
+        on, it needs a previous result first; DAQP: the previous active set)."""
         self._warm = True
-        if self._solved:
-            self._set_warm()
-
-    def _set_warm(self) -> None:
-        from proxsuite import proxqp
-
-        self._qp.settings.initial_guess = proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
+        if self._solved or self.backend == "daqp":
+            self._impl.warm_start()
 
     def solve(self) -> QpResult:
         """Solve the current problem."""
         t0 = time.perf_counter()
-        self._qp.solve()
-        solve_s = time.perf_counter() - t0
-        r = self._qp.results
-        res = QpResult(
-            x=np.array(r.x, dtype=float), y=np.array(r.y, dtype=float),
-            z=np.array(r.z, dtype=float), status=str(r.info.status).split(".")[-1],
-            iterations=int(r.info.iter), setup_time_s=self._setup_s, solve_time_s=solve_s,
-            objective=float(r.info.objValue), primal_residual=float(r.info.pri_res),
-            dual_residual=float(r.info.dua_res))
+        x, y, z, status, it, obj, pri, dua = self._impl.solve()
+        res = QpResult(x, y, z, status, it, self._setup_s, time.perf_counter() - t0, obj, pri,
+                       dua)
         self._setup_s = 0.0
         if self._warm and not self._solved:
-            self._set_warm()
+            self._impl.warm_start()
         self._solved = True
-        for hook in list(_RECORDERS.hooks):
-            hook(self, res)
+        if _RECORDERS.hooks:
+            for hook in list(_RECORDERS.hooks):
+                hook(self, res)
         return res
 
 
@@ -230,7 +151,7 @@ def solve_qp(problem: QpProblem, backend: str = "dense",
 def raise_for_status(result: QpResult, problem: str, error: type[SolverError] = SolverError,
                      detail: str = "") -> QpResult:
     """``result`` if solved with a finite solution, else ``error(problem, status, detail)``."""
-    if result.status != SOLVED:
+    if not result.ok:
         raise error(problem, result.status, detail)
     if not np.all(np.isfinite(result.x)):
         raise error(problem, "nan", "non-finite solution")

@@ -1,6 +1,7 @@
 """Same behaviour: the JSON of the main commands equals snapshots taken before a refactor.
 
-Timing fields (keys ending in ``_ms``) are excluded; a ``count`` inside them is kept.
+Timing fields (keys ending in ``_ms``) are excluded; a ``count`` inside them is kept.  So is
+the compiled-code build record (``codegen``: cache paths and hits depend on the machine).
 Regenerate with ``SNAPSHOT_UPDATE=1 python -m pytest tests/test_behaviour_snapshots.py``.
 """
 
@@ -27,10 +28,13 @@ JSON_COMMANDS = {
 
 
 def strip_timings(value):
-    """``value`` without timing entries: keys ending in ``_ms`` (their ``count`` kept)."""
+    """``value`` without timing entries: keys ending in ``_ms`` (their ``count`` kept), and
+    without the ``codegen`` build record."""
     if isinstance(value, dict):
         out = {}
         for key, item in value.items():
+            if key == "codegen":
+                continue
             if key.endswith("_ms"):
                 if isinstance(item, dict) and "count" in item:
                     out[key] = {"count": item["count"]}

@@ -4,7 +4,8 @@ Each model (the lumped one and every agent of a :class:`~aslb_coop.bench.cases.B
 ONE function ``x -> y`` built by adam-robotics in Pinocchio's conventions
 (:func:`aslb_coop.bench.symbolic.eom_functions`: body-fixed base velocity, gravity
 ``[0, 0, -9.81]``), with ``x = [vec(H), s, v_b, sd]`` (``H``, ``v_b`` only for a floating
-base) and ``y = [vec(M), C v, G]``; all are compiled together (:mod:`aslb_coop.bench.codegen`).
+base) and ``y = [vec(M), C v, G]``; all are compiled together
+(:mod:`coop_common.codegen`, the project's compile cache).
 
 Timed at one random state, median over ``calls`` [us], inputs already ``casadi.DM``:
 
@@ -29,8 +30,8 @@ from typing import Any
 
 import numpy as np
 
-from aslb_coop.bench.codegen import compile_functions
 from aslb_coop.bench.timing import time_calls
+from coop_common.codegen import compile_functions
 
 
 @dataclass
@@ -99,7 +100,7 @@ def _padded(fn, eom: ModelEom, n_in: int, n_out: int):
 class ParallelEom:
     """The lumped and agent EoM functions of one case, compiled, with the three evaluations."""
 
-    def __init__(self, case, threads: int = 2, compiler: str | None = "auto") -> None:
+    def __init__(self, case, threads: int = 2, compiler: str | None = None) -> None:
         import casadi as cs
 
         self.case = case
@@ -110,7 +111,7 @@ class ParallelEom:
         self.n_out = max(e.n_out for e in self.eoms)
         pads = [_padded(f, e, self.n_in, self.n_out) for f, e in built]
         cset = compile_functions([lumped, *(f for f, _ in built), *pads],
-                                 f"eom_{case.robot}", compiler)
+                                 f"eom_{case.robot}", compiler=compiler)
         self.compiled = cset
         fn = cset.functions
         self.lumped = fn["lumped"]
@@ -179,7 +180,7 @@ def parallel_entry(case, calls: int = 1000, threads: int = 2, seed: int = 0) -> 
         "lumped_nv": pe.lumped_eom.nv,
         "threads": pe.threads,
         "compiled": pe.compiled.compiled,
-        "cached": pe.compiled.cached,
+        "cached": pe.compiled.cache_hit,
         "build_s": pe.compiled.build_s,
         "lumped_us": time_calls(pe.lumped, (xl,), n=calls).median_us,
         "sequential_us": time_calls(pe.sequential, (xs,), n=calls).median_us,

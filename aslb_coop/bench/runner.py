@@ -30,7 +30,9 @@ class BenchConfig:
     chain_ks: list[int] = field(default_factory=lambda: [3, 6])
     qp_repeats: int = 200
     walking_steps: int = 4
-    nmpc_solvers: list[str] = field(default_factory=lambda: ["ipopt", "sqpmethod", "gn-proxqp"])
+    docking_duration_s: float | None = None  # None: the scenario's own duration
+    nmpc_solvers: list[str] = field(
+        default_factory=lambda: ["rti", "ipopt", "sqpmethod", "gn-proxqp"])
     seed: int = 0
     sections: list[str] = field(default_factory=lambda: list(SECTIONS))
 
@@ -46,7 +48,7 @@ class BenchConfig:
             c.chain_ks = [3]
             c.qp_repeats = 30
             c.walking_steps = 2
-            c.nmpc_solvers = ["ipopt"]
+            c.nmpc_solvers = ["rti", "ipopt"]  # RTI beside its same-run IPOPT baseline
         return c
 
 

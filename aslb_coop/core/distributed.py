@@ -262,7 +262,7 @@ class DistributedSolver:
         wrenches: list = [None] * len(sp_.cuts)
         out = self._a
         root = agents[0]
-        if root.role == BODY:
+        if root.role == BODY and self.root_k is not None:
             mbar = self.root_k.copy()
             rhs = root.tau - pin.nonLinearEffects(root.model, root.data, root.q, root.v)
             if fx[0] is not None:  # a force on the free body is its generalized force

@@ -111,7 +111,7 @@ def mesh_triangles(path: str | Path, scale: Any = 1.0) -> tuple[np.ndarray, np.n
     else:
         import trimesh
 
-        mesh = trimesh.load(path, force="mesh", process=False)
+        mesh: Any = trimesh.load(path, force="mesh", process=False)
         vertices, triangles = np.asarray(mesh.vertices, float), np.asarray(mesh.faces)
     scale = np.asarray(scale, float).reshape(1, -1)
     return vertices * scale, np.asarray(triangles, dtype=np.int64).reshape(-1, 3)

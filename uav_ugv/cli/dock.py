@@ -19,7 +19,8 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--rover-speed", type=float, metavar="V", help="rover speed [m/s]")
     p.add_argument("--rover-yaw-rate", type=float, metavar="W", help="rover yaw rate [rad/s]")
     p.add_argument("--duration", type=float, metavar="T", help="simulated time [s]")
-    p.add_argument("--solver", default="ipopt", help="NMPC solver: ipopt | sqpmethod | gn-proxqp")
+    p.add_argument("--solver", default="rti",
+                   help="NMPC solver: rti (default) | ipopt | sqpmethod | gn-proxqp")
     p.add_argument("--out", metavar="DIR", help="output folder (dock.npz, summary.json, PNGs)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNGs")
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
@@ -83,6 +84,9 @@ def run(args: argparse.Namespace) -> int:
     cfg = SimConfig(governor=GovernorConfig(nmpc=NmpcConfig(solver=args.solver)))
     res = simulate(scenario, cfg, faults)
     summary = res.summary()
+    from coop_common.codegen import builds
+
+    summary["codegen"] = builds()  # compiled-code builds / cache hits, apart from solve times
     if args.out:
         from uav_ugv.results import read_npz, write_npz, write_summary
 

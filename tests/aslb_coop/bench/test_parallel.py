@@ -2,27 +2,28 @@
 
 from __future__ import annotations
 
+import logging
 import os
 
 import numpy as np
 import pinocchio as pin
 import pytest
 
-from aslb_coop.bench import codegen
 from aslb_coop.bench.cases import robot_case
 from aslb_coop.bench.eom import random_state
 from aslb_coop.bench.parallel import ParallelEom, pack_state, unpack
+from coop_common import codegen
 
 
 @pytest.fixture(scope="module")
 def cache(tmp_path_factory):
-    old = os.environ.get("ASLB_COOP_CACHE")
-    os.environ["ASLB_COOP_CACHE"] = str(tmp_path_factory.mktemp("casadi_cache"))
-    yield os.environ["ASLB_COOP_CACHE"]
+    old = os.environ.get(codegen.CACHE_ENV)
+    os.environ[codegen.CACHE_ENV] = str(tmp_path_factory.mktemp("casadi_cache"))
+    yield os.environ[codegen.CACHE_ENV]
     if old is None:
-        del os.environ["ASLB_COOP_CACHE"]
+        del os.environ[codegen.CACHE_ENV]
     else:
-        os.environ["ASLB_COOP_CACHE"] = old
+        os.environ[codegen.CACHE_ENV] = old
 
 
 @pytest.fixture(scope="module", params=["bolt", "ur5"])
@@ -42,7 +43,8 @@ def _pinocchio(model, q, v):
 
 def test_compiled_functions_equal_pinocchio(compiled, rng):
     pe = compiled
-    assert pe.compiled.compiled and pe.compiled.library.startswith(os.environ["ASLB_COOP_CACHE"])
+    assert pe.compiled.compiled
+    assert str(pe.compiled.path).startswith(os.environ[codegen.CACHE_ENV])
     for fn, eom, mc in [(pe.lumped, pe.lumped_eom, pe.case.lumped),
                         *zip(pe.agents, pe.eoms, pe.case.agents, strict=True)]:
         q, v = random_state(mc.model, rng)
@@ -67,17 +69,18 @@ def test_threaded_map_equals_sequential(compiled, rng):
 
 def test_library_is_cached(compiled):
     again = ParallelEom(compiled.case)
-    assert again.compiled.cached and again.compiled.library == compiled.compiled.library
+    assert again.compiled.cache_hit and again.compiled.path == compiled.compiled.path
 
 
-def test_fallback_without_compiler_is_interpreted(monkeypatch, rng, cache):
+def test_fallback_without_compiler_is_interpreted(monkeypatch, rng, cache, caplog):
     monkeypatch.delenv("CC", raising=False)
     monkeypatch.setattr(codegen.shutil, "which", lambda _name: None)
-    monkeypatch.setattr(codegen, "_WARNED", set())
+    codegen.forget_said()
     case = robot_case("bolt")
-    with pytest.warns(UserWarning, match="no C compiler"):
+    with caplog.at_level(logging.WARNING, logger=codegen.LOG.name):
         pe = ParallelEom(case)
-    assert not pe.compiled.compiled and pe.compiled.library is None
+    assert [r for r in caplog.records if "no C compiler" in r.getMessage()]
+    assert not pe.compiled.compiled and pe.compiled.path is None
     mc, eom = case.agents[1], pe.eoms[1]
     q, v = random_state(mc.model, rng)
     m, cv, g = unpack(eom, pe.agents[1](pack_state(eom, mc.model, q, v)))

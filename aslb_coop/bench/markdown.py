@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from aslb_coop.bench.report import coupled_rows, fmt, kkt_rows
+from aslb_coop.bench.report import accuracy_notes, coupled_rows, fmt, kkt_rows
 
 
 def _md(header: list[str], rows: list[list[Any]]) -> list[str]:
@@ -161,9 +161,13 @@ def _coupled_md(sec: dict[str, Any]) -> list[str]:
     if "unavailable" in sec:
         return out + [f"Unavailable in this run: {sec['unavailable']}", ""]
     out += ["Whole `CoupledSolver.solve` (agents' M_i, h_i, consensus rows, solve) and the solver "
-            "call alone, median over random states [us]; accuracy max |a - a_aba|.", ""]
+            "call alone, median over random states within the joint limits (the certificate's) "
+            "[us]; accuracy max |a - a_aba|.", ""]
     out += _md(["robot", "nv", "aba us", "method", "total us", "solve us", "max error"],
                coupled_rows(sec))
+    notes = accuracy_notes(sec)
+    if notes:
+        out += [f"- {n.strip()}" for n in notes] + [""]
     kk = kkt_rows(sec)
     if kk:
         out += ["KKT linear algebra alone, one state [us]:", ""]

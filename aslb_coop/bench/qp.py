@@ -22,6 +22,7 @@ def coupled_entry(model, repeats: int, calls: int, seed: int = 0) -> dict[str, A
     """Timings and accuracy of every coupled-dynamics method on one lumped model."""
     import pinocchio as pin
 
+    from aslb_coop.core.certificate import TOLERANCE, finite_limits
     from aslb_coop.core.coupled import METHODS, CoupledSolver
     from aslb_coop.core.distributed import DistributedSolver
     from aslb_coop.core.split import split_model
@@ -30,9 +31,14 @@ def coupled_entry(model, repeats: int, calls: int, seed: int = 0) -> dict[str, A
     split = split_model(model)
     data = model.createData()
     states = []
+    # the certificate's states (``aslb-coop check``): configurations within the joint limits;
+    # unbounded angles reach ill-conditioned postures where even the dense KKT solve loses
+    # ~1e-8 [m/s^2] against ABA (g1)
+    pin.seed(int(seed))
+    lo, hi = finite_limits(model)
     for _ in range(max(1, repeats)):
-        q = pin.integrate(model, pin.neutral(model), rng.standard_normal(model.nv))
-        states.append((q, rng.standard_normal(model.nv), rng.standard_normal(model.nv)))
+        q = pin.randomConfiguration(model, lo, hi)
+        states.append((q, rng.normal(size=model.nv), rng.normal(size=model.nv)))
     ref = [pin.aba(model, data, q, v, tau).copy() for q, v, tau in states]
     q0, v0, t0 = states[0]
     out: dict[str, Any] = {
@@ -41,6 +47,8 @@ def coupled_entry(model, repeats: int, calls: int, seed: int = 0) -> dict[str, A
         "n_constraints": 6 * len(split.cuts),
         "aba_us": time_calls(pin.aba, (model, data, q0, v0, t0), n=calls).median_us,
         "states": len(states),
+        "max_abs_accel": float(max(np.max(np.abs(a), initial=0.0) for a in ref)),
+        "tolerance": TOLERANCE,  # the certificate's [m/s^2, rad/s^2]
         "methods": {},
     }
     for method in (*METHODS, "distributed"):
@@ -58,6 +66,7 @@ def coupled_entry(model, repeats: int, calls: int, seed: int = 0) -> dict[str, A
             "total_us": float(np.median(total)),
             "solve_us": float(np.median(solve)),
             "max_accel_error": err,
+            "within_tolerance": bool(err <= TOLERANCE),
             "status": res.status,
         }
     out["kkt_breakdown"] = kkt_breakdown(CoupledSolver(split, "kkt_sparse"), states[0], calls)

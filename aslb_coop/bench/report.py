@@ -93,6 +93,20 @@ def coupled_rows(sec: dict[str, Any]) -> list[list[Any]]:
             for meth, x in r["methods"].items()]
 
 
+def accuracy_notes(sec: dict[str, Any]) -> list[str]:
+    """One line per method above the certificate's tolerance, with the accelerations' scale."""
+    out = []
+    for name, r in sec.items():
+        for meth, x in r.get("methods", {}).items():
+            tol = r.get("tolerance")
+            if tol is not None and not x.get("within_tolerance", True):
+                scale = r.get("max_abs_accel", float("nan"))
+                out.append(f"  note: {name} {meth}: max |a - a_aba| {x['max_accel_error']:.1e} "
+                           f"> certificate tolerance {tol:.0e}, with |a| up to {scale:.1e} "
+                           f"(relative {x['max_accel_error'] / max(scale, 1.0):.1e})")
+    return out
+
+
 def kkt_rows(sec: dict[str, Any]) -> list[list[Any]]:
     """Rows (robot, size, nnz, bmat, splu+solve, spsolve, dense) of the KKT breakdown."""
     keys = ("size", "nnz", "bmat_us", "splu_solve_us", "spsolve_us", "dense_solve_us")
@@ -113,6 +127,7 @@ def _coupled_lines(sec: dict[str, Any]) -> list[str]:
     rows = coupled_rows(sec)
     if rows:
         out += text_table(["robot", "nv", "aba", "method", "total", "solve", "max err"], rows)
+    out += accuracy_notes(sec)
     kk = kkt_rows(sec)
     if kk:
         out += ["", "KKT linear algebra only, one state [us]"]

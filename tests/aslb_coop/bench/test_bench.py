@@ -225,3 +225,20 @@ def test_sections_run_or_report_unavailable():
     md = performance_md(res)
     assert res["machine"]["cpu_model"] in md and "`test`" in md and "nproc" in md
     json.dumps(res)
+
+
+def test_coupled_entry_reaches_the_certificate_tolerance():
+    """The bench's states are the certificate's (within joint limits): every method's error
+    against ABA is below its tolerance, and the note names a method that is not."""
+    from aslb_coop.bench.qp import coupled_entry
+    from aslb_coop.bench.report import accuracy_notes
+    from aslb_coop.robots.loading import load_model
+
+    r = coupled_entry(load_model("bolt"), 4, 5)
+    assert r["tolerance"] == 1e-8 and r["max_abs_accel"] > 0
+    assert all(m["within_tolerance"] and m["max_accel_error"] < 1e-8
+               for m in r["methods"].values()), r["methods"]
+    assert accuracy_notes({"bolt": r}) == []
+    r["methods"]["kkt_dense"].update(max_accel_error=2e-8, within_tolerance=False)
+    (note,) = accuracy_notes({"bolt": r})
+    assert "bolt kkt_dense" in note and "2.0e-08" in note and "1e-08" in note

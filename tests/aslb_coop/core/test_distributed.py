@@ -158,3 +158,25 @@ def test_cli_check_distributed(aslb_cli):
     cert = json.loads(res.stdout)
     assert cert["passed"] and cert["method"] == "distributed"
     assert cert["max_accel_error"] < TOL and cert["max_wrench_error"] < TOL
+
+
+@pytest.mark.parametrize("robot", ["bolt", "talos"])
+def test_condensed_solver_on_a_pinocchio_split_equals_aba(robot, rng):
+    """The protocol-only path (mass_matrix, bias, frame Jacobians; what the ASLB's reduced
+    agents use) on an ordinary split: same accelerations as ABA, same wrenches as RNEA."""
+    from aslb_coop.core.condense import CondensedSolver
+
+    model = load_model(robot)
+    split = split_model(model)
+    solver, data = CondensedSolver(split), model.createData()
+    lo, hi = finite_limits(model)
+    pin.seed(3)
+    for _ in range(3):
+        q = pin.randomConfiguration(model, lo, hi)
+        v, tau = rng.normal(size=model.nv), rng.normal(size=model.nv)
+        a_ref = pin.aba(model, data, q, v, tau)
+        res = solver.solve(q, v, tau)
+        np.testing.assert_allclose(res.a, a_ref, atol=TOL)
+        w_ref = interface_wrenches(model, q, v, a_ref)
+        for c, w in zip(split.cuts, res.wrenches, strict=True):
+            np.testing.assert_allclose(w, w_ref[c.lumped_joint], atol=TOL)

@@ -27,7 +27,7 @@ import numpy as np
 import pinocchio as pin
 import scipy.sparse as sp
 
-from aslb_coop.core.agents import support_dofs
+from aslb_coop.core.coupled_assembly import CoupledAssembly, csc_pattern
 from aslb_coop.core.graph import CoopGraph
 from aslb_coop.core.split import CoopSplit
 from aslb_coop.errors import InputError, SolverError
@@ -80,19 +80,24 @@ class _Pattern:
     """A fixed CSC sparsity pattern filled from a value vector in COO order."""
 
     def __init__(self, rows: np.ndarray, cols: np.ndarray, shape: tuple[int, int]) -> None:
-        coo = sp.coo_matrix((np.arange(1, len(rows) + 1, dtype=float), (rows, cols)), shape=shape)
-        self.csc = coo.tocsc()
-        if self.csc.nnz != len(rows):
-            raise RuntimeError("duplicate entries in sparsity pattern")
-        self.perm = self.csc.data.astype(int) - 1
+        self.csc, where = csc_pattern(rows, cols, shape)
+        self.perm = np.argsort(where)
 
     def fill(self, values: np.ndarray) -> sp.csc_matrix:
-        self.csc.data = np.ascontiguousarray(values[self.perm], dtype=float)
+        self.csc.data[:] = values[self.perm]
         return self.csc
 
 
+class _Fixed:
+    """A CSC matrix whose values are written in place elsewhere (``.csc`` like :class:`_Pattern`)."""
+
+    def __init__(self, csc: sp.csc_matrix) -> None:
+        self.csc = csc
+
+
 class CoupledSolver:
-    """Build-then-solve: the QP structure of one split is built once, values updated per state."""
+    """Build-then-solve: the QP structure of one split is built once (fixed CSC patterns, see
+    :mod:`aslb_coop.core.coupled_assembly`), values written in place per state."""
 
     def __init__(self, split: SplitLike, method: str = "proxqp_sparse", eps: float = 1e-12):
         if method not in METHODS:
@@ -105,36 +110,20 @@ class CoupledSolver:
         self.scale = [np.sqrt(w[(min(c.parent_node, c.child_node), max(c.parent_node,
                                                                          c.child_node))])
                       for c in split.cuts]
-        hr, hc, self.h_src = [], [], []
-        for k, a in enumerate(split.agents):
-            r, c = a.mass_pattern()
-            hr.append(r + self.off[k])
-            hc.append(c + self.off[k])
-            self.h_src.append((r, c))
-        self.H = _Pattern(np.concatenate(hr + [np.zeros(0, int)]),
-                          np.concatenate(hc + [np.zeros(0, int)]), (self.n, self.n))
-        ar, ac, self.a_cols = [], [], []
-        for k, cut in enumerate(split.cuts):
-            pa = split.agents[cut.parent_agent]
-            pj = pa.model.frames[cut.parent_frame].parentJoint
-            cols = support_dofs(pa.model, pj)
-            self.a_cols.append(cols)
-            for i in range(6):
-                ar.extend([6 * k + i] * len(cols))
-                ac.extend(self.off[cut.parent_agent] + cols)
-            ar.extend(6 * k + np.arange(6))
-            ac.extend(self.off[cut.child_agent] + np.arange(6))
-        self.A = _Pattern(np.array(ar, int), np.array(ac, int), (self.neq, self.n))
+        self.assembly = CoupledAssembly(split, self.off, self.scale)
+        self.H, self.A = _Fixed(self.assembly.H), _Fixed(self.assembly.A)
         self._qp: QpSolver | None = None
+        self._problem: QpProblem | None = None
         hc, ac = self.H.csc.tocoo(), self.A.csc.tocoo()  # csc data order
         n = self.n
         self.KKT = _Pattern(np.concatenate([hc.row, ac.row + n, ac.col]),
                             np.concatenate([hc.col, ac.col, ac.row + n]),
                             (n + self.neq, n + self.neq))
+        self._kkt_data = np.zeros(hc.nnz + 2 * ac.nnz)
+        self._rhs = np.zeros(n + self.neq)
 
     # ----------------------------------------------------------------- assembly
-    def assemble(self, q, v, tau, fext=None):
-        """Values of (H, g, A, b) at a lumped state; also the agent states."""
+    def _check(self, q, v, tau):
         sp_ = self.split
         q, v, tau = (np.asarray(x, dtype=float).ravel() for x in (q, v, tau))
         for nm, x, n in (("q", q, sp_.lumped_nq), ("v", v, sp_.lumped_nv), ("tau", tau,
@@ -143,39 +132,14 @@ class CoupledSolver:
                 raise InputError(f"{nm} has size {x.size}, expected {n}")
             if not np.all(np.isfinite(x)):
                 raise InputError(f"{nm} contains NaN or inf")
-        states = sp_.lumped_to_agents(q, v)
-        taus = sp_.scatter_tangent(tau)
-        fexts = sp_.scatter_fext(fext)
-        hvals, g = [], np.zeros(self.n)
-        for k, (a, (qi, vi)) in enumerate(zip(sp_.agents, states, strict=True)):
-            m = a.mass_matrix(qi)
-            r, c = self.h_src[k]
-            hvals.append(m[r, c])
-            g[self.off[k]:self.off[k + 1]] = a.bias(qi, vi, None if fexts is None else
-                                                   fexts[k]) - taus[k]
-        avals, b = [], np.zeros(self.neq)
-        prepared: set[int] = set()
-        for k, cut in enumerate(sp_.cuts):
-            pa = sp_.agents[cut.parent_agent]
-            qp_, vp_ = states[cut.parent_agent]
-            if pa.nv == 0:  # node fixed in the world: no Jacobian, no drift
-                avals.append(np.zeros(0))
-                avals.append(-self.scale[k] * np.ones(6))
-                continue
-            if cut.parent_agent not in prepared:
-                pin.forwardKinematics(pa.model, pa.data, qp_, vp_, np.zeros(pa.nv))
-                pin.computeJointJacobians(pa.model, pa.data, qp_)
-                prepared.add(cut.parent_agent)
-            jac = pin.getFrameJacobian(pa.model, pa.data, cut.parent_frame, pin.LOCAL)
-            f = pa.model.frames[cut.parent_frame]
-            drift = f.placement.actInv(pa.data.a[f.parentJoint]).vector
-            s = self.scale[k]
-            avals.append((s * jac[:, self.a_cols[k]]).ravel())
-            avals.append(-s * np.ones(6))
-            b[6 * k:6 * k + 6] = -s * drift
-        hv = np.concatenate(hvals + [np.zeros(0)])
-        av = np.concatenate(avals + [np.zeros(0)])
-        return self.H.fill(hv), g, self.A.fill(av), b, states
+        return q, v, tau
+
+    def assemble(self, q, v, tau, fext=None):
+        """Values of (H, g, A, b) at a lumped state; also the agent states. H, A (CSC) and g, b
+        are the solver's own arrays, overwritten by the next call."""
+        q, v, tau = self._check(q, v, tau)
+        states = self.assembly.fill(q, v, tau, self.split.scatter_fext(fext))
+        return self.H.csc, self.assembly.g, self.A.csc, self.assembly.b, states
 
     # ----------------------------------------------------------------- solve
     def _solve(self, H, g, A, b):
@@ -189,10 +153,15 @@ class CoupledSolver:
         if self.method == "kkt_sparse":
             from scipy.sparse.linalg import splu
 
-            kkt = self.KKT.fill(np.concatenate([H.data, A.data, A.data]))
-            sol = splu(kkt).solve(np.concatenate([-g, b]))
+            d, nh, na = self._kkt_data, H.nnz, A.nnz
+            d[:nh], d[nh:nh + na], d[nh + na:] = H.data, A.data, A.data
+            np.negative(g, out=self._rhs[:n])
+            self._rhs[n:] = b
+            sol = splu(self.KKT.fill(d)).solve(self._rhs)
             return sol[:n], sol[n:], "solved"
-        problem = QpProblem(H, g, A, b, name="coupled dynamics QP")
+        if self._problem is None:  # H, g, A, b: the assembly's arrays, refilled in place
+            self._problem = QpProblem(H, g, A, b, name="coupled dynamics QP")
+        problem = self._problem
         if self._qp is None:
             backend = "dense" if self.method == "proxqp_dense" else "sparse"
             self._qp = QpSolver(problem, backend,
@@ -219,7 +188,8 @@ class CoupledSolver:
         return CoupledDynamics(
             a=self.split.gather_tangent(accels), agent_accels=accels, wrenches=wrenches,
             solve_ms=ms, status=status, method=self.method, consensus_residual=cres,
-            velocity_residual=self.velocity_residual(states),
+            velocity_residual=self.velocity_residual(states) if np.isnan(
+                self.assembly.velocity_mismatch) else self.assembly.velocity_mismatch,
         )
 
     def velocity_residual(self, states) -> float:

@@ -188,6 +188,16 @@ class QpSolver:
         self._qp.update(*self._args(problem), **kw)
         self._setup_s = time.perf_counter() - t0
 
+    def update_values(self, **values: Any) -> None:
+        """New values of some of ``H, g, A, b, C, l, u`` (keywords) passed to ProxSuite as they
+        are: same sizes, CSC matrices of the same patterns for the sparse backend, finite bounds
+        (no conversion: the fast path of a caller that refills its own arrays in place)."""
+        t0 = time.perf_counter()
+        for key, value in values.items():
+            setattr(self.problem, key, value)
+        self._qp.update(**values)
+        self._setup_s = time.perf_counter() - t0
+
     def warm_start(self) -> None:
         """Start every later solve from the previous result (from the second solve on: ProxSuite
         needs a previous result first)."""

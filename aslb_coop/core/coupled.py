@@ -89,7 +89,7 @@ class _Pattern:
 
 
 class _Fixed:
-    """A CSC matrix whose values are written in place elsewhere (``.csc`` like :class:`_Pattern`)."""
+    """A CSC matrix whose values are written in place elsewhere (``.csc`` as :class:`_Pattern`)."""
 
     def __init__(self, csc: sp.csc_matrix) -> None:
         self.csc = csc
@@ -110,6 +110,7 @@ class CoupledSolver:
         self.scale = [np.sqrt(w[(min(c.parent_node, c.child_node), max(c.parent_node,
                                                                          c.child_node))])
                       for c in split.cuts]
+        self._sizes = (split.lumped_nq, split.lumped_nv, split.lumped_nv)
         self.assembly = CoupledAssembly(split, self.off, self.scale)
         self.H, self.A = _Fixed(self.assembly.H), _Fixed(self.assembly.A)
         self._qp: QpSolver | None = None
@@ -124,15 +125,17 @@ class CoupledSolver:
 
     # ----------------------------------------------------------------- assembly
     def _check(self, q, v, tau):
-        sp_ = self.split
-        q, v, tau = (np.asarray(x, dtype=float).ravel() for x in (q, v, tau))
-        for nm, x, n in (("q", q, sp_.lumped_nq), ("v", v, sp_.lumped_nv), ("tau", tau,
-                                                                              sp_.lumped_nv)):
+        """(q, v, tau) as flat float arrays; InputError on a wrong size or a non-finite entry."""
+        out = [np.asarray(x, dtype=float).ravel() for x in (q, v, tau)]
+        for nm, x, n in zip(("q", "v", "tau"), out, self._sizes, strict=True):
             if x.shape != (n,):
                 raise InputError(f"{nm} has size {x.size}, expected {n}")
-            if not np.all(np.isfinite(x)):
-                raise InputError(f"{nm} contains NaN or inf")
-        return q, v, tau
+        if not (np.isfinite(out[0]).all() and np.isfinite(out[1]).all()
+                and np.isfinite(out[2]).all()):
+            bad = next(nm for nm, x in zip(("q", "v", "tau"), out, strict=True)
+                       if not np.isfinite(x).all())
+            raise InputError(f"{bad} contains NaN or inf")
+        return out
 
     def assemble(self, q, v, tau, fext=None):
         """Values of (H, g, A, b) at a lumped state; also the agent states. H, A (CSC) and g, b
@@ -166,6 +169,8 @@ class CoupledSolver:
             backend = "dense" if self.method == "proxqp_dense" else "sparse"
             self._qp = QpSolver(problem, backend,
                                 QpSettings(eps_abs=self.eps, eps_rel=0.0, max_iter=1000))
+        elif self._qp.backend == "sparse":  # same CSC arrays, new values: sent as they are
+            self._qp.update_values(H=H, g=g, A=A, b=b)
         else:
             self._qp.update(problem)
         res = self._qp.solve()
@@ -180,13 +185,13 @@ class CoupledSolver:
         t0 = time.perf_counter()
         x, y, status = self._solve(H, g, A, b)
         ms = 1e3 * (time.perf_counter() - t0)
-        if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))):
+        if not (np.isfinite(x).all() and np.isfinite(y).all()):
             raise SolverError("coupled dynamics QP", "nan", "non-finite solution")
         accels = [x[self.off[k]:self.off[k + 1]].copy() for k in range(len(self.split.agents))]
         wrenches = [self.scale[k] * y[6 * k:6 * k + 6] for k in range(len(self.split.cuts))]
         cres = float(np.max(np.abs(A @ x - b))) if self.neq else 0.0
         return CoupledDynamics(
-            a=self.split.gather_tangent(accels), agent_accels=accels, wrenches=wrenches,
+            a=self.assembly.gather(x, accels), agent_accels=accels, wrenches=wrenches,
             solve_ms=ms, status=status, method=self.method, consensus_residual=cres,
             velocity_residual=self.velocity_residual(states) if np.isnan(
                 self.assembly.velocity_mismatch) else self.assembly.velocity_mismatch,

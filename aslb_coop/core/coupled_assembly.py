@@ -114,31 +114,43 @@ class CoupledAssembly:
 
     # ------------------------------------------------------------------ fast path
     def _init_fast(self, split: CoopSplit) -> None:
-        self.q0 = [pin.neutral(a.model) for a in split.agents]
-        self.q_runs = [index_runs(a.agent_iq, a.lumped_iq) for a in split.agents]
-        self.v_runs = [index_runs(a.agent_iv, a.lumped_iv) for a in split.agents]
-        self.tau_runs = [index_runs(np.asarray(a.agent_iv) + self.off[k], a.lumped_iv)
-                         for k, a in enumerate(split.agents)]
+        # agent k's (q_k, v_k) = one take from [q; neutral q of every agent] and [v; 0]
+        nq, nv = split.model.nq, split.model.nv
+        q0 = [pin.neutral(a.model) for a in split.agents]
+        self.q_fill = np.concatenate([np.zeros(nq)] + q0)
+        self.v_fill = np.zeros(nv + 1)
+        self.q_take, self.v_take, start = [], [], nq
+        for a, q0k in zip(split.agents, q0, strict=True):
+            iq = start + np.arange(a.nq)
+            iq[np.asarray(a.agent_iq, int)] = a.lumped_iq
+            iv = np.full(a.nv, nv)
+            iv[np.asarray(a.agent_iv, int)] = a.lumped_iv
+            self.q_take.append(iq)
+            self.v_take.append(iv)
+            start += len(q0k)
+        self.h_views = [self.H.data[r] for r in self.hrun]
+        self.g_views = [self.g[self.off[k]:self.off[k + 1]] for k in range(len(split.agents))]
+        self.b_views = [self.b[6 * i:6 * i + 6] for i in range(len(split.cuts))]
+        self.vel = np.zeros((len(split.cuts), 6))  # J_p v_parent - v_ff per cut
+        # lumped dof i lives at x[self.lumped_at[i]] (each lumped dof has exactly one owner)
+        self.lumped_at = np.zeros(split.model.nv, dtype=np.intp)
+        for k, a in enumerate(split.agents):
+            self.lumped_at[np.asarray(a.lumped_iv, int)] = self.off[k] + np.asarray(a.agent_iv,
+                                                                                   int)
         self.zeros = [np.zeros(a.nv) for a in split.agents]
         self.cut_place = [(split.model.parents[c.lumped_joint],
                            split.model.jointPlacements[c.lumped_joint]) for c in split.cuts]
-        self.frame = [(split.agents[c.parent_agent].model.frames[c.parent_frame].parentJoint,
-                       split.agents[c.parent_agent].model.frames[c.parent_frame].placement)
-                      for c in split.cuts]
 
     def agent_states(self, q: np.ndarray, v: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
         """:meth:`CoopSplit.lumped_to_agents` with the index maps precomputed as slice runs."""
         split = self.split
         if split.model.nv > 0:
             pin.forwardKinematics(split.model, split.data, q, v)
-        out = []
-        for k in range(len(split.agents)):
-            qi, vi = self.q0[k].copy(), self.zeros[k].copy()
-            for d, s in self.q_runs[k]:
-                qi[d] = q[s]
-            for d, s in self.v_runs[k]:
-                vi[d] = v[s]
-            out.append((qi, vi))
+        qf, vf = self.q_fill, self.v_fill
+        qf[:len(q)] = q
+        vf[:len(v)] = v
+        out = [(qf.take(iq), vf.take(iv)) for iq, iv in zip(self.q_take, self.v_take,
+                                                             strict=True)]
         for c, (par, xp) in zip(split.cuts, self.cut_place, strict=True):
             qi, vi = out[c.child_agent]
             qi[:7] = pin.SE3ToXYZQUAT(split.data.oMi[par] * xp)
@@ -146,35 +158,35 @@ class CoupledAssembly:
         return out
 
     def _fill_fast(self, q, v, tau, fexts) -> list[tuple[np.ndarray, np.ndarray]]:
-        split, g, b, hd, ad = self.split, self.g, self.b, self.H.data, self.A.data
+        split, b, ad = self.split, self.b, self.A.data
         states = self.agent_states(q, v)
-        worst = 0.0
+        vel = self.vel
+        local = pin.LOCAL
         for k, (a, (qi, vi)) in enumerate(zip(split.agents, states, strict=True)):
-            sl = slice(self.off[k], self.off[k + 1])
+            model, data = a.model, a.data
             if a.nv == 0:
                 for i in self.cuts_of[k]:  # node fixed in the world: no Jacobian, no drift
                     b[6 * i:6 * i + 6] = 0.0
-                    worst = max(worst, float(np.max(np.abs(states[split.cuts[i].child_agent][1]
-                                                           [:6]))))
+                    vel[i] = 0.0
                 continue
-            np.take(pin.crba(a.model, a.data, qi), self.hsrc[k], out=hd[self.hrun[k]])
-            g[sl] = pin.rnea(a.model, a.data, qi, vi, self.zeros[k]) if fexts is None else \
-                pin.rnea(a.model, a.data, qi, vi, self.zeros[k], fexts[k])
+            np.take(pin.crba(model, data, qi), self.hsrc[k], out=self.h_views[k])
+            self.g_views[k][:] = pin.rnea(model, data, qi, vi, self.zeros[k]) if fexts is None \
+                else pin.rnea(model, data, qi, vi, self.zeros[k], fexts[k])
             if not self.cuts_of[k]:
                 continue
-            pin.forwardKinematics(a.model, a.data, qi, vi, self.zeros[k])  # drift in data.a
-            pin.computeJointJacobians(a.model, a.data, qi)
+            pin.forwardKinematics(model, data, qi, vi, self.zeros[k])  # drift in data.a
+            pin.computeJointJacobians(model, data, qi)
             for i in self.cuts_of[k]:
-                cut, s = split.cuts[i], self.scale[i]
-                jac = pin.getFrameJacobian(a.model, a.data, cut.parent_frame, pin.LOCAL)
+                frame, s = split.cuts[i].parent_frame, self.scale[i]
+                jac = pin.getFrameJacobian(model, data, frame, local)
                 ad[self.adst[i]] = s * jac.take(self.asrc[i])
-                pj, place = self.frame[i]
-                b[6 * i:6 * i + 6] = -s * place.actInv(a.data.a[pj]).vector
-                vel = place.actInv(a.data.v[pj]).vector
-                worst = max(worst, float(np.max(np.abs(vel - states[cut.child_agent][1][:6]))))
-        for d, s in (r for runs in self.tau_runs for r in runs):
-            g[d] -= tau[s]
-        self.velocity_mismatch = worst
+                np.multiply(pin.getFrameAcceleration(model, data, frame, local).vector, -s,
+                            out=self.b_views[i])
+                vel[i] = pin.getFrameVelocity(model, data, frame, local).vector
+        self.g[self.lumped_at] -= tau
+        for i, c in enumerate(split.cuts):
+            vel[i] -= states[c.child_agent][1][:6]
+        self.velocity_mismatch = float(np.abs(vel).max(initial=0.0))
         return states
 
     # ------------------------------------------------------------------ generic path
@@ -205,6 +217,13 @@ class CoupledAssembly:
             b[6 * i:6 * i + 6] = -s * f.placement.actInv(pa.data.a[f.parentJoint]).vector
         self.velocity_mismatch = float("nan")  # not computed on this path
         return states
+
+    def gather(self, x: np.ndarray, accels: list[np.ndarray]) -> np.ndarray:
+        """Lumped tangent vector from the stacked agent one ``x`` (the split's
+        ``gather_tangent`` of the per-agent ``accels`` on the generic path)."""
+        if self.fast:
+            return x[self.lumped_at]
+        return self.split.gather_tangent(accels)
 
     def fill(self, q, v, tau, fexts=None) -> list[tuple[np.ndarray, np.ndarray]]:
         """Write the values of H, g, A, b at a lumped state (checked by the caller); return the

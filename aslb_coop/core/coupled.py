@@ -19,6 +19,7 @@ interface frame (LOCAL, at the cut joint's placement on the parent body); the pa
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass
 from typing import Any, Protocol
@@ -111,6 +112,7 @@ class CoupledSolver:
                                                                          c.child_node))])
                       for c in split.cuts]
         self._sizes = (split.lumped_nq, split.lumped_nv, split.lumped_nv)
+        self._y_scale = np.repeat(np.asarray(self.scale, dtype=float), 6)  # y -> wrenches
         self.assembly = CoupledAssembly(split, self.off, self.scale)
         self.H, self.A = _Fixed(self.assembly.H), _Fixed(self.assembly.A)
         self._qp: QpSolver | None = None
@@ -187,13 +189,14 @@ class CoupledSolver:
         ms = 1e3 * (time.perf_counter() - t0)
         if not (np.isfinite(x).all() and np.isfinite(y).all()):
             raise SolverError("coupled dynamics QP", "nan", "non-finite solution")
-        accels = [x[self.off[k]:self.off[k + 1]].copy() for k in range(len(self.split.agents))]
-        wrenches = [self.scale[k] * y[6 * k:6 * k + 6] for k in range(len(self.split.cuts))]
+        accels = [x[self.off[k]:self.off[k + 1]] for k in range(len(self.split.agents))]
+        w_all = y * self._y_scale
+        wrenches = [w_all[6 * k:6 * k + 6] for k in range(len(self.split.cuts))]
         cres = float(np.max(np.abs(A @ x - b))) if self.neq else 0.0
         return CoupledDynamics(
             a=self.assembly.gather(x, accels), agent_accels=accels, wrenches=wrenches,
             solve_ms=ms, status=status, method=self.method, consensus_residual=cres,
-            velocity_residual=self.velocity_residual(states) if np.isnan(
+            velocity_residual=self.velocity_residual(states) if math.isnan(
                 self.assembly.velocity_mismatch) else self.assembly.velocity_mismatch,
         )
 

@@ -24,7 +24,8 @@ Optional (ours): the stance foot, integrated from its joint rates, stays in its 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, cast
+from functools import lru_cache
+from typing import cast
 
 import numpy as np
 import scipy.sparse as sp
@@ -185,19 +186,30 @@ def assemble(p: ForceProblem):
             blocks.append((lay.x(k, 0), p.dt * row[None, :] @ np.eye(3, 6)))
             blocks.append((lay.x(k, sa) + 6, p.dt * row[None, :] @ p.dyn[k][sa].J_contact[:, 6:9]))
         eq.add(blocks, -pz - row @ rs0 - _apply(blocks, nom), family="touch-down (ours)")
-    # cost
-    hd: dict[tuple[int, int], float] = {}
+    # cost (56)-(59): H depends only on the configuration (built once per one), g on nom
+    g = _cost_gradient(p, lay, nom)
+    H = _cost_hessian(n_int, p.contact, p.Qu, p.Qvert, p.Qomega, p.Qtrack, p.Qw, p.dt,
+                      p.Qreg).copy()
+    A = eq.matrix()
+    b, _ = eq.bounds()
+    C = ineq.matrix()
+    lo, hi = ineq.bounds()
+    return H, g, A, b, C, lo, hi, eq, ineq, lay, nom
+
+
+def _cost_gradient(p: ForceProblem, lay: _Layout, nom: np.ndarray) -> np.ndarray:
+    """g of the cost at the nominal (corrections 0): the terms of :func:`_cost_hessian`."""
+    n_int = p.N
     g = np.zeros(lay.size)
 
     def quad(idx: np.ndarray, w: float, target: np.ndarray) -> None:
-        """w |v[idx] - target|^2 with v = nom + delta."""
+        """gradient of w |v[idx] - target|^2 with v = nom + delta, at delta = 0."""
         for i, t in zip(idx, target, strict=True):
-            hd[(i, i)] = hd.get((i, i), 0.0) + 2 * w
             g[i] += 2 * w * (nom[i] - t)
 
     uref = np.broadcast_to(np.asarray(p.u_ref, float), (n_int + 1, 3))
     for k in range(1, n_int + 1):
-        b: Any = lay.x(k, 0)  # later reused for the equality bounds
+        b = lay.x(k, 0)
         quad(np.array([b, b + 2]), p.Qu, uref[k, [0, 2]])
         quad(np.array([b + 1]), p.Qvert, uref[k, [1]])
         quad(np.arange(b + 3, b + 6), p.Qomega, np.zeros(3))
@@ -211,20 +223,44 @@ def assemble(p: ForceProblem):
             for j in range(3):
                 i0, i1 = lay.x(k, a) + 6 + j, lay.x(k + 1, a) + 6 + j
                 dv = nom[i1] - nom[i0]
-                for (r, c), v in (((i0, i0), 1), ((i1, i1), 1), ((i0, i1), -1), ((i1, i0), -1)):
-                    hd[(r, c)] = hd.get((r, c), 0.0) + 2 * wq * v
                 g[i0] += -2 * wq * dv
                 g[i1] += 2 * wq * dv
+    return g
+
+
+@lru_cache(maxsize=64)
+def _cost_hessian(n_int: int, contact: int, Qu: float, Qvert: float, Qomega: float,
+                  Qtrack: float, Qw: float, dt: float, Qreg: float) -> sp.csc_matrix:
+    """H of the cost (56)-(59) plus the regularisation Qreg: Qu on u_B,xz, Qvert on u_B,y,
+    Qomega on omega_B, Qtrack on the swing-leg rates, Qw on dt (x_{k+1} - x_k) of the legs'
+    joints (do not modify the cached matrix: copy it)."""
+    lay = _Layout(n_int)
+    hd: dict[tuple[int, int], float] = {}
+
+    def quad(idx, w: float) -> None:
+        for i in idx:
+            hd[(i, i)] = hd.get((i, i), 0.0) + 2 * w
+
+    for k in range(1, n_int + 1):
+        b = lay.x(k, 0)
+        quad(np.array([b, b + 2]), Qu)
+        quad(np.array([b + 1]), Qvert)
+        quad(np.arange(b + 3, b + 6), Qomega)
+    sa = 5 - contact - 1
+    for k in range(n_int + 1):
+        quad(np.arange(lay.x(k, sa) + 6, lay.x(k, sa) + 9), Qtrack)
+    wq = Qw * dt**2
+    for k in range(n_int):
+        for a in (1, 2):
+            for j in range(3):
+                i0, i1 = lay.x(k, a) + 6 + j, lay.x(k + 1, a) + 6 + j
+                for (r, c), v in (((i0, i0), 1), ((i1, i1), 1), ((i0, i1), -1), ((i1, i0), -1)):
+                    hd[(r, c)] = hd.get((r, c), 0.0) + 2 * wq * v
     for i in range(lay.size):
-        hd[(i, i)] = hd.get((i, i), 0.0) + 2 * p.Qreg
+        hd[(i, i)] = hd.get((i, i), 0.0) + 2 * Qreg
     keys = np.array(list(hd.keys()))
-    H = sp.csc_matrix((np.array(list(hd.values())), (keys[:, 0], keys[:, 1])),
-                      shape=(lay.size, lay.size))
-    A = eq.matrix()
-    b, _ = eq.bounds()
-    C = ineq.matrix()
-    lo, hi = ineq.bounds()
-    return H, g, A, b, C, lo, hi, eq, ineq, lay, nom
+    return sp.csc_matrix((np.array(list(hd.values())), (keys[:, 0], keys[:, 1])),
+                         shape=(lay.size, lay.size))
 
 
 def _apply(blocks, vec: np.ndarray) -> np.ndarray:

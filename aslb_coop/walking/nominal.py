@@ -20,9 +20,10 @@ def agent_states(base_q: np.ndarray, x: np.ndarray, th_r: np.ndarray, th_l: np.n
     return [(base_q, x[0:6]), (np.r_[base_q, th_r], x[6:15]), (np.r_[base_q, th_l], x[15:24])]
 
 
-def leg_rates_stance(dyn_leg, x_body: np.ndarray) -> np.ndarray:
-    """Active rates of a stance leg from no-slip (53): J_C [x_B; qd] = 0 [rad/s]."""
-    j = dyn_leg.J_contact
+def leg_rates_stance(j_contact, x_body: np.ndarray) -> np.ndarray:
+    """Active rates of a stance leg from no-slip (53): J_C [x_B; qd] = 0 [rad/s]; ``j_contact``
+    the leg's J_C (3 x 9) or its AgentDynamics."""
+    j = getattr(j_contact, "J_contact", j_contact)
     return np.linalg.solve(j[:, 6:9], -j[:, 0:6] @ x_body)
 
 

@@ -7,6 +7,23 @@ from typing import cast
 import numpy as np
 import scipy.sparse as sp
 
+_GRIDS: dict[tuple[int, ...], tuple[np.ndarray, np.ndarray]] = {}
+
+
+def _grid(shape: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray]:
+    """Row and column indices of every entry of a block, row-major (built once per shape)."""
+    grid = _GRIDS.get(shape)
+    if grid is None:
+        r, c = np.indices(shape)
+        grid = _GRIDS[shape] = (r.ravel(), c.ravel())
+    return grid
+
+
+def _filled(value, m: int) -> np.ndarray:
+    """``value`` (scalar or m-vector) as a new m-vector."""
+    v = np.asarray(value, float)
+    return np.full(m, v) if v.ndim == 0 else np.broadcast_to(v, (m,)).copy()
+
 
 class RowBuilder:
     """Accumulate constraint rows ``M x (=|<=) rhs`` block by block; remember row families."""
@@ -27,13 +44,13 @@ class RowBuilder:
         for c0, blk in blocks:
             blk = np.atleast_2d(np.asarray(blk, float))
             m = blk.shape[0] if m is None else m
-            r, c = np.nonzero(np.abs(blk) > 1e-14)
+            r, c = _grid(blk.shape)  # every entry; the zeros are dropped in matrix()
             self.rows.append(r + self.n)
             self.cols.append(c + c0)
-            self.vals.append(blk[r, c])
+            self.vals.append(blk.ravel())
         m = cast(int, m)  # None only for no blocks, which broadcast_to rejects
-        lo = np.broadcast_to(np.asarray(lo, float), (m,)).copy()
-        hi = lo.copy() if hi is None else np.broadcast_to(np.asarray(hi, float), (m,)).copy()
+        lo = _filled(lo, m)
+        hi = lo.copy() if hi is None else _filled(hi, m)
         self.lo.append(lo)
         self.hi.append(hi)
         self.families.setdefault(family, []).append((self.n, self.n + m))
@@ -41,10 +58,13 @@ class RowBuilder:
         return m
 
     def matrix(self) -> sp.csc_matrix:
+        """The rows as CSC, entries of magnitude <= 1e-14 dropped."""
         if not self.rows:
             return sp.csc_matrix((0, self.ncols))
-        return sp.csc_matrix((np.concatenate(self.vals),
-                              (np.concatenate(self.rows), np.concatenate(self.cols))),
+        vals = np.concatenate(self.vals)
+        keep = np.abs(vals) > 1e-14
+        return sp.csc_matrix((vals[keep], (np.concatenate(self.rows)[keep],
+                                           np.concatenate(self.cols)[keep])),
                              shape=(self.n, self.ncols))
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:

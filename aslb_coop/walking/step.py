@@ -10,6 +10,7 @@ import numpy as np
 from aslb_coop.errors import SolverError, UnreachableTargetError
 from aslb_coop.robots.aslb import kinematics as kin
 from aslb_coop.walking.config import WalkConfig
+from aslb_coop.walking.contact_jacobian import contact_jacobian
 from aslb_coop.walking.contact_qp import ContactPlan, binding_family, plan_contact
 from aslb_coop.walking.force_qp import ForceProblem, ForceSolution, solve_force
 from aslb_coop.walking.nominal import (
@@ -121,9 +122,8 @@ def _nominal_problem(cfg, agents, state, plan, sw, u_ref, consensus, r_c):
         xb = state.x_body.copy() if k == 0 else np.r_[-stance[min(k, n - 1), 2], u_ref[1],
                                                         -stance[min(k, n - 1), 3], 0, 0, 0]
         # legs' rates: stance from no-slip, swing from the Bezier velocity
-        d_c = agents.agent_dynamics(c_leg, np.r_[state.base_q, th_c[k]],
-                                    np.r_[xb, np.zeros(3)])
-        qd_c = leg_rates_stance(d_c, xb)
+        qd_c = leg_rates_stance(contact_jacobian(agents, c_leg, np.r_[state.base_q, th_c[k]]),
+                                xb)
         qd_s = leg_rates_swing(th_s[k], s_leg, sw.velocities[k])
         qd = {c_leg: qd_c, s_leg: qd_s}
         x_nom[k] = stacked(xb, qd[2], qd[3])

@@ -188,14 +188,16 @@ class QpSolver:
         self._qp.update(*self._args(problem), **kw)
         self._setup_s = time.perf_counter() - t0
 
-    def update_values(self, **values: Any) -> None:
-        """New values of some of ``H, g, A, b, C, l, u`` (keywords) passed to ProxSuite as they
-        are: same sizes, CSC matrices of the same patterns for the sparse backend, finite bounds
-        (no conversion: the fast path of a caller that refills its own arrays in place)."""
+    def update_values(self, *, update_preconditioner: bool | None = None, **values) -> None:
+        """Change the given entries of (H, g, A, b, C, l, u) in place; the others stay. Sent to
+        ProxSuite as they are (no conversion, no copy): arrays of the built sizes, CSC matrices
+        of the built patterns for the sparse backend, bounds finite or +-:data:`INF`."""
         t0 = time.perf_counter()
+        kw = {} if update_preconditioner is None else \
+            {"update_preconditioner": update_preconditioner}
         for key, value in values.items():
             setattr(self.problem, key, value)
-        self._qp.update(**values)
+        self._qp.update(**values, **kw)
         self._setup_s = time.perf_counter() - t0
 
     def warm_start(self) -> None:

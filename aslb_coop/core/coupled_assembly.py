@@ -138,23 +138,29 @@ class CoupledAssembly:
             self.lumped_at[np.asarray(a.lumped_iv, int)] = self.off[k] + np.asarray(a.agent_iv,
                                                                                    int)
         self.zeros = [np.zeros(a.nv) for a in split.agents]
-        self.cut_place = [(split.model.parents[c.lumped_joint],
-                           split.model.jointPlacements[c.lumped_joint]) for c in split.cuts]
+        # a private copy of the lumped model with one frame per cut at its interface placement
+        self.lumped = pin.Model(split.model)
+        self.cut_frame = [self.lumped.addFrame(pin.Frame(
+            f"coupled_interface_{i}", split.model.parents[c.lumped_joint], 0,
+            split.model.jointPlacements[c.lumped_joint], pin.FrameType.OP_FRAME))
+            for i, c in enumerate(split.cuts)]
+        self.lumped_data = self.lumped.createData()
 
     def agent_states(self, q: np.ndarray, v: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
-        """:meth:`CoopSplit.lumped_to_agents` with the index maps precomputed as slice runs."""
-        split = self.split
-        if split.model.nv > 0:
-            pin.forwardKinematics(split.model, split.data, q, v)
+        """:meth:`CoopSplit.lumped_to_agents` with the index maps precomputed (one take per agent)
+        and the interfaces as frames of the solver's copy of the lumped model."""
+        split, model, data = self.split, self.lumped, self.lumped_data
+        if model.nv > 0:
+            pin.forwardKinematics(model, data, q, v)
         qf, vf = self.q_fill, self.v_fill
         qf[:len(q)] = q
         vf[:len(v)] = v
         out = [(qf.take(iq), vf.take(iv)) for iq, iv in zip(self.q_take, self.v_take,
                                                              strict=True)]
-        for c, (par, xp) in zip(split.cuts, self.cut_place, strict=True):
+        for c, fid in zip(split.cuts, self.cut_frame, strict=True):
             qi, vi = out[c.child_agent]
-            qi[:7] = pin.SE3ToXYZQUAT(split.data.oMi[par] * xp)
-            vi[:6] = xp.actInv(split.data.v[par]).vector
+            qi[:7] = pin.SE3ToXYZQUAT(pin.updateFramePlacement(model, data, fid))
+            vi[:6] = pin.getFrameVelocity(model, data, fid, pin.LOCAL).vector
         return out
 
     def _fill_fast(self, q, v, tau, fexts) -> list[tuple[np.ndarray, np.ndarray]]:

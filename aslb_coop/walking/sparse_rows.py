@@ -21,8 +21,8 @@ def _grid(shape: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray]:
 
 def _filled(value, m: int) -> np.ndarray:
     """``value`` (scalar or m-vector) as a new m-vector."""
-    v = np.asarray(value, float)
-    return np.full(m, v) if v.ndim == 0 else np.broadcast_to(v, (m,)).copy()
+    v = np.array(value, dtype=float)
+    return v if v.shape == (m,) else np.broadcast_to(v, (m,)).copy()
 
 
 class RowBuilder:
@@ -42,7 +42,8 @@ class RowBuilder:
         """Add ``m`` rows: sum_j B_j x[c_j : c_j + B_j.shape[1]] in [lo, hi] (hi=None: = lo)."""
         m = None
         for c0, blk in blocks:
-            blk = np.atleast_2d(np.asarray(blk, float))
+            if not (isinstance(blk, np.ndarray) and blk.ndim == 2 and blk.dtype == np.float64):
+                blk = np.atleast_2d(np.asarray(blk, float))
             m = blk.shape[0] if m is None else m
             r, c = _grid(blk.shape)  # every entry; the zeros are dropped in matrix()
             self.rows.append(r + self.n)

@@ -107,3 +107,14 @@ def test_index_runs_copy_like_fancy_indexing(rng):
         x[d] = y[s_]
     np.testing.assert_array_equal(x, x_ref)
     assert len(runs) == 3
+
+
+def test_consensus_residual_is_max_abs_ax_minus_b(case, rng):
+    model, s = case
+    solver = CoupledSolver(s)
+    q = pin.randomConfiguration(model, -np.ones(model.nq), np.ones(model.nq))
+    res = solver.solve(q, rng.normal(size=model.nv), rng.normal(size=model.nv))
+    x = np.concatenate(res.agent_accels)
+    expected = float(np.max(np.abs(solver.A.csc @ x - solver.assembly.b)))
+    assert res.consensus_residual == expected  # the same sums, in the same order
+    assert res.consensus_residual < 1e-9

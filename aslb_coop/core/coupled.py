@@ -115,6 +115,7 @@ class CoupledSolver:
         self._y_scale = np.repeat(np.asarray(self.scale, dtype=float), 6)  # y -> wrenches
         self.assembly = CoupledAssembly(split, self.off, self.scale)
         self.H, self.A = _Fixed(self.assembly.H), _Fixed(self.assembly.A)
+        self._a_col = np.repeat(np.arange(self.n), np.diff(self.A.csc.indptr))  # entry -> column
         self._qp: QpSolver | None = None
         self._problem: QpProblem | None = None
         hc, ac = self.H.csc.tocoo(), self.A.csc.tocoo()  # csc data order
@@ -128,7 +129,8 @@ class CoupledSolver:
     # ----------------------------------------------------------------- assembly
     def _check(self, q, v, tau):
         """(q, v, tau) as flat float arrays; InputError on a wrong size or a non-finite entry."""
-        out = [np.asarray(x, dtype=float).ravel() for x in (q, v, tau)]
+        out = [x if type(x) is np.ndarray and x.ndim == 1 and x.dtype == np.float64
+               else np.asarray(x, dtype=float).ravel() for x in (q, v, tau)]
         for nm, x, n in zip(("q", "v", "tau"), out, self._sizes, strict=True):
             if x.shape != (n,):
                 raise InputError(f"{nm} has size {x.size}, expected {n}")
@@ -192,13 +194,21 @@ class CoupledSolver:
         accels = [x[self.off[k]:self.off[k + 1]] for k in range(len(self.split.agents))]
         w_all = y * self._y_scale
         wrenches = [w_all[6 * k:6 * k + 6] for k in range(len(self.split.cuts))]
-        cres = float(np.max(np.abs(A @ x - b))) if self.neq else 0.0
+        cres = self._consensus_residual(A, x, b)
         return CoupledDynamics(
             a=self.assembly.gather(x, accels), agent_accels=accels, wrenches=wrenches,
             solve_ms=ms, status=status, method=self.method, consensus_residual=cres,
             velocity_residual=self.velocity_residual(states) if math.isnan(
                 self.assembly.velocity_mismatch) else self.assembly.velocity_mismatch,
         )
+
+    def _consensus_residual(self, A: sp.csc_matrix, x: np.ndarray, b: np.ndarray) -> float:
+        """max |A x - b|, with A x summed in CSC order (the same numbers as ``A @ x``)."""
+        if not self.neq:
+            return 0.0
+        ax = np.zeros(self.neq)
+        np.add.at(ax, A.indices, A.data * x[self._a_col])
+        return float(np.abs(ax - b).max())
 
     def velocity_residual(self, states) -> float:
         """max |J_p v_parent - v_ff| over the cuts (velocity consensus)."""

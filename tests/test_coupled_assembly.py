@@ -8,7 +8,7 @@ import pytest
 import scipy.sparse as sp
 
 from aslb_coop.core.coupled import CoupledSolver
-from aslb_coop.core.coupled_assembly import csc_pattern, index_runs
+from aslb_coop.core.coupled_assembly import csc_pattern
 from aslb_coop.core.split import split_model
 from aslb_coop.robots.loading import load_model
 from tests.conftest import DATA
@@ -94,19 +94,6 @@ def test_csc_pattern_positions():
     np.testing.assert_array_equal(csc.toarray(), [[4.0, 2.0], [0.0, 3.0], [1.0, 0.0]])
     with pytest.raises(RuntimeError, match="duplicate"):
         csc_pattern(np.array([0, 0]), np.array([1, 1]), (2, 2))
-
-
-def test_index_runs_copy_like_fancy_indexing(rng):
-    dst = np.array([0, 1, 2, 5, 6, 9])
-    src = np.array([3, 4, 5, 0, 1, 7])
-    y = rng.normal(size=10)
-    x_ref, x = np.zeros(10), np.zeros(10)
-    x_ref[dst] = y[src]
-    runs = index_runs(dst, src)
-    for d, s_ in runs:
-        x[d] = y[s_]
-    np.testing.assert_array_equal(x, x_ref)
-    assert len(runs) == 3
 
 
 def test_consensus_residual_is_max_abs_ax_minus_b(case, rng):

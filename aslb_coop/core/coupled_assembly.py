@@ -39,21 +39,6 @@ def csc_pattern(rows: np.ndarray, cols: np.ndarray, shape: tuple[int, int]):
     return csc, where
 
 
-def index_runs(dst, src) -> list[tuple[slice, slice]]:
-    """``x[dst] = y[src]`` as a few slice copies (runs where both indices step by one)."""
-    dst, src = np.asarray(dst, int), np.asarray(src, int)
-    out: list[tuple[slice, slice]] = []
-    i = 0
-    while i < len(dst):
-        j = i + 1
-        while j < len(dst) and dst[j] == dst[j - 1] + 1 and src[j] == src[j - 1] + 1:
-            j += 1
-        out.append((slice(int(dst[i]), int(dst[j - 1]) + 1),
-                    slice(int(src[i]), int(src[j - 1]) + 1)))
-        i = j
-    return out
-
-
 class CoupledAssembly:
     """H, g, A, b of the coupled QP of one split, with fixed CSC patterns filled in place."""
 

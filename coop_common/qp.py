@@ -109,8 +109,8 @@ class QpSolver:
             unknown = set(values) - set(VALUE_NAMES)
             if unknown:
                 raise ValueError(f"unknown QP values {sorted(unknown)}")
-            snapshot: dict[str, Any] = {k: np.array(v) for k, v in values.items()
-                                        if v is not None}
+            snapshot: dict[str, Any] = {k: v.copy() if hasattr(v, "copy") else np.array(v)
+                                        for k, v in values.items() if v is not None}
             self.problem = replace(self.problem, **snapshot)
         self._setup_s = time.perf_counter() - t0
 

@@ -62,8 +62,11 @@ class ProxSuiteBackend:
         v = values
         kw = {} if update_preconditioner is None else \
             {"update_preconditioner": update_preconditioner}
-        self.qp.update(v.get("H"), v.get("g"), v.get("A"), v.get("b"), v.get("C"),
-                       v.get("l"), v.get("u"), v.get("lb"), v.get("ub"), **kw)
+        if "lb" in v:  # the box: ProxSuite's dense overload with (l_box, u_box)
+            self.qp.update(v.get("H"), v.get("g"), v.get("A"), v.get("b"), v.get("C"),
+                           v.get("l"), v.get("u"), v["lb"], v["ub"], **kw)
+        else:  # the sparse backend has no box overload: keywords of the given values only
+            self.qp.update(**{k: x for k, x in v.items() if x is not None}, **kw)
 
     def warm_start(self) -> None:
         self.qp.settings.initial_guess = \

@@ -1,0 +1,79 @@
+"""Gait settings of the closed-loop walking controller (timing, geometry, gains, weights)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from aslb_coop.exceptions import InputError
+
+
+@dataclass
+class TaskGains:
+    """PD gains of the whole-body tasks [1/s^2], [1/s] and their weights [-]."""
+
+    kp_att: float = 150.0
+    kd_att: float = 25.0
+    kp_height: float = 150.0
+    kd_height: float = 25.0
+    kp_swing: float = 900.0
+    kd_swing: float = 60.0
+    kp_ds: float = 60.0
+    kd_ds: float = 15.0
+    kd_joint: float = 2.0
+    w_att: float = 100.0
+    w_yaw_ss: float = 10.0
+    w_yaw_ds: float = 100.0
+    w_height: float = 100.0
+    w_swing: float = 100.0
+    w_ds: float = 20.0
+    w_ds_sagittal: float = 10.0
+    w_joint: float = 1e-3
+
+
+@dataclass
+class GaitConfig:
+    """Walking gait. u_ref [m/s] in the initial heading frame F_I (x forward, y up, z right);
+    T_S, T_D [s] single/double support; T_start [s] initial double support (the CoM is shifted
+    over the first stance foot); height [m] of the base origin above the ground; width [m]
+    nominal lateral step (period-2 H-LIP orbit), min_width [m] the smallest lateral distance a
+    step may leave between the feet; swing_height, swing_depth [m] (see :mod:`.swing`);
+    retarget_until [-] fraction of the swing after which the foothold is frozen;
+    lateral_gain [1/s] feedback of the lateral path error on the lateral velocity target;
+    poles: eigenvalues of the H-LIP step-to-step loop; max_reach [m] horizontal bound of
+    the foothold relative to the CoM; first_swing: the leg that steps first."""
+
+    u_ref: tuple[float, float, float] = (0.10, 0.0, 0.0)
+    T_S: float = 0.30
+    T_D: float = 0.06
+    T_start: float = 1.50
+    start_ratio: float = 0.2
+    height: float = 0.30
+    width: float = 0.12
+    min_width: float = 0.06
+    foot_z: float = 0.08
+    swing_height: float = 0.035
+    swing_depth: float = 0.01
+    retarget_until: float = 0.8
+    lateral_gain: float = 0.5
+    poles: tuple[float, float] = (0.0, 0.0)
+    max_reach: float = 0.14
+    first_swing: str = "left"
+    gains: TaskGains = field(default_factory=TaskGains)
+
+    def __post_init__(self) -> None:
+        vals = [*self.u_ref, self.T_S, self.T_D, self.T_start, self.height, self.width,
+                self.min_width, self.swing_height, self.swing_depth]
+        if not np.all(np.isfinite(vals)):
+            raise InputError("gait parameters must be finite")
+        if not (self.T_S > 0 and self.T_D > 0 and self.T_start >= self.T_D
+                and 0.2 <= self.height <= 0.36 and self.min_width > 0
+                and self.width >= self.min_width):
+            raise InputError("gait: need T_S, T_D > 0, T_start >= T_D, height in [0.2, 0.36] m, "
+                             "width >= min_width > 0")
+        if self.first_swing not in ("right", "left"):
+            raise InputError("first_swing must be 'right' or 'left'")
+
+
+__all__ = ["GaitConfig", "TaskGains"]

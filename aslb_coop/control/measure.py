@@ -1,0 +1,83 @@
+"""Model terms of the whole-body QP at a measured engine state (tree coordinates).
+
+The engine state (q, v) of the Pinocchio tree (free-flyer, passive joints included) is reduced
+to the lumped active state (q_a, v_a) of :mod:`aslb_coop.closed_loop` and split into the three
+agents' states; their eq. (28) terms come from :meth:`AslbAgents.agent_dynamics`. The foot
+acceleration drift (world) is the tree's classical foot acceleration at ``ddq = Tdot v_a``
+(the passive joints follow the active ones through T, eq. 4).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from aslb_coop.aslb_agents import AslbAgents
+from aslb_coop.closed_loop import tree_to_active, velocity_map_dot
+from aslb_coop.simulate.model import SimModel
+
+from .wbc_qp import LEGS, WbcInputs
+
+
+@dataclass
+class Measured:
+    """What the controller reads from one state: QP inputs plus base/CoM/foot kinematics.
+    p_base [m], R (world <- F_B), v_base_world [m/s], omega_local [rad/s] (F_B), com, vcom
+    [m, m/s] (world); q_a (13), v_a (12) active coordinates."""
+
+    inputs: WbcInputs
+    p_base: np.ndarray
+    R: np.ndarray
+    v_base_world: np.ndarray
+    v_local: np.ndarray
+    omega_local: np.ndarray
+    com: np.ndarray
+    vcom: np.ndarray
+    q_a: np.ndarray
+    v_a: np.ndarray
+
+
+class WbcModel:
+    """The three agents and the tree model used to read the state."""
+
+    def __init__(self, sim: SimModel) -> None:
+        self.sim = sim
+        self.model = pin.Model(sim.model)
+        self.data = self.model.createData()
+        self.agents = AslbAgents.build()
+
+    def measure(self, q: np.ndarray, v: np.ndarray) -> Measured:
+        """Reduce (q, v) and evaluate every model term the controller needs."""
+        m, d, sim = self.model, self.data, self.sim
+        q_a = tree_to_active(q, m)
+        v_a = np.r_[v[:6], v[sim.act_v]]
+        states = self.agents.split_state(q_a, v_a)
+        M, b, Jb = [], [], {}
+        for k, (qi, vi) in enumerate(states):
+            dyn = self.agents.agent_dynamics(k + 1, qi, vi)
+            M.append(dyn.M)
+            b.append(dyn.C @ vi + dyn.G)
+            if k > 0:
+                Jb[LEGS[k - 1]] = dyn.J_contact
+        ddq = velocity_map_dot(q_a, v_a, m) @ v_a
+        pin.forwardKinematics(m, d, q, v, ddq)
+        pin.updateFramePlacements(m, d)
+        R = d.oMi[1].rotation.copy()
+        Jw, drift, vf, pf = {}, {}, {}, {}
+        for leg in LEGS:
+            f = sim.feet[leg]
+            Jw[leg] = R @ Jb[leg]
+            drift[leg] = pin.getFrameClassicalAcceleration(
+                m, d, f, pin.LOCAL_WORLD_ALIGNED).linear.copy()
+            vf[leg] = pin.getFrameVelocity(m, d, f, pin.LOCAL_WORLD_ALIGNED).linear.copy()
+            pf[leg] = d.oMf[f].translation.copy()
+        com = pin.centerOfMass(m, d, q, v).copy()
+        vcom = d.vcom[0].copy()
+        inp = WbcInputs(M, b, Jw, Jb, drift, vf, pf, R)
+        return Measured(inp, q[:3].copy(), R, R @ v[:3], v[:3].copy(), v[3:6].copy(), com,
+                        vcom, q_a, v_a)
+
+
+__all__ = ["Measured", "WbcModel"]

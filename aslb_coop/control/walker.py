@@ -1,0 +1,242 @@
+"""The online walking controller: a gait state machine, the step planner and the whole-body QP.
+
+Every control tick it reads the measured state, (re)plans the current step from it (H-LIP
+foothold, :mod:`.hlip`; swing curve, :mod:`.swing`; timing: T_S, early touchdown ends the
+swing, a late one extends it), builds the weighted tasks and solves the cooperative QP
+(:mod:`.wbc_qp`). Phases: an initial double support that moves the CoM over the first stance
+foot, then single supports separated by short double supports (the trailing foot's normal
+force is ramped to zero before it lifts; the attitude yaw row weighs more there: two point
+feet are what lets a biped without a yaw joint turn its body).
+Frames: world z up; heading frame H = Rz(yaw_0) (x forward, y left).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import pinocchio as pin
+
+from aslb_coop.aslb_params import nominal_base_rotation
+
+from .gait import GaitConfig
+from .hlip import Hlip
+from .measure import Measured
+from .swing import min_jerk, swing_reference
+from .wbc_qp import A1, A_LEG, NX, CooperativeWbc, Task, WbcSettings, WbcSolution
+
+OTHER = {"right": "left", "left": "right"}
+
+
+def yaw_of(R: np.ndarray) -> float:
+    """Heading [rad] of the body x axis in the world x-y plane."""
+    return float(np.arctan2(R[1, 0], R[0, 0]))
+
+
+def rz(a: float) -> np.ndarray:
+    c, s = np.cos(a), np.sin(a)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+@dataclass
+class PhaseState:
+    """Where the gait is: phase 'start' | 'ds' | 'ss', its start time [s] and duration [s],
+    the swing leg (or the next one in double support), lift-off point and foothold [m]."""
+
+    phase: str = "start"
+    t0: float = 0.0
+    T: float = 0.0
+    swing: str = "left"
+    p0: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    foothold: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    steps: int = 0
+    touchdowns: list[float] = field(default_factory=list)
+
+
+@dataclass
+class TickInfo:
+    """Diagnostics of one tick: the QP solution, stance flags, swing reference and plan."""
+
+    sol: WbcSolution
+    stance: dict[str, bool]
+    phase: str
+    swing_ref: np.ndarray
+    foothold: np.ndarray
+    com_ref: np.ndarray
+
+
+class WalkingController:
+    """tau = controller(t, measured, contact) with the gait of ``cfg``."""
+
+    def __init__(self, cfg: GaitConfig, ground_z: float, settings: WbcSettings | None = None):
+        self.cfg = cfg
+        self.ground_z = ground_z
+        self.qp = CooperativeWbc(settings)
+        self.ps = PhaseState(swing=cfg.first_swing)
+        self.yaw0 = 0.0
+        self.com0 = np.zeros(3)
+        self.t_walk = 0.0
+        self.hlip: Hlip | None = None
+        self.tau = np.zeros(6)
+        self.stance_feet: dict[str, np.ndarray] = {}
+        self.start_com = np.zeros(3)
+
+    # ------------------------------------------------------------------ references
+    def velocity_world(self) -> np.ndarray:
+        """u_ref in the heading frame as world-horizontal (x forward, y left) [m/s]."""
+        ux, _, uz = self.cfg.u_ref
+        return (rz(self.yaw0) @ np.array([ux, -uz, 0.0]))[:2]
+
+    def R_ref(self) -> np.ndarray:
+        return rz(self.yaw0) @ nominal_base_rotation()
+
+    def begin(self, me: Measured) -> None:
+        """Latch the initial heading, CoM and feet; the LIP height from the measured CoM."""
+        self.yaw0 = yaw_of(me.R)
+        self.com0 = me.com.copy()
+        self.start_com = me.com.copy()
+        # the short double support unloads the trailing foot: the CoM then already pivots
+        # about the new stance foot, so the step-to-step model is the LIP over T_S + T_D
+        self.hlip = Hlip(float(me.com[2] - self.ground_z), self.cfg.T_S + self.cfg.T_D, 0.0,
+                         self.cfg.poles)
+        self.stance_feet = {leg: p.copy() for leg, p in me.inputs.p_foot.items()}
+        self.ps = PhaseState("start", 0.0, self.cfg.T_start, self.cfg.first_swing)
+
+    # ------------------------------------------------------------------ planner
+    def plan_foothold(self, t: float, me: Measured) -> np.ndarray:
+        """H-LIP foothold (world) of the current swing from the measured CoM state."""
+        cfg, ps, hl = self.cfg, self.ps, self.hlip
+        assert hl is not None
+        stance = OTHER[ps.swing]
+        ps_xy = self.stance_feet[stance][:2]
+        H = rz(self.yaw0)[:2, :2]
+        r = H.T @ (me.com[:2] - ps_xy)
+        vc = H.T @ me.vcom[:2]
+        t_left = max(ps.T - (t - ps.t0), 0.0) + (cfg.T_D if ps.phase == "start" else 0.0)
+        xs = hl.predict(np.array([r[0], vc[0]]), t_left)
+        ys = hl.predict(np.array([r[1], vc[1]]), t_left)
+        v_ref = H.T @ self.velocity_world()
+        path = H.T @ (me.com[:2] - self.com0[:2] - self.velocity_world() * (t - self.t_walk))
+        vy_d = v_ref[1] - cfg.lateral_gain * path[1]
+        x_star, u_star = hl.orbit1(float(v_ref[0]))
+        ux = hl.step(xs, x_star, u_star)
+        side = 1 if ps.swing == "left" else -1
+        xo, uo = hl.orbit2(vy_d, cfg.width)[side]
+        uy = hl.step(ys, xo, uo)
+        uy = max(uy, cfg.min_width) if side > 0 else min(uy, -cfg.min_width)
+        uy = float(np.clip(uy, -0.30, 0.30))
+        # kinematic reach of the foothold relative to the predicted CoM at touchdown
+        com_td = np.array([xs[0], ys[0]])
+        step = np.array([ux, uy])
+        rel = step - com_td
+        rel[0] = np.clip(rel[0], -cfg.max_reach, cfg.max_reach)
+        step[0] = com_td[0] + rel[0]
+        out = np.empty(3)
+        out[:2] = ps_xy + H @ step
+        out[2] = self.ground_z
+        return out
+
+    # ------------------------------------------------------------------ state machine
+    def advance_phase(self, t: float, me: Measured, contact: dict[str, bool]) -> None:
+        ps, cfg = self.ps, self.cfg
+        el = t - ps.t0
+        if ps.phase in ("start", "ds") and el >= ps.T:
+            stance = OTHER[ps.swing]
+            self.stance_feet[stance] = me.inputs.p_foot[stance].copy()
+            if ps.phase == "start":
+                self.t_walk = t
+                self.com0 = me.com.copy()
+            ps.phase, ps.t0, ps.T = "ss", t, cfg.T_S
+            ps.p0 = me.inputs.p_foot[ps.swing].copy()
+            ps.foothold = self.plan_foothold(t, me)
+        elif ps.phase == "ss":
+            if contact.get(ps.swing, False) and el > 0.5 * ps.T:
+                ps.steps += 1
+                ps.touchdowns.append(t)
+                self.stance_feet[ps.swing] = me.inputs.p_foot[ps.swing].copy()
+                ps.phase, ps.t0, ps.T = "ds", t, cfg.T_D
+                ps.swing = OTHER[ps.swing]
+            elif el <= cfg.retarget_until * ps.T:
+                ps.foothold = self.plan_foothold(t, me)
+
+    # ------------------------------------------------------------------ tasks
+    def tasks(self, t: float, me: Measured, stance: dict[str, bool]):
+        cfg, g, ps = self.cfg, self.cfg.gains, self.ps
+        inp = me.inputs
+        R, w, vl = me.R, me.omega_local, me.v_local
+        out: list[Task] = []
+        # body attitude (LOCAL angular acceleration of the body agent)
+        e = pin.log3(R.T @ self.R_ref())
+        J = np.zeros((3, NX))
+        J[:, A1.start + 3:A1.start + 6] = np.eye(3)
+        wy = g.w_yaw_ss if ps.phase == "ss" else g.w_yaw_ds
+        out.append(Task(J, g.kp_att * e - g.kd_att * w, np.array([g.w_att, wy, g.w_att])))
+        # base height and, in double support, horizontal base motion (world)
+        acc_bias = R @ np.cross(w, vl)
+        Jl = np.zeros((3, NX))
+        Jl[:, A1.start:A1.start + 3] = R
+        vb = me.v_base_world
+        z_err = cfg.height + self.ground_z - me.p_base[2]
+        out.append(Task(Jl[2:3], np.array([g.kp_height * z_err - g.kd_height * vb[2]
+                                           - acc_bias[2]]), g.w_height))
+        com_ref = np.r_[me.com[:2], 0.0]
+        if ps.phase == "start":
+            stance_leg = OTHER[ps.swing]
+            target = self.stance_feet[stance_leg][:2] + cfg.start_ratio * (
+                self.start_com[:2] - self.stance_feet[stance_leg][:2])
+            s, ds, dds = min_jerk((t - ps.t0) / (0.8 * ps.T))
+            T = 0.8 * ps.T
+            p_ref = self.start_com[:2] + s * (target - self.start_com[:2])
+            v_ref = ds / T * (target - self.start_com[:2])
+            a_ref = dds / T**2 * (target - self.start_com[:2])
+            a_des = a_ref + g.kp_ds * (p_ref - me.com[:2]) + g.kd_ds * (v_ref - me.vcom[:2])
+            out.append(self._lateral_task(Jl, a_des - acc_bias[:2], g.w_ds))
+            out.append(self._lateral_task(Jl, a_des - acc_bias[:2], g.w_ds_sagittal, 0))
+            com_ref = np.r_[p_ref, 0.0]
+        # swing foot (world)
+        swing_ref = np.full(3, np.nan)
+        if ps.phase == "ss":
+            leg = ps.swing
+            p, v, a = swing_reference(t - ps.t0, ps.T, ps.p0, ps.foothold, self.ground_z,
+                                      cfg.swing_height, cfg.swing_depth)
+            Js = np.zeros((3, NX))
+            Js[:, A_LEG[leg]] = inp.Jc_world[leg]
+            rhs = (a + g.kp_swing * (p - inp.p_foot[leg]) + g.kd_swing * (v - inp.v_foot[leg])
+                   - inp.drift[leg])
+            out.append(Task(Js, rhs, g.w_swing))
+            swing_ref = p
+        # joint damping (posture regularisation) on both legs' active joints
+        for leg in ("right", "left"):
+            Jj = np.zeros((3, NX))
+            Jj[:, A_LEG[leg].start + 6:A_LEG[leg].stop] = np.eye(3)
+            qd = me.v_a[6:9] if leg == "right" else me.v_a[9:12]
+            out.append(Task(Jj, -g.kd_joint * qd, g.w_joint))
+        return out, swing_ref, com_ref
+
+    def _lateral_task(self, Jl: np.ndarray, a_xy: np.ndarray, w: float, axis: int = 1) -> Task:
+        """One heading-frame row (axis 1: lateral, 0: sagittal) of a horizontal
+        base-acceleration task (two point feet side by side leave the sagittal CoM motion
+        underactuated: it is only reached through the body pitch, with a low weight)."""
+        n = rz(self.yaw0)[:2, axis]
+        return Task((n @ Jl[0:2])[None, :], np.array([n @ a_xy]), w)
+
+    def __call__(self, t: float, me: Measured, contact: dict[str, bool]) -> TickInfo:
+        if self.hlip is None:
+            self.begin(me)
+        self.advance_phase(t, me, contact)
+        ps = self.ps
+        stance = {leg: True for leg in ("right", "left")}
+        f_max = None
+        if ps.phase == "ss":
+            stance[ps.swing] = False
+        else:
+            ramp = float(np.clip((ps.t0 + ps.T - t) / self.cfg.T_D, 0.0, 1.0))
+            f_max = {ps.swing: max(self.qp.s.f_max * ramp**2, 2.0 * self.qp.s.f_min)}
+        tasks, swing_ref, com_ref = self.tasks(t, me, stance)
+        sol = self.qp.solve(me.inputs, stance, tasks, f_max)
+        if sol.ok:
+            self.tau = sol.tau
+        return TickInfo(sol, stance, ps.phase, swing_ref, ps.foothold.copy(), com_ref)
+
+
+__all__ = ["WalkingController", "PhaseState", "TickInfo", "yaw_of", "rz"]

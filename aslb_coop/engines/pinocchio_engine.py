@@ -1,0 +1,93 @@
+"""The project's own constrained simulator (:mod:`aslb_coop.simulate`) behind :class:`Engine`.
+
+Physics unchanged: :func:`aslb_coop.simulate.integrator.step` (KKT constrained dynamics,
+Coulomb point contacts with an active set, plastic impacts, post-stabilisation) on
+:func:`aslb_coop.simulate.rollout.aslb_sim_model`. The engine only adds the bookkeeping of the
+interface: the six active torques go to ``SimModel.act_v``, an external world force on the body
+origin enters as the generalized force ``[R^T f; 0]`` (free-flyer LOCAL velocity).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from aslb_coop.exceptions import InputError
+from aslb_coop.simulate.contact import FREE
+from aslb_coop.simulate.integrator import SimSettings, initial_contacts, step
+from aslb_coop.simulate.model import evaluate_positions
+from aslb_coop.simulate.rollout import aslb_sim_model
+
+from .base import EngineState
+
+
+class PinocchioEngine:
+    """:class:`Engine` on the Pinocchio constrained simulator. mu [-], h [s], ground_z [m]."""
+
+    name = "pinocchio"
+
+    def __init__(self, mu: float = 0.7, h: float = 1e-3, ground_z: float = 0.0) -> None:
+        if not (np.isfinite(mu) and mu > 0 and np.isfinite(h) and h > 0):
+            raise InputError(f"pinocchio engine needs mu > 0 and h > 0, got mu={mu}, h={h}")
+        self.h = float(h)
+        self.sim = aslb_sim_model(ground_z)
+        self.settings = SimSettings(h=self.h, mu=float(mu))
+        self.contacts: dict = {}
+        self.q = pin.neutral(self.sim.model)
+        self.v = np.zeros(self.sim.nv)
+        self.t = 0.0
+        self.forces: dict[str, np.ndarray] = {}
+        self.f_ext = np.zeros(3)
+
+    @property
+    def legs(self) -> list[str]:
+        return list(self.sim.feet)
+
+    def reset(self, q: np.ndarray, v: np.ndarray) -> None:
+        q = np.array(q, dtype=float)
+        q[3:7] /= np.linalg.norm(q[3:7])
+        self.q, self.v = q, np.array(v, dtype=float)
+        self.contacts = initial_contacts(self.sim, q, tol=1e-4)
+        self.t, self.forces, self.f_ext = 0.0, {}, np.zeros(3)
+
+    def step(self, tau: np.ndarray, n: int = 1) -> None:
+        tau = np.asarray(tau, dtype=float).reshape(-1)
+        if tau.shape != (6,):
+            raise InputError("the engine takes the 6 active torques [N m]")
+        for _ in range(int(n)):
+            gen = np.zeros(self.sim.nv)
+            gen[self.sim.act_v] = tau
+            if np.any(self.f_ext):
+                R = pin.Quaternion(self.q[6], self.q[3], self.q[4], self.q[5]).toRotationMatrix()
+                gen[:3] += R.T @ self.f_ext
+            q1, v1, _, _, info = step(self.sim, self.q, self.v, gen, self.contacts,
+                                      self.settings)
+            self.q, self.v, self.forces = q1, v1, info.forces
+            self.t += self.h
+
+    def state(self) -> EngineState:
+        contact = {leg: self.contacts[leg].mode != FREE if self.contacts else False
+                   for leg in self.legs}
+        force = {leg: np.array(self.forces.get(leg, np.zeros(3)), dtype=float)
+                 for leg in self.legs}
+        return EngineState(self.t, self.q.copy(), self.v.copy(), contact, force)
+
+    def set_external_force(self, f_world: np.ndarray) -> None:
+        f = np.asarray(f_world, dtype=float).reshape(-1)
+        if f.shape != (3,) or not np.all(np.isfinite(f)):
+            raise InputError("external force must be 3 finite numbers [N]")
+        self.f_ext = f.copy()
+
+    def closure_residual(self) -> float:
+        err = evaluate_positions(self.sim, self.q)[2]
+        return float(np.abs(err).max()) if err.size else 0.0
+
+    def stance_slips(self) -> list[float]:
+        """Slip [m] of every stance so far, as the simulator measures it."""
+        out: list[float] = []
+        for c in self.contacts.values():
+            out.extend(c.slips())
+        return out
+
+
+__all__ = ["PinocchioEngine"]

@@ -41,22 +41,24 @@ class GaitConfig:
     step may leave between the feet; swing_height, swing_depth [m] (see :mod:`.swing`);
     retarget_until [-] fraction of the swing after which the foothold is frozen;
     lateral_gain [1/s] feedback of the lateral path error on the lateral velocity target;
+    speed_gain [-] per-step integral gain of the step-average velocity error;
     poles: eigenvalues of the H-LIP step-to-step loop; max_reach [m] horizontal bound of
     the foothold relative to the CoM; first_swing: the leg that steps first."""
 
     u_ref: tuple[float, float, float] = (0.10, 0.0, 0.0)
-    T_S: float = 0.30
-    T_D: float = 0.06
+    T_S: float = 0.20
+    T_D: float = 0.03
     T_start: float = 1.50
     start_ratio: float = 0.2
     height: float = 0.30
-    width: float = 0.12
-    min_width: float = 0.06
+    width: float = 0.08
+    min_width: float = 0.05
     foot_z: float = 0.08
     swing_height: float = 0.035
     swing_depth: float = 0.01
     retarget_until: float = 0.8
     lateral_gain: float = 0.5
+    speed_gain: float = 0.3
     poles: tuple[float, float] = (0.0, 0.0)
     max_reach: float = 0.14
     first_swing: str = "left"

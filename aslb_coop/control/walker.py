@@ -80,6 +80,9 @@ class WalkingController:
         self.tau = np.zeros(6)
         self.stance_feet: dict[str, np.ndarray] = {}
         self.start_com = np.zeros(3)
+        self.v_bias = np.zeros(2)
+        self.prediction: tuple = (0.0, np.zeros(2), np.zeros(2))
+        self.last_td: tuple[float, np.ndarray] | None = None
 
     # ------------------------------------------------------------------ references
     def velocity_world(self) -> np.ndarray:
@@ -115,7 +118,8 @@ class WalkingController:
         t_left = max(ps.T - (t - ps.t0), 0.0) + (cfg.T_D if ps.phase == "start" else 0.0)
         xs = hl.predict(np.array([r[0], vc[0]]), t_left)
         ys = hl.predict(np.array([r[1], vc[1]]), t_left)
-        v_ref = H.T @ self.velocity_world()
+        self.prediction = (t + t_left, xs, ys)
+        v_ref = H.T @ self.velocity_world() + self.v_bias
         path = H.T @ (me.com[:2] - self.com0[:2] - self.velocity_world() * (t - self.t_walk))
         vy_d = v_ref[1] - cfg.lateral_gain * path[1]
         x_star, u_star = hl.orbit1(float(v_ref[0]))
@@ -151,13 +155,34 @@ class WalkingController:
             ps.foothold = self.plan_foothold(t, me)
         elif ps.phase == "ss":
             if contact.get(ps.swing, False) and el > 0.5 * ps.T:
+                if getattr(self, "debug", False):
+                    st = OTHER[ps.swing]
+                    H = rz(self.yaw0)[:2, :2]
+                    r = H.T @ (me.com[:2] - self.stance_feet[st][:2])
+                    vc = H.T @ me.vcom[:2]
+                    print(f"td {t:.3f} pred {self.prediction[0]:.3f} x {np.round(self.prediction[1], 3)} "
+                          f"y {np.round(self.prediction[2], 3)} | actual x {r[0]:.3f} {vc[0]:.3f} "
+                          f"y {r[1]:.3f} {vc[1]:.3f} step {np.round(H.T @ (me.inputs.p_foot[ps.swing][:2] - self.stance_feet[st][:2]), 3)}")
                 ps.steps += 1
                 ps.touchdowns.append(t)
+                self._integrate_speed(t, me)
                 self.stance_feet[ps.swing] = me.inputs.p_foot[ps.swing].copy()
                 ps.phase, ps.t0, ps.T = "ds", t, cfg.T_D
                 ps.swing = OTHER[ps.swing]
             elif el <= cfg.retarget_until * ps.T:
                 ps.foothold = self.plan_foothold(t, me)
+
+    def _integrate_speed(self, t: float, me: Measured) -> None:
+        """Per-step integral action: the step-average CoM velocity error (heading frame)
+        accumulates into the velocity target of the placement law (clamped)."""
+        if self.last_td is not None and self.ps.steps >= 3:
+            t_prev, c_prev = self.last_td
+            H = rz(self.yaw0)[:2, :2]
+            v_avg = H.T @ (me.com[:2] - c_prev[:2]) / max(t - t_prev, 1e-6)
+            err = H.T @ self.velocity_world() - v_avg
+            err[1] = 0.0 if abs(self.cfg.u_ref[2]) < 1e-12 else err[1]
+            self.v_bias = np.clip(self.v_bias + self.cfg.speed_gain * err, -0.15, 0.15)
+        self.last_td = (t, me.com.copy())
 
     # ------------------------------------------------------------------ tasks
     def tasks(self, t: float, me: Measured, stance: dict[str, bool]):

@@ -195,6 +195,8 @@ class CooperativeWbc:
         st.eps_rel = 0.0
         st.max_iter = self.s.max_iter
         st.verbose = False
+        st.eps_primal_inf = 1e-10
+        st.eps_dual_inf = 1e-10
         st.initial_guess = proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
         self._solved = proxqp.QPSolverOutput.PROXQP_SOLVED
         self.initialised = False
@@ -254,10 +256,15 @@ class CooperativeWbc:
             self.qp.init(Hs, g, As, b, Cs, lo, hi)
             self.initialised = True
         else:
-            self.qp.update(Hs, g, As, b, Cs, lo, hi, update_preconditioner=False)
+            self.qp.update(Hs, g, As, b, Cs, lo, hi, update_preconditioner=True)
         self.qp.solve()
-        ms = 1e3 * (time.perf_counter() - t0)
         res = self.qp.results
+        if res.info.status != self._solved:
+            # a stale warm start can stall the solver: one cold restart
+            self.qp.init(Hs, g, As, b, Cs, lo, hi)
+            self.qp.solve()
+            res = self.qp.results
+        ms = 1e3 * (time.perf_counter() - t0)
         x = np.array(res.x)
         ok = res.info.status == self._solved and bool(np.all(np.isfinite(x)))
         return WbcSolution(x, ok, str(res.info.status).split(".")[-1], ms, int(res.info.iter))

@@ -19,6 +19,7 @@ from aslb_coop import kinematics as kin
 from aslb_coop.aslb_params import LEGS, nominal_base_placement
 from aslb_coop.closed_loop import active_to_tree, velocity_map
 from aslb_coop.exceptions import CoopError, InputError
+from aslb_coop.simulate.rollout import aslb_sim_model
 
 from .gait import GaitConfig
 from .measure import Measured, WbcModel
@@ -91,7 +92,7 @@ def standing_state(engine, gait: GaitConfig) -> tuple[np.ndarray, np.ndarray]:
     from aslb_coop.closed_loop import tree_model
 
     model = tree_model()
-    ground = float(engine.sim.ground_z) if hasattr(engine, "sim") else 0.0
+    ground = float(getattr(engine, "ground_z", 0.0))
     base = pin.SE3ToXYZQUAT(nominal_base_placement(gait.height))
     base[2] += ground
     x_foot = 0.0
@@ -131,16 +132,9 @@ def walk_closed_loop(config: ClosedLoopConfig, engine) -> ClosedLoopResult:
     q0, v0 = standing_state(engine, gait)
     engine.reset(q0, v0)
     st = engine.state()
-    sim = engine.sim if hasattr(engine, "sim") else None
-    from aslb_coop.simulate.rollout import aslb_sim_model
-
-    sim = sim or aslb_sim_model(getattr(engine, "ground_z", 0.0))
-    wm = WbcModel(sim)
-    ground = float(sim.ground_z)
-    qps = cfg.qp or WbcSettings()
-    if cfg.qp is None:
-        qps.mu = float(getattr(engine, "mu", None) or getattr(engine.settings, "mu", 0.7)
-                       if hasattr(engine, "settings") else getattr(engine, "mu", 0.7))
+    ground = float(getattr(engine, "ground_z", 0.0))
+    wm = WbcModel(aslb_sim_model(ground))
+    qps = cfg.qp or WbcSettings(mu=float(getattr(engine, "mu", 0.7)))
     ctrl = WalkingController(gait, ground, qps)
     n_sub = max(1, int(round(1.0 / (cfg.rate * engine.h))))
     rng = np.random.default_rng(cfg.seed)

@@ -29,6 +29,7 @@ class TaskGains:
     w_swing: float = 100.0
     w_ds: float = 20.0
     w_ds_sagittal: float = 10.0
+    w_pitch_start: float = 100.0
     w_joint: float = 1e-3
 
 
@@ -48,8 +49,8 @@ class GaitConfig:
     u_ref: tuple[float, float, float] = (0.10, 0.0, 0.0)
     T_S: float = 0.20
     T_D: float = 0.03
-    T_start: float = 1.50
-    start_ratio: float = 0.2
+    T_start: float = 0.70
+    start_ratio: float = 0.3
     height: float = 0.30
     width: float = 0.08
     min_width: float = 0.05
@@ -58,7 +59,7 @@ class GaitConfig:
     swing_depth: float = 0.01
     retarget_until: float = 0.8
     lateral_gain: float = 0.5
-    speed_gain: float = 0.3
+    speed_gain: float = 0.6
     poles: tuple[float, float] = (0.0, 0.0)
     max_reach: float = 0.14
     first_swing: str = "left"

@@ -195,7 +195,8 @@ class WalkingController:
         J = np.zeros((3, NX))
         J[:, A1.start + 3:A1.start + 6] = np.eye(3)
         wy = g.w_yaw_ss if ps.phase == "ss" else g.w_yaw_ds
-        out.append(Task(J, g.kp_att * e - g.kd_att * w, np.array([g.w_att, wy, g.w_att])))
+        wp = g.w_pitch_start if ps.phase == "start" else g.w_att
+        out.append(Task(J, g.kp_att * e - g.kd_att * w, np.array([g.w_att, wy, wp])))
         # base height and, in double support, horizontal base motion (world)
         acc_bias = R @ np.cross(w, vl)
         Jl = np.zeros((3, NX))

@@ -40,6 +40,16 @@ class PinocchioEngine:
         self.f_ext = np.zeros(3)
 
     @property
+    def mu(self) -> float:
+        """Friction coefficient [-]."""
+        return float(self.settings.mu)
+
+    @property
+    def ground_z(self) -> float:
+        """Height of the ground plane [m]."""
+        return float(self.sim.ground_z)
+
+    @property
     def legs(self) -> list[str]:
         return list(self.sim.feet)
 

@@ -155,14 +155,6 @@ class WalkingController:
             ps.foothold = self.plan_foothold(t, me)
         elif ps.phase == "ss":
             if contact.get(ps.swing, False) and el > 0.5 * ps.T:
-                if getattr(self, "debug", False):
-                    st = OTHER[ps.swing]
-                    H = rz(self.yaw0)[:2, :2]
-                    r = H.T @ (me.com[:2] - self.stance_feet[st][:2])
-                    vc = H.T @ me.vcom[:2]
-                    print(f"td {t:.3f} pred {self.prediction[0]:.3f} x {np.round(self.prediction[1], 3)} "
-                          f"y {np.round(self.prediction[2], 3)} | actual x {r[0]:.3f} {vc[0]:.3f} "
-                          f"y {r[1]:.3f} {vc[1]:.3f} step {np.round(H.T @ (me.inputs.p_foot[ps.swing][:2] - self.stance_feet[st][:2]), 3)}")
                 ps.steps += 1
                 ps.touchdowns.append(t)
                 self._integrate_speed(t, me)

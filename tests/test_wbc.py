@@ -76,7 +76,8 @@ def test_swing_reference_derivatives():
         p2, v2, _ = swing_reference(t + dt, T, p0, pf, 0.0, 0.035, 0.01)
         assert np.allclose((p2 - p) / dt, v, atol=1e-4)
         assert np.allclose((v2 - v) / dt, a, atol=1e-2)
-    assert np.allclose(swing_reference(T, T, p0, pf, 0.0, 0.035, 0.01)[0], pf - [0, 0, 0.01])
+    p, v, _ = swing_reference(T, T, p0, pf, 0.0, 0.035, 0.01, 0.85)
+    assert np.allclose(p, pf) and np.allclose(v, [0.0, 0.0, -0.01])
 
 
 def test_four_step_walk_pinocchio(pin_walk):

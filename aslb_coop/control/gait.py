@@ -39,7 +39,7 @@ class GaitConfig:
     T_S, T_D [s] single/double support; T_start [s] initial double support (the CoM is shifted
     over the first stance foot); height [m] of the base origin above the ground; width [m]
     nominal lateral step (period-2 H-LIP orbit), min_width [m] the smallest lateral distance a
-    step may leave between the feet; swing_height, swing_depth [m] (see :mod:`.swing`);
+    step may leave between the feet; swing_height [m], touchdown_speed [m/s], swing_land [-] (see :mod:`.swing`);
     retarget_until [-] fraction of the swing after which the foothold is frozen;
     lateral_gain [1/s] feedback of the lateral path error on the lateral velocity target;
     speed_gain [-] per-step integral gain of the step-average velocity error;
@@ -56,7 +56,8 @@ class GaitConfig:
     min_width: float = 0.05
     foot_z: float = 0.08
     swing_height: float = 0.035
-    swing_depth: float = 0.01
+    touchdown_speed: float = 0.15
+    swing_land: float = 1.0
     retarget_until: float = 0.8
     lateral_gain: float = 0.5
     speed_gain: float = 0.6
@@ -67,7 +68,7 @@ class GaitConfig:
 
     def __post_init__(self) -> None:
         vals = [*self.u_ref, self.T_S, self.T_D, self.T_start, self.height, self.width,
-                self.min_width, self.swing_height, self.swing_depth]
+                self.min_width, self.swing_height, self.touchdown_speed]
         if not np.all(np.isfinite(vals)):
             raise InputError("gait parameters must be finite")
         if not (self.T_S > 0 and self.T_D > 0 and self.T_start >= self.T_D

@@ -1,10 +1,13 @@
 """Swing-foot reference: a lift-off-to-foothold curve in the world frame, re-targeted online.
 
-Horizontal: p(tau) = p0 + s(tau) (p_f - p0) with the minimum-jerk phase
-s = 10 tau^3 - 15 tau^4 + 6 tau^5 (zero velocity and acceleration at both ends), tau = t / T
-in [0, 1]. Vertical: ground + h 64 tau^3 (1 - tau)^3 - depth tau^3 (apex ``h`` [m] at
-tau = 1/2; the curve ends ``depth`` [m] below the ground with a downward velocity, so the foot
-lands by the end of the phase); beyond tau = 1 it keeps descending at the end velocity.
+Horizontal: p(tau) = p0 + s(tau / land) (p_f - p0) with the minimum-jerk phase
+s = 10 x^3 - 15 x^4 + 6 x^5 (zero velocity and acceleration at both ends), tau = t / T; the
+foot is above its foothold, at rest horizontally, from tau = ``land`` on (a point foot that
+lands moving sideways kicks the stance foot into slipping). Vertical: from the lift-off height down to the ground along (1 - s(tau)), plus the clearance
+bump h 64 tau^3 (1 - tau)^3 (apex ``h`` [m] at tau = 1/2), plus v_td T (tau^3 - tau^4): the
+foot reaches the ground at tau = 1 descending at ``v_td`` [m/s], and keeps descending at that
+speed beyond. A slow touchdown (v_td below the simulator's impact threshold) is a resting
+contact, not an impact: a plastic impact of one point foot kicks the other into slipping.
 """
 
 from __future__ import annotations
@@ -22,30 +25,34 @@ def min_jerk(tau: float) -> tuple[float, float, float]:
 
 
 def swing_reference(t: float, T: float, p0: np.ndarray, pf: np.ndarray, ground_z: float,
-                    height: float, depth: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+                    height: float, v_td: float, land: float = 1.0
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(position, velocity, acceleration) [m, m/s, m/s^2] of the swing foot at t [s] of T [s]."""
     tau = t / T
-    s, ds, dds = min_jerk(tau)
+    Th = land * T
+    sh, dsh, ddsh = min_jerk(t / Th)
     p = np.empty(3)
     v = np.zeros(3)
     a = np.zeros(3)
-    p[:2] = p0[:2] + s * (pf[:2] - p0[:2])
-    v[:2] = ds / T * (pf[:2] - p0[:2])
-    a[:2] = dds / T**2 * (pf[:2] - p0[:2])
+    p[:2] = p0[:2] + sh * (pf[:2] - p0[:2])
+    v[:2] = dsh / Th * (pf[:2] - p0[:2])
+    a[:2] = ddsh / Th**2 * (pf[:2] - p0[:2])
+    s, ds, dds = min_jerk(tau)
     z0 = p0[2] - ground_z
     if tau <= 1.0:
         x = max(tau, 0.0)
         bump = 64 * x**3 * (1 - x) ** 3
         dbump = 64 * (3 * x**2 * (1 - x) ** 3 - 3 * x**3 * (1 - x) ** 2)
         ddbump = 64 * (6 * x * (1 - x) ** 3 - 18 * x**2 * (1 - x) ** 2 + 6 * x**3 * (1 - x))
-        lift = z0 * (1 - s)
-        p[2] = ground_z + lift + height * bump - depth * x**3
-        v[2] = (-z0 * ds + height * dbump - 3 * depth * x**2) / T
-        a[2] = (-z0 * dds + height * ddbump - 6 * depth * x) / T**2
+        # touchdown term: zero at both ends, d/dtau = -1 at tau = 1 (times v_td T)
+        td, dtd, ddtd = x**3 - x**4, 3 * x**2 - 4 * x**3, 6 * x - 12 * x**2
+        c = v_td * T
+        p[2] = ground_z + z0 * (1 - s) + height * bump + c * td
+        v[2] = (-z0 * ds + height * dbump + c * dtd) / T
+        a[2] = (-z0 * dds + height * ddbump + c * ddtd) / T**2
     else:
-        vz = -3 * depth / T
-        p[2] = ground_z - depth + vz * (t - T)
-        v[2] = vz
+        p[2] = ground_z - v_td * (t - T)
+        v[2] = -v_td
     return p, v, a
 
 

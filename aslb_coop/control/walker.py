@@ -216,7 +216,7 @@ class WalkingController:
         if ps.phase == "ss":
             leg = ps.swing
             p, v, a = swing_reference(t - ps.t0, ps.T, ps.p0, ps.foothold, self.ground_z,
-                                      cfg.swing_height, cfg.swing_depth)
+                                      cfg.swing_height, cfg.touchdown_speed, cfg.swing_land)
             Js = np.zeros((3, NX))
             Js[:, A_LEG[leg]] = inp.Jc_world[leg]
             rhs = (a + g.kp_swing * (p - inp.p_foot[leg]) + g.kd_swing * (v - inp.v_foot[leg])

@@ -14,7 +14,8 @@ Constraints (fixed sparsity, values updated every tick):
   ``J_A = [I6 0]``, so ``a_1 = a_i[:6]`` (zero drift);
 * per foot, stance: acceleration-level no-slip ``R J_C,i a_i = -drift_i - k_d v_foot,i``
   (world, with a Baumgarte damping k_d [1/s]); swing: ``F_i = 0``;
-* friction pyramid (54)-(55) with a margin: ``|F_x|, |F_y| <= (1 - margin) mu F_z``;
+* friction pyramid (54)-(55) with a margin, inscribed in the Coulomb circle:
+  ``|F_x|, |F_y| <= (1 - margin) mu F_z / sqrt(2)``;
   ``f_min <= F_z <= f_max`` in stance; ``|tau| <= tau_max``.
 
 Cost: ``sum_k w_k |J_k x - r_k|^2`` over the weighted tasks (:class:`Task`) plus a small
@@ -208,7 +209,9 @@ class CooperativeWbc:
 
     def inequalities(self, stance: dict[str, bool], f_max: dict[str, float] | None = None):
         """Friction pyramid (54)-(55) with margin, normal-force bounds, torque bounds."""
-        mu = (1.0 - self.s.margin) * self.s.mu
+        # inner pyramid: |F_x|, |F_y| <= mu' F_z with mu' = (1 - margin) mu / sqrt(2) keeps the
+        # tangential force inside the Coulomb circle too
+        mu = (1.0 - self.s.margin) * self.s.mu / np.sqrt(2.0)
         C = np.zeros((N_IN, NX))
         lo = np.full(N_IN, -1e20)
         hi = np.zeros(N_IN)

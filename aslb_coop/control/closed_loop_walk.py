@@ -142,7 +142,8 @@ def walk_closed_loop(config: ClosedLoopConfig, engine) -> ClosedLoopResult:
     t_max = gait.T_start + cfg.steps * (gait.T_S + gait.T_D) * cfg.timeout_per_step
     log: dict[str, list] = {k: [] for k in ("t", "q", "v", "tau", "force", "feet", "com",
                                              "swing_ref", "foothold", "com_ref", "phase",
-                                             "contact", "qp_force")}
+                                             "contact", "qp_force", "paper_foothold",
+                                             "paper_duration")}
     qp_ms, fails = [], 0
     fell, reason, t_fall = False, "", None
     h0 = st.q[2] - ground
@@ -188,6 +189,9 @@ def walk_closed_loop(config: ClosedLoopConfig, engine) -> ClosedLoopResult:
         log["com_ref"].append(info.com_ref)
         log["phase"].append(PHASE_CODE[info.phase])
         log["qp_force"].append([info.sol.force(leg) for leg in LEGS])
+        ref = ctrl.reference
+        log["paper_foothold"].append(ref.foothold if ref is not None else np.full(3, np.nan))
+        log["paper_duration"].append(ref.duration if ref is not None else np.nan)
         log["contact"].append([bool(st.contact.get(leg, False)) for leg in LEGS])
         height, tilt = st.q[2] - ground, _tilt_deg(me_true.R)
         if height < cfg.fall_height_ratio * h0 or tilt > cfg.fall_tilt_deg:

@@ -22,6 +22,7 @@ from aslb_coop.aslb_params import nominal_base_rotation
 from .gait import GaitConfig
 from .hlip import Hlip
 from .measure import Measured
+from .paper_planner import PaperPlanner, StepReference
 from .swing import min_jerk, swing_reference
 from .wbc_qp import A1, A_LEG, NX, CooperativeWbc, Task, WbcSettings, WbcSolution
 
@@ -83,6 +84,9 @@ class WalkingController:
         self.v_bias = np.zeros(2)
         self.prediction: tuple = (0.0, np.zeros(2), np.zeros(2))
         self.last_td: tuple[float, np.ndarray] | None = None
+        self.paper: PaperPlanner | None = None
+        self.reference: StepReference | None = None
+        self.slack_max = 0.0
 
     # ------------------------------------------------------------------ references
     def velocity_world(self) -> np.ndarray:
@@ -153,6 +157,7 @@ class WalkingController:
             ps.phase, ps.t0, ps.T = "ss", t, cfg.T_S
             ps.p0 = me.inputs.p_foot[ps.swing].copy()
             ps.foothold = self.plan_foothold(t, me)
+            self._paper_plan(me, stance)
         elif ps.phase == "ss":
             if contact.get(ps.swing, False) and el > 0.5 * ps.T:
                 ps.steps += 1
@@ -163,6 +168,21 @@ class WalkingController:
                 ps.swing = OTHER[ps.swing]
             elif el <= cfg.retarget_until * ps.T:
                 ps.foothold = self.plan_foothold(t, me)
+
+    def _paper_plan(self, me: Measured, stance: str) -> None:
+        """The paper's contact and swing QPs from the measured state (soft bounds)."""
+        if self.paper is None:
+            com_b = me.R.T @ (me.com - me.p_base)
+            self.paper = PaperPlanner(self.cfg.T_S + self.cfg.T_D, self.cfg.T_S,
+                                      self.cfg.width, self.cfg.height, com_b, self.qp.s.mu,
+                                      self.cfg.u_ref)
+        ps = self.ps
+        ux, _, uz = self.cfg.u_ref
+        self.reference = self.paper.plan(me.R, me.p_base, me.com, me.vcom, stance,
+                                         self.stance_feet[stance], ps.swing,
+                                         me.inputs.p_foot[ps.swing], ps.foothold,
+                                         np.array([ux, uz]))
+        self.slack_max = self.paper.slack_max
 
     def _integrate_speed(self, t: float, me: Measured) -> None:
         """Per-step integral action: the step-average CoM velocity error (heading frame)

@@ -25,6 +25,7 @@ import numpy as np
 from .config import WalkConfig
 from .lipm import propagators, rollout
 from .qp import QpResult, solve_qp, violation
+from .soft import soften
 
 FEAS_TOL = 1e-7  # [m, m/s] constraint tolerance to call a contact QP feasible
 
@@ -57,6 +58,7 @@ class ContactPlan:
     cost: float                        # cost per sample (the search criterion)
     qp: QpResult
     searched: dict[int, tuple[str, float]] = field(default_factory=dict)  # Nn -> (status, cost)
+    slack: float = 0.0                 # largest bound slack [m] (soft bounds only)
 
     @property
     def next_foothold(self) -> np.ndarray:
@@ -126,8 +128,19 @@ def binding_family(prob: ContactProblem, x: np.ndarray) -> str:
     return max(worst, key=cast("Callable[[str], float]", worst.get))
 
 
-def solve_contact(prob: ContactProblem, cfg: WalkConfig) -> tuple[QpResult, bool, float]:
-    """Solve one contact QP; return (result, feasible, cost per sample)."""
+def solve_contact(prob: ContactProblem, cfg: WalkConfig,
+                  slack_weight: float | None = None) -> tuple[QpResult, bool, float]:
+    """Solve one contact QP; return (result, feasible, cost per sample). ``slack_weight``:
+    soft bounds (35) (:mod:`.soft`); ``result.x`` then ends with the slacks."""
+    if slack_weight is not None:
+        n = prob.H.shape[0]
+        H, g, A, C, lo, hi = soften(prob.H, prob.g, prob.A, prob.C, prob.lo, prob.hi,
+                                    slack_weight)
+        res = solve_qp(H, g, A, prob.b, C, lo, hi, max_iter=300, max_iter_in=50)
+        x = res.x[:n]
+        ok = res.status == "PROXQP_SOLVED" and bool(np.all(np.isfinite(res.x)))
+        cost = 0.5 * x @ prob.H @ x + prob.g @ x + prob.const if ok else np.inf
+        return res, ok, float(cost / sum(prob.horizons))
     res = solve_qp(prob.H, prob.g, prob.A, prob.b, prob.C, prob.lo, prob.hi, max_iter=300,
                    max_iter_in=50)
     x = res.x
@@ -142,7 +155,8 @@ def solve_contact(prob: ContactProblem, cfg: WalkConfig) -> tuple[QpResult, bool
 
 def plan_contact(cfg: WalkConfig, x0: np.ndarray, contact_leg: int,
                  u_ref_xz: np.ndarray, fix_velocity: bool = False,
-                 rtol: float = 1e-9) -> ContactPlan | tuple[None, ContactProblem, QpResult]:
+                 rtol: float = 1e-9, slack_weight: float | None = None
+                 ) -> ContactPlan | tuple[None, ContactProblem, QpResult]:
     """Integer search on the current Nn in [Nn_min, Nn] (later phases nominal).
 
     The chosen Nn has the best cost per sample among the feasible horizons; among ties
@@ -152,7 +166,7 @@ def plan_contact(cfg: WalkConfig, x0: np.ndarray, contact_leg: int,
     best = None
     searched: dict[int, tuple[str, float]] = {}
     nn_max = cfg.Nn
-    if fix_velocity:
+    if fix_velocity and slack_weight is None:
         # phase 1 is fully determined by x0: its bounds (35) fail for every Nn beyond the first
         # sample that leaves the box, so those horizons need no QP
         lo, hi = cfg.contact_bounds(contact_leg)
@@ -163,7 +177,7 @@ def plan_contact(cfg: WalkConfig, x0: np.ndarray, contact_leg: int,
             nn_max = min(nn_max, max(int(out[0]), cfg.Nn_min))
     for nn1 in range(cfg.Nn_min, nn_max + 1):
         prob = build_contact_qp(cfg, x0, contact_leg, nn1, u_ref_xz, fix_velocity)
-        res, ok, cost = solve_contact(prob, cfg)
+        res, ok, cost = solve_contact(prob, cfg, slack_weight)
         searched[nn1] = (res.status if ok else f"{res.status}/infeasible", cost)
         if ok and (best is None or cost < best[0] - rtol * abs(best[0])):
             best = (cost, nn1, prob, res)
@@ -175,4 +189,6 @@ def plan_contact(cfg: WalkConfig, x0: np.ndarray, contact_leg: int,
     for p, nn in enumerate(prob.horizons):
         x1 = res.x[4 * p:4 * p + 4]
         phases.append(np.einsum("kij,j->ki", prop[:nn], x1))
-    return ContactPlan(nn1, prob.legs, prob.horizons, phases, cost, res, searched)
+    n = prob.H.shape[0]
+    slack = float(res.x[n:].max(initial=0.0)) if slack_weight is not None else 0.0
+    return ContactPlan(nn1, prob.legs, prob.horizons, phases, cost, res, searched, slack)

@@ -22,6 +22,7 @@ import numpy as np
 
 from .config import WalkConfig
 from .qp import QpResult, solve_qp, violation
+from .soft import soften
 
 
 def bernstein(nb: int, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -64,11 +65,13 @@ class SwingPlan:
     control_points: np.ndarray  # (nb, 3)
     qp: QpResult
     bound_violation: float
+    slack: float = 0.0          # largest bound slack [m] (soft bounds only)
 
 
 def plan_swing(cfg: WalkConfig, start: np.ndarray, goal: np.ndarray, swing_leg: int,
-               n: int) -> SwingPlan:
-    """Solve eq. (38)-(41) for a swing of ``n`` intervals from ``start`` to ``goal`` [m, F_B]."""
+               n: int, slack_weight: float | None = None) -> SwingPlan:
+    """Solve eq. (38)-(41) for a swing of ``n`` intervals from ``start`` to ``goal`` [m, F_B].
+    ``slack_weight``: soft bounds (40) (:mod:`.soft`)."""
     nb = cfg.bezier_points
     start, goal = np.asarray(start, float), np.asarray(goal, float)
     jbc, jbv, djc, djv = bezier_maps(nb, n)
@@ -106,10 +109,17 @@ def plan_swing(cfg: WalkConfig, start: np.ndarray, goal: np.ndarray, swing_leg: 
         hi = np.tile(hi_box, n - 1) - off
     else:
         C, lo, hi = None, None, None
-    res = solve_qp(H, g, None, None, C, lo, hi, max_iter=500, max_iter_in=50)
+    slack = 0.0
+    if slack_weight is not None and C is not None:
+        Hs, gs, _, Cs, los, his = soften(H, g, None, C, lo, hi, slack_weight)
+        res = solve_qp(Hs, gs, None, None, Cs, los, his, max_iter=500, max_iter_in=50)
+        slack = float(res.x[nv:].max(initial=0.0))
+        res.x = res.x[:nv]
+    else:
+        res = solve_qp(H, g, None, None, C, lo, hi, max_iter=500, max_iter_in=50)
     vb = res.x
     pos = jbc @ cb + jbv @ vb
     vel = (djc @ cb + djv @ vb) / T
     viol = float(violation(C, vb, lo, hi).max(initial=0.0)) if C is not None else 0.0
     pts = np.vstack([start, vb.reshape(-1, 3), goal])
-    return SwingPlan(pos, vel, pts, res, viol)
+    return SwingPlan(pos, vel, pts, res, viol, slack)

@@ -125,8 +125,19 @@ def test_qp_tolerance_robustness(pin_walk):
 
 
 def test_lateral_push_recovered():
-    res = _walk(PinocchioEngine(), steps=8, pushes=(parse_push("0,8,0@1.28+0.1"),))
-    assert not res.fell and res.steps_completed == 8
+    """8 N sideways for 0.1 s at mid-stance of step 7 (MuJoCo: the referee engine)."""
+    pytest.importorskip("mujoco")
+    from aslb_coop.engines.mujoco_engine import MujocoEngine
+
+    push = parse_push("0,8,0@2.18+0.1")
+    res = _walk(MujocoEngine(), steps=10, pushes=(push,))
+    assert not res.fell and res.steps_completed == 10
+    # the push acted: the lateral CoM after it differs from the same walk unpushed
+    ref = _walk(MujocoEngine(), steps=10)
+    t, com = res.arrays["t"], res.arrays["com"]
+    i = np.searchsorted(t, 2.4)
+    j = np.searchsorted(ref.arrays["t"], 2.4)
+    assert abs(com[i, 1] - ref.arrays["com"][j, 1]) > 0.005
 
 
 @pytest.mark.parametrize("spec", ["", "1,2@0+1", "1,2,3@x+1", "1,2,3@1", "1,2,3@-1+0.1",

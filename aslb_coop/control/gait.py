@@ -42,7 +42,8 @@ class GaitConfig:
     step may leave between the feet; swing_height [m], touchdown_speed [m/s], swing_land [-] (see :mod:`.swing`);
     retarget_until [-] fraction of the swing after which the foothold is frozen;
     lateral_gain [1/s] feedback of the lateral path error on the lateral velocity target;
-    speed_gain [-] per-step integral gain of the step-average velocity error;
+    speed_gain, lateral_speed_gain [-] per-step integral gains of the step-average velocity
+    error (sagittal; lateral, over two steps; the lateral path feedback already integrates);
     poles: eigenvalues of the H-LIP step-to-step loop; max_reach [m] horizontal bound of
     the foothold relative to the CoM; first_swing: the leg that steps first."""
 
@@ -61,6 +62,7 @@ class GaitConfig:
     retarget_until: float = 0.8
     lateral_gain: float = 0.5
     speed_gain: float = 0.6
+    lateral_speed_gain: float = 0.0
     poles: tuple[float, float] = (0.0, 0.0)
     max_reach: float = 0.14
     first_swing: str = "left"

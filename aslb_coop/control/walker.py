@@ -83,7 +83,7 @@ class WalkingController:
         self.start_com = np.zeros(3)
         self.v_bias = np.zeros(2)
         self.prediction: tuple = (0.0, np.zeros(2), np.zeros(2))
-        self.last_td: tuple[float, np.ndarray] | None = None
+        self.td_log: list[tuple[float, np.ndarray]] = []
         self.paper: PaperPlanner | None = None
         self.reference: StepReference | None = None
         self.slack_max = 0.0
@@ -185,16 +185,19 @@ class WalkingController:
         self.slack_max = self.paper.slack_max
 
     def _integrate_speed(self, t: float, me: Measured) -> None:
-        """Per-step integral action: the step-average CoM velocity error (heading frame)
-        accumulates into the velocity target of the placement law (clamped)."""
-        if self.last_td is not None and self.ps.steps >= 3:
-            t_prev, c_prev = self.last_td
+        """Per-step integral action on the velocity target of the placement law (clamped):
+        the sagittal error of the last step, the lateral one over the last two steps (one
+        period of the lateral sway), both heading frame."""
+        self.td_log.append((t, me.com.copy()))
+        if self.ps.steps >= 3 and len(self.td_log) >= 3:
             H = rz(self.yaw0)[:2, :2]
-            v_avg = H.T @ (me.com[:2] - c_prev[:2]) / max(t - t_prev, 1e-6)
-            err = H.T @ self.velocity_world() - v_avg
-            err[1] = 0.0 if abs(self.cfg.u_ref[2]) < 1e-12 else err[1]
+            v_ref = H.T @ self.velocity_world()
+            (t1, c1), (t2, c2) = self.td_log[-2], self.td_log[-3]
+            vx = (H.T @ (me.com[:2] - c1[:2]))[0] / max(t - t1, 1e-6)
+            vy = (H.T @ (me.com[:2] - c2[:2]))[1] / max(t - t2, 1e-6)
+            err = v_ref - np.array([vx, vy])
+            err[1] *= self.cfg.lateral_speed_gain / max(self.cfg.speed_gain, 1e-12)
             self.v_bias = np.clip(self.v_bias + self.cfg.speed_gain * err, -0.15, 0.15)
-        self.last_td = (t, me.com.copy())
 
     # ------------------------------------------------------------------ tasks
     def tasks(self, t: float, me: Measured, stance: dict[str, bool]):

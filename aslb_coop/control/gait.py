@@ -58,8 +58,8 @@ class GaitConfig:
     foot_z: float = 0.08
     swing_height: float = 0.035
     touchdown_speed: float = 0.15
-    swing_land: float = 1.0
-    retarget_until: float = 0.8
+    swing_land: float = 0.9
+    retarget_until: float = 0.75
     lateral_gain: float = 0.5
     speed_gain: float = 0.6
     lateral_speed_gain: float = 0.0

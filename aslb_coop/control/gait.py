@@ -39,7 +39,8 @@ class GaitConfig:
     T_S, T_D [s] single/double support; T_start [s] initial double support (the CoM is shifted
     over the first stance foot); height [m] of the base origin above the ground; width [m]
     nominal lateral step (period-2 H-LIP orbit), min_width [m] the smallest lateral distance a
-    step may leave between the feet; swing_height [m], touchdown_speed [m/s], swing_land [-] (see :mod:`.swing`);
+    step may leave between the feet; swing_height [m], touchdown_speed [m/s], swing_land [-]
+    (see :mod:`.swing`);
     retarget_until [-] fraction of the swing after which the foothold is frozen;
     lateral_gain [1/s] feedback of the lateral path error on the lateral velocity target;
     speed_gain, lateral_speed_gain [-] per-step integral gains of the step-average velocity

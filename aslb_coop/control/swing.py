@@ -3,11 +3,11 @@
 Horizontal: p(tau) = p0 + s(tau / land) (p_f - p0) with the minimum-jerk phase
 s = 10 x^3 - 15 x^4 + 6 x^5 (zero velocity and acceleration at both ends), tau = t / T; the
 foot is above its foothold, at rest horizontally, from tau = ``land`` on (a point foot that
-lands moving sideways kicks the stance foot into slipping). Vertical: from the lift-off height down to the ground along (1 - s(tau)), plus the clearance
+lands moving sideways kicks the stance foot into slipping).
+Vertical: from the lift-off height down to the ground along (1 - s(tau)), plus the clearance
 bump h 64 tau^3 (1 - tau)^3 (apex ``h`` [m] at tau = 1/2), plus v_td T (tau^3 - tau^4): the
 foot reaches the ground at tau = 1 descending at ``v_td`` [m/s], and keeps descending at that
-speed beyond. A slow touchdown (v_td below the simulator's impact threshold) is a resting
-contact, not an impact: a plastic impact of one point foot kicks the other into slipping.
+speed beyond (a late touchdown still comes).
 """
 
 from __future__ import annotations

@@ -54,12 +54,14 @@ class WbcModel:
         q_a = tree_to_active(q, m)
         v_a = np.r_[v[:6], v[sim.act_v]]
         states = self.agents.split_state(q_a, v_a)
-        M, b, Jb = [], [], {}
+        M: list[np.ndarray] = []
+        b: list[np.ndarray] = []
+        Jb: dict[str, np.ndarray] = {}
         for k, (qi, vi) in enumerate(states):
             dyn = self.agents.agent_dynamics(k + 1, qi, vi)
             M.append(dyn.M)
             b.append(dyn.C @ vi + dyn.G)
-            if k > 0:
+            if k > 0 and dyn.J_contact is not None:
                 Jb[LEGS[k - 1]] = dyn.J_contact
         ddq = velocity_map_dot(q_a, v_a, m) @ v_a
         pin.forwardKinematics(m, d, q, v, ddq)

@@ -12,6 +12,7 @@ simulation (plan vs simulation); the executed foothold is the H-LIP feedback law
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -40,7 +41,7 @@ class PaperPlanner:
     def __init__(self, T_step: float, T_swing: float, width: float, height: float,
                  com_body: np.ndarray, mu: float, u_ref, slack_weight: float = 1e6,
                  samples: int = 5) -> None:
-        common = dict(Np=4, Nn=samples + 1, Nn_min=samples - 1, Nn_future=samples,
+        common: dict[str, Any] = dict(Np=4, Nn=samples + 1, Nn_min=samples - 1, Nn_future=samples,
                       r2_0=(0.0, -height, 0.5 * width), r3_0=(0.0, -height, -0.5 * width),
                       com_offset=tuple(float(x) for x in com_body), mu=mu,
                       u_ref=tuple(float(x) for x in u_ref), swing_height=0.035)

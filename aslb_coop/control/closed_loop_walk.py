@@ -152,13 +152,17 @@ def walk_closed_loop(config: ClosedLoopConfig, engine) -> ClosedLoopResult:
     sep_min = np.inf
     t_end_walk = None
     while st.t < t_max:
-        me_true: Measured = wm.measure(st.q, st.v)
-        if cfg.noise > 0:
-            qn, vn = _noisy(st.q, st.v, cfg.noise, sig_rate, rng, wm.model)
-            me = wm.measure(qn, vn)
-        else:
-            me = me_true
-        info = ctrl(st.t, me, st.contact)
+        try:
+            me_true: Measured = wm.measure(st.q, st.v)
+            if cfg.noise > 0:
+                qn, vn = _noisy(st.q, st.v, cfg.noise, sig_rate, rng, wm.model)
+                me = wm.measure(qn, vn)
+            else:
+                me = me_true
+            info = ctrl(st.t, me, st.contact)
+        except CoopError as err:        # e.g. a leg stretched beyond its 5R closure
+            fell, t_fall, reason = True, st.t, f"controller: {err}"
+            break
         qp_ms.append(info.sol.solve_ms)
         if not info.sol.ok:
             fails += 1

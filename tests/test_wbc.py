@@ -167,3 +167,16 @@ def test_four_step_walk_mujoco():
     assert res.min_foot_separation_m >= 0.04
     assert res.max_torque_nm <= 12.0 + 1e-6 and res.qp_failures == 0
     assert eng.closure_residual() < 1e-3
+
+
+def test_state_noise_is_seeded():
+    """Same seed: the same walk; another seed: a different one; both stay up."""
+    pytest.importorskip("mujoco")
+    from aslb_coop.engines.mujoco_engine import MujocoEngine
+
+    runs = [_walk(MujocoEngine(), steps=3, noise=0.001, seed=s) for s in (1, 1, 2)]
+    assert all(not r.fell for r in runs)
+    q = [r.arrays["q"] for r in runs]
+    assert q[0].shape == q[1].shape and np.array_equal(q[0], q[1])
+    n = min(q[0].shape[0], q[2].shape[0])
+    assert np.abs(q[0][:n] - q[2][:n]).max() > 1e-6

@@ -45,7 +45,8 @@ class GaitConfig:
     lateral_gain [1/s] feedback of the lateral path error on the lateral velocity target;
     speed_gain, lateral_speed_gain [-] per-step integral gains of the step-average velocity
     error (sagittal; lateral, over two steps; the lateral path feedback already integrates);
-    poles: eigenvalues of the H-LIP step-to-step loop; max_reach [m] horizontal bound of
+    poles: eigenvalues of the H-LIP step-to-step loop (lateral_poles: of the lateral one,
+    None: the same); max_reach [m] horizontal bound of
     the foothold relative to the CoM; first_swing: the leg that steps first."""
 
     u_ref: tuple[float, float, float] = (0.10, 0.0, 0.0)
@@ -65,6 +66,7 @@ class GaitConfig:
     speed_gain: float = 0.6
     lateral_speed_gain: float = 0.0
     poles: tuple[float, float] = (0.0, 0.0)
+    lateral_poles: tuple[float, float] | None = (0.3, 0.0)
     max_reach: float = 0.14
     first_swing: str = "left"
     gains: TaskGains = field(default_factory=TaskGains)

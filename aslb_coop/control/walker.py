@@ -78,6 +78,7 @@ class WalkingController:
         self.com0 = np.zeros(3)
         self.t_walk = 0.0
         self.hlip: Hlip | None = None
+        self.hlip_lat: Hlip | None = None
         self.tau = np.zeros(6)
         self.stance_feet: dict[str, np.ndarray] = {}
         self.start_com = np.zeros(3)
@@ -104,8 +105,10 @@ class WalkingController:
         self.start_com = me.com.copy()
         # the short double support unloads the trailing foot: the CoM then already pivots
         # about the new stance foot, so the step-to-step model is the LIP over T_S + T_D
-        self.hlip = Hlip(float(me.com[2] - self.ground_z), self.cfg.T_S + self.cfg.T_D, 0.0,
-                         self.cfg.poles)
+        z0 = float(me.com[2] - self.ground_z)
+        self.hlip = Hlip(z0, self.cfg.T_S + self.cfg.T_D, 0.0, self.cfg.poles)
+        self.hlip_lat = Hlip(z0, self.cfg.T_S + self.cfg.T_D, 0.0,
+                             self.cfg.lateral_poles or self.cfg.poles)
         self.stance_feet = {leg: p.copy() for leg, p in me.inputs.p_foot.items()}
         self.ps = PhaseState("start", 0.0, self.cfg.T_start, self.cfg.first_swing)
 
@@ -129,8 +132,8 @@ class WalkingController:
         x_star, u_star = hl.orbit1(float(v_ref[0]))
         ux = hl.step(xs, x_star, u_star)
         side = 1 if ps.swing == "left" else -1
-        xo, uo = hl.orbit2(vy_d, cfg.width)[side]
-        uy = hl.step(ys, xo, uo)
+        xo, uo = self.hlip_lat.orbit2(vy_d, cfg.width)[side]
+        uy = self.hlip_lat.step(ys, xo, uo)
         uy = max(uy, cfg.min_width) if side > 0 else min(uy, -cfg.min_width)
         uy = float(np.clip(uy, -0.30, 0.30))
         # kinematic reach of the foothold relative to the predicted CoM at touchdown

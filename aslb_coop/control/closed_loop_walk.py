@@ -33,7 +33,7 @@ PHASE_CODE = {"start": 0, "ds": 1, "ss": 2}
 @dataclass
 class ClosedLoopConfig:
     """steps: touchdowns to walk; rate [Hz] control rate; noise [m, rad] std of the measured
-    positions/angles, noise_rate [m/s, rad/s] of their rates (None: 10 x noise); seed;
+    positions/angles, noise_rate [m/s, rad/s] of their rates (None: the same number); seed;
     pushes; qp: settings of the whole-body QP (its mu defaults to the engine's);
     fall bounds: base height below fall_height_ratio x start, tilt above fall_tilt_deg."""
 
@@ -138,7 +138,7 @@ def walk_closed_loop(config: ClosedLoopConfig, engine) -> ClosedLoopResult:
     ctrl = WalkingController(gait, ground, qps)
     n_sub = max(1, int(round(1.0 / (cfg.rate * engine.h))))
     rng = np.random.default_rng(cfg.seed)
-    sig_rate = 10.0 * cfg.noise if cfg.noise_rate is None else cfg.noise_rate
+    sig_rate = cfg.noise if cfg.noise_rate is None else cfg.noise_rate
     t_max = gait.T_start + cfg.steps * (gait.T_S + gait.T_D) * cfg.timeout_per_step
     log: dict[str, list] = {k: [] for k in ("t", "q", "v", "tau", "force", "feet", "com",
                                              "swing_ref", "foothold", "com_ref", "phase",

@@ -59,3 +59,10 @@ def run_cli(
 
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
+
+
+def add_force_argument(p: argparse.ArgumentParser) -> None:
+    """``--force``: write into a non-empty ``--out`` folder this toolkit did not write."""
+    p.add_argument("--force", action="store_true",
+                   help="write into a non-empty --out folder this toolkit did not write "
+                        "(its other files are kept)")

@@ -182,11 +182,11 @@ def _save(fig, path: Path) -> Path:
     return path
 
 
-def write_outputs(res: dict[str, Any], out: str | Path) -> list[str]:
+def write_outputs(res: dict[str, Any], out: str | Path, force: bool = False) -> list[str]:
     """``bench.json``, ``bench.txt`` and the PNGs into ``out``, all or nothing."""
     from coop_common.io import atomic_output_dir
 
-    with atomic_output_dir(out) as tmp:
+    with atomic_output_dir(out, force=force) as tmp:
         (tmp / "bench.json").write_text(json.dumps(res, indent=1, default=float))
         (tmp / "bench.txt").write_text(text_report(res) + "\n")
         names = ["bench.json", "bench.txt"] + [p.name for p in write_plots(res, tmp)]

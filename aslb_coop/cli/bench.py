@@ -15,6 +15,9 @@ def configure(p: argparse.ArgumentParser) -> None:
                    help="print one JSON object with every figure instead of the table")
     p.add_argument("--out", metavar="DIR", default=None,
                    help="also write bench.json, bench.txt and PNG plots into DIR")
+    from coop_common.cli import add_force_argument
+
+    add_force_argument(p)
     p.add_argument("--only", metavar="SECTIONS", default=None,
                    help="comma-separated subset of robots, chain, aslb_closed_loop, coupled, "
                         "walking, docking")
@@ -34,7 +37,7 @@ def run(args: argparse.Namespace) -> int:
     if getattr(args, "out", None):
         from coop_common.io import check_output_dir
 
-        check_output_dir(args.out)
+        check_output_dir(args.out, force=args.force)
     robots = None
     if args.robots is not None:
         robots = [r.strip() for r in args.robots.split(",") if r.strip()]
@@ -74,7 +77,7 @@ def run(args: argparse.Namespace) -> int:
     from aslb_coop.bench.report import text_report, write_outputs
 
     if args.out is not None:
-        files = write_outputs(res, args.out)
+        files = write_outputs(res, args.out, force=args.force)
         say(f"wrote {', '.join(files)} to {args.out}")
     if args.json:
         print(json.dumps(res, default=float))

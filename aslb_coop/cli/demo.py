@@ -16,6 +16,9 @@ import argparse
 def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", default="results", metavar="DIR",
                    help="results folder (default: results)")
+    from coop_common.cli import add_force_argument
+
+    add_force_argument(p)
     p.add_argument("--quick", action="store_true",
                    help="fewer certificate samples and walk steps, no gait simulation")
     p.add_argument("--only", action="extend", nargs="+", metavar="STEP", default=None,
@@ -34,13 +37,13 @@ def run(args: argparse.Namespace) -> int:
     from aslb_coop.errors import InputError
     from coop_common.io import check_output_dir
 
-    check_output_dir(args.out)
+    check_output_dir(args.out, force=args.force)
     from coop_common.io import atomic_output_dir
 
     out = Path(args.out)
     t0 = time.perf_counter()
     results = []
-    with atomic_output_dir(out) as tmp:
+    with atomic_output_dir(out, force=args.force) as tmp:
         steps = plan_steps(tmp, args.quick)
         if args.only:
             names = [s[0] for s in steps]

@@ -35,7 +35,14 @@ def load_split(args: argparse.Namespace):
 
 def configure(p: argparse.ArgumentParser) -> None:
     add_robot_args(p)
-    p.add_argument("--out", metavar="DIR", required=True, help="output folder (created)")
+    p.add_argument("--out", metavar="DIR", required=True,
+                   help="output folder (created; a folder it wrote before is replaced)")
+    p.add_argument("--mesh-uris", choices=("package", "absolute", "copy"), default="package",
+                   help="mesh URIs of the agent URDFs: as in the source (package://, default), "
+                        "absolute paths, or copy the meshes into DIR/meshes (self-contained)")
+    from coop_common.cli import add_force_argument
+
+    add_force_argument(p)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -43,22 +50,21 @@ def run(args: argparse.Namespace) -> int:
 
     from aslb_coop.core.export import write_split
     from aslb_coop.errors import InputError
+    from coop_common.io import check_output_dir
 
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise InputError(f"--out '{out}' exists and is not a folder")
+    out = check_output_dir(Path(args.out), force=args.force)
     if args.robot == "aslb" and not args.cut:  # the paper's three agents, passive joints reduced
         from aslb_coop.robots.aslb.export import write_aslb_split
 
         try:
-            write_aslb_split(out)
+            write_aslb_split(out, mesh_uris=args.mesh_uris, force=args.force)
         except OSError as err:
             raise InputError(f"cannot write '{out}': {err.strerror or err}") from None
         print(f"aslb: 3 agents (body nv=6, right_leg nv=9, left_leg nv=9), adjacency (23) -> {out}")
         return 0
     robot, split = load_split(args)
     try:
-        write_split(split, out, robot.path)
+        write_split(split, out, robot.path, args.mesh_uris, args.force)
     except OSError as err:
         raise InputError(f"cannot write '{out}': {err.strerror or err}") from None
     print(f"{robot.name}: lumped nq={split.lumped_nq} nv={split.lumped_nv}, "

@@ -6,8 +6,9 @@ import argparse
 
 
 def configure(p: argparse.ArgumentParser) -> None:
-    p.add_argument("target", metavar="ROBOT|walk.npz",
-                   help="robot name or URDF path (agents view), or a walk.npz (walk replay)")
+    p.add_argument("target", metavar="ROBOT|DIR|walk.npz",
+                   help="robot name or URDF path (agents view), a folder written by `split` "
+                        "(its agents together), or a walk.npz (walk replay)")
     p.add_argument("--cut", action="extend", nargs="+", default=None, metavar="JOINT",
                    help="cut joints (default: every joint hanging from the root body)")
     p.add_argument("--fixed-base", action="store_true", default=None,
@@ -23,6 +24,22 @@ def run(args: argparse.Namespace) -> int:
     from coop_common.meshcat.present import present
 
     target = str(args.target)
+    from aslb_coop.robots.catalog import available_robots
+
+    if Path(target).is_dir() and (target not in {e.name for e in available_robots()}
+                                  or "/" in target):
+        from aslb_coop.errors import InputError
+        from aslb_coop.views.split_view import build_split_view, read_graph
+
+        if args.cut or args.fixed_base:
+            raise InputError("--cut and --fixed-base apply to robots, not to a split folder")
+        read_graph(target)  # a bad folder fails before a server starts
+        title = f"{Path(target).resolve().name}: agents of a split folder"
+
+        def build(scene):
+            return build_split_view(target, scene=scene).scene
+
+        return present(build, title, args.html, args.open, "aslb-coop view")
     if target.lower().endswith(".npz"):
         from aslb_coop.errors import InputError
         from aslb_coop.views.walk_view import build_walk_scene, load_walk

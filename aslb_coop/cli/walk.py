@@ -14,6 +14,9 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--mu", type=float, default=0.7, help="friction coefficient (default 0.7)")
     p.add_argument("--out", default="results/walk",
                    help="output folder for walk.npz + PNG plots (default results/walk)")
+    from coop_common.cli import add_force_argument
+
+    add_force_argument(p)
     p.add_argument("--json", action="store_true", help="print one JSON summary on stdout")
     p.add_argument("--html", default=None, help="also export a meshcat replay HTML file")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
@@ -58,7 +61,7 @@ def run(args: argparse.Namespace) -> int:
         check_output_file,
     )
 
-    check_output_dir(args.out)
+    check_output_dir(args.out, force=args.force)
     if args.html:
         check_output_file(args.html)
     vref = parse_vref(args.vref)
@@ -83,7 +86,7 @@ def run(args: argparse.Namespace) -> int:
     from aslb_coop.walking.walk import walk
 
     res = walk(cfg, steps=args.steps)
-    with atomic_output_dir(args.out) as tmp:
+    with atomic_output_dir(args.out, force=args.force) as tmp:
         write_npz(res, tmp / "walk.npz")
         if not args.no_plots and len(res.t):
             from aslb_coop.walking.plots import write_plots

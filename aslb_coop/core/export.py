@@ -5,7 +5,8 @@ Each agent URDF is written from the agent's Pinocchio model: one link per joint 
 and, for an agent below a cut, a massless root link ``<agent>_interface``.  Load it back with a
 free-flyer root where ``graph.json`` says ``"root": "free_flyer"`` (:func:`load_agent_model`);
 the result has the in-memory agent's M and h.  Visuals/collisions of links are copied from the
-source URDF when given (relative mesh paths made absolute).
+source URDF when given, their mesh URIs rewritten by :mod:`aslb_coop.core.mesh_uris`
+(``package``: relative paths made absolute; ``absolute``; ``copy``: meshes beside the URDFs).
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ import numpy as np
 import pinocchio as pin
 import yourdfpy
 
+from aslb_coop.core.mesh_uris import MeshRewriter
 from aslb_coop.core.split import AgentModel, CoopSplit, root_joint
 from aslb_coop.errors import InputError, UrdfError
 from coop_common.io import atomic_output_dir
@@ -70,8 +72,9 @@ def _main_links(m: pin.Model, agent: AgentModel) -> dict[int, str]:
 
 
 def agent_robot(agent: AgentModel, source: yourdfpy.URDF | None = None,
-                source_dir: Path | None = None) -> yourdfpy.Robot:
-    """A yourdfpy Robot for one agent (see module docstring)."""
+                source_dir: Path | None = None,
+                mesh_uri: Callable[[str], str] | None = None) -> yourdfpy.Robot:
+    """A yourdfpy Robot for one agent (see module docstring); ``mesh_uri`` rewrites URIs."""
     m = agent.model
     main = _main_links(m, agent)
     floating_root = agent.has_free_flyer_root or (m.njoints > 1 and m.parents[1] == 0
@@ -85,8 +88,8 @@ def agent_robot(agent: AgentModel, source: yourdfpy.URDF | None = None,
         link = yourdfpy.Link(name=name, inertial=inertial)
         if source is not None and name in source.link_map:
             src = source.link_map[name]
-            link.visuals, link.collisions = _abs_meshes(src.visuals, source_dir), _abs_meshes(
-                src.collisions, source_dir)
+            link.visuals = _rewrite_meshes(src.visuals, source_dir, mesh_uri)
+            link.collisions = _rewrite_meshes(src.collisions, source_dir, mesh_uri)
         links[name] = link
 
     add_link(main[root_j], _inertial(m.inertias[root_j]))
@@ -127,14 +130,20 @@ def agent_robot(agent: AgentModel, source: yourdfpy.URDF | None = None,
     return yourdfpy.Robot(name=agent.name, links=list(links.values()), joints=joints)
 
 
-def _abs_meshes(items, source_dir: Path | None):
+def _rewrite_meshes(items, source_dir: Path | None, mesh_uri: Callable[[str], str] | None):
+    import copy
+
     out = []
     for it in items:
+        it = copy.deepcopy(it)
         geom = getattr(it, "geometry", None)
         mesh = getattr(geom, "mesh", None) if geom is not None else None
-        if mesh is not None and source_dir is not None and mesh.filename and "://" not in \
-                mesh.filename and not Path(mesh.filename).is_absolute():
-            mesh.filename = str((source_dir / mesh.filename).resolve())
+        if mesh is not None and mesh.filename:
+            if mesh_uri is not None:
+                mesh.filename = mesh_uri(mesh.filename)
+            elif source_dir is not None and "://" not in mesh.filename and not Path(
+                    mesh.filename).is_absolute():
+                mesh.filename = str((source_dir / mesh.filename).resolve())
         out.append(it)
     return out
 
@@ -143,6 +152,7 @@ def graph_dict(split: CoopSplit, urdf_names: list[str] | None = None) -> dict[st
     """``graph.json`` content: agents, edges, adjacency, laplacian and the cuts."""
     floating = root_joint(split.model) != 0
     g = split.graph.to_dict()
+    roots = root_placements(split)
     agents = []
     for k, a in enumerate(split.agents):
         agents.append({
@@ -152,6 +162,7 @@ def graph_dict(split: CoopSplit, urdf_names: list[str] | None = None) -> dict[st
             "interface_frame": None if a.interface_frame is None
             else a.model.frames[a.interface_frame].name,
             **({"urdf": urdf_names[k]} if urdf_names else {}),
+            "root_placement": np.round(roots[k], 12).tolist(),
         })
     g["agents"] = agents
     g["cuts"] = [{"joint": c.joint, "parent_agent": c.parent_agent, "child_agent": c.child_agent,
@@ -160,6 +171,22 @@ def graph_dict(split: CoopSplit, urdf_names: list[str] | None = None) -> dict[st
     g["wrench_convention"] = ("[force N, torque N m] applied by the parent agent on the child, "
                               "in the interface frame (cut joint placement on the parent body)")
     return g
+
+
+def root_placements(split: CoopSplit) -> list[np.ndarray]:
+    """4x4 world placement of every agent's root link at the lumped neutral configuration.
+
+    Agent 0: the world origin; an agent below a cut: its interface, oMi[parent] *
+    jointPlacement[cut] (where its exported URDF's root link sits when drawn with the others).
+    """
+    m = split.model
+    data = m.createData()
+    pin.forwardKinematics(m, data, pin.neutral(m))
+    out = [np.eye(4) for _ in split.agents]
+    for c in split.cuts:
+        j = m.getJointId(c.joint)
+        out[c.child_agent] = (data.oMi[int(m.parents[j])] * m.jointPlacements[j]).homogeneous
+    return out
 
 
 def load_source(source_urdf: str | Path | None) -> yourdfpy.URDF | None:
@@ -175,24 +202,33 @@ def load_source(source_urdf: str | Path | None) -> yourdfpy.URDF | None:
 
 def write_agents(agents: list[AgentModel], out: str | Path,
                  graph: Callable[[list[str]], dict[str, Any]],
-                 source_urdf: str | Path | None = None) -> Path:
-    """Write one ``<agent>.urdf`` per agent and ``graph.json`` = ``graph(urdf_names)`` (atomic)."""
+                 source_urdf: str | Path | None = None, mesh_uris: str = "package",
+                 force: bool = False) -> Path:
+    """Write one ``<agent>.urdf`` per agent and ``graph.json`` = ``graph(urdf_names)`` (atomic).
+
+    ``mesh_uris``: ``package`` | ``absolute`` | ``copy`` (:mod:`aslb_coop.core.mesh_uris`);
+    ``force``: see :func:`coop_common.io.atomic_output_dir`.
+    """
     source = load_source(source_urdf)
     src_dir = Path(source_urdf).resolve().parent if source_urdf else None
-    with atomic_output_dir(out) as tmp:
+    with atomic_output_dir(out, force=force) as tmp:
+        rewrite = MeshRewriter(mesh_uris, Path(source_urdf) if source_urdf else None, tmp)
         names = []
         for a in agents:
             fname = f"{a.name}.urdf"
-            yourdfpy.URDF(robot=agent_robot(a, source, src_dir), build_scene_graph=False,
+            yourdfpy.URDF(robot=agent_robot(a, source, src_dir, rewrite),
+                          build_scene_graph=False,
                           load_meshes=False).write_xml_file(str(tmp / fname))
             names.append(fname)
         (tmp / "graph.json").write_text(json.dumps(graph(names), indent=2) + "\n")
     return Path(out)
 
 
-def write_split(split: CoopSplit, out: str | Path, source_urdf: str | Path | None = None) -> Path:
+def write_split(split: CoopSplit, out: str | Path, source_urdf: str | Path | None = None,
+                mesh_uris: str = "package", force: bool = False) -> Path:
     """Write ``<agent>.urdf`` per agent and ``graph.json`` into ``out`` (all or nothing)."""
-    return write_agents(split.agents, out, lambda names: graph_dict(split, names), source_urdf)
+    return write_agents(split.agents, out, lambda names: graph_dict(split, names), source_urdf,
+                        mesh_uris, force)
 
 
 def load_agent_model(path: str | Path, free_flyer: bool) -> pin.Model:

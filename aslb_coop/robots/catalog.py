@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from aslb_coop.errors import RobotNotFoundError
+from aslb_coop.errors import InputError, RobotNotFoundError
 from coop_common.packages import erd_root
 
 REPO_URDF_DIR = Path(__file__).resolve().parents[2] / "urdf"
@@ -78,7 +78,12 @@ def resolve_urdf(name_or_path: str | Path) -> Path:
     """A URDF path from a robot name (repo or example-robot-data) or a file path."""
     s = str(name_or_path)
     p = Path(s).expanduser()
-    if p.suffix.lower() in {".urdf", ".xml"} or p.exists() or "/" in s:
+    names = {e.name for e in available_robots()}
+    if p.is_dir() and (s not in names or "/" in s):  # a folder is not a URDF (nor a name)
+        raise InputError(f"'{s}' is a folder, not a URDF file"
+                         + (" (a folder written by `split` can be shown with `view`)"
+                            if (p / "graph.json").is_file() else ""))
+    if p.suffix.lower() in {".urdf", ".xml"} or p.is_file() or "/" in s:
         if p.is_file():
             return p.resolve()
         raise RobotNotFoundError(s)

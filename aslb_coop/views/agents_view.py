@@ -114,11 +114,11 @@ def agent_label(model: Any, agent: Any, k: int) -> str:
     if is_aslb(model):
         joints = set(agent.joints)
         if "right_theta0" in joints:
-            return f"{agent.name}: right leg (paper Agent 2, node 3)"
+            return f"agent 1: {agent.name}, right leg (node 2; paper Agent 2, node 3)"
         if "left_theta0" in joints:
-            return f"{agent.name}: left leg (paper Agent 3, node 4)"
+            return f"agent 2: {agent.name}, left leg (node 3; paper Agent 3, node 4)"
         if k == 0:
-            return f"{agent.name}: body (paper Agent 1, nodes 1, 2)"
+            return f"agent 0: {agent.name}, body (nodes 0, 1; paper Agent 1, nodes 1, 2)"
     return agent.name
 
 
@@ -180,7 +180,7 @@ def build_agents_view(robot: str, cuts: list[str] | None = None, fixed_base: boo
     def _label(k: int, a: Any) -> str:
         if is_aslb(model):  # the paper's numbering (Sec. 4.3), as in graph.json of `split aslb`
             return agent_label(model, a, k)
-        return f"agent {k + 1}: {a.name} (nodes {', '.join(str(x + 1) for x in nodes[k])})"
+        return f"agent {k}: {a.name} (nodes {', '.join(str(x) for x in nodes[k])})"
 
     scene.legend = [(_label(k, a), agent_colour(k)) for k, a in enumerate(split.agents)]
     scene.legend.append(("graph nodes (pairs coincide at each cut)", NODE_COLOUR))

@@ -198,7 +198,7 @@ def build_walk_scene(z: dict[str, np.ndarray], title: str = "ASLB walk", scene=N
     allp = np.vstack(pts)
     frame_scene(vis, allp.min(axis=0) - 0.2, allp.max(axis=0) + 0.2)
     vis.set_animation(anim, play=True, repetitions=LOOP_REPETITIONS)
-    scene.legend = [(f"agent {k + 1}: {agent_label(model, a, k)}", agent_colour(k))
+    scene.legend = [(agent_label(model, a, k), agent_colour(k))
                     for k, a in enumerate(split.agents)]
     scene.legend += [("contact force (plan)", FORCE_COLOUR), ("base trail", TRAIL_COLOUR),
                      ("planned footholds", FOOTHOLD_COLOUR)]

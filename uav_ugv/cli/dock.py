@@ -21,6 +21,9 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--duration", type=float, metavar="T", help="simulated time [s]")
     p.add_argument("--solver", default="ipopt", help="NMPC solver: ipopt | sqpmethod | gn-proxqp")
     p.add_argument("--out", metavar="DIR", help="output folder (dock.npz, summary.json, PNGs)")
+    from coop_common.cli import add_force_argument
+
+    add_force_argument(p)
     p.add_argument("--no-plots", action="store_true", help="skip the PNGs")
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     p.add_argument("--html", metavar="FILE", help="also export a self-contained 3D replay")
@@ -50,7 +53,7 @@ def run(args: argparse.Namespace) -> int:
     from uav_ugv.scenarios import make_scenario, parse_vector
 
     if args.out:
-        check_output_dir(args.out)
+        check_output_dir(args.out, force=args.force)
     if args.html:
         check_output_file(args.html)
     for name in ("rover_speed", "rover_yaw_rate", "duration"):
@@ -86,7 +89,7 @@ def run(args: argparse.Namespace) -> int:
     if args.out:
         from uav_ugv.results import read_npz, write_npz, write_summary
 
-        with atomic_output_dir(args.out) as tmp:
+        with atomic_output_dir(args.out, force=args.force) as tmp:
             write_npz(res, tmp / "dock.npz", summary)
             write_summary(summary, tmp / "summary.json")
             if not args.no_plots:

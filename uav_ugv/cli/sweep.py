@@ -56,6 +56,9 @@ def configure(p: argparse.ArgumentParser) -> None:
                    help="exit 1 when the success rate is below this fraction")
     p.add_argument("--out", required=True, metavar="DIR", help="output folder")
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
+    from coop_common.cli import add_force_argument
+
+    add_force_argument(p)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -63,7 +66,7 @@ def run(args: argparse.Namespace) -> int:
     import sys
     from pathlib import Path
 
-    from coop_common.io import atomic_output_dir
+    from coop_common.io import atomic_output_dir, check_output_dir
     from uav_ugv.errors import ScenarioError
     from uav_ugv.sweep.report import CsvJournal, markdown, plot_success, summarise, write_csv
     from uav_ugv.sweep.run import Progress, run_sweep
@@ -86,9 +89,7 @@ def run(args: argparse.Namespace) -> int:
                          altitude_m=(1.0, min(4.0, args.max_range)))
     specs = sample_specs(args.n, args.seed, space, cfg)
 
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise ScenarioError(f"--out '{out}' exists and is not a folder")
+    out = check_output_dir(Path(args.out), force=args.force)
     created = not out.exists()
     out.mkdir(parents=True, exist_ok=True)
     journal_path = out / "results.partial.csv"
@@ -120,7 +121,7 @@ def run(args: argparse.Namespace) -> int:
         "command": "uav-ugv sweep " + " ".join(sys.argv[2:] if len(sys.argv) > 2 else []),
     }
     summary = summarise(res.rows, n_planned=len(specs), **meta)
-    with atomic_output_dir(out) as tmp:
+    with atomic_output_dir(out, force=True) as tmp:  # checked above; the journal is ours
         write_csv(tmp / "results.csv", res.rows)
         (tmp / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
         (tmp / "specs.json").write_text(json.dumps([s.to_dict() for s in specs]) + "\n")

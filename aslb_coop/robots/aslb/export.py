@@ -12,6 +12,8 @@ import dataclasses
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from aslb_coop.robots.aslb.agents import AslbAgents
 from aslb_coop.robots.aslb.params import LOOP_CLOSURES
 
@@ -49,6 +51,7 @@ def graph_json(agents: AslbAgents, urdfs: list[str]) -> dict[str, Any]:
             "active_joints": [] if leg is None else [f"{leg}_theta{i}" for i in (0, 1, 3)],
             "passive_joints": [] if leg is None else [f"{leg}_theta2", f"{leg}_theta4"],
             "loop_closures": [dataclasses.asdict(lc) for lc in LOOP_CLOSURES if lc.leg == leg],
+            "root_placement": np.eye(4).tolist(),  # every agent is rooted at F_B
         })
     g["lumped"] = {"name": "aslb", "nq": 13, "nv": 12, "tree_nq": 17, "tree_nv": 16}
     g["wrench_convention"] = "[force N, torque N m] applied by the body on the leg at F_B, F_B axes"
@@ -61,11 +64,12 @@ def graph_json(agents: AslbAgents, urdfs: list[str]) -> dict[str, Any]:
     return g
 
 
-def write_aslb_split(out: str | Path, agents: AslbAgents | None = None) -> Path:
+def write_aslb_split(out: str | Path, agents: AslbAgents | None = None,
+                     mesh_uris: str = "package", force: bool = False) -> Path:
     """Write ``body.urdf``, ``right_leg.urdf``, ``left_leg.urdf`` and ``graph.json`` (atomic)."""
     from aslb_coop.core.export import write_agents
     from aslb_coop.robots.catalog import resolve_urdf
 
     agents = agents or AslbAgents.build()
     return write_agents(_agent_models(agents), out, lambda names: graph_json(agents, names),
-                        resolve_urdf("aslb"))
+                        resolve_urdf("aslb"), mesh_uris, force)

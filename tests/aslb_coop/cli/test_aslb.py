@@ -12,7 +12,7 @@ def test_split_aslb_writes_three_agents_with_adjacency_23(aslb_cli, tmp_path):
     res = aslb_cli("split", "aslb", "--out", out)
     assert res.returncode == 0, res.stderr
     assert sorted(p.name for p in out.iterdir()) == [
-        "body.urdf", "graph.json", "left_leg.urdf", "right_leg.urdf"]
+        ".coop-output.json", "body.urdf", "graph.json", "left_leg.urdf", "right_leg.urdf"]
     graph = json.loads((out / "graph.json").read_text())
     expected = np.array([[0, 0, 1, 0], [0, 0, 0, 1], [1, 0, 0, 0], [0, 1, 0, 0]])
     np.testing.assert_array_equal(np.array(graph["adjacency"]), expected)

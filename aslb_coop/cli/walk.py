@@ -86,16 +86,18 @@ def run(args: argparse.Namespace) -> int:
     from aslb_coop.walking.walk import walk
 
     res = walk(cfg, steps=args.steps)
+    from aslb_coop.cli.walk_simulate import simulate_walk, write_sim_figure
+
     with atomic_output_dir(args.out, force=args.force) as tmp:
         write_npz(res, tmp / "walk.npz")
+        sim = simulate_walk(args, tmp / "walk.npz") if len(res.t) else {}  # {}: no --simulate
         if not args.no_plots and len(res.t):
             from aslb_coop.walking.plots import write_plots
 
             write_plots(res, tmp)
+            if sim:
+                write_sim_figure(tmp / "walk.npz", sim, tmp / "plan_vs_simulation.png")
     npz = Path(args.out) / "walk.npz"
-    from aslb_coop.cli.walk_simulate import simulate_walk
-
-    sim = simulate_walk(args, npz) if len(res.t) else {}  # {} without --simulate
     if html_export is not None:
         with atomic_output_file(args.html) as tmp_html:
             html_export(npz, tmp_html)
@@ -112,12 +114,13 @@ def run(args: argparse.Namespace) -> int:
         print(json.dumps(clean({**res.summary(), **sim})))
     else:
         s = res.summary()
-        print(f"{len(res.steps)} steps, mean u_B = {s['mean_body_velocity']} m/s, "
+        u = ", ".join(f"{x:.3f}" for x in s["mean_body_velocity"])
+        print(f"{len(res.steps)} steps, mean u_B = [{u}] m/s, "
               f"lateral drift {s['lateral_drift_m']:.3g} m -> {npz}")
         if sim:
-            print(f"simulated ({args.control or 'ff+pd'}): fell={sim['fell']}, mean u_B = "
-                  f"{sim['simulated_mean_body_velocity']} m/s, "
-                  f"tracking rmse {sim['plan_tracking_rmse']:.3g} m/s")
+            from aslb_coop.cli.walk_simulate import summary_line
+
+            print(summary_line(sim, args.control or "ff+pd"))
     if res.status != "complete":
         print(f"aslb-coop walk: error: {res.message} (saved {len(res.steps)} steps to {npz})",
               file=sys.stderr)

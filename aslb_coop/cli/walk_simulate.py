@@ -148,3 +148,50 @@ def _attitude_gains(args: argparse.Namespace, control: str):
     if control != "ff+pd+att":
         return None
     return AttitudeGains(**{k: float(v) for k, v in given.items() if v is not None})
+
+
+def fall_time(sim: dict) -> float | None:
+    """Time of the fall [s] of a ``simulate_walk`` result, None if it did not fall."""
+    summary = sim.get("simulation", {})
+    if not sim.get("fell"):
+        return None
+    t = summary.get("duration_s")
+    return None if t is None else float(t)
+
+
+def summary_line(sim: dict, control: str) -> str:
+    """One tidy line: speed, ratio to the plan, tracking, slip, and the fall (time, reason)."""
+    u = ", ".join(f"{x:.3f}" for x in sim["simulated_mean_body_velocity"])
+    summary = sim.get("simulation", {})
+    ratio = sim.get("forward_speed_ratio")
+    slip = sim.get("max_foot_slip_m")
+    parts = [f"simulated ({control}): mean u_B = [{u}] m/s"]
+    if ratio is not None:
+        parts.append(f"{ratio:.2f} x the plan's forward speed")
+    parts.append(f"tracking rmse {sim['plan_tracking_rmse']:.3f} m/s")
+    if slip is not None:
+        parts.append(f"max slip {1000 * slip:.1f} mm")
+    if sim.get("fell"):
+        t = fall_time(sim)
+        reason = str(summary.get("fall_reason") or "").split(" at t =")[0]
+        parts.append(f"FELL at t = {t:.2f} s ({reason})" if t is not None else "FELL")
+    else:
+        parts.append(f"no fall in {summary.get('duration_s', float('nan')):.2f} s")
+    return "; ".join(parts)
+
+
+def write_sim_figure(npz_path: Path, sim: dict, path: Path) -> Path:
+    """The plan-vs-simulation figure of a walk.npz with ``sim_*`` arrays."""
+    import json
+
+    import numpy as np
+
+    from aslb_coop.walking.plan_vs_sim import plan_vs_sim_figure, tracks_from_walk
+
+    with np.load(npz_path, allow_pickle=False) as z:
+        arrays = {k: z[k] for k in z.files}
+    plan, run = tracks_from_walk(arrays, fall_time(sim))
+    u_ref = np.asarray(json.loads(str(arrays["config_json"])).get("u_ref", [0, 0, 0]), float)
+    control = sim.get("simulation", {}).get("control", "")
+    title = "Walk: plan vs forward-dynamics simulation" + (f" ({control})" if control else "")
+    return plan_vs_sim_figure(plan, [run] if run is not None else [], path, u_ref, title)

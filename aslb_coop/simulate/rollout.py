@@ -112,7 +112,8 @@ class Runner:
         self.h0 = q[2] - sim.ground_z
         self.every = max(1, int(round(cfg.record_dt / cfg.h)))
         self.legs = list(sim.feet)
-        self.log: dict[str, list] = {"t": [], "q": [], "u": [], "f": [], "mode": []}
+        self.log: dict[str, list] = {"t": [], "q": [], "u": [], "f": [], "mode": [], "tau": [],
+                                     "slip": []}
         self.u_all: list[np.ndarray] = []
         self.fn_total: list[float] = []
         self.fn_stance: list[float] = []
@@ -167,6 +168,10 @@ class Runner:
                 self.log["u"].append(vs[:3].copy())
                 self.log["f"].append([R.T @ info.forces.get(leg, np.zeros(3)) for leg in legs])
                 self.log["mode"].append([MODE_CODE[self.contacts[leg].mode] for leg in legs])
+                self.log["tau"].append(np.asarray(tau, float)[sim.act_v].copy())
+                self.log["slip"].append([self.contacts[leg].stance_slip
+                                         if self.contacts[leg].in_stance else np.nan
+                                         for leg in legs])
             self.n += 1
             height, tilt = qs[2] - sim.ground_z, _tilt_deg(qs)
             if height < cfg.fall_height_ratio * self.h0 or tilt > cfg.fall_tilt_deg:
@@ -221,4 +226,7 @@ def _arrays(log: dict, nq: int, legs: list[str]) -> dict[str, np.ndarray]:
         "sim_contact_leg": leg_code,
         "sim_contact_forces": forces,
         "sim_contact_mode": np.asarray(log["mode"], dtype=int).reshape(-1, len(legs)),
+        **({"sim_torques": np.asarray(log["tau"], float).reshape(len(log["tau"]), -1),
+            "sim_foot_slip": np.asarray(log["slip"], float).reshape(-1, len(legs))}
+           if log.get("tau") else {}),
     }

@@ -77,4 +77,9 @@ def run(args: argparse.Namespace) -> int:
     for r in failed:
         print(f"aslb-coop demo: step '{r.name}' failed (exit {r.returncode}): "
               f"{r.error or 'see summary.json'}", file=sys.stderr)
+    from aslb_coop.cli.demo_report import summary_lines
+
+    sys.stdout.flush()
+    print("\nresults:\n" + "\n".join(f"  {line}" for line in summary_lines(results))
+          + f"\nopen {out / 'index.html'}", file=sys.stderr, flush=True)
     return 1 if failed else 0

@@ -55,7 +55,7 @@ def write_plots(res: WalkResult, out: str | Path) -> list[Path]:
         sel = res.step_index == s
         leg = int(res.contact_leg[sel][0]) if sel.any() else 2
         swing = 5 - leg
-        fig, ax = plt.subplots(figsize=(5.5, 4.5))
+        fig, ax = plt.subplots(figsize=(7.5, 4.5))
         pc, ps = res.plan_contact[s], res.plan_swing[s]
         ax.plot(pc[:, 0], pc[:, 2], "o-", ms=3, color=LEG_COLOUR[leg],
                 label=f"contact trajectory r_c, {LEG_NAME[leg]}")
@@ -69,7 +69,7 @@ def write_plots(res: WalkResult, out: str | Path) -> list[Path]:
         ax.set_ylabel("z (right) [m]")
         ax.set_title(f"Step {s + 1}: foot trajectories, N_n = {res.step_Nn[s]} "
                      f"(paper {la}; F_B, x-z)", fontsize=9)
-        ax.legend(fontsize=6, loc="best")
+        ax.legend(fontsize=6, loc="center left", bbox_to_anchor=(1.02, 0.5))
         ax.grid(alpha=0.3)
         paths.append(_save(fig, out / f"{fa}.png", plt))
         t = res.t[sel]

@@ -103,8 +103,10 @@ def test_cli_writes_npz_pngs_and_json(uav_cli, tmp_path):
     assert d["rover_state"].shape == (k, 5) and d["rover_input"].shape == (k, 2)
     assert d["dock_point"].shape == (k, 3) and d["mode"].shape == (k,)
     assert np.isnan(d["switch_time"]) and str(d["frame"]) == "NED z-down"
-    for png in ("states", "inputs", "trajectory", "position_error", "nmpc_time"):
+    for png in ("states", "inputs", "trajectory", "position_error", "position_error_log",
+                "rover"):
         assert (out / f"{png}.png").stat().st_size > 1000
+    assert d["nmpc_solve_ms"].size == 0 and not (out / "nmpc_time.png").exists()  # no NMPC ran
 
 
 def test_cli_not_docked_exits_1(uav_cli):

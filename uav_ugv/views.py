@@ -140,7 +140,9 @@ def build_dock_scene(z: dict[str, np.ndarray], title: str = "UAV-UGV docking", s
     line(vis, "paths/rover", rover_up, ROVER_PATH_COLOUR, 3)
     line(vis, "paths/dock_point", dock_up, DOCK_COLOUR, 1)
     allp = np.vstack([quad_up, rover_up, dock_up])
-    size = float(max(np.max(allp.max(axis=0) - allp.min(axis=0)), 1.0))
+    k0 = approach_start(t, quad_up, rover_up, ts)
+    view = np.vstack([quad_up[k0:], rover_up[k0:], dock_up[k0:]])  # what the camera frames
+    size = float(max(np.max(view.max(axis=0) - view.min(axis=0)), 1.0))
     r_mark = 0.02 * size + 0.03
     sphere(vis, "dock_marker", dock_up[0], 0.5 * r_mark, DOCK_COLOUR, on_top=True)
     beacons = size > BEACON_SCENE_M  # bodies would be a few pixels: mark them too
@@ -148,8 +150,7 @@ def build_dock_scene(z: dict[str, np.ndarray], title: str = "UAV-UGV docking", s
         sphere(vis, "beacons/quad", quad_up[0], 0.8 * r_mark, QUAD_COLOUR, on_top=True)
         sphere(vis, "beacons/rover", rover_up[0], 0.8 * r_mark, ROVER_COLOUR, on_top=True)
     if ts is not None:
-        sphere(vis, "switch", quad_up[min(k_sw, len(t) - 1)], 1.5 * r_mark, SWITCH_COLOUR,
-               on_top=True)
+        sphere(vis, "switch", quad_up[min(k_sw, len(t) - 1)], 0.6 * r_mark, SWITCH_COLOUR)
     L = 0.03 * size + 0.08
     for n, k in enumerate(np.linspace(0, len(t) - 1, HEADING_ARROWS).astype(int)):
         arrow(vis, f"headings/{n}", HEADING_COLOUR, radius=0.04 * L)  # Fig. 21: heading u1
@@ -173,7 +174,7 @@ def build_dock_scene(z: dict[str, np.ndarray], title: str = "UAV-UGV docking", s
                 T = np.eye(4)
                 T[:3, 3] = rover_up[k]
                 frame["beacons/rover"].set_transform(T)
-    frame_scene(vis, allp.min(axis=0), allp.max(axis=0))
+    frame_scene(vis, view.min(axis=0) - 0.3, view.max(axis=0) + 0.3)
     vis.set_animation(anim, play=True, repetitions=LOOP_REPETITIONS)
     scene.legend = [("quadcopter", QUAD_COLOUR), ("rover", ROVER_COLOUR),
                     ("quadcopter path, NMPC + LMPC", NMPC_COLOUR),
@@ -186,12 +187,46 @@ def build_dock_scene(z: dict[str, np.ndarray], title: str = "UAV-UGV docking", s
         scene.legend.append((f"NMPC -> LMPC switch at t = {ts:.2f} s", SWITCH_COLOUR))
     else:
         scene.notes.append("no NMPC -> LMPC switch (LMPC throughout)")
+    if k0 > 0:
+        span = float(np.max(allp.max(axis=0) - allp.min(axis=0)))
+        scene.notes.append(f"camera: the final approach from t = {float(t[k0]):.1f} s "
+                           f"(the whole path spans {span:.0f} m: scroll to zoom out)")
     scene.notes.append(f"duration {float(t[-1] - t[0]):.1f} s")
     return scene
+
+
+APPROACH_VIEW_M = 6.0  # the camera frames at most the last this-many metres of the approach
+
+
+def approach_start(t: np.ndarray, quad_up: np.ndarray, rover_up: np.ndarray,
+                   ts: float | None) -> int:
+    """First sample the camera frames: all of a short run, else the final approach (from the
+    switch, or from where the quadcopter is within APPROACH_VIEW_M of the rover)."""
+    span = float(np.max(np.ptp(np.vstack([quad_up, rover_up]), axis=0)))
+    if span <= APPROACH_VIEW_M:
+        return 0
+    gap = np.linalg.norm(quad_up - rover_up, axis=1)
+    near = np.flatnonzero(gap > APPROACH_VIEW_M)
+    k = int(near[-1]) + 1 if near.size else 0
+    if ts is not None:
+        k = max(k, int(np.searchsorted(t, ts)))
+    return min(k, len(t) - 1)
 
 
 def export_dock_html(npz_path: str | Path, html_path: str | Path) -> Path:
     """Write the docking replay of ``npz_path`` to ``html_path`` (one self-contained page)."""
     z = load_dock(npz_path)
-    return build_dock_scene(z, title=f"UAV-UGV docking: {Path(npz_path).name}").save_html(
-        html_path)
+    return build_dock_scene(z, title=dock_title(z, npz_path)).save_html(html_path)
+
+
+def dock_title(z: dict, npz_path: str | Path) -> str:
+    """Page title: the scenario's name when the result records it."""
+    import json
+
+    try:
+        scen = json.loads(str(z["summary_json"])).get("scenario", {})
+        name = scen.get("name") if isinstance(scen, dict) else str(scen)
+    except (KeyError, ValueError, AttributeError):
+        name = None
+    what = f"{name} scenario" if name else Path(npz_path).name
+    return f"UAV-UGV docking, {what}: 3D replay"

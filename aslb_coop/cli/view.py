@@ -42,16 +42,16 @@ def run(args: argparse.Namespace) -> int:
         return present(build, title, args.html, args.open, "aslb-coop view")
     if target.lower().endswith(".npz"):
         from aslb_coop.errors import InputError
-        from aslb_coop.views.walk_view import build_walk_scene, load_walk
+        from aslb_coop.views.walk_view import build_walk_scene, load_walk, walk_title
 
         if args.cut:
             raise InputError("--cut applies to robots, not to a walk replay")
         z = load_walk(target)
+        title = walk_title(z, target)
 
         def build(scene):
-            return build_walk_scene(z, title=f"ASLB walk: {Path(target).name}", scene=scene)
+            return build_walk_scene(z, title=title, scene=scene)
 
-        title = f"ASLB walk: {Path(target).name}"
     else:
         from aslb_coop.robots.loading import load_robot
         from aslb_coop.views.agents_view import build_agents_view
@@ -61,5 +61,6 @@ def run(args: argparse.Namespace) -> int:
         def build(scene):
             return build_agents_view(target, args.cut, args.fixed_base, scene=scene).scene
 
-        title = f"{Path(target).stem if target.endswith('.urdf') else target}: agents"
+        title = (f"{Path(target).stem if target.endswith('.urdf') else target}: "
+                 "its cooperative agents, one colour each")
     return present(build, title, args.html, args.open, "aslb-coop view")

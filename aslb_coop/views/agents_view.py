@@ -182,7 +182,7 @@ def build_agents_view(robot: str, cuts: list[str] | None = None, fixed_base: boo
             return agent_label(model, a, k)
         return f"agent {k}: {a.name} (nodes {', '.join(str(x) for x in nodes[k])})"
 
-    scene.legend = [(_label(k, a), agent_colour(k)) for k, a in enumerate(split.agents)]
+    scene.legend = sorted((_label(k, a), agent_colour(k)) for k, a in enumerate(split.agents))
     scene.legend.append(("graph nodes (pairs coincide at each cut)", NODE_COLOUR))
     scene.notes = [f"cuts: {', '.join(c.joint for c in split.cuts) or 'none'}",
                    "geometry: " + ("URDF visuals" if source == "urdf" else

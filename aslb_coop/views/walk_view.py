@@ -198,13 +198,15 @@ def build_walk_scene(z: dict[str, np.ndarray], title: str = "ASLB walk", scene=N
     allp = np.vstack(pts)
     frame_scene(vis, allp.min(axis=0) - 0.2, allp.max(axis=0) + 0.2)
     vis.set_animation(anim, play=True, repetitions=LOOP_REPETITIONS)
-    scene.legend = [(agent_label(model, a, k), agent_colour(k))
-                    for k, a in enumerate(split.agents)]
+    scene.legend = sorted((agent_label(model, a, k), agent_colour(k))
+                          for k, a in enumerate(split.agents))
     scene.legend += [("contact force (plan)", FORCE_COLOUR), ("base trail", TRAIL_COLOUR),
                      ("planned footholds", FOOTHOLD_COLOUR)]
     if len(runs) > 1:
         scene.legend.append(("contact force (simulation)", SIM_FORCE_COLOUR))
-        scene.notes.append(f"simulation: translucent robot, {SIM_OFFSET_M} m to the right")
+        scene.notes.append(f"simulation: the translucent robot, drawn {SIM_OFFSET_M} m to the "
+                           "walker's right (world -y): left of and behind the plan in the "
+                           "opening view")
     if sim_note:
         scene.notes.append(sim_note)
     scene.notes.append(f"{len(z['footholds'])} footholds, {dur:.2f} s")
@@ -214,4 +216,10 @@ def build_walk_scene(z: dict[str, np.ndarray], title: str = "ASLB walk", scene=N
 def export_walk_html(npz_path: str | Path, html_path: str | Path) -> Path:
     """Write the walk replay of ``npz_path`` to ``html_path`` (one self-contained page)."""
     z = load_walk(npz_path)
-    return build_walk_scene(z, title=f"ASLB walk: {Path(npz_path).name}").save_html(html_path)
+    return build_walk_scene(z, title=walk_title(z, npz_path)).save_html(html_path)
+
+
+def walk_title(z: Any, npz_path: str | Path) -> str:
+    """Page title: plan alone, or plan and simulation."""
+    what = "plan and simulation" if "sim_q_tree" in z else "plan"
+    return f"ASLB walk ({what}): 3D replay of {Path(npz_path).name}"

@@ -38,6 +38,7 @@ def present(build: Callable[[Scene], Scene], title: str, html: str | None, open_
     scene = Scene.live(title=title)
     try:
         build(scene)
+        scene.publish_legend()
         print(f"meshcat: {scene.url}  (127.0.0.1 only; Ctrl-C to stop)", flush=True)
         if open_:
             webbrowser.open(scene.url)

@@ -166,10 +166,11 @@ class LocalServer:
     web_url: str
 
     @classmethod
-    def start(cls) -> LocalServer:
+    def start(cls, legend_file: str | None = None) -> LocalServer:
+        extra = ["--legend", legend_file] if legend_file else []
         proc = subprocess.Popen(
             [sys.executable, "-u", "-m", "coop_common.meshcat.server",
-             "--parent", str(os.getpid())],
+             "--parent", str(os.getpid()), *extra],
             stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, start_new_session=True,
         )
         urls: dict[str, str] = {}
@@ -202,6 +203,7 @@ class Scene:
     legend: list[tuple[str, int]] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
     server: LocalServer | None = None
+    legend_file: str | None = None
 
     @classmethod
     def offline(cls, title: str = "MeshCat") -> Scene:
@@ -215,18 +217,33 @@ class Scene:
     def live(cls, title: str = "MeshCat") -> Scene:
         import contextlib
         import io
+        import tempfile
 
         import meshcat
 
-        server = LocalServer.start()
+        fd, legend_file = tempfile.mkstemp(prefix="meshcat-legend-", suffix=".html")
+        os.close(fd)
+        server = LocalServer.start(legend_file)
         with contextlib.redirect_stdout(io.StringIO()):  # meshcat prints the URL itself
             vis = meshcat.Visualizer(zmq_url=server.zmq_url)
         neutral_backdrop(vis)
-        return cls(vis, title=title, server=server)
+        return cls(vis, title=title, server=server, legend_file=legend_file)
 
     @property
     def url(self) -> str:
-        return self.server.web_url if self.server else ""
+        """The page to open: meshcat's viewer, with the legend box when live."""
+        if self.server is None:
+            return ""
+        if self.legend_file:
+            return self.server.web_url.split("/static")[0].rstrip("/") + "/viewer"
+        return self.server.web_url
+
+    def publish_legend(self) -> None:
+        """Live scenes: show the title, legend and notes beside meshcat's viewer."""
+        if self.legend_file:
+            Path(self.legend_file).write_text(
+                f"<b>{html_mod.escape(self.title)}</b><br>"
+                + legend_html(self.legend, self.notes), "utf-8")
 
     def html(self) -> str:
         """The static page of everything sent so far (offline scenes only)."""
@@ -249,6 +266,9 @@ class Scene:
         if self.server is not None:
             self.server.stop()
             self.server = None
+        if self.legend_file:
+            Path(self.legend_file).unlink(missing_ok=True)
+            self.legend_file = None
 
 
 GRID_SIZE_M = 10.0  # meshcat's default ground grid (10 m x 10 m, centred on the origin)

@@ -16,10 +16,10 @@ def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from coop_common.meshcat.present import present
-    from uav_ugv.views import build_dock_scene, load_dock
+    from uav_ugv.views import build_dock_scene, dock_title, load_dock
 
     z = load_dock(args.npz)
-    title = f"UAV-UGV docking: {Path(args.npz).name}"
+    title = dock_title(z, Path(args.npz))
 
     def build(scene):
         return build_dock_scene(z, title=title, scene=scene)

@@ -180,7 +180,8 @@ def build_agents_view(robot: str, cuts: list[str] | None = None, fixed_base: boo
     def _label(k: int, a: Any) -> str:
         if is_aslb(model):  # the paper's numbering (Sec. 4.3), as in graph.json of `split aslb`
             return agent_label(model, a, k)
-        return f"agent {k}: {a.name} (nodes {', '.join(str(x) for x in nodes[k])})"
+        many = "nodes" if len(nodes[k]) != 1 else "node"
+        return f"agent {k}: {a.name} ({many} {', '.join(str(x) for x in nodes[k])})"
 
     scene.legend = sorted((_label(k, a), agent_colour(k)) for k, a in enumerate(split.agents))
     scene.legend.append(("graph nodes (pairs coincide at each cut)", NODE_COLOUR))

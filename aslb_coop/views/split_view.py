@@ -55,6 +55,11 @@ def read_graph(folder: str | Path) -> dict[str, Any]:
     return graph
 
 
+def node_list(nodes: list[int]) -> str:
+    """'node 3' or 'nodes 0, 1, 2' (graph.json numbering)."""
+    return ("node " if len(nodes) == 1 else "nodes ") + ", ".join(map(str, nodes))
+
+
 def free_flyer_q(model: Any, T: np.ndarray) -> np.ndarray:
     """Neutral configuration of ``model`` with its free-flyer root (if any) at ``T`` [4x4]."""
     import pinocchio as pin
@@ -104,7 +109,7 @@ def build_split_view(folder: str | Path, scene: Scene | None = None) -> SplitVie
                NODE_COLOUR, on_top=True)
     pts = np.array(points)
     frame_scene(scene.vis, pts.min(axis=0), pts.max(axis=0))
-    scene.legend = [(f"agent {k}: {a['name']} (nodes {', '.join(map(str, a.get('nodes', [])))})",
+    scene.legend = [(f"agent {k}: {a['name']} ({node_list(a.get('nodes', []))})",
                      agent_colour(k)) for k, a in enumerate(agents)]
     scene.legend.append(("graph nodes (pairs coincide at each cut)", NODE_COLOUR))
     scene.notes = [f"folder: {folder}",

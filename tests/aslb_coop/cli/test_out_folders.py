@@ -111,3 +111,20 @@ def test_split_copy_meshes_compile_in_mujoco(aslb_cli, tmp_path):
         names = [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, i) for i in range(m.njnt)]
         assert sorted(names) == sorted(pm.names[first:]), a["name"]
         assert 0 < m.nmesh <= text.count("<collision")  # collision meshes (visuals dropped)
+
+
+def test_view_of_a_folder_without_graph_is_one_line(aslb_cli, tmp_path):
+    (tmp_path / "plain").mkdir()
+    res = aslb_cli("view", tmp_path / "plain", "--html", tmp_path / "p.html")
+    assert_one_line_error(res, 2, "without graph.json")
+    assert not (tmp_path / "p.html").exists()
+
+
+def test_split_absolute_mesh_uris_are_files(aslb_cli, tmp_path):
+    import re
+    from pathlib import Path
+
+    res = aslb_cli("split", "talos", "--mesh-uris", "absolute", "--out", tmp_path / "t")
+    assert res.returncode == 0, res.stderr
+    uris = re.findall(r'filename="([^"]+)"', (tmp_path / "t" / "torso_1_link.urdf").read_text())
+    assert uris and all(u.startswith("/") and Path(u).is_file() for u in uris)

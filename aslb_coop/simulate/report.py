@@ -95,6 +95,7 @@ def figure(plan, results: dict, path: Path) -> None:
     for a in ax:
         a.grid(True, alpha=0.3)
         a.legend(fontsize=7, ncol=3)
+    fig.suptitle("Walk plan replayed in forward dynamics: body velocity, tilt, normal force")
     fig.tight_layout()
     from coop_common.io import atomic_output_file
 

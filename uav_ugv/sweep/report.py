@@ -201,22 +201,25 @@ def plot_success(summary: dict, out_dir: str | Path) -> list[Path]:
         stats = summary.get(key) or []
         fig, (a1, a2) = plt.subplots(2, 1, figsize=(6, 5), sharex=True)
         x = [s[col] * scale for s in stats]
-        a1.plot(x, [100 * s["success_rate"] for s in stats], "o-")
+        a1.plot(x, [100 * s["success_rate"] for s in stats], "o-", label="docked (n per level)")
         for xi, s in zip(x, stats, strict=True):
             a1.annotate(f"n={s['n']}", (xi, 100 * s["success_rate"]), fontsize=7,
                         textcoords="offset points", xytext=(0, -12), ha="center")
         a1.set_ylabel("docked [%]")
         a1.set_ylim(-5, 105)
         a1.grid(True, alpha=0.3)
+        a1.legend(fontsize=7, loc="lower left")
         err = [100 * s["final_error_p95_m"] if s["final_error_p95_m"] is not None else np.nan
                for s in stats]
-        a2.plot(x, err, "s-", color="C1")
+        a2.plot(x, err, "s-", color="C1", label="95th percentile of the final error")
         a2.set_ylabel("final error p95 [cm]")
+        a2.legend(fontsize=7, loc="upper left")
         if np.any(np.isfinite(err)):
             a2.set_ylim(bottom=0.0)
         a2.set_xlabel(label)
         a2.grid(True, alpha=0.3)
-        fig.suptitle(f"docking robustness, n = {summary['n']}")
+        fig.suptitle(f"Docking robustness against {label.split(' [')[0]}, "
+                     f"n = {summary['n']} random scenarios")
         fig.tight_layout()
         p = Path(out_dir) / f"success_vs_{name}.png"
         fig.savefig(p, dpi=100)

@@ -34,6 +34,7 @@ def saved(monkeypatch):
     return got
 
 
+@pytest.mark.slow  # a full long-range docking run
 def test_dock_figures_titled_and_labelled(tmp_path, saved, uav_cli):
     from uav_ugv.plots import omitted_figures, plot_all
     from uav_ugv.results import read_npz

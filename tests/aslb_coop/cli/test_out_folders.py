@@ -64,6 +64,7 @@ def test_a_folder_does_not_shadow_a_robot_name(aslb_cli, tmp_path):
     assert_one_line_error(res, 2, "is a folder, not a URDF")
 
 
+@pytest.mark.slow  # split + page through the CLI
 def test_view_shows_a_split_folder(aslb_cli, tmp_path):
     """Every agent URDF of the folder is drawn, each root where graph.json puts it."""
     import pinocchio as pin

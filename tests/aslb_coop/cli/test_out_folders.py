@@ -129,3 +129,20 @@ def test_split_absolute_mesh_uris_are_files(aslb_cli, tmp_path):
     assert res.returncode == 0, res.stderr
     uris = re.findall(r'filename="([^"]+)"', (tmp_path / "t" / "torso_1_link.urdf").read_text())
     assert uris and all(u.startswith("/") and Path(u).is_file() for u in uris)
+
+
+def test_default_outputs_go_under_results_which_git_ignores(tmp_path):
+    import os
+    import subprocess
+    import sys
+
+    from tests.conftest import REPO
+
+    env = {**os.environ, "PYTHONPATH": str(REPO)}
+    res = subprocess.run([sys.executable, "-m", "aslb_coop", "walk", "--steps", "1",
+                          "--no-plots"], cwd=tmp_path, capture_output=True, text=True, env=env,
+                         timeout=300)
+    assert res.returncode == 0, res.stderr
+    assert [p.name for p in tmp_path.iterdir()] == ["results"]
+    assert (tmp_path / "results" / "walk" / "walk.npz").is_file()
+    assert "/results/" in (REPO / ".gitignore").read_text().split()

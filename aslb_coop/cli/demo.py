@@ -17,7 +17,7 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", default="results", metavar="DIR",
                    help="results folder (default: results)")
     p.add_argument("--quick", action="store_true",
-                   help="fewer certificate samples and walk steps, no gait simulation")
+                   help="fewer certificate samples and walk steps")
     p.add_argument("--only", action="extend", nargs="+", metavar="STEP", default=None,
                    help="run only these steps (certificate agents_page walk dock_proximity "
                         "dock_long_range)")
@@ -30,7 +30,7 @@ def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from aslb_coop.cli.demo_report import index_html
-    from aslb_coop.cli.demo_steps import ensure_walk_page, plan_steps, run_step
+    from aslb_coop.cli.demo_steps import ensure_walk_page, plan_steps, run_step, walk_headline
     from aslb_coop.errors import InputError
     from coop_common.io import check_output_dir
 
@@ -54,12 +54,15 @@ def run(args: argparse.Namespace) -> int:
             res = run_step(name, prog, argv, tmp, out)
             if name == "walk":
                 ensure_walk_page(res, tmp)
+                print(f"[demo] walk: {walk_headline(res)}", file=sys.stderr, flush=True)
             results.append(res)
             print(f"[demo] {name}: {'ok' if res.ok else f'FAILED (exit {res.returncode})'} "
                   f"in {res.seconds:.1f} s", file=sys.stderr, flush=True)
         seconds = time.perf_counter() - t0
+        walk_res = next((r for r in results if r.name == "walk"), None)
         summary = {
             "format": "aslb-coop-demo/1", "quick": bool(args.quick),
+            "walk": None if walk_res is None else walk_headline(walk_res),
             "ok": all(r.ok for r in results), "seconds": round(seconds, 2),
             "steps": {r.name: r.to_json() for r in results},
         }

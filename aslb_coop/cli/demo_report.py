@@ -10,15 +10,18 @@ from aslb_coop.cli.demo_steps import StepResult
 TITLES = {
     "certificate": "ASLB split certificate (paper Sec. 4.3-4.5: agents vs lumped dynamics)",
     "agents_page": "ASLB split into its three agents (paper Fig. 5)",
-    "walk": "ASLB walk: chain of cooperative QPs (paper Sec. 5-6, Fig. 10-15)",
+    "walk": "ASLB walk: the plan (paper Sec. 5-6, Fig. 10-15) and the closed-loop controller "
+            "in physics",
     "dock_proximity": "Docking scenario 1: proximity, LMPC (paper Sec. 9, Fig. 19-21)",
     "dock_long_range": "Docking scenario 2: long range, NMPC + LMPC (paper Sec. 9, Fig. 22-25)",
 }
 
 KEYS = {
     "certificate": ["passed", "max_accel_error", "max_wrench_error", "lumped_nv", "agents"],
-    "walk": ["mean_body_velocity", "lateral_drift_m", "max_dynamics_residual",
-             "max_friction_violation", "simulated_mean_body_velocity", "fell"],
+    "walk": ["mean_body_velocity", "max_dynamics_residual", "max_friction_violation",
+             "engine", "u_ref", "simulated_mean_velocity_world", "steps_completed", "fell",
+             "fall_reason", "heading_drift_deg", "lateral_drift_m", "max_foot_slip_m",
+             "max_torque_nm", "qp_failures"],
     "dock_proximity": ["docked", "dock_time_s", "switch_time_s", "final_position_error",
                        "max_thrust_n"],
     "dock_long_range": ["docked", "dock_time_s", "switch_time_s", "final_position_error",

@@ -136,10 +136,10 @@ def plan_steps(tmp: Path, quick: bool) -> list[tuple[str, str, list[str]]]:
                         ("--html", str(tmp / "walk.html"))):
         if flag in walk_opts:
             walk += [flag] if value is None else [flag, value]
-    if "--simulate" in walk_opts and not quick:
+    if "--simulate" in walk_opts:
         walk += ["--simulate"]
         if "--control" in walk_opts:
-            walk += ["--control", "ff+pd+att"]  # the mode that walks (docs/simulation.md)
+            walk += ["--control", "wbc"]  # the closed-loop controller (docs/simulation.md)
     steps.append(("walk", "aslb-coop", walk))
     for scen in ("proximity", "long-range"):
         key = scen.replace("-", "_")
@@ -147,6 +147,19 @@ def plan_steps(tmp: Path, quick: bool) -> list[tuple[str, str, list[str]]]:
                       ["dock", "--scenario", scen, "--out", str(tmp / f"dock_{key}"), "--json",
                        "--html", str(tmp / f"dock_{key}.html")]))
     return steps
+
+
+def walk_headline(res: StepResult) -> str:
+    """One line: the simulated speed against u_ref, and whether the robot fell."""
+    r = res.result or {}
+    v, u = r.get("simulated_mean_velocity_world"), r.get("u_ref")
+    if not v or not u:
+        return "no simulation"
+    fmt = ", ".join
+    fall = (f"fell at t = {r['fall_time']:.2f} s ({r.get('fall_reason', '')})" if r.get("fell")
+            else "no fall")
+    return (f"simulated v = ({fmt(f'{x:.3f}' for x in v)}) m/s for u_ref = "
+            f"({fmt(f'{x:.3f}' for x in u)}) m/s, {r.get('steps_completed')} steps, {fall}")
 
 
 def ensure_walk_page(res: StepResult, tmp: Path) -> None:

@@ -73,6 +73,11 @@ def run(args: argparse.Namespace) -> int:
     from aslb_coop.cli.walk_simulate import check_simulate_arguments
 
     check_simulate_arguments(args, cfg.dt)  # refuse bad simulation flags before planning
+    closed = None
+    if args.simulate and (args.control or "wbc") == "wbc":
+        from aslb_coop.cli.walk_closed import prepare_closed_loop
+
+        closed = prepare_closed_loop(args, vref)  # builds the engine: nothing written yet
     html_export: Callable[..., object] | None = None
     if args.html:
         try:
@@ -90,9 +95,23 @@ def run(args: argparse.Namespace) -> int:
 
             write_plots(res, tmp)
     npz = Path(args.out) / "walk.npz"
-    from aslb_coop.cli.walk_simulate import simulate_walk
+    sim: dict = {}
+    cl = None
+    if closed is not None and len(res.t):
+        from aslb_coop.cli.walk_closed import (
+            closed_loop_arrays,
+            closed_loop_summary,
+            closed_loop_walk,
+        )
+        from aslb_coop.cli.walk_simulate import write_sim_arrays
 
-    sim = simulate_walk(args, npz) if len(res.t) else {}  # {} without --simulate
+        cl = closed_loop_walk(closed)
+        write_sim_arrays(npz, closed_loop_arrays(cl))
+        sim = closed_loop_summary(cl, res.summary())
+    elif len(res.t):
+        from aslb_coop.cli.walk_simulate import simulate_walk
+
+        sim = simulate_walk(args, npz)  # {} without --simulate
     if html_export is not None:
         with atomic_output_file(args.html) as tmp_html:
             html_export(npz, tmp_html)
@@ -111,12 +130,23 @@ def run(args: argparse.Namespace) -> int:
         s = res.summary()
         print(f"{len(res.steps)} steps, mean u_B = {s['mean_body_velocity']} m/s, "
               f"lateral drift {s['lateral_drift_m']:.3g} m -> {npz}")
-        if sim:
+        if cl is not None:
+            v = ", ".join(f"{x:.3f}" for x in sim["simulated_mean_velocity_world"])
+            print(f"simulated (wbc, {cl.engine}): {cl.steps_completed}/{args.steps} steps, "
+                  f"mean v F_I = ({v}) m/s for u_ref = {tuple(float(x) for x in vref)}, "
+                  f"heading drift {cl.heading_drift_deg:.2g} deg, "
+                  f"slip {1e3 * cl.max_foot_slip_m:.2g} mm")
+        elif sim:
             print(f"simulated ({args.control or 'ff+pd'}): fell={sim['fell']}, mean u_B = "
                   f"{sim['simulated_mean_body_velocity']} m/s, "
                   f"tracking rmse {sim['plan_tracking_rmse']:.3g} m/s")
     if res.status != "complete":
         print(f"aslb-coop walk: error: {res.message} (saved {len(res.steps)} steps to {npz})",
+              file=sys.stderr)
+        return 1
+    if cl is not None and cl.fell:
+        print(f"aslb-coop walk: the robot fell at t = {cl.fall_time:.3f} s in step "
+              f"{cl.steps_completed + 1}: {cl.fall_reason} (outputs saved in {args.out})",
               file=sys.stderr)
         return 1
     return 0

@@ -1,13 +1,17 @@
-"""Hook of ``aslb-coop walk --simulate [--control ff|ff+pd|ff+pd+att]``.
+"""Hook of ``aslb-coop walk --simulate [--control wbc|ff|ff+pd|ff+pd+att]``.
+
+``--control wbc`` (the default) runs the online closed-loop controller
+(:mod:`aslb_coop.cli.walk_closed`); this module holds the flags of both and the open-loop replay.
 
 Used by :mod:`aslb_coop.cli.walk`: ``add_simulate_arguments`` in ``configure``; after the plan is
 written, ``simulate_walk(args, out / "walk.npz")`` (``{}`` without ``--simulate``) returns the
 keys that join the ``--json`` summary.
 
-``simulate_walk`` rolls the plan out (``aslb_coop.simulate.rollout``), adds the ``sim_*``
-trajectories to the given walk.npz (atomically, plan keys untouched) and returns the keys to
-merge into the JSON summary: simulated_mean_body_velocity [vx, vy, vz], plan_tracking_rmse,
-max_foot_slip_m, fell, min_normal_force_n and ``simulation`` (every SimResult scalar).
+``simulate_walk`` (open loop; no ``--control`` means ff+pd here) rolls the plan out
+(``aslb_coop.simulate.rollout``), adds the ``sim_*`` trajectories to the given walk.npz
+(atomically, plan keys untouched) and returns the keys to merge into the JSON summary:
+simulated_mean_body_velocity [vx, vy, vz], plan_tracking_rmse, max_foot_slip_m, fell,
+min_normal_force_n and ``simulation`` (every SimResult scalar).
 With ``--replan`` the loop is closed: every step is replanned from the simulated state
 (:mod:`aslb_coop.simulate.online`) instead of replaying the open-loop plan.
 Failures raise package exceptions (one-line CLI errors), never tracebacks.
@@ -19,19 +23,31 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+CONTROLS = ("wbc", "ff", "ff+pd", "ff+pd+att")
 SUMMARY_KEYS = ("simulated_mean_body_velocity", "plan_tracking_rmse", "max_foot_slip_m", "fell",
                 "min_normal_force_n", "loop_closure_residual_max", "forward_speed_ratio",
                 "steps_completed")
 
 
 def add_simulate_arguments(parser: argparse.ArgumentParser) -> None:
-    """Add --simulate, --control, --sim-dt, --kp, --kd to the ``walk`` parser."""
-    g = parser.add_argument_group("forward-dynamics simulation of the plan")
+    """Add --simulate, --control, --engine, --push, --noise, --seed, --sim-dt and the
+    open-loop gains to the ``walk`` parser."""
+    g = parser.add_argument_group("physics simulation")
     g.add_argument("--simulate", action="store_true",
-                   help="roll the plan out in constrained forward dynamics (Pinocchio)")
-    g.add_argument("--control", choices=("ff", "ff+pd", "ff+pd+att"), default=None,
-                   help="planned torques alone (ff), plus joint PD on the plan (default ff+pd), "
-                        "plus the stance-leg body-attitude servo and foot placement (ff+pd+att)")
+                   help="walk in physics with the six joint torques only (see --control)")
+    g.add_argument("--control", choices=CONTROLS, default=None,
+                   help="wbc (default): the online closed-loop controller (H-LIP steps, "
+                        "cooperative whole-body QP); open-loop replays of the plan: planned "
+                        "torques alone (ff), plus joint PD (ff+pd), plus the stance-leg "
+                        "attitude servo and foot placement (ff+pd+att)")
+    g.add_argument("--engine", default=None, metavar="NAME",
+                   help="wbc: physics engine, pinocchio (default) or mujoco")
+    g.add_argument("--push", action="append", default=None, metavar="FX,FY,FZ@T+D",
+                   help="wbc: world-frame force [N] on the body from T [s] for D [s] "
+                        "(repeatable), e.g. 0,8,0@2.0+0.1")
+    g.add_argument("--noise", type=float, default=None, metavar="SIGMA",
+                   help="wbc: std of the measured state [m, rad; rates m/s, rad/s] (default 0)")
+    g.add_argument("--seed", type=int, default=None, help="wbc: seed of the state noise")
     g.add_argument("--sim-dt", type=float, default=1e-3, metavar="H",
                    help="simulation time step [s], at most dt/10 (default 0.001)")
     g.add_argument("--kp", type=float, default=None,
@@ -49,7 +65,7 @@ def add_simulate_arguments(parser: argparse.ArgumentParser) -> None:
                         "simulated state (the sim_* arrays then belong to that closed loop)")
 
 
-def _write_sim_arrays(npz_path: Path, arrays: dict) -> None:
+def write_sim_arrays(npz_path: Path, arrays: dict) -> None:
     import numpy as np
 
     from coop_common.io import atomic_output_file
@@ -96,7 +112,7 @@ def simulate_walk(args: argparse.Namespace, walk_result_or_npz_path, npz_path=No
     else:
         res, stop = rollout(src, control, config=cfg), None
     if npz_path is not None:
-        _write_sim_arrays(Path(npz_path), res.npz_arrays())
+        write_sim_arrays(Path(npz_path), res.npz_arrays())
     summary = res.summary()
     out = {k: summary[k] for k in SUMMARY_KEYS}
     out["simulation"] = summary
@@ -110,18 +126,22 @@ def check_simulate_arguments(args: argparse.Namespace, plan_dt: float) -> None:
     """Refuse bad simulation flags before any planning (InputError, one line)."""
     import math
 
+    from aslb_coop.cli.walk_closed import CLOSED_LOOP_FLAGS, OPEN_LOOP_FLAGS, flag_names
     from aslb_coop.errors import InputError
 
     if not getattr(args, "simulate", False):
-        given = [f"--{name.replace('_', '-')}" for name in
-                 ("control", "kp", "kd", "att_kp", "att_kd", "foot_gain", "replan")
-                 if getattr(args, name, None) not in (None, False)]
+        given = flag_names(args, ("control", *CLOSED_LOOP_FLAGS, *OPEN_LOOP_FLAGS))
         if given:
             raise InputError(f"{', '.join(given)}: needs --simulate")
         return
     h = float(args.sim_dt)
     if not (math.isfinite(h) and 0 < h <= plan_dt / 10 + 1e-12):
         raise InputError(f"--sim-dt must be in (0, dt/10 = {plan_dt / 10:g} s], got {args.sim_dt}")
+    if (args.control or "wbc") == "wbc":
+        return  # checked with the engine by walk_closed.prepare_closed_loop
+    given = flag_names(args, CLOSED_LOOP_FLAGS)
+    if given:
+        raise InputError(f"{', '.join(given)}: only for --control wbc")
     for flag in ("kp", "kd"):
         val = getattr(args, flag, None)
         if val is not None and not (math.isfinite(val) and val >= 0):

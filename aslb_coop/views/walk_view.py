@@ -3,8 +3,10 @@
 Shows the robot (urdf/aslb.urdf, each agent of the paper's split in its colour: body, right
 leg, left leg), the base trail, the contact force of the stance foot as an arrow and the
 planned footholds as discs.  With simulated trajectories (keys ``sim_*``: at least
-``sim_q_tree``, optionally ``sim_t``, ``sim_contact_force``) a second robot replays the
-simulation beside the plan, offset by :data:`SIM_OFFSET_M` along world -y.
+``sim_q_tree``, optionally ``sim_t``, ``sim_contact_forces`` (K, 2, 3) or ``sim_contact_force``
+(K, 3), ``sim_feet``, ``sim_touchdowns``) the simulated robot is the main actor, with the
+contact force of each foot in contact and the footholds it really made; the plan is then a
+faint ghost in the same world frame, on its own clock.
 
 Conventions: ``q_tree`` is Pinocchio's configuration of urdf/aslb.urdf (free flyer first, z-up
 world); ``contact_force`` [N] is expressed in F_B (the URDF base frame: x forward, y up,
@@ -30,13 +32,14 @@ from coop_common.meshcat.npz_input import load_result
 WALK_FORMAT = "aslb-walk/1"
 WALK_KEYS = {"t": 1, "base_pose": 2, "q_tree": 2, "contact_leg": 1, "contact_force": 2,
              "footholds": 2}
-SIM_OFFSET_M = 0.8
+GHOST_OPACITY = 0.2
 MAX_ARROW_M = 0.3
 FORCE_SCALE_M_PER_N = 0.01
 FPS = 30
 FORCE_COLOUR = 0xF032E6  # magenta: far in hue from the agents (red, green, blue)
 SIM_FORCE_COLOUR = 0xFF7F0E
 FOOTHOLD_COLOUR = 0x222222
+SIM_FOOTHOLD_COLOUR = 0xFF7F0E
 TRAIL_COLOUR = 0x1F77B4
 
 
@@ -116,6 +119,57 @@ def _force_scale(f: np.ndarray) -> float:
     return min(FORCE_SCALE_M_PER_N, MAX_ARROW_M / fmax) if fmax > 0 else FORCE_SCALE_M_PER_N
 
 
+def _per_foot(f: np.ndarray, contact_leg: np.ndarray) -> np.ndarray:
+    """(K, 3) force on the stance foot named by ``contact_leg`` -> (K, 2, 3) (right, left)."""
+    out = np.zeros((f.shape[0], 2, 3))
+    for k, leg in enumerate(stance_legs(contact_leg)[: f.shape[0]]):
+        if leg is not None:
+            out[k, 0 if leg == "right" else 1] = f[k]
+    return out
+
+
+def _record_forces(frame, name, layer, feet, q, f2, scale) -> None:
+    """One arrow per foot (simulation) or the stance foot's (plan), from the foot frame."""
+    if name != "sim":
+        j = int(np.argmax(np.linalg.norm(f2, axis=1)))
+        if not np.any(f2[j]):
+            record_arrow(frame, f"{name}_force", np.zeros(3), np.zeros(3))
+            return
+        leg = ("right", "left")[j]
+        record_arrow(frame, f"{name}_force", layer.data.oMf[feet[leg]].translation,
+                     scale * world_force(q, f2[j]))
+        return
+    for j, leg in enumerate(("right", "left")):
+        vec = scale * world_force(q, f2[j]) if np.any(f2[j]) else np.zeros(3)
+        record_arrow(frame, f"{name}_force/{leg}", layer.data.oMf[feet[leg]].translation, vec)
+
+
+def sim_footholds(z: dict[str, np.ndarray], n: int) -> np.ndarray:
+    """World positions [m] of the simulated feet at their touchdowns (``sim_touchdowns``
+    sample indices into ``sim_feet`` (K, 2, 3)), the touching foot's; (0, 3) if absent."""
+    if "sim_touchdowns" not in z or "sim_feet" not in z or "sim_contact" not in z:
+        return np.zeros((0, 3))
+    feet, contact = z["sim_feet"], z["sim_contact"]
+    out = []
+    for k in np.asarray(z["sim_touchdowns"], int):
+        if 0 < k < n:
+            new = np.flatnonzero(contact[k] & ~contact[k - 1])
+            for j in (new if new.size else np.flatnonzero(contact[k])):
+                out.append(feet[k, j])
+    return np.asarray(out).reshape(-1, 3)
+
+
+def sim_caption(z: dict[str, np.ndarray]) -> str:
+    """What the page shows: the simulated robot solid, the plan faint, where, and any fall."""
+    ctrl = str(z["sim_control"]) if "sim_control" in z else "open-loop replay"
+    eng = f", {z['sim_engine']}" if "sim_engine" in z else ""
+    text = (f"solid robot: the simulation ({ctrl}{eng}); faint robot: the plan, in the same "
+            "world frame and on its own clock")
+    if "sim_fell" in z and bool(z["sim_fell"]):
+        text += f"; the simulated robot fell at t = {float(z['sim_fall_time']):.2f} s"
+    return text
+
+
 def build_walk_scene(z: dict[str, np.ndarray], title: str = "ASLB walk", scene=None):
     """A :class:`Scene` replaying the walk arrays ``z`` (see :func:`load_walk`)."""
     import meshcat.animation as ma
@@ -136,9 +190,11 @@ def build_walk_scene(z: dict[str, np.ndarray], title: str = "ASLB walk", scene=N
     owner = joint_owner(model, split)
     scene = Scene.offline(title=title) if scene is None else scene
     vis = scene.vis
-    runs: list[tuple[Any, ...]] = [("plan", z["t"], z["q_tree"], z["contact_force"],
-                                    z["contact_leg"], 0.0, FORCE_COLOUR)]
-    sim_note = ""
+    # a run: (name, t, Q, per-foot forces (K, 2, 3) in F_B or None, opacity, arrow colour)
+    runs: list[tuple[Any, ...]] = [("plan", z["t"], z["q_tree"],
+                                    _per_foot(z["contact_force"], z["contact_leg"]), 1.0,
+                                    FORCE_COLOUR)]
+    sim_note, sim_holds = "", np.zeros((0, 3))
     if "sim_q_tree" in z and z["sim_q_tree"].shape[1] == model.nq:
         st = z.get("sim_t", z["t"])
         n = finite_prefix(z)
@@ -147,10 +203,17 @@ def build_walk_scene(z: dict[str, np.ndarray], title: str = "ASLB walk", scene=N
         elif n < st.shape[0]:
             sim_note = f"simulation not finite after t = {float(st[n - 1]):.3f} s: shown to there"
         if st.shape[0] == z["sim_q_tree"].shape[0] and n > 0:
-            F = z.get("sim_contact_force")
-            legs = z.get("sim_contact_leg", z["contact_leg"])
-            runs.append(("sim", st[:n], z["sim_q_tree"][:n], None if F is None else F[:n],
-                         legs[:n], -SIM_OFFSET_M, SIM_FORCE_COLOUR))
+            F2 = z.get("sim_contact_forces")
+            if F2 is not None and F2.shape == (st.shape[0], 2, 3):
+                F = F2[:n]
+            elif "sim_contact_force" in z and z["sim_contact_force"].shape == (st.shape[0], 3):
+                legs = z.get("sim_contact_leg", z["contact_leg"])
+                F = _per_foot(z["sim_contact_force"][:n], legs[:n])
+            else:
+                F = None
+            runs = [("sim", st[:n], z["sim_q_tree"][:n], F, 1.0, SIM_FORCE_COLOUR),
+                    ("plan", z["t"], z["q_tree"], None, GHOST_OPACITY, FORCE_COLOUR)]
+            sim_holds = sim_footholds(z, n)
     feet = {leg: model.getFrameId(f"{leg}_foot") for leg in ("right", "left")}
     anim = ma.Animation(default_framerate=FPS)
     data0 = model.createData()
@@ -163,22 +226,19 @@ def build_walk_scene(z: dict[str, np.ndarray], title: str = "ASLB walk", scene=N
     fps = min(FPS, 3000 / dur) if dur > 0 else FPS
     n_frames = int(np.floor(dur * fps)) + 1
     anim.default_framerate = fps
-    for name, t, Q, F, legs, dy, fcol in runs:
+    for name, t, Q, F, alpha, fcol in runs:
         geom, _ = visual_geometry(model, loaded.path)
-        cols = [rgba(agent_colour(int(owner[o.parentJoint])), 1.0 if name == "plan" else 0.6)
+        cols = [rgba(agent_colour(int(owner[o.parentJoint])), alpha)
                 for o in geom.geometryObjects]
         layer = RobotLayer(vis, model, geom, name, cols)
-        T = np.eye(4)
-        T[1, 3] = dy
-        vis[name].set_transform(T)
-        base = Q[:, :3] + np.array([0.0, dy, 0.0])
-        line(vis, f"{name}_trail", base, TRAIL_COLOUR)
-        pts.append(base)
-        has_f = F is not None and F.shape == (Q.shape[0], 3)
+        line(vis, f"{name}_trail", Q[:, :3], TRAIL_COLOUR)
+        pts.append(Q[:, :3])
+        has_f = F is not None
         if has_f:
-            arrow(vis, f"{name}_force", fcol, radius=0.012)
-            scale = _force_scale(F)
-            stance = stance_legs(legs) if len(legs) == Q.shape[0] else [None] * Q.shape[0]
+            scale = _force_scale(F.reshape(-1, 3))
+            for path in ([f"{name}_force/{leg}" for leg in feet] if name == "sim"
+                         else [f"{name}_force"]):
+                arrow(vis, path, fcol, radius=0.012)
         # every run gets the same number of frames (the longest run's), holding its last
         # sample: meshcat loops each clip on its own, so equal lengths keep them in step
         idx = np.clip(np.searchsorted(t, t[0] + np.arange(n_frames) / fps), 0, len(t) - 1)
@@ -186,25 +246,27 @@ def build_walk_scene(z: dict[str, np.ndarray], title: str = "ASLB walk", scene=N
             with anim.at_frame(vis, i) as frame:
                 layer.record(frame, Q[k])
                 if has_f:
-                    leg = stance[k]
-                    if leg is None:
-                        record_arrow(frame, f"{name}_force", np.zeros(3), np.zeros(3))
-                    else:
-                        foot = layer.data.oMf[feet[leg]].translation + np.array([0.0, dy, 0.0])
-                        record_arrow(frame, f"{name}_force", foot,
-                                     scale * world_force(Q[k], F[k]))
+                    _record_forces(frame, name, layer, feet, Q[k], F[k], scale)
     for s, p in enumerate(holds):
         disc(vis, f"footholds/{s}", p, 0.03, FOOTHOLD_COLOUR)
+    for s, p in enumerate(sim_holds):
+        disc(vis, f"sim_footholds/{s}", p, 0.02, SIM_FOOTHOLD_COLOUR)
+    if sim_holds.size:
+        pts.append(sim_holds)
     allp = np.vstack(pts)
     frame_scene(vis, allp.min(axis=0) - 0.2, allp.max(axis=0) + 0.2)
     vis.set_animation(anim, play=True, repetitions=LOOP_REPETITIONS)
     scene.legend = [(f"agent {k + 1}: {agent_label(model, a, k)}", agent_colour(k))
                     for k, a in enumerate(split.agents)]
-    scene.legend += [("contact force (plan)", FORCE_COLOUR), ("base trail", TRAIL_COLOUR),
-                     ("planned footholds", FOOTHOLD_COLOUR)]
-    if len(runs) > 1:
-        scene.legend.append(("contact force (simulation)", SIM_FORCE_COLOUR))
-        scene.notes.append(f"simulation: translucent robot, {SIM_OFFSET_M} m to the right")
+    if runs[0][0] == "sim":
+        scene.legend += [("contact forces (simulation)", SIM_FORCE_COLOUR),
+                         ("base trails", TRAIL_COLOUR), ("planned footholds", FOOTHOLD_COLOUR)]
+        if sim_holds.size:
+            scene.legend.append(("simulated footholds (touchdowns)", SIM_FOOTHOLD_COLOUR))
+        scene.notes.append(sim_caption(z))
+    else:
+        scene.legend += [("contact force (plan)", FORCE_COLOUR), ("base trail", TRAIL_COLOUR),
+                         ("planned footholds", FOOTHOLD_COLOUR)]
     if sim_note:
         scene.notes.append(sim_note)
     scene.notes.append(f"{len(z['footholds'])} footholds, {dur:.2f} s")

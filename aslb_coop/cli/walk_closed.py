@@ -1,0 +1,161 @@
+"""Hook of ``aslb-coop walk --simulate --control wbc``: the online closed-loop controller.
+
+Used by :mod:`aslb_coop.cli.walk`: ``prepare_closed_loop(args)`` (before anything is written:
+the engine is built and every flag checked, InputError on bad input), then
+``closed_loop_walk(prepared)``, ``closed_loop_arrays(res)`` (the ``sim_*`` keys written into
+walk.npz) and ``closed_loop_summary(res, plan_summary)`` (the keys merged into ``--json``).
+
+The controller (:mod:`aslb_coop.control`) reads the engine's state only; the plan in walk.npz
+is the paper's open-loop chain of QPs, written beside the simulation for comparison.
+"""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import dataclass
+from typing import Any
+
+#: flags of the open-loop replay that the closed loop does not use
+OPEN_LOOP_FLAGS = ("kp", "kd", "att_kp", "att_kd", "foot_gain", "replan")
+#: flags of the closed loop that the open-loop replay does not use
+CLOSED_LOOP_FLAGS = ("engine", "push", "noise", "seed")
+
+
+@dataclass
+class PreparedWalk:
+    """A checked closed-loop walk: its configuration and the engine it runs in."""
+
+    config: Any
+    engine: Any
+
+
+def flag_names(args: argparse.Namespace, names: tuple[str, ...]) -> list[str]:
+    """``--flag`` spellings of the given ``names`` that were set on the command line."""
+    return [f"--{n.replace('_', '-')}" for n in names
+            if getattr(args, n, None) not in (None, False)]
+
+
+def prepare_closed_loop(args: argparse.Namespace, vref) -> PreparedWalk:
+    """Check the closed-loop flags and build the engine (InputError, one line); ``vref``:
+    the checked u_ref (3,) [m/s] in F_I."""
+    import math
+
+    from aslb_coop.control import ClosedLoopConfig, GaitConfig, parse_push
+    from aslb_coop.engines import make_engine
+    from aslb_coop.errors import InputError
+
+    given = flag_names(args, OPEN_LOOP_FLAGS)
+    if given:
+        raise InputError(f"{', '.join(given)}: only for the open-loop --control ff, ff+pd or "
+                         "ff+pd+att")
+    noise = 0.0 if args.noise is None else float(args.noise)
+    if not (math.isfinite(noise) and noise >= 0):
+        raise InputError(f"--noise must be a finite number >= 0 [m, rad], got {args.noise}")
+    seed = 0 if args.seed is None else int(args.seed)
+    pushes = tuple(parse_push(p) for p in (args.push or ()))
+    u_ref = (float(vref[0]), float(vref[1]), float(vref[2]))
+    cfg = ClosedLoopConfig(steps=int(args.steps), gait=GaitConfig(u_ref=u_ref), noise=noise,
+                           seed=seed, pushes=pushes)
+    engine = make_engine(args.engine or "pinocchio", mu=float(args.mu), h=float(args.sim_dt))
+    return PreparedWalk(cfg, engine)
+
+
+def closed_loop_walk(prepared: PreparedWalk):
+    """Run the walk: a :class:`aslb_coop.control.ClosedLoopResult`."""
+    from aslb_coop.control import walk_closed_loop
+
+    return walk_closed_loop(prepared.config, prepared.engine)
+
+
+def touchdown_indices(phase) -> list[int]:
+    """Samples where a single support ends in a touchdown (phase code ss -> ds)."""
+    import numpy as np
+
+    from aslb_coop.control.closed_loop_walk import PHASE_CODE
+
+    ph = np.asarray(phase)
+    hit = (ph[:-1] == PHASE_CODE["ss"]) & (ph[1:] == PHASE_CODE["ds"])
+    return [int(i) + 1 for i in np.flatnonzero(hit)]
+
+
+def metric_window(arrays: dict) -> slice:
+    """Samples of steps 3..end: from the touchdown that ends step 2 to the last touchdown
+    (the start of the walk when fewer than 3 steps were made), as the controller measures."""
+    import numpy as np
+
+    from aslb_coop.control.closed_loop_walk import PHASE_CODE
+
+    td = touchdown_indices(arrays["phase"])
+    walking = np.flatnonzero(np.asarray(arrays["phase"]) != PHASE_CODE["start"])
+    a = td[1] if len(td) >= 3 else (int(walking[0]) if walking.size else 0)
+    b = td[-1] if td and td[-1] > a else len(arrays["t"]) - 1
+    return slice(a, b + 1)
+
+
+def closed_loop_arrays(res) -> dict:
+    """The ``sim_*`` keys of walk.npz: the controller's log (world frame, z up, tree
+    coordinates of urdf/aslb.urdf) plus the keys the open-loop replay writes (forces in F_B)."""
+    import numpy as np
+    import pinocchio as pin
+
+    a = res.arrays
+    q, f_world = a["q"], a["force"]
+    R = np.array([pin.Quaternion(x[6], x[3], x[4], x[5]).toRotationMatrix() for x in q])
+    f_body = np.einsum("kji,kfj->kfi", R, f_world)          # R_WB^T f, per foot
+    main = np.argmax(f_world[:, :, 2], axis=1)
+    leg_code = np.array([2, 3])[main]
+    leg_code[~a["contact"].any(axis=1)] = -1
+    out = {f"sim_{k}": np.asarray(v) for k, v in a.items()}
+    out.update(
+        sim_q_tree=q.copy(), sim_v_tree=a["v"].copy(), sim_base_pose=q[:, :7].copy(),
+        sim_body_velocity=a["v"][:, :3].copy(), sim_contact_forces=f_body,
+        sim_contact_force=f_body[np.arange(len(main)), main], sim_contact_leg=leg_code,
+        sim_control=np.array("wbc"),
+        sim_engine=np.array(res.engine), sim_fell=np.array(bool(res.fell)),
+        sim_fall_time=np.array(np.nan if res.fall_time is None else float(res.fall_time)),
+        sim_fall_reason=np.array(res.fall_reason), sim_u_ref=np.asarray(res.u_ref, float),
+        sim_touchdowns=np.asarray(touchdown_indices(a["phase"]), dtype=int))
+    return out
+
+
+def closed_loop_summary(res, plan_summary: dict) -> dict:
+    """The ``--json`` keys of a closed-loop walk: every metric of the result, plus the keys of
+    the open-loop replay measured on the same window (steps 3..end)."""
+    import numpy as np
+
+    from aslb_coop.control.closed_loop_walk import PHASE_CODE
+    from aslb_coop.simulate.model import evaluate_positions
+    from aslb_coop.simulate.rollout import aslb_sim_model
+
+    a = res.arrays
+    m = res.metrics()
+    w = metric_window(a)
+    t, v, com = a["t"], a["v"], a["com"]
+    u_b = v[w, :3].mean(axis=0) if t[w].size else np.full(3, np.nan)
+    u_ref = np.asarray(res.u_ref, float)
+    td = [i for i in touchdown_indices(a["phase"]) if w.start <= i <= w.stop - 1]
+    per_step = []
+    for i, j in zip(td[:-1], td[1:], strict=False):
+        d = (com[j] - com[i]) / (t[j] - t[i])
+        per_step.append([d[0], d[2], -d[1]])  # world (x fwd, y left, z up) -> F_I
+    err = np.asarray(per_step) - u_ref if per_step else np.full((1, 3), np.nan)
+    ss = (np.asarray(a["phase"]) == PHASE_CODE["ss"]) & a["contact"].any(axis=1)
+    stance_fz = a["force"][:, :, 2].max(axis=1)  # the loaded foot of a single support
+    sim = aslb_sim_model(0.0)
+    res_cl = max((float(np.abs(evaluate_positions(sim, x)[2]).max()) for x in a["q"][::10]),
+                 default=float("nan"))
+    plan_vx = (plan_summary.get("mean_body_velocity") or [float("nan")])[0]
+    v_w = m["simulated_mean_velocity_world"]
+    old = {
+        "simulated_mean_body_velocity": [float(x) for x in u_b],
+        "plan_tracking_rmse": float(np.sqrt(np.mean(np.sum(err**2, axis=1)))),
+        "min_normal_force_n": float(stance_fz[ss].min()) if ss.any() else float("nan"),
+        "loop_closure_residual_max": res_cl,
+        "forward_speed_ratio": (float(v_w[0] / plan_vx) if plan_vx and abs(plan_vx) > 1e-9
+                                else float("nan")),
+    }
+    m["simulated_duration_s"] = m.pop("duration_s")  # duration_s stays the plan's
+    out = {**m, **old, "control": "wbc", "u_ref": [float(x) for x in u_ref],
+           "plan_lateral_drift_m": plan_summary.get("lateral_drift_m")}
+    out["simulation"] = {k: val for k, val in out.items()}
+    return out

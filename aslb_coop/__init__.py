@@ -40,15 +40,21 @@ _LAZY: dict[str, str] = {
     "WalkConfig": "walking.config", "walk": "walking.walk", "WalkResult": "walking.results",
     "rollout": "simulate.rollout", "RolloutConfig": "simulate.rollout",
     "SimResult": "simulate.result",
+    # the closed-loop walking controller and the physics engines it drives
+    "ClosedLoopConfig": "control.closed_loop_walk", "ClosedLoopResult": "control.closed_loop_walk",
+    "walk_closed_loop": "control.closed_loop_walk", "GaitConfig": "control.gait",
+    "parse_push": "control.push", "make_engine": "engines.factory",
 }
 
 __all__ = [
-    "AgentModel", "Certificate", "CoopError", "CoopGraph", "CoopSplit", "CoupledDynamics",
+    "AgentModel", "Certificate", "ClosedLoopConfig", "ClosedLoopResult", "CoopError",
+    "CoopGraph", "CoopSplit", "CoupledDynamics",
     "CoupledSolver", "CutError", "GraphAgent", "GraphEdge", "InputError", "RobotNotFoundError",
     "RolloutConfig", "SimResult", "SolverError", "UnreachableTargetError", "UrdfError",
     "WalkConfig", "WalkResult", "available_robots", "certify", "coupled_forward_dynamics",
-    "expand", "load_agent_model", "load_model", "load_robot", "resolve_urdf", "rollout",
-    "split_model", "walk", "write_split",
+    "GaitConfig", "expand", "load_agent_model", "load_model", "load_robot", "make_engine",
+    "parse_push", "resolve_urdf", "rollout", "split_model", "walk", "walk_closed_loop",
+    "write_split",
 ]
 
 

@@ -42,6 +42,13 @@ def test_fast_demo_results_folder(fast_demo):
     walk = summary["steps"]["walk"]
     if "walk/walk.npz" in walk["files"]:  # even a walk stopped early gets its replay page
         assert "walk.html" in walk["files"] and (out / "walk.html").is_file()
+    # the walk is simulated in closed loop, and the summary says how fast and whether it fell
+    assert "--simulate --control wbc" in walk["command"]
+    r = walk["result"]
+    assert summary["walk"].startswith("simulated v = (") and "u_ref = (0.100, 0.000, 0.000)" \
+        in summary["walk"]
+    assert ("no fall" in summary["walk"]) == (r["fell"] is False)
+    assert f"{r['simulated_mean_velocity_world'][0]:.3f}" in summary["walk"]
     long = summary["steps"]["dock_long_range"]["result"]
     assert long["docked"] is True and long["switch_time_s"] is not None  # NMPC -> LMPC
     cert = summary["steps"]["certificate"]["result"]

@@ -239,8 +239,13 @@ def test_walk_arrows_are_world_contact_forces(tmp_path):
     assert np.allclose([d[2] for d in discs], 0.0, atol=1e-6)
 
 
-def test_walk_plan_and_simulation_side_by_side(tmp_path):
-    from aslb_coop.views.walk_view import SIM_OFFSET_M, build_walk_scene, load_walk
+def _opacities(cmds, prefix):
+    return {m.get("opacity") for c in cmds if c["type"] == "set_object"
+            and c["path"].startswith(prefix) for m in c["object"].get("materials", [])}
+
+
+def test_walk_simulation_is_the_main_actor_and_the_plan_a_ghost(tmp_path):
+    from aslb_coop.views.walk_view import GHOST_OPACITY, build_walk_scene, load_walk
 
     z = load_walk(synth_walk(tmp_path / "walk.npz", sim=True))
     for key in ("sim_q_tree", "sim_t"):  # a simulation that stopped early (e.g. it fell)
@@ -253,14 +258,69 @@ def test_walk_plan_and_simulation_side_by_side(tmp_path):
     sim = [p for p in tracks if p.startswith("/meshcat/sim/visuals/")]
     plan = [p for p in tracks if p.startswith("/meshcat/plan/visuals/")]
     assert len(sim) == len(plan) > 0
+    assert _opacities(cmds, "/meshcat/sim/visuals/") == {1.0}
+    assert _opacities(cmds, "/meshcat/plan/visuals/") == {GHOST_OPACITY}
+    # same world frame: neither robot is moved away from its own coordinates
+    assert not [c for c in cmds if c["type"] == "set_transform"
+                and c["path"] in ("/meshcat/sim", "/meshcat/plan")]
     z["sim_q_tree"][len(z["sim_t"]) // 2:, 0] = np.nan  # diverged: shown up to there, and said
     html = build_walk_scene(z).html()
     assert "simulation not finite after t" in html
+    assert "solid robot: the simulation (open-loop replay)" in html
     n_sim2 = {len(tr[".position"]) for p, tr in animation_tracks(page_commands(html)).items()
               if p.startswith("/meshcat/sim/")}
     assert n_sim2 == n_sim  # still in step with the plan (holding the last finite pose)
-    root = [c for c in cmds if c["type"] == "set_transform" and c["path"] == "/meshcat/sim"]
-    assert np.isclose(np.array(root[-1]["matrix"]).reshape(4, 4).T[1, 3], -SIM_OFFSET_M)
+
+
+def test_walk_closed_loop_forces_per_foot_and_touchdowns(tmp_path):
+    from aslb_coop.robots.loading import load_model
+    from aslb_coop.views.walk_view import _force_scale, build_walk_scene, load_walk
+    from coop_common.meshcat.npz_input import frame_indices
+
+    z = load_walk(synth_walk(tmp_path / "walk.npz", sim=True))
+    K = len(z["t"])
+    model = load_model("aslb", False)
+    data = model.createData()
+    legs = ("right", "left")
+    F = np.zeros((K, 2, 3))
+    F[:, 0] = [1.0, 20.0, 0.5]          # F_B: the right foot always loaded
+    F[K // 2:, 1] = [-2.0, 10.0, 0.0]   # the left one from half-way (double support)
+    contact = np.zeros((K, 2), bool)
+    contact[:, 0] = True
+    contact[K // 2:, 1] = True
+    feet = np.zeros((K, 2, 3))
+    for k in range(K):
+        pin.framesForwardKinematics(model, data, z["sim_q_tree"][k])
+        feet[k] = [data.oMf[model.getFrameId(f"{leg}_foot")].translation for leg in legs]
+    z.update(sim_contact_forces=F, sim_contact=contact, sim_feet=feet,
+             sim_touchdowns=np.array([K // 2]), sim_control=np.array("wbc"),
+             sim_engine=np.array("mujoco"), sim_fell=np.array(True),
+             sim_fall_time=np.array(1.5))
+    html = build_walk_scene(z).html()
+    cmds = page_commands(html)
+    tracks = animation_tracks(cmds)
+    idx, _ = frame_indices(z["sim_t"], 30)
+    s = _force_scale(F.reshape(-1, 3))
+    for i in (0, len(idx) - 1):
+        k = idx[i]
+        q = z["sim_q_tree"][k]
+        for j, leg in enumerate(legs):
+            arrow = tracks[f"/meshcat/sim_force/{leg}"]
+            length = arrow[".scale"][i][1][1]
+            if not contact[k, j]:
+                assert length < 1e-3  # hidden (meshcat needs a non-zero scale)
+                continue
+            f_world = _R(q[3:7]) @ F[k, j]
+            assert np.allclose(arrow[".position"][i][1], feet[k, j], atol=1e-6)
+            y_axis = _R(arrow[".quaternion"][i][1])[:, 1]
+            assert np.allclose(y_axis, f_world / np.linalg.norm(f_world), atol=1e-6)
+            assert np.isclose(length, s * np.linalg.norm(f_world), rtol=1e-6)
+    assert "/meshcat/plan_force" not in tracks  # the ghost carries no arrows
+    discs = [np.array(c["matrix"]).reshape(4, 4).T[:3, 3] for c in cmds
+             if c["type"] == "set_transform" and c["path"].startswith("/meshcat/sim_footholds/")]
+    assert len(discs) == 1 and np.allclose(discs[0], feet[K // 2, 1])  # the foot that landed
+    assert "solid robot: the simulation (wbc, mujoco)" in html
+    assert "fell at t = 1.50 s" in html
 
 
 def test_dock_ned_to_zup(tmp_path):

@@ -149,4 +149,9 @@ def run(args: argparse.Namespace) -> int:
               f"{cl.steps_completed + 1}: {cl.fall_reason} (outputs saved in {args.out})",
               file=sys.stderr)
         return 1
+    if cl is None and sim.get("fell"):
+        reason = sim["simulation"].get("fall_reason") or "fell"
+        print(f"aslb-coop walk: the robot fell ({args.control or 'ff+pd'}, open loop): {reason} "
+              f"(outputs saved in {args.out})", file=sys.stderr)
+        return 1
     return 0

@@ -129,3 +129,16 @@ def test_mujoco_missing_is_one_line_and_writes_nothing(tmp_path, monkeypatch, ca
     err = capsys.readouterr().err.strip().splitlines()
     assert rc == 2 and len(err) == 1 and "mujoco" in err[0] and "Traceback" not in err[0]
     assert not out.exists()
+
+
+def test_noise_is_applied_and_seeded(aslb_cli, tmp_path):
+    runs = {}
+    for name, seed in (("a", 1), ("b", 1), ("c", 2)):
+        res = aslb_cli("walk", "--steps", "2", "--simulate", "--noise", "0.001", "--seed", seed,
+                       "--json", "--no-plots", "--out", tmp_path / name)
+        assert res.returncode in (0, 1), res.stderr
+        with np.load(tmp_path / name / "walk.npz") as z:
+            runs[name] = z["sim_tau"].copy()
+    assert np.array_equal(runs["a"], runs["b"])             # same seed: the same walk
+    n = min(len(runs["a"]), len(runs["c"]))
+    assert np.abs(runs["a"][:n] - runs["c"][:n]).max() > 1e-3  # another seed: other torques

@@ -12,7 +12,8 @@ from aslb_coop.cli.demo_steps import StepResult
 TITLES = {
     "certificate": "ASLB split certificate (paper Sec. 4.3-4.5: agents vs lumped dynamics)",
     "agents_page": "ASLB split into its three agents (paper Fig. 5)",
-    "walk": "ASLB walk: chain of cooperative QPs (paper Sec. 5-6, Fig. 10-15)",
+    "walk": "ASLB walk: the plan (paper Sec. 5-6, Fig. 10-15) and the closed-loop controller "
+            "in physics",
     "dock_proximity": "Docking scenario 1: proximity, LMPC (paper Sec. 9, Fig. 19-21)",
     "dock_long_range": "Docking scenario 2: long range, NMPC + LMPC (paper Sec. 9, Fig. 22-25)",
 }
@@ -47,15 +48,23 @@ ROWS: dict[str, list[tuple[str, str, Callable[[Any], str]]]] = {
     "walk": [
         ("mean_body_velocity", "plan: mean body velocity u_B (x fwd, y up, z right) [m/s]",
          _vec),
-        ("lateral_drift_m", "plan: lateral drift of the body [m]", _num(".3f")),
+        ("plan_lateral_drift_m", "plan: lateral drift of the body [m]", _num(".3f")),
         ("max_dynamics_residual",
          "plan: residual of the QPs' linearised dynamics rows (M, C, G frozen) [N]", _num(".1e")),
         ("max_friction_violation", "plan: max friction-pyramid violation [N]", _num(".1e")),
-        ("simulated_mean_body_velocity", "simulation: mean body velocity u_B [m/s]", _vec),
-        ("forward_speed_ratio", "simulation: forward speed / plan's", _num(".2f")),
+        ("engine", "simulation: physics engine", str),
+        ("u_ref", "simulation: velocity reference u_ref (x fwd, y up, z right) [m/s]", _vec),
+        ("simulated_mean_velocity_world",
+         "simulation: mean velocity in F_I, steps 3..end [m/s]", _vec),
+        ("steps_completed", "simulation: steps completed", str),
+        ("fell", "simulation: robot fell", _yes),
+        ("fall_reason", "simulation: reason of the fall", str),
+        ("heading_drift_deg", "simulation: heading drift [deg]", _num(".2f")),
+        ("lateral_drift_m", "simulation: lateral drift [m]", _num(".3f")),
         ("max_foot_slip_m", "simulation: max foot slip in a stance [mm]",
          lambda v: "n/a" if v is None else f"{1000 * float(v):.1f}"),
-        ("fell", "simulation: robot fell", _yes),
+        ("max_torque_nm", "simulation: max joint torque [N m] (limit 12)", _num(".2f")),
+        ("qp_failures", "simulation: control QP failures", str),
     ],
     "dock": [
         ("docked", "docked", _yes),
@@ -85,8 +94,8 @@ FIGURES = {
                                "(paper Fig. 14).",
     "fig15_body_position.png": "Body path r_B and the left/right footholds in F_I "
                                "(paper Fig. 15).",
-    "plan_vs_simulation.png": "The plan replayed in constrained forward dynamics: velocity, "
-                              "attitude, slip, normal forces, torques.",
+    "plan_vs_simulation.png": "Plan vs closed-loop simulation: velocity, attitude, slip, "
+                              "normal forces, torques.",
     "states.png": "Quadcopter states: position, velocity, attitude, body rates "
                   "(paper Fig. 19 / 22).",
     "inputs.png": "Thrust (with its 12 N limit) and torques (paper Fig. 20 / 23).",
@@ -100,7 +109,7 @@ FIGURES = {
 
 PAGES = {
     "aslb_agents.html": "3D: the ASLB and its three agents, one colour each (animated)",
-    "walk.html": "3D replay of the walk: plan (opaque) and simulation (translucent)",
+    "walk.html": "3D replay of the walk: the simulated robot, the plan as a faint ghost",
     "dock_proximity.html": "3D replay of the proximity docking",
     "dock_long_range.html": "3D replay of the long-range docking",
 }
@@ -171,9 +180,13 @@ def summary_lines(results: list[StepResult]) -> list[str]:
             u = d.get("mean_body_velocity") or [float("nan")] * 3
             line = f"walk: plan mean u_B,x {float(u[0]):.3f} m/s"
             if "fell" in d:
-                us = d.get("simulated_mean_body_velocity") or [float("nan")] * 3
-                line += (f"; simulation u_B,x {float(us[0]):.3f} m/s, "
-                         + ("FELL" if d["fell"] else "no fall"))
+                us = d.get("simulated_mean_velocity_world") or \
+                    d.get("simulated_mean_body_velocity") or [float("nan")] * 3
+                ur = d.get("u_ref") or [float("nan")] * 3
+                line += (f"; simulated ({d.get('engine', 'pinocchio')}) v_x {float(us[0]):.3f} "
+                         f"m/s for u_ref,x {float(ur[0]):.3f}, "
+                         + (f"FELL at step {d.get('steps_completed')}" if d["fell"]
+                            else "no fall"))
             lines.append(line)
         elif r.name.startswith("dock_"):
             e = d.get("final_position_error") or [float("nan")] * 3

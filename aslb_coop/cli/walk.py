@@ -76,6 +76,11 @@ def run(args: argparse.Namespace) -> int:
     from aslb_coop.cli.walk_simulate import check_simulate_arguments
 
     check_simulate_arguments(args, cfg.dt)  # refuse bad simulation flags before planning
+    closed = None
+    if args.simulate and (args.control or "wbc") == "wbc":
+        from aslb_coop.cli.walk_closed import prepare_closed_loop
+
+        closed = prepare_closed_loop(args, vref)  # builds the engine: nothing written yet
     html_export: Callable[..., object] | None = None
     if args.html:
         try:
@@ -86,11 +91,24 @@ def run(args: argparse.Namespace) -> int:
     from aslb_coop.walking.walk import walk
 
     res = walk(cfg, steps=args.steps)
-    from aslb_coop.cli.walk_simulate import simulate_walk, write_sim_figure
+    from aslb_coop.cli.walk_simulate import simulate_walk, write_sim_arrays, write_sim_figure
 
+    sim: dict = {}
+    cl = None
     with atomic_output_dir(args.out, force=args.force) as tmp:
         write_npz(res, tmp / "walk.npz")
-        sim = simulate_walk(args, tmp / "walk.npz") if len(res.t) else {}  # {}: no --simulate
+        if closed is not None and len(res.t):
+            from aslb_coop.cli.walk_closed import (
+                closed_loop_arrays,
+                closed_loop_summary,
+                closed_loop_walk,
+            )
+
+            cl = closed_loop_walk(closed)
+            write_sim_arrays(tmp / "walk.npz", closed_loop_arrays(cl))
+            sim = closed_loop_summary(cl, res.summary())
+        elif len(res.t):
+            sim = simulate_walk(args, tmp / "walk.npz")  # {} without --simulate
         if not args.no_plots and len(res.t):
             from aslb_coop.walking.plots import write_plots
 
@@ -117,12 +135,28 @@ def run(args: argparse.Namespace) -> int:
         u = ", ".join(f"{x:.3f}" for x in s["mean_body_velocity"])
         print(f"{len(res.steps)} steps, mean u_B = [{u}] m/s, "
               f"lateral drift {s['lateral_drift_m']:.3g} m -> {npz}")
-        if sim:
+        if cl is not None:
+            v = ", ".join(f"{x:.3f}" for x in sim["simulated_mean_velocity_world"])
+            print(f"simulated (wbc, {cl.engine}): {cl.steps_completed}/{args.steps} steps, "
+                  f"mean v F_I = ({v}) m/s for u_ref = {tuple(float(x) for x in vref)}, "
+                  f"heading drift {cl.heading_drift_deg:.2g} deg, "
+                  f"slip {1e3 * cl.max_foot_slip_m:.2g} mm")
+        elif sim:
             from aslb_coop.cli.walk_simulate import summary_line
 
             print(summary_line(sim, args.control or "ff+pd"))
     if res.status != "complete":
         print(f"aslb-coop walk: error: {res.message} (saved {len(res.steps)} steps to {npz})",
               file=sys.stderr)
+        return 1
+    if cl is not None and cl.fell:
+        print(f"aslb-coop walk: the robot fell at t = {cl.fall_time:.3f} s in step "
+              f"{cl.steps_completed + 1}: {cl.fall_reason} (outputs saved in {args.out})",
+              file=sys.stderr)
+        return 1
+    if cl is None and sim.get("fell"):
+        reason = sim["simulation"].get("fall_reason") or "fell"
+        print(f"aslb-coop walk: the robot fell ({args.control or 'ff+pd'}, open loop): {reason} "
+              f"(outputs saved in {args.out})", file=sys.stderr)
         return 1
     return 0

@@ -24,6 +24,7 @@ class WalkConfig:
     Nn: int = 20                          # nominal samples per phase
     Np: int = 4                           # phases in the contact plan (incl. current)
     Nn_future: int | None = 5             # *ours*: horizon of phases p > 1 (None: Nn, paper)
+    Nn_max: int | None = 8                # *ours*: longest current phase searched (None: Nn)
     Nn_min: int = 4                       # *ours*: shortest allowed step (swing needs time)
     Qs: float = 5.0                       # contact cost: velocity tracking, eq. (36)
     Qp: float = 2.0                       # contact cost: foot-to-CoM position, eq. (36)
@@ -56,10 +57,14 @@ class WalkConfig:
     stance_box: bool = False               # *ours*: stance foot kept in its box in the force QP
     contact_fix_velocity: bool = True    # *ours* option: contact QP starts at the measured u_B
     height_gain: float = 2.0              # *ours*: body-height feedback on u_ref,y [1/s]
-    speed_gain: float = 0.5               # *ours*: per-step integral gain on the u_B,x error
+    speed_gain: float = 0.0               # *ours*: per-step integral gain on the u_B,x error
     speed_start: int = 2                  # *ours*: first step whose speed error is integrated
-    drift_anchor: str = "origin"          # *ours*: lateral path from the origin or "startup"
+    drift_anchor: str = "startup"          # *ours*: lateral path from the origin or "startup"
     drift_gain: float = 2.0               # *ours*: lateral-drift feedback on u_ref,z [1/s]
+    path_gain: float = 4.0                # *ours*: forward path feedback on u_ref,x [1/s]
+    lipm_orbit: bool = True               # *ours*: cost (36) tracks the periodic LIPM orbit
+    orbit_sagittal: bool = True           # *ours*: the orbit in x too (else dr_x -> 0)
+    step_width: float = 0.12              # *ours*: lateral foot distance of that orbit [m]
 
     def __post_init__(self) -> None:
         self.validate()
@@ -72,6 +77,10 @@ class WalkConfig:
                 raise InputError(f"{k} must be finite and > 0, got {v}")
         if not (1 <= self.Nn_min <= self.Nn):
             raise InputError(f"need 1 <= Nn_min <= Nn, got Nn_min={self.Nn_min}, Nn={self.Nn}")
+        if self.Nn_max is not None and self.Nn_max < 1:
+            raise InputError(f"Nn_max must be >= 1, got {self.Nn_max}")
+        if not (np.isfinite(self.step_width) and self.step_width >= 0):
+            raise InputError(f"step_width must be finite and >= 0, got {self.step_width}")
         if self.Nn_future is not None and self.Nn_future < 1:
             raise InputError(f"Nn_future must be >= 1, got {self.Nn_future}")
         if self.drift_anchor not in ("origin", "startup"):
@@ -92,6 +101,14 @@ class WalkConfig:
     def nn_future(self) -> int:
         """Horizon of the later phases (the paper: the nominal Nn)."""
         return self.Nn if self.Nn_future is None else int(self.Nn_future)
+
+    @property
+    def nn_search_max(self) -> int:
+        """Longest current-phase horizon of the Nn search: ``Nn_max`` clipped to [Nn_min, Nn]
+        (the paper: the nominal Nn)."""
+        if self.Nn_max is None:
+            return self.Nn
+        return max(self.Nn_min, min(self.Nn, int(self.Nn_max)))
 
     @property
     def com(self) -> np.ndarray:
@@ -135,7 +152,9 @@ class WalkConfig:
         """The paper's literal setup: later phases at the nominal Nn, free initial LIPM velocity,
         no feedback terms (drift, height)."""
         base: dict[str, Any] = dict(Nn_future=None, contact_fix_velocity=False, drift_gain=0.0,
-                                    height_gain=0.0, speed_gain=0.0, touchdown=False)
+                                    height_gain=0.0, speed_gain=0.0, touchdown=False,
+                                    lipm_orbit=False, path_gain=0.0, Nn_max=None,
+                                    drift_anchor="origin")
         base.update(kw)
         return cls(**base)
 

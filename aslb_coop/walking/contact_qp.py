@@ -23,7 +23,7 @@ from typing import cast
 import numpy as np
 
 from aslb_coop.walking.config import WalkConfig
-from aslb_coop.walking.lipm import propagators, rollout
+from aslb_coop.walking.lipm import orbit, propagators, rollout
 from aslb_coop.walking.qp import solve_walking_qp, violation
 from aslb_coop.walking.soft import soften
 from coop_common.qp import SOLVED, QpProblem, QpResult
@@ -71,6 +71,23 @@ def _phase_legs(first_leg: int, n: int) -> list[int]:
     return [first_leg if p % 2 == 0 else 5 - first_leg for p in range(n)]
 
 
+def phase_targets(cfg: WalkConfig, nn: int, leg: int, u_ref_xz: np.ndarray
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """Targets (nn, 2) of dr and d/dt dr [m, m/s] in the cost (36) of one phase of ``nn``
+    samples on leg ``leg``: the paper's dr -> 0, d/dt dr -> -u_ref, or (``cfg.lipm_orbit``, ours)
+    the periodic LIPM orbit of :func:`.lipm.orbit` with mean velocity u_ref and the foot
+    ``step_width / 2`` to its own side of the CoM (right leg: +z)."""
+    u = np.asarray(u_ref_xz, float)
+    if not cfg.lipm_orbit:
+        return np.zeros((nn, 2)), np.tile(-u, (nn, 1))
+    side = 0.5 * cfg.step_width * (1.0 if leg == 2 else -1.0)
+    ox = orbit(cfg.omega0, cfg.dt, nn, 0.0, float(u[0]))
+    oz = orbit(cfg.omega0, cfg.dt, nn, side, float(u[1]))
+    if not cfg.orbit_sagittal:
+        ox = np.c_[np.zeros(nn), np.full(nn, -u[0])]
+    return np.c_[ox[:, 0], oz[:, 0]], np.c_[ox[:, 1], oz[:, 1]]
+
+
 def build_contact_qp(cfg: WalkConfig, x0: np.ndarray, contact_leg: int, nn1: int,
                      u_ref_xz: np.ndarray, fix_velocity: bool = False) -> ContactProblem:
     """Assemble eq. (33)-(36) for current horizon ``nn1`` and initial state ``x0`` (4,)."""
@@ -89,11 +106,12 @@ def build_contact_qp(cfg: WalkConfig, x0: np.ndarray, contact_leg: int, nn1: int
     for p, (nn, leg) in enumerate(zip(horizons, legs, strict=True)):
         j = slice(4 * p, 4 * p + 4)
         blo, bhi = cfg.contact_bounds(leg)
+        r_t, v_t = phase_targets(cfg, nn, leg, u_ref_xz)
         for k in range(nn):
             pr, pv = sel_r @ prop[k], sel_v @ prop[k]
             H[j, j] += 2.0 * (cfg.Qs * pv.T @ pv + cfg.Qp * pr.T @ pr)
-            g[j] += 2.0 * cfg.Qs * pv.T @ u_ref_xz
-            const += cfg.Qs * float(u_ref_xz @ u_ref_xz)
+            g[j] -= 2.0 * (cfg.Qs * pv.T @ v_t[k] + cfg.Qp * pr.T @ r_t[k])
+            const += cfg.Qs * float(v_t[k] @ v_t[k]) + cfg.Qp * float(r_t[k] @ r_t[k])
             row = np.zeros((2, n))
             row[:, j] = pr
             c_rows.append(row)
@@ -161,7 +179,7 @@ def plan_contact(cfg: WalkConfig, x0: np.ndarray, contact_leg: int,
                  u_ref_xz: np.ndarray, fix_velocity: bool = False,
                  rtol: float = 1e-9, slack_weight: float | None = None
                  ) -> ContactPlan | tuple[None, ContactProblem, QpResult]:
-    """Integer search on the current Nn in [Nn_min, Nn] (later phases nominal).
+    """Integer search on the current Nn in [Nn_min, Nn_max] (later phases nominal).
 
     The chosen Nn has the best cost per sample among the feasible horizons; among ties
     (relative ``rtol``) the smallest. Returns ``(None, problem, result)`` of the nominal
@@ -169,12 +187,12 @@ def plan_contact(cfg: WalkConfig, x0: np.ndarray, contact_leg: int,
     """
     best = None
     searched: dict[int, tuple[str, float]] = {}
-    nn_max = cfg.Nn
+    nn_max = cfg.nn_search_max
     if fix_velocity and slack_weight is None:
         # phase 1 is fully determined by x0: its bounds (35) fail for every Nn beyond the first
         # sample that leaves the box, so those horizons need no QP
         lo, hi = cfg.contact_bounds(contact_leg)
-        traj = rollout(np.asarray(x0, float), cfg.omega0, cfg.dt, cfg.Nn)
+        traj = rollout(np.asarray(x0, float), cfg.omega0, cfg.dt, nn_max)
         out = np.flatnonzero(np.any((traj[:, 0:2] < lo - FEAS_TOL)
                                     | (traj[:, 0:2] > hi + FEAS_TOL), axis=1))
         if out.size:

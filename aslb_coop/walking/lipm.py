@@ -35,3 +35,19 @@ def propagators(omega0: float, dt: float, n: int) -> np.ndarray:
 def rollout(x1: np.ndarray, omega0: float, dt: float, n: int) -> np.ndarray:
     """States x_1..x_n (n, 4) of one phase from its initial state, eq. (31)."""
     return np.einsum("kij,j->ki", propagators(omega0, dt, n - 1), x1)
+
+
+def orbit(omega0: float, dt: float, nn: int, offset: float, u_mean: float) -> np.ndarray:
+    """Samples (nn, 2) [dr, d/dt dr] of the periodic LIPM orbit of one phase along one axis
+    (ours, H-LIP style): ``dr(t) = c cosh(w s) + e sinh(w s)``, ``s = t - T/2``, ``T = nn dt``,
+    with ``c = offset / cosh(w T/2)`` (the foot ``offset`` [m] from the CoM at the switches, the
+    sign of the leg's side) and ``e = -u_mean T / (2 sinh(w T/2))`` (the body moves on average
+    at ``u_mean`` [m/s], since u_B = -d/dt dr). Symmetric in time: the lateral velocity turns
+    sign inside each phase and alternates with the stance leg around the mean."""
+    w = omega0
+    T = nn * dt
+    s = np.arange(nn) * dt - 0.5 * T
+    c = offset / np.cosh(0.5 * w * T)
+    e = -u_mean * T / (2.0 * np.sinh(0.5 * w * T))
+    return np.c_[c * np.cosh(w * s) + e * np.sinh(w * s),
+                 w * (c * np.sinh(w * s) + e * np.cosh(w * s))]

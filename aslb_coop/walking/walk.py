@@ -63,6 +63,7 @@ def walk(cfg: WalkConfig, steps: int = 10, agents=None, on_step=None) -> WalkRes
     status, message = "complete", ""
     speed_int = 0.0
     anchor = (0.0, 0.0)
+    anchor_x = (0.0, 0.0)
     for s in range(steps):
         uref = u_ref.copy()
         r_i = rot0.T @ state.base_pos
@@ -74,6 +75,12 @@ def walk(cfg: WalkConfig, steps: int = 10, agents=None, on_step=None) -> WalkRes
                                                                                  - anchor[1]))
         # forward speed: integral of the per-step mean speed error (ours)
         uref[0] = u_ref[0] + speed_int
+        # forward path feedback (ours): r_B,x follows x0 + u_ref,x (t - t0) after the start-up
+        if s == cfg.speed_start:
+            anchor_x = (r_i[0], state.time)
+        if s >= cfg.speed_start:
+            uref[0] -= cfg.path_gain * (r_i[0] - anchor_x[0] - u_ref[0] * (state.time
+                                                                        - anchor_x[1]))
         uref[1] = cfg.height_gain * (NOMINAL_HEIGHT - state.base_pos[2])  # height feedback (ours)
         try:
             sp = plan_step(cfg, agents, state, uref, consensus)

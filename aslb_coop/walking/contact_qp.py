@@ -18,13 +18,14 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from functools import lru_cache
 from typing import cast
 
 import numpy as np
 
 from aslb_coop.walking.config import WalkConfig
 from aslb_coop.walking.lipm import orbit, propagators, rollout
-from aslb_coop.walking.qp import solve_walking_qp, violation
+from aslb_coop.walking.qp import solve_reused_qp, violation
 from aslb_coop.walking.soft import soften
 from coop_common.qp import SOLVED, QpProblem, QpResult
 
@@ -67,6 +68,14 @@ class ContactPlan:
         return self.phases[1][0, 0:2].copy()
 
 
+@lru_cache(maxsize=64)
+def _propagators(omega0: float, dt: float, n: int) -> np.ndarray:
+    """:func:`.lipm.propagators`, computed once per (omega0, dt, n) (read-only)."""
+    out = propagators(omega0, dt, n)
+    out.setflags(write=False)
+    return out
+
+
 def _phase_legs(first_leg: int, n: int) -> list[int]:
     return [first_leg if p % 2 == 0 else 5 - first_leg for p in range(n)]
 
@@ -88,53 +97,69 @@ def phase_targets(cfg: WalkConfig, nn: int, leg: int, u_ref_xz: np.ndarray
     return np.c_[ox[:, 0], oz[:, 0]], np.c_[ox[:, 1], oz[:, 1]]
 
 
+@dataclass(frozen=True)
+class PhaseBlock:
+    """One phase's share of eq. (35)-(36) on its 4 variables ^p x_1."""
+
+    H: np.ndarray      # (4, 4) cost Hessian
+    g: np.ndarray      # (4,) cost gradient
+    const: float       # constant cost
+    C: np.ndarray      # (2 nn, 4) sample positions (bounds rows)
+    lo: np.ndarray     # (2 nn,)
+    hi: np.ndarray     # (2 nn,)
+
+
+def phase_block(cfg: WalkConfig, prop: np.ndarray, nn: int, leg: int,
+                u_ref_xz: np.ndarray) -> PhaseBlock:
+    """Cost (36) and bounds (35) of a phase of ``nn`` samples on leg ``leg`` (vectorised over
+    the samples; ``prop`` from :func:`.lipm.propagators`)."""
+    pr, pv = prop[:nn, 0:2, :], prop[:nn, 2:4, :]
+    r_t, v_t = phase_targets(cfg, nn, leg, u_ref_xz)
+    H = 2.0 * (cfg.Qs * np.einsum("kij,kil->jl", pv, pv) + cfg.Qp * np.einsum("kij,kil->jl", pr, pr))
+    g = -2.0 * (cfg.Qs * np.einsum("kij,ki->j", pv, v_t) + cfg.Qp * np.einsum("kij,ki->j", pr, r_t))
+    const = cfg.Qs * float(np.sum(v_t * v_t)) + cfg.Qp * float(np.sum(r_t * r_t))
+    blo, bhi = cfg.contact_bounds(leg)
+    return PhaseBlock(H, g, const, pr.reshape(2 * nn, 4), np.tile(blo, nn), np.tile(bhi, nn))
+
+
 def build_contact_qp(cfg: WalkConfig, x0: np.ndarray, contact_leg: int, nn1: int,
-                     u_ref_xz: np.ndarray, fix_velocity: bool = False) -> ContactProblem:
-    """Assemble eq. (33)-(36) for current horizon ``nn1`` and initial state ``x0`` (4,)."""
+                     u_ref_xz: np.ndarray, fix_velocity: bool = False,
+                     later: list[PhaseBlock] | None = None) -> ContactProblem:
+    """Assemble eq. (33)-(36) for current horizon ``nn1`` and initial state ``x0`` (4,).
+    ``later``: the blocks of phases 2..Np when already built (they do not depend on ``nn1``)."""
     npz = cfg.Np
     horizons = [nn1] + [cfg.nn_future] * (npz - 1)
     legs = _phase_legs(contact_leg, npz)
     n = 4 * npz
-    prop = propagators(cfg.omega0, cfg.dt, max(horizons))
-    sel_r, sel_v = np.zeros((2, 4)), np.zeros((2, 4))
-    sel_r[:, 0:2] = np.eye(2)
-    sel_v[:, 2:4] = np.eye(2)
+    prop = _propagators(cfg.omega0, cfg.dt, max(horizons))
+    if later is None:
+        later = [phase_block(cfg, prop, nn, leg, u_ref_xz)
+                 for nn, leg in zip(horizons[1:], legs[1:], strict=True)]
+    blocks = [phase_block(cfg, prop, nn1, legs[0], u_ref_xz), *later]
     H = np.zeros((n, n))
     g = np.zeros(n)
-    const = 0.0
-    c_rows, lo, hi = [], [], []
-    for p, (nn, leg) in enumerate(zip(horizons, legs, strict=True)):
+    C = np.zeros((2 * sum(horizons), n))
+    row = 0
+    for p, blk in enumerate(blocks):
         j = slice(4 * p, 4 * p + 4)
-        blo, bhi = cfg.contact_bounds(leg)
-        r_t, v_t = phase_targets(cfg, nn, leg, u_ref_xz)
-        for k in range(nn):
-            pr, pv = sel_r @ prop[k], sel_v @ prop[k]
-            H[j, j] += 2.0 * (cfg.Qs * pv.T @ pv + cfg.Qp * pr.T @ pr)
-            g[j] -= 2.0 * (cfg.Qs * pv.T @ v_t[k] + cfg.Qp * pr.T @ r_t[k])
-            const += cfg.Qs * float(v_t[k] @ v_t[k]) + cfg.Qp * float(r_t[k] @ r_t[k])
-            row = np.zeros((2, n))
-            row[:, j] = pr
-            c_rows.append(row)
-            lo.append(blo)
-            hi.append(bhi)
-    a_rows, b = [], []
-    first = np.zeros((4 if fix_velocity else 2, n))
-    first[:, 0:first.shape[0]] = np.eye(first.shape[0])
-    a_rows.append(first)
-    b.append(np.asarray(x0, float)[: first.shape[0]])
-    n_init = first.shape[0]
+        H[j, j] = blk.H
+        g[j] = blk.g
+        C[row:row + blk.C.shape[0], j] = blk.C
+        row += blk.C.shape[0]
+    const = sum(blk.const for blk in blocks)
+    n_init = 4 if fix_velocity else 2
+    A = np.zeros((n_init + 2 * (npz - 1), n))
+    A[:n_init, :n_init] = np.eye(n_init)
+    b = np.zeros(A.shape[0])
+    b[:n_init] = np.asarray(x0, float)[:n_init]
     for p in range(npz - 1):
-        row = np.zeros((2, n))
-        row[:, 4 * p:4 * p + 4] = sel_v @ prop[horizons[p]]
-        row[:, 4 * p + 4:4 * p + 8] = -sel_v
-        a_rows.append(row)
-        b.append(np.zeros(2))
-    A = np.vstack(a_rows)
-    C = np.vstack(c_rows)
+        r = slice(n_init + 2 * p, n_init + 2 * p + 2)
+        A[r, 4 * p:4 * p + 4] = prop[horizons[p], 2:4, :]
+        A[r, 4 * p + 6:4 * p + 8] = -np.eye(2)
     fam = {"initial": slice(0, n_init), "continuity": slice(n_init, A.shape[0]),
            "bounds": slice(0, C.shape[0])}
-    return ContactProblem(H, g, A, np.concatenate(b), C, np.concatenate(lo), np.concatenate(hi),
-                          horizons, legs, fam, const)
+    return ContactProblem(H, g, A, b, C, np.concatenate([blk.lo for blk in blocks]),
+                          np.concatenate([blk.hi for blk in blocks]), horizons, legs, fam, const)
 
 
 def binding_family(prob: ContactProblem, x: np.ndarray) -> str:
@@ -155,14 +180,14 @@ def solve_contact(prob: ContactProblem, cfg: WalkConfig,
         n = prob.H.shape[0]
         H, g, A, C, lo, hi = soften(prob.H, prob.g, prob.A, prob.C, prob.lo, prob.hi,
                                     slack_weight)
-        res = solve_walking_qp(QpProblem(H, g, A, prob.b, C, lo, hi,
+        res = solve_reused_qp(QpProblem(H, g, A, prob.b, C, lo, hi,
                                          name="contact_qp.solve_contact_soft"),
                                max_iter=300, max_iter_in=50)
         x = res.x[:n]
         ok = res.status == SOLVED and bool(np.all(np.isfinite(res.x)))
         cost = 0.5 * x @ prob.H @ x + prob.g @ x + prob.const if ok else np.inf
         return res, ok, float(cost / sum(prob.horizons))
-    res = solve_walking_qp(QpProblem(prob.H, prob.g, prob.A, prob.b, prob.C, prob.lo, prob.hi,
+    res = solve_reused_qp(QpProblem(prob.H, prob.g, prob.A, prob.b, prob.C, prob.lo, prob.hi,
                                      name="contact_qp.solve_contact"),
                            max_iter=300, max_iter_in=50)
     x = res.x
@@ -197,8 +222,11 @@ def plan_contact(cfg: WalkConfig, x0: np.ndarray, contact_leg: int,
                                     | (traj[:, 0:2] > hi + FEAS_TOL), axis=1))
         if out.size:
             nn_max = min(nn_max, max(int(out[0]), cfg.Nn_min))
+    legs = _phase_legs(contact_leg, cfg.Np)
+    prop = _propagators(cfg.omega0, cfg.dt, max(nn_max, cfg.nn_future))
+    later = [phase_block(cfg, prop, cfg.nn_future, leg, u_ref_xz) for leg in legs[1:]]
     for nn1 in range(cfg.Nn_min, nn_max + 1):
-        prob = build_contact_qp(cfg, x0, contact_leg, nn1, u_ref_xz, fix_velocity)
+        prob = build_contact_qp(cfg, x0, contact_leg, nn1, u_ref_xz, fix_velocity, later)
         res, ok, cost = solve_contact(prob, cfg, slack_weight)
         searched[nn1] = (res.status if ok else f"{res.status}/infeasible", cost)
         if ok and (best is None or cost < best[0] - rtol * abs(best[0])):
@@ -207,7 +235,7 @@ def plan_contact(cfg: WalkConfig, x0: np.ndarray, contact_leg: int,
         return None, prob, res
     cost, nn1, prob, res = best
     phases = []
-    prop = propagators(cfg.omega0, cfg.dt, max(prob.horizons))
+    prop = _propagators(cfg.omega0, cfg.dt, max(prob.horizons))
     for p, nn in enumerate(prob.horizons):
         x1 = res.x[4 * p:4 * p + 4]
         phases.append(np.einsum("kij,j->ki", prop[:nn], x1))

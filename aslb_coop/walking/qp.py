@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from coop_common.qp import QpProblem, QpResult, QpSettings, solve_qp
+from coop_common.qp import QpProblem, QpResult, QpSettings, QpSolver, solve_qp
 
 
 def walking_settings(eps: float = 1e-10, max_iter: int = 10000,
@@ -20,6 +20,23 @@ def solve_walking_qp(problem: QpProblem, *, sparse: bool = False, eps: float = 1
     """Build and solve one walking QP (ProxSuite dense, or sparse if ``sparse``)."""
     return solve_qp(problem, "sparse" if sparse else "dense",
                     walking_settings(eps, max_iter, max_iter_in))
+
+
+_REUSED: dict[tuple, QpSolver] = {}
+
+
+def solve_reused_qp(problem: QpProblem, *, eps: float = 1e-10, max_iter: int = 10000,
+                    max_iter_in: int = 100) -> QpResult:
+    """:func:`solve_walking_qp` (dense) on a ProxSuite QP built once per problem size and
+    settings, then updated with the new values (a cold start each time: the same solution)."""
+    key = (problem.n, problem.n_eq, problem.n_in, problem.has_box, eps, max_iter, max_iter_in)
+    solver = _REUSED.get(key)
+    if solver is None:
+        solver = QpSolver(problem, "dense", walking_settings(eps, max_iter, max_iter_in))
+        _REUSED[key] = solver
+    else:
+        solver.update(problem)
+    return solver.solve()
 
 
 def violation(M, x: np.ndarray, lo=None, hi=None) -> np.ndarray:

@@ -16,6 +16,8 @@ equations contain typos; the derivations used here:
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 from aslb_coop.errors import InputError, UnreachableTargetError
@@ -28,6 +30,7 @@ __all__ = [
     "foot_position",
     "inverse_kinematics",
     "passive_angles",
+    "passive_angles_closed_form",
     "passive_jacobian",
     "rot_x",
     "rot_z",
@@ -73,10 +76,23 @@ def _active(theta_active) -> np.ndarray:
 
 
 def passive_angles(theta_active, leg: str | LegGeometry) -> tuple[float, float]:
-    """Passive (theta2, theta4) [rad] from the active angles, closed form eq. (5)-(9).
+    """Passive (theta2, theta4) [rad] from the active angles, closed form eq. (5)-(9),
+    memoised on (leg, theta1, theta3) (a walking step asks for the same angles many times).
 
     Raises ClosureFailure (an UnreachableTargetError) if the loop cannot assemble.
     """
+    g = leg_geometry(leg)
+    th = _active(theta_active)
+    return _passive_cached(float(th[1]), float(th[2]), g)
+
+
+@lru_cache(maxsize=1024)
+def _passive_cached(t1: float, t3: float, g: LegGeometry) -> tuple[float, float]:
+    return passive_angles_closed_form(np.array([0.0, t1, t3]), g)
+
+
+def passive_angles_closed_form(theta_active, leg: str | LegGeometry) -> tuple[float, float]:
+    """:func:`passive_angles` without the memo (the closed form evaluated every call)."""
     g = leg_geometry(leg)
     th = _active(theta_active)
     t1, t3 = th[1], th[2]

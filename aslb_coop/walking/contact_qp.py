@@ -115,8 +115,10 @@ def phase_block(cfg: WalkConfig, prop: np.ndarray, nn: int, leg: int,
     the samples; ``prop`` from :func:`.lipm.propagators`)."""
     pr, pv = prop[:nn, 0:2, :], prop[:nn, 2:4, :]
     r_t, v_t = phase_targets(cfg, nn, leg, u_ref_xz)
-    H = 2.0 * (cfg.Qs * np.einsum("kij,kil->jl", pv, pv) + cfg.Qp * np.einsum("kij,kil->jl", pr, pr))
-    g = -2.0 * (cfg.Qs * np.einsum("kij,ki->j", pv, v_t) + cfg.Qp * np.einsum("kij,ki->j", pr, r_t))
+    H = 2.0 * (cfg.Qs * np.einsum("kij,kil->jl", pv, pv)
+               + cfg.Qp * np.einsum("kij,kil->jl", pr, pr))
+    g = -2.0 * (cfg.Qs * np.einsum("kij,ki->j", pv, v_t)
+                + cfg.Qp * np.einsum("kij,ki->j", pr, r_t))
     const = cfg.Qs * float(np.sum(v_t * v_t)) + cfg.Qp * float(np.sum(r_t * r_t))
     blo, bhi = cfg.contact_bounds(leg)
     return PhaseBlock(H, g, const, pr.reshape(2 * nn, 4), np.tile(blo, nn), np.tile(bhi, nn))

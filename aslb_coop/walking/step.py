@@ -73,7 +73,8 @@ def plan_step(cfg: WalkConfig, agents, state: WalkState, u_ref: np.ndarray,
     if isinstance(plan, tuple):
         _, prob, res = plan
         raise StepFailure("contact-phase QP", res.status,
-                          f"no horizon Nn in [{cfg.Nn_min}, {cfg.nn_search_max}] is feasible; binding: "
+                          f"no horizon Nn in [{cfg.Nn_min}, {cfg.nn_search_max}] is feasible; "
+                          f"binding: "
                           f"{binding_family(prob, res.x)} (contact leg {c_leg})")
     n = plan.Nn
     goal = com + np.array([plan.next_foothold[0], 0.0, plan.next_foothold[1]])

@@ -16,6 +16,7 @@ equations contain typos; the derivations used here:
 
 from __future__ import annotations
 
+import math
 from functools import lru_cache
 
 import numpy as np
@@ -32,6 +33,7 @@ __all__ = [
     "passive_angles",
     "passive_angles_closed_form",
     "passive_jacobian",
+    "passive_jacobian_closed_form",
     "rot_x",
     "rot_z",
     "tree_configuration",
@@ -81,14 +83,37 @@ def passive_angles(theta_active, leg: str | LegGeometry) -> tuple[float, float]:
 
     Raises ClosureFailure (an UnreachableTargetError) if the loop cannot assemble.
     """
-    g = leg_geometry(leg)
-    th = _active(theta_active)
-    return _passive_cached(float(th[1]), float(th[2]), g)
+    key = _memo_key(theta_active, leg)
+    if key is None:
+        return passive_angles_closed_form(theta_active, leg)
+    return _passive_cached(*key)
+
+
+def _memo_key(theta_active, leg: str | LegGeometry) -> tuple[float, float, str] | None:
+    """(theta1, theta3, leg name) for the memo, or None (not the model's leg geometry, or
+    input the closed form must check and refuse)."""
+    name = leg if isinstance(leg, str) else leg.name
+    if name not in ("right", "left") or (not isinstance(leg, str) and leg is not PARAMS.leg(name)):
+        return None
+    th = np.asarray(theta_active, dtype=float).reshape(-1)
+    if th.shape != (3,):
+        return None
+    t0, t1, t3 = float(th[0]), float(th[1]), float(th[2])
+    if not (math.isfinite(t0) and math.isfinite(t1) and math.isfinite(t3)):
+        return None
+    return t1, t3, name
 
 
 @lru_cache(maxsize=1024)
-def _passive_cached(t1: float, t3: float, g: LegGeometry) -> tuple[float, float]:
-    return passive_angles_closed_form(np.array([0.0, t1, t3]), g)
+def _passive_cached(t1: float, t3: float, name: str) -> tuple[float, float]:
+    return passive_angles_closed_form(np.array([0.0, t1, t3]), PARAMS.leg(name))
+
+
+@lru_cache(maxsize=1024)
+def _passive_jacobian_cached(t1: float, t3: float, name: str) -> np.ndarray:
+    out = passive_jacobian_closed_form(np.array([0.0, t1, t3]), PARAMS.leg(name))
+    out.setflags(write=False)
+    return out
 
 
 def passive_angles_closed_form(theta_active, leg: str | LegGeometry) -> tuple[float, float]:
@@ -131,12 +156,21 @@ def closure_jacobians(theta_active, theta_passive,
 
 
 def passive_jacobian(theta_active, leg: str | LegGeometry) -> np.ndarray:
-    """J_pa = -J_p^{-1} J_a, eq. (4), as a 2x3 matrix d[theta2, theta4]/d theta_active.
+    """J_pa = -J_p^{-1} J_a, eq. (4), as a 2x3 matrix d[theta2, theta4]/d theta_active,
+    memoised like :func:`passive_angles` (a fresh copy is returned).
 
     Column 0 (theta0) is zero; columns 1:3 are the paper's 2x2 J_pa w.r.t. [theta1, theta3].
     """
+    key = _memo_key(theta_active, leg)
+    if key is None:
+        return passive_jacobian_closed_form(theta_active, leg)
+    return _passive_jacobian_cached(*key).copy()
+
+
+def passive_jacobian_closed_form(theta_active, leg: str | LegGeometry) -> np.ndarray:
+    """:func:`passive_jacobian` without the memo."""
     th = _active(theta_active)
-    tp = passive_angles(th, leg)
+    tp = passive_angles_closed_form(th, leg)
     j_a, j_p = closure_jacobians(th, tp, leg)
     out = np.zeros((2, 3))
     out[:, 1:] = -np.linalg.solve(j_p, j_a)

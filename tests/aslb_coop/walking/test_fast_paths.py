@@ -1,8 +1,9 @@
 """The walking step's fast paths give the same numbers as the plain constructions.
 
 ``walk_plans_3steps.npz`` holds the plans (force-QP trajectories, torques, nominal angles and
-forces) of the first 3 steps of the default walk, saved before the fast paths existed; the
-plans must equal them bit for bit.
+forces) of the first 3 steps of the walk with the gait defaults of that time (``SAVED_GAIT``),
+saved before the fast paths existed; the plans must equal them to round-off (the contact QP's
+cost is now summed per phase in one vectorised pass, a different order of the same sums).
 """
 
 from __future__ import annotations
@@ -20,6 +21,9 @@ from aslb_coop.walking.sparse_rows import RowBuilder
 from tests.conftest import DATA
 
 REFERENCE = DATA / "walk_plans_3steps.npz"
+#: the gait the reference was saved with (the paper's cost (36), the step-integral speed law)
+SAVED_GAIT = dict(lipm_orbit=False, Nn_max=None, speed_gain=0.5, path_gain=0.0,
+                  drift_anchor="origin")
 
 
 @pytest.fixture(scope="module")
@@ -34,7 +38,7 @@ def plans():
 
     walk_mod.plan_step = record
     try:
-        walk_mod.walk(WalkConfig(), steps=3)
+        walk_mod.walk(WalkConfig(**SAVED_GAIT), steps=3)
     finally:
         walk_mod.plan_step = original
     return recorded
@@ -49,7 +53,10 @@ def test_plans_equal_the_saved_ones(plans):
                           ("qp_x", fs.qp.x), ("x_nom", p.x_nom), ("F_nom", p.F_nom),
                           ("W_nom", p.W_nom), ("dyn_res", np.array([fs.dynamics_residual])),
                           ("theta2", plan.theta_nom[2]), ("theta3", plan.theta_nom[3])):
-            np.testing.assert_array_equal(arr, ref[f"step{s}_{name}"], err_msg=f"step {s} {name}")
+            want = ref[f"step{s}_{name}"]
+            scale = max(1.0, float(np.abs(want).max()))
+            np.testing.assert_allclose(arr, want, rtol=0, atol=1e-9 * scale,
+                                       err_msg=f"step {s} {name}")
 
 
 def test_contact_jacobian_equals_agent_dynamics(plans, rng):

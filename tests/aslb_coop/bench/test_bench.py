@@ -202,7 +202,7 @@ def test_record_qps_sees_the_planner():
     n = len(rec.qps)
     contact_qp.plan_contact(*args)
     assert len(rec.qps) == n  # nothing recorded outside the block
-    assert len(rec.qps) == cfg.Nn - cfg.Nn_min + 1  # one QP per horizon of the Nn search
+    assert len(rec.qps) == cfg.nn_search_max - cfg.Nn_min + 1  # one QP per searched horizon
     assert {q.name for q in rec.qps} == {"contact_qp.solve_contact"}
 
 

@@ -95,10 +95,10 @@ def _memo_key(theta_active, leg: str | LegGeometry) -> tuple[float, float, str] 
     name = leg if isinstance(leg, str) else leg.name
     if name not in ("right", "left") or (not isinstance(leg, str) and leg is not PARAMS.leg(name)):
         return None
-    th = np.asarray(theta_active, dtype=float).reshape(-1)
-    if th.shape != (3,):
+    th = theta_active if isinstance(theta_active, np.ndarray) else np.asarray(theta_active)
+    if th.size != 3 or th.dtype.kind not in "fi":
         return None
-    t0, t1, t3 = float(th[0]), float(th[1]), float(th[2])
+    t0, t1, t3 = th.ravel().tolist()
     if not (math.isfinite(t0) and math.isfinite(t1) and math.isfinite(t3)):
         return None
     return t1, t3, name

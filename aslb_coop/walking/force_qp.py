@@ -294,7 +294,7 @@ def recover_torques(p: ForceProblem, x, F, W) -> np.ndarray:
             gen = gen - d.J_interface.T @ W[k, NODE_OF_LEG[leg]]
             if leg == p.contact:
                 gen = gen - d.J_contact.T @ F[k]
-            tau[k, 3 * a - 3:3 * a] = np.linalg.lstsq(d.S, gen, rcond=None)[0]
+            tau[k, 3 * a - 3:3 * a] = d.S.T @ gen  # = lstsq(S, gen): S has orthonormal columns
     return tau
 
 

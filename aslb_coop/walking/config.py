@@ -62,6 +62,8 @@ class WalkConfig:
     drift_anchor: str = "startup"          # *ours*: lateral path from the origin or "startup"
     drift_gain: float = 2.0               # *ours*: lateral-drift feedback on u_ref,z [1/s]
     path_gain: float = 4.0                # *ours*: forward path feedback on u_ref,x [1/s]
+    path_predict: bool = False            # *ours*: that error predicted at the end of the
+    #                                       current phase (LIPM roll-out of the measured state)
     lipm_orbit: bool = True               # *ours*: cost (36) tracks the periodic LIPM orbit
     orbit_sagittal: bool = True           # *ours*: the orbit in x too (else dr_x -> 0)
     step_width: float = 0.12              # *ours*: lateral foot distance of that orbit [m]

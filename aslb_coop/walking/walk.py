@@ -16,6 +16,7 @@ from aslb_coop.errors import CoopError
 from aslb_coop.robots.aslb import kinematics as kin
 from aslb_coop.robots.aslb.params import NOMINAL_HEIGHT, nominal_base_rotation
 from aslb_coop.walking.config import WalkConfig, check_vref
+from aslb_coop.walking.lipm import rollout
 from aslb_coop.walking.nominal import LEG_NAME
 from aslb_coop.walking.results import StepRecord, WalkResult
 from aslb_coop.walking.step import StepFailure, WalkState, plan_step
@@ -79,8 +80,11 @@ def walk(cfg: WalkConfig, steps: int = 10, agents=None, on_step=None) -> WalkRes
         if s == cfg.speed_start:
             anchor_x = (r_i[0], state.time)
         if s >= cfg.speed_start:
-            uref[0] -= cfg.path_gain * (r_i[0] - anchor_x[0] - u_ref[0] * (state.time
-                                                                        - anchor_x[1]))
+            err = r_i[0] - anchor_x[0] - u_ref[0] * (state.time - anchor_x[1])
+            if cfg.path_predict:  # the error at the end of the (determined) current phase
+                nn_p = cfg.nn_future
+                err += nn_p * cfg.dt * (_phase_speed(cfg, state, nn_p) - u_ref[0])
+            uref[0] -= cfg.path_gain * err
         uref[1] = cfg.height_gain * (NOMINAL_HEIGHT - state.base_pos[2])  # height feedback (ours)
         try:
             sp = plan_step(cfg, agents, state, uref, consensus)
@@ -131,6 +135,15 @@ def walk(cfg: WalkConfig, steps: int = 10, agents=None, on_step=None) -> WalkRes
         step_Nn=np.array(nn, dtype=int), footholds=np.array(footholds).reshape(-1, 3),
         plan_contact=pc, plan_swing=ps, config_json=cfg.to_json(), status=status,
         message=message, steps=records)
+
+
+def _phase_speed(cfg: WalkConfig, state: WalkState, nn: int) -> float:
+    """Mean forward body speed [m/s] of the current stance over ``nn`` samples, from the LIPM
+    (31) rolled out of the measured state (the phase the contact QP cannot change)."""
+    leg = state.contact_leg
+    r_c = kin.foot_position(state.theta[leg], LEG_NAME[leg]) - cfg.com
+    x0 = np.r_[r_c[[0, 2]], -state.x_body[[0, 2]]]
+    return float(-rollout(x0, cfg.omega0, cfg.dt, nn)[:, 2].mean())
 
 
 def _execute(cfg: WalkConfig, state: WalkState, sp, s: int, log: _Log, tree, rot0):

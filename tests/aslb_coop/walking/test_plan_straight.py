@@ -81,3 +81,13 @@ def test_plan_20_steps_completes(u_ref):
     asserted: the forward speed oscillates with a period of ~10 steps, docs/walking.md)."""
     res = walk(WalkConfig(u_ref=u_ref), steps=20)
     _check(res, u_ref, tol=np.inf)
+
+
+#: the predicted forward path feedback (docs/walking.md): steadier over 20 steps
+PREDICTED = dict(path_predict=True, path_gain=5.0, height_gain=4.0, Nn_max=6)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("u_ref", [(0.10, 0.0, 0.0), (0.10, 0.0, -0.03)])
+def test_predicted_path_feedback_tracks_over_20_steps(u_ref):
+    _check(walk(WalkConfig(u_ref=u_ref, **PREDICTED), steps=20), u_ref)

@@ -40,6 +40,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from coop_common.cli import parse_json
+
 REPO = Path(__file__).resolve().parents[1]
 MODULES = {"aslb-coop": "aslb_coop", "uav-ugv": "uav_ugv"}
 NUMBER = re.compile(r"[-+]?(?:\d+\.\d*|\.\d+|\d+)(?:[eE][-+]?\d+)?")
@@ -214,22 +216,9 @@ class Runner:
                    + os.environ.get("PYTHONPATH", "")}
             proc = subprocess.run([sys.executable, "-m", MODULES[prog], *args], cwd=self.scratch,
                                   capture_output=True, text=True, env=env, timeout=3600)
-            self.cache[command] = _first_json(proc.stdout) or {
+            self.cache[command] = parse_json(proc.stdout) or {
                 "_error": f"exit {proc.returncode}: {proc.stderr.strip()[-300:]}"}
         return self.cache[command]
-
-
-def _first_json(text: str) -> dict[str, Any] | None:
-    dec = json.JSONDecoder()
-    for i, ch in enumerate(text):
-        if ch == "{":
-            try:
-                obj, _ = dec.raw_decode(text[i:])
-            except json.JSONDecodeError:
-                continue
-            if isinstance(obj, dict):
-                return obj
-    return None
 
 
 def _col(table: Table, name: str) -> int:

@@ -12,11 +12,12 @@ import argparse
 import contextlib
 import importlib
 import io
-import json
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
+
+from coop_common.cli import parse_json
 
 
 @dataclass
@@ -50,20 +51,6 @@ def command_options(prog: str, command: str) -> set[str]:
     p = argparse.ArgumentParser()
     mod.configure(p)
     return {s for a in p._actions for s in a.option_strings}
-
-
-def parse_json(text: str) -> dict[str, Any] | None:
-    """The first JSON object printed in ``text`` (pretty-printed or one line), else None."""
-    dec = json.JSONDecoder()
-    for i, ch in enumerate(text):
-        if ch == "{":
-            try:
-                obj, _ = dec.raw_decode(text[i:])
-            except json.JSONDecodeError:
-                continue
-            if isinstance(obj, dict):
-                return obj
-    return None
 
 
 @contextlib.contextmanager

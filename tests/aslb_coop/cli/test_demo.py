@@ -81,7 +81,8 @@ def test_index_links_resolve(fast_demo):
 
 def test_failed_step_is_recorded_not_lost(tmp_path):
     from aslb_coop.cli.demo_report import index_html
-    from aslb_coop.cli.demo_steps import parse_json, run_step
+    from aslb_coop.cli.demo_steps import run_step
+    from coop_common.cli import parse_json
 
     bad = run_step("certificate", "aslb-coop", ["check", "no_such_robot", "--json"], tmp_path,
                    Path("results"))

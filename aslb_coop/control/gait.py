@@ -47,7 +47,10 @@ class GaitConfig:
     error (sagittal; lateral, over two steps; the lateral path feedback already integrates);
     poles: eigenvalues of the H-LIP step-to-step loop (lateral_poles: of the lateral one,
     None: the same); max_reach [m] horizontal bound of
-    the foothold relative to the CoM; first_swing: the leg that steps first."""
+    the foothold relative to the CoM; first_swing: the leg that steps first;
+    impact_aware: land along the velocity whose impact impulse is normal (:mod:`.impact`),
+    its horizontal part at most landing_xy_max [m/s]; impact_on: the foot whose impulse is
+    made normal ('landing' or 'stance')."""
 
     u_ref: tuple[float, float, float] = (0.10, 0.0, 0.0)
     T_S: float = 0.20
@@ -69,6 +72,9 @@ class GaitConfig:
     lateral_poles: tuple[float, float] | None = (0.3, 0.0)
     max_reach: float = 0.14
     first_swing: str = "left"
+    impact_aware: bool = False
+    impact_on: str = "landing"
+    landing_xy_max: float = 0.08
     gains: TaskGains = field(default_factory=TaskGains)
 
     def __post_init__(self) -> None:
@@ -81,6 +87,8 @@ class GaitConfig:
                 and self.width >= self.min_width):
             raise InputError("gait: need T_S, T_D > 0, T_start >= T_D, height in [0.2, 0.36] m, "
                              "width >= min_width > 0")
+        if self.impact_on not in ("landing", "stance") or not self.landing_xy_max >= 0:
+            raise InputError("gait: impact_on must be 'landing' or 'stance', landing_xy_max >= 0")
         if self.first_swing not in ("right", "left"):
             raise InputError("first_swing must be 'right' or 'left'")
 

@@ -24,7 +24,7 @@ from aslb_coop.simulate.model import SimModel
 class Measured:
     """What the controller reads from one state: QP inputs plus base/CoM/foot kinematics.
     p_base [m], R (world <- F_B), v_base_world [m/s], omega_local [rad/s] (F_B), com, vcom
-    [m, m/s] (world); q_a (13), v_a (12) active coordinates."""
+    [m, m/s] (world); q_a (13), v_a (12) active coordinates; q the tree configuration."""
 
     inputs: WbcInputs
     p_base: np.ndarray
@@ -36,6 +36,7 @@ class Measured:
     vcom: np.ndarray
     q_a: np.ndarray
     v_a: np.ndarray
+    q: np.ndarray | None = None
 
 
 class WbcModel:
@@ -78,7 +79,7 @@ class WbcModel:
         vcom = d.vcom[0].copy()
         inp = WbcInputs(M, b, Jw, Jb, drift, vf, pf, R)
         return Measured(inp, q[:3].copy(), R, R @ v[:3], v[:3].copy(), v[3:6].copy(), com,
-                        vcom, q_a, v_a)
+                        vcom, q_a, v_a, np.array(q, dtype=float))
 
 
 __all__ = ["Measured", "WbcModel"]

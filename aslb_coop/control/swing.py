@@ -7,7 +7,8 @@ lands moving sideways kicks the stance foot into slipping).
 Vertical: from the lift-off height down to the ground along (1 - s(tau)), plus the clearance
 bump h 64 tau^3 (1 - tau)^3 (apex ``h`` [m] at tau = 1/2), plus v_td T (tau^3 - tau^4): the
 foot reaches the ground at tau = 1 descending at ``v_td`` [m/s], and keeps descending at that
-speed beyond (a late touchdown still comes).
+speed beyond (a late touchdown still comes). An optional horizontal touchdown velocity
+(:mod:`.impact`) is added the same way.
 """
 
 from __future__ import annotations
@@ -25,9 +26,12 @@ def min_jerk(tau: float) -> tuple[float, float, float]:
 
 
 def swing_reference(t: float, T: float, p0: np.ndarray, pf: np.ndarray, ground_z: float,
-                    height: float, v_td: float, land: float = 1.0
+                    height: float, v_td: float, land: float = 1.0,
+                    v_td_xy: np.ndarray | None = None
                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(position, velocity, acceleration) [m, m/s, m/s^2] of the swing foot at t [s] of T [s]."""
+    """(position, velocity, acceleration) [m, m/s, m/s^2] of the swing foot at t [s] of T [s].
+    ``v_td_xy`` [m/s]: horizontal velocity at touchdown (the curve still ends at ``pf``:
+    added as -v T (tau^3 - tau^4), continued at that velocity beyond tau = 1)."""
     tau = t / T
     Th = land * T
     sh, dsh, ddsh = min_jerk(t / Th)
@@ -53,6 +57,12 @@ def swing_reference(t: float, T: float, p0: np.ndarray, pf: np.ndarray, ground_z
     else:
         p[2] = ground_z - v_td * (t - T)
         v[2] = -v_td
+    if v_td_xy is not None:
+        vh = np.asarray(v_td_xy, dtype=float)[:2]
+        x = float(np.clip(tau, 0.0, 1.0))
+        p[:2] += -vh * T * (x**3 - x**4) + vh * max(t - T, 0.0)
+        v[:2] += -vh * (3 * x**2 - 4 * x**3) if tau <= 1.0 else vh
+        a[:2] += -vh / T * (6 * x - 12 * x**2) if tau <= 1.0 else 0.0
     return p, v, a
 
 

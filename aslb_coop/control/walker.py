@@ -19,11 +19,13 @@ import pinocchio as pin
 
 from aslb_coop.control.gait import GaitConfig
 from aslb_coop.control.hlip import Hlip
+from aslb_coop.control.impact import landing_inertia, normal_impulse_velocity
 from aslb_coop.control.measure import Measured
 from aslb_coop.control.paper_planner import PaperPlanner, StepReference
 from aslb_coop.control.swing import min_jerk, swing_reference
 from aslb_coop.control.wbc_qp import A1, A_LEG, NX, CooperativeWbc, Task, WbcSettings, WbcSolution
 from aslb_coop.robots.aslb.params import nominal_base_rotation
+from aslb_coop.simulate.model import SimModel
 
 OTHER = {"right": "left", "left": "right"}
 
@@ -68,8 +70,10 @@ class TickInfo:
 class WalkingController:
     """tau = controller(t, measured, contact) with the gait of ``cfg``."""
 
-    def __init__(self, cfg: GaitConfig, ground_z: float, settings: WbcSettings | None = None):
+    def __init__(self, cfg: GaitConfig, ground_z: float, settings: WbcSettings | None = None,
+                 sim: SimModel | None = None):
         self.cfg = cfg
+        self.sim = sim                       # tree model for the impact-aware touchdown
         self.ground_z = ground_z
         self.qp = CooperativeWbc(settings)
         self.ps = PhaseState(swing=cfg.first_swing)
@@ -240,8 +244,14 @@ class WalkingController:
         swing_ref = np.full(3, np.nan)
         if ps.phase == "ss":
             leg = ps.swing
+            v_xy = None
+            if cfg.impact_aware and self.sim is not None and me.q is not None:
+                lam = landing_inertia(self.sim, me.q, leg, (OTHER[leg],),
+                                      OTHER[leg] if cfg.impact_on == 'stance' else None)
+                v_xy = normal_impulse_velocity(lam, cfg.touchdown_speed, cfg.landing_xy_max)
             p, v, a = swing_reference(t - ps.t0, ps.T, ps.p0, ps.foothold, self.ground_z,
-                                      cfg.swing_height, cfg.touchdown_speed, cfg.swing_land)
+                                      cfg.swing_height, cfg.touchdown_speed, cfg.swing_land,
+                                      v_xy)
             Js = np.zeros((3, NX))
             Js[:, A_LEG[leg]] = inp.Jc_world[leg]
             rhs = (a + g.kp_swing * (p - inp.p_foot[leg]) + g.kd_swing * (v - inp.v_foot[leg])

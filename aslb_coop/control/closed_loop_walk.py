@@ -134,8 +134,8 @@ def walk_closed_loop(config: ClosedLoopConfig, engine) -> ClosedLoopResult:
     ground = float(getattr(engine, "ground_z", 0.0))
     wm = WbcModel(aslb_sim_model(ground))
     qps = cfg.qp or WbcSettings(mu=float(getattr(engine, "mu", 0.7)))
-    ctrl = WalkingController(gait, ground, qps, wm.sim)
     n_sub = max(1, int(round(1.0 / (cfg.rate * engine.h))))
+    ctrl = WalkingController(gait, ground, qps, wm.sim, n_sub * engine.h)
     rng = np.random.default_rng(cfg.seed)
     sig_rate = cfg.noise if cfg.noise_rate is None else cfg.noise_rate
     t_max = gait.T_start + cfg.steps * (gait.T_S + gait.T_D) * cfg.timeout_per_step

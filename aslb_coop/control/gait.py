@@ -50,7 +50,10 @@ class GaitConfig:
     the foothold relative to the CoM; first_swing: the leg that steps first;
     impact_aware: land along the velocity whose impact impulse is normal (:mod:`.impact`),
     its horizontal part at most landing_xy_max [m/s]; impact_on: the foot whose impulse is
-    made normal ('landing' or 'stance')."""
+    made normal ('landing' or 'stance'); predict_touchdown [-]: switch to double support when
+    the descending swing foot is less than this many control periods from the ground (0: on
+    the engine's contact only); slip_lift [m/s]: end a double support early when the trailing
+    foot slides faster than this (0: never)."""
 
     u_ref: tuple[float, float, float] = (0.10, 0.0, 0.0)
     T_S: float = 0.20
@@ -64,7 +67,7 @@ class GaitConfig:
     swing_height: float = 0.035
     touchdown_speed: float = 0.15
     swing_land: float = 0.9
-    retarget_until: float = 0.75
+    retarget_until: float = 0.85
     lateral_gain: float = 0.5
     speed_gain: float = 0.6
     lateral_speed_gain: float = 0.0
@@ -72,8 +75,10 @@ class GaitConfig:
     lateral_poles: tuple[float, float] | None = (0.3, 0.0)
     max_reach: float = 0.14
     first_swing: str = "left"
-    impact_aware: bool = False
+    impact_aware: bool = True
     impact_on: str = "landing"
+    predict_touchdown: float = 1.5
+    slip_lift: float = 0.02
     landing_xy_max: float = 0.08
     gains: TaskGains = field(default_factory=TaskGains)
 

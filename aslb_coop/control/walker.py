@@ -71,8 +71,10 @@ class WalkingController:
     """tau = controller(t, measured, contact) with the gait of ``cfg``."""
 
     def __init__(self, cfg: GaitConfig, ground_z: float, settings: WbcSettings | None = None,
-                 sim: SimModel | None = None):
+                 sim: SimModel | None = None, dt: float = 0.002):
         self.cfg = cfg
+        self.dt = float(dt)                  # control period [s]
+        self._t = 0.0
         self.sim = sim                       # tree model for the impact-aware touchdown
         self.ground_z = ground_z
         self.qp = CooperativeWbc(settings)
@@ -153,8 +155,9 @@ class WalkingController:
     # ------------------------------------------------------------------ state machine
     def advance_phase(self, t: float, me: Measured, contact: dict[str, bool]) -> None:
         ps, cfg = self.ps, self.cfg
+        self._t = t
         el = t - ps.t0
-        if ps.phase in ("start", "ds") and el >= ps.T:
+        if ps.phase in ("start", "ds") and (el >= ps.T or self._trailing_slides(me)):
             stance = OTHER[ps.swing]
             self.stance_feet[stance] = me.inputs.p_foot[stance].copy()
             if ps.phase == "start":
@@ -165,7 +168,8 @@ class WalkingController:
             ps.foothold = self.plan_foothold(t, me)
             self._paper_plan(me, stance)
         elif ps.phase == "ss":
-            if contact.get(ps.swing, False) and el > 0.5 * ps.T:
+            if (contact.get(ps.swing, False) or self._touchdown_imminent(me)) and \
+                    el > 0.5 * ps.T:
                 ps.steps += 1
                 ps.touchdowns.append(t)
                 self._integrate_speed(t, me)
@@ -174,6 +178,26 @@ class WalkingController:
                 ps.swing = OTHER[ps.swing]
             elif el <= cfg.retarget_until * ps.T:
                 ps.foothold = self.plan_foothold(t, me)
+
+    def _trailing_slides(self, me: Measured) -> bool:
+        """In double support, the foot about to lift slides (horizontal speed above
+        ``cfg.slip_lift`` [m/s]): lift it now rather than drag it through the phase."""
+        if self.ps.phase != "ds" or self.cfg.slip_lift <= 0.0:
+            return False
+        return float(np.hypot(*me.inputs.v_foot[self.ps.swing][:2])) > self.cfg.slip_lift
+
+    def _touchdown_imminent(self, me: Measured) -> bool:
+        """Late in the swing (from ``swing_land`` of it), the swing foot, descending, reaches
+        the ground before the next tick: switch to
+        double support now, so that the torques acting at the contact are the ones that
+        hold both feet inside the friction pyramid (not the swing's)."""
+        ps = self.ps
+        if self.cfg.predict_touchdown <= 0.0 or self._t - ps.t0 < self.cfg.swing_land * ps.T:
+            return False
+        leg = self.ps.swing
+        vz = float(me.inputs.v_foot[leg][2])
+        gap = float(me.inputs.p_foot[leg][2] - self.ground_z)
+        return vz < -0.02 and gap < -vz * self.cfg.predict_touchdown * self.dt
 
     def _paper_plan(self, me: Measured, stance: str) -> None:
         """The paper's contact and swing QPs from the measured state (soft bounds)."""

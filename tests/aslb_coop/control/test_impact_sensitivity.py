@@ -97,3 +97,34 @@ def test_variants_change_one_knob():
     for v in vs[1:]:
         changed = [f for f in fields if getattr(v, f) != getattr(base, f)]
         assert len(changed) == 1 and getattr(v, changed[0]) == v.value
+
+
+def _walk4(engine, **kw):
+    from aslb_coop.control import ClosedLoopConfig, walk_closed_loop
+
+    return walk_closed_loop(ClosedLoopConfig(steps=4, gait=GaitConfig(u_ref=(0.1, 0.0, 0.0)),
+                                             **kw), engine)
+
+
+def test_low_friction_walk_sticks_pinocchio():
+    """mu = 0.4: every stance, as the simulator itself measures it, slips < 2 mm (the
+    touchdown happens under double-support torques, on a normal impulse)."""
+    eng = PinocchioEngine(mu=0.4)
+    res = _walk4(eng)
+    assert not res.fell and res.steps_completed == 4 and res.qp_failures == 0
+    slips = eng.stance_slips()
+    assert len(slips) >= 5 and max(slips) < 0.002
+
+
+def test_forward_push_recovered_pinocchio():
+    """5 N forward for 0.1 s in step 3, Pinocchio engine: no fall, and the push acted (the
+    CoM's forward speed after it exceeds the unpushed walk's)."""
+    from aslb_coop.control import parse_push
+
+    pushed = _walk4(PinocchioEngine(), pushes=(parse_push("5,0,0@1.2+0.1"),))
+    ref = _walk4(PinocchioEngine())
+    assert not pushed.fell and pushed.steps_completed == 4
+    i = np.searchsorted(pushed.arrays["t"], 1.3)
+    j = np.searchsorted(ref.arrays["t"], 1.3)
+    dx = pushed.arrays["com"][i, 0] - ref.arrays["com"][j, 0]
+    assert dx > 0.002

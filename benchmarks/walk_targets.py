@@ -27,6 +27,8 @@ CASES: dict[str, tuple[tuple[float, float, float], float, tuple[str, ...], float
     "push_forward_5N": ((0.10, 0.0, 0.0), 0.7, ("5,0,0@2.18+0.1",), 0.0),
     "noise_1mm": ((0.10, 0.0, 0.0), 0.7, (), 0.001),
 }
+#: angle noise [rad] where it differs from the position noise (the issue's 1 mm / 0.01 rad)
+NOISE_ANGLE: dict[str, float] = {"noise_1mm": 0.01}
 STEPS = 20
 
 
@@ -36,12 +38,13 @@ def run_case(engine: str, name: str) -> dict:
 
     u, mu, pushes, noise = CASES[name]
     cfg = ClosedLoopConfig(steps=STEPS, gait=GaitConfig(u_ref=u), noise=noise,
+                           noise_angle=NOISE_ANGLE.get(name),
                            pushes=tuple(parse_push(p) for p in pushes))
     t0 = time.perf_counter()
     res = walk_closed_loop(cfg, make_engine(engine, mu=mu))
     out = res.metrics()
     out.update(case=name, wall_s=time.perf_counter() - t0, mu=mu, pushes=list(pushes),
-               noise=noise)
+               noise=noise, noise_angle=NOISE_ANGLE.get(name, noise))
     return out
 
 

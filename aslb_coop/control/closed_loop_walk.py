@@ -32,7 +32,8 @@ PHASE_CODE = {"start": 0, "ds": 1, "ss": 2}
 @dataclass
 class ClosedLoopConfig:
     """steps: touchdowns to walk; rate [Hz] control rate; noise [m, rad] std of the measured
-    positions/angles, noise_rate [m/s, rad/s] of their rates (None: the same number); seed;
+    positions/angles, noise_angle [rad] of the angles (None: noise), noise_rate [m/s, rad/s]
+    of their rates (None: the same number as noise); seed;
     pushes; qp: settings of the whole-body QP (its mu defaults to the engine's);
     fall bounds: base height below fall_height_ratio x start, tilt above fall_tilt_deg."""
 
@@ -41,6 +42,7 @@ class ClosedLoopConfig:
     rate: float = 500.0
     noise: float = 0.0
     noise_rate: float | None = None
+    noise_angle: float | None = None
     seed: int = 0
     pushes: tuple[Push, ...] = ()
     qp: WbcSettings | None = None
@@ -49,7 +51,8 @@ class ClosedLoopConfig:
     timeout_per_step: float = 2.0
 
     def __post_init__(self) -> None:
-        if self.steps < 1 or not (self.rate >= 50.0) or self.noise < 0:
+        if self.steps < 1 or not (self.rate >= 50.0) or self.noise < 0 or not (
+                self.noise_angle is None or self.noise_angle >= 0):
             raise InputError("closed-loop walk needs steps >= 1, rate >= 50 Hz, noise >= 0")
 
 
@@ -105,16 +108,18 @@ def standing_state(engine, gait: GaitConfig) -> tuple[np.ndarray, np.ndarray]:
     return q, np.zeros(model.nv)
 
 
-def _noisy(q, v, sig: float, sig_rate: float, rng, model) -> tuple[np.ndarray, np.ndarray]:
+def _noisy(q, v, sig: float, sig_rate: float, rng, model, sig_ang: float | None = None
+           ) -> tuple[np.ndarray, np.ndarray]:
     """Noise on the active coordinates, passive ones rebuilt (closures consistent)."""
     from aslb_coop.robots.aslb.closed_loop import tree_to_active
 
     q_a = tree_to_active(q, model)
     q_a[:3] += rng.normal(0.0, sig, 3)
     quat = pin.Quaternion(q_a[6], q_a[3], q_a[4], q_a[5])
-    R = quat.toRotationMatrix() @ pin.exp3(rng.normal(0.0, sig, 3))
+    sa = sig if sig_ang is None else sig_ang
+    R = quat.toRotationMatrix() @ pin.exp3(rng.normal(0.0, sa, 3))
     q_a[3:7] = pin.Quaternion(R).coeffs()
-    q_a[7:] += rng.normal(0.0, sig, 6)
+    q_a[7:] += rng.normal(0.0, sa, 6)
     act_v = np.r_[np.arange(6), [model.joints[model.getJointId(f"{leg}_theta{k}")].idx_v
                                  for leg in LEGS for k in (0, 1, 3)]]
     v_a = v[act_v] + rng.normal(0.0, sig_rate, 12)
@@ -154,7 +159,8 @@ def walk_closed_loop(config: ClosedLoopConfig, engine) -> ClosedLoopResult:
         try:
             me_true: Measured = wm.measure(st.q, st.v)
             if cfg.noise > 0:
-                qn, vn = _noisy(st.q, st.v, cfg.noise, sig_rate, rng, wm.model)
+                qn, vn = _noisy(st.q, st.v, cfg.noise, sig_rate, rng, wm.model,
+                                cfg.noise_angle)
                 me = wm.measure(qn, vn)
             else:
                 me = me_true

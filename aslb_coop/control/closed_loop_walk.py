@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
+from aslb_coop.control.estimator import ConfigurationFilter
 from aslb_coop.control.gait import GaitConfig
 from aslb_coop.control.measure import Measured, WbcModel
 from aslb_coop.control.push import Push, push_force
@@ -33,7 +34,9 @@ PHASE_CODE = {"start": 0, "ds": 1, "ss": 2}
 class ClosedLoopConfig:
     """steps: touchdowns to walk; rate [Hz] control rate; noise [m, rad] std of the measured
     positions/angles, noise_angle [rad] of the angles (None: noise), noise_rate [m/s, rad/s]
-    of their rates (None: the same number as noise); seed;
+    of their rates (None: the same number as noise); filter_tau [s]: time constant of the
+    complementary filter on the measured configuration (:mod:`.estimator`; None: 0.05 s when
+    the state is noisy, else off; 0: off); seed;
     pushes; qp: settings of the whole-body QP (its mu defaults to the engine's);
     fall bounds: base height below fall_height_ratio x start, tilt above fall_tilt_deg."""
 
@@ -43,6 +46,7 @@ class ClosedLoopConfig:
     noise: float = 0.0
     noise_rate: float | None = None
     noise_angle: float | None = None
+    filter_tau: float | None = None
     seed: int = 0
     pushes: tuple[Push, ...] = ()
     qp: WbcSettings | None = None
@@ -108,9 +112,11 @@ def standing_state(engine, gait: GaitConfig) -> tuple[np.ndarray, np.ndarray]:
     return q, np.zeros(model.nv)
 
 
-def _noisy(q, v, sig: float, sig_rate: float, rng, model, sig_ang: float | None = None
+def _noisy(q, v, sig: float, sig_rate: float, rng, model, sig_ang: float | None = None,
+           filt: ConfigurationFilter | None = None, dt: float = 0.0
            ) -> tuple[np.ndarray, np.ndarray]:
-    """Noise on the active coordinates, passive ones rebuilt (closures consistent)."""
+    """Noise on the active coordinates, passive ones rebuilt (closures consistent); the
+    optional filter runs on the noisy active state."""
     from aslb_coop.robots.aslb.closed_loop import tree_to_active
 
     q_a = tree_to_active(q, model)
@@ -123,6 +129,8 @@ def _noisy(q, v, sig: float, sig_rate: float, rng, model, sig_ang: float | None 
     act_v = np.r_[np.arange(6), [model.joints[model.getJointId(f"{leg}_theta{k}")].idx_v
                                  for leg in LEGS for k in (0, 1, 3)]]
     v_a = v[act_v] + rng.normal(0.0, sig_rate, 12)
+    if filt is not None:
+        q_a = filt(q_a, v_a, dt)
     return active_to_tree(q_a, model), velocity_map(q_a, model) @ v_a
 
 
@@ -143,6 +151,8 @@ def walk_closed_loop(config: ClosedLoopConfig, engine) -> ClosedLoopResult:
     ctrl = WalkingController(gait, ground, qps, wm.sim, n_sub * engine.h)
     rng = np.random.default_rng(cfg.seed)
     sig_rate = cfg.noise if cfg.noise_rate is None else cfg.noise_rate
+    tau_f = (0.05 if cfg.noise > 0 else 0.0) if cfg.filter_tau is None else cfg.filter_tau
+    filt = ConfigurationFilter(tau_f) if tau_f > 0 else None
     t_max = gait.T_start + cfg.steps * (gait.T_S + gait.T_D) * cfg.timeout_per_step
     log: dict[str, list] = {k: [] for k in ("t", "q", "v", "tau", "force", "feet", "com",
                                              "swing_ref", "foothold", "com_ref", "phase",
@@ -160,7 +170,7 @@ def walk_closed_loop(config: ClosedLoopConfig, engine) -> ClosedLoopResult:
             me_true: Measured = wm.measure(st.q, st.v)
             if cfg.noise > 0:
                 qn, vn = _noisy(st.q, st.v, cfg.noise, sig_rate, rng, wm.model,
-                                cfg.noise_angle)
+                                cfg.noise_angle, filt, n_sub * engine.h)
                 me = wm.measure(qn, vn)
             else:
                 me = me_true

@@ -52,8 +52,8 @@ class GaitConfig:
     its horizontal part at most landing_xy_max [m/s]; impact_on: the foot whose impulse is
     made normal ('landing' or 'stance'); predict_touchdown [-]: switch to double support when
     the descending swing foot is less than this many control periods from the ground (0: on
-    the engine's contact only); slip_lift [m/s]: end a double support early when the trailing
-    foot slides faster than this (0: never)."""
+    the engine's contact only), from predict_from [-] of the swing on; slip_lift [m/s]: end a
+    double support early when the trailing foot slides faster than this (0: never)."""
 
     u_ref: tuple[float, float, float] = (0.10, 0.0, 0.0)
     T_S: float = 0.20
@@ -78,6 +78,7 @@ class GaitConfig:
     impact_aware: bool = True
     impact_on: str = "landing"
     predict_touchdown: float = 1.5
+    predict_from: float = 0.9
     slip_lift: float = 0.02
     landing_xy_max: float = 0.08
     gains: TaskGains = field(default_factory=TaskGains)

@@ -187,12 +187,12 @@ class WalkingController:
         return float(np.hypot(*me.inputs.v_foot[self.ps.swing][:2])) > self.cfg.slip_lift
 
     def _touchdown_imminent(self, me: Measured) -> bool:
-        """Late in the swing (from ``swing_land`` of it), the swing foot, descending, reaches
+        """Late in the swing (from ``predict_from`` of it), the swing foot, descending, reaches
         the ground before the next tick: switch to
         double support now, so that the torques acting at the contact are the ones that
         hold both feet inside the friction pyramid (not the swing's)."""
         ps = self.ps
-        if self.cfg.predict_touchdown <= 0.0 or self._t - ps.t0 < self.cfg.swing_land * ps.T:
+        if self.cfg.predict_touchdown <= 0.0 or self._t - ps.t0 < self.cfg.predict_from * ps.T:
             return False
         leg = self.ps.swing
         vz = float(me.inputs.v_foot[leg][2])

@@ -47,7 +47,13 @@ class GaitConfig:
     error (sagittal; lateral, over two steps; the lateral path feedback already integrates);
     poles: eigenvalues of the H-LIP step-to-step loop (lateral_poles: of the lateral one,
     None: the same); max_reach [m] horizontal bound of
-    the foothold relative to the CoM; first_swing: the leg that steps first."""
+    the foothold relative to the CoM; first_swing: the leg that steps first;
+    impact_aware: land along the velocity whose impact impulse is normal (:mod:`.impact`),
+    its horizontal part at most landing_xy_max [m/s]; impact_on: the foot whose impulse is
+    made normal ('landing' or 'stance'); predict_touchdown [-]: switch to double support when
+    the descending swing foot is less than this many control periods from the ground (0: on
+    the engine's contact only), from predict_from [-] of the swing on; slip_lift [m/s]: end a
+    double support early when the trailing foot slides faster than this (0: never)."""
 
     u_ref: tuple[float, float, float] = (0.10, 0.0, 0.0)
     T_S: float = 0.20
@@ -61,7 +67,7 @@ class GaitConfig:
     swing_height: float = 0.035
     touchdown_speed: float = 0.15
     swing_land: float = 0.9
-    retarget_until: float = 0.75
+    retarget_until: float = 0.85
     lateral_gain: float = 0.5
     speed_gain: float = 0.6
     lateral_speed_gain: float = 0.0
@@ -69,6 +75,12 @@ class GaitConfig:
     lateral_poles: tuple[float, float] | None = (0.3, 0.0)
     max_reach: float = 0.14
     first_swing: str = "left"
+    impact_aware: bool = True
+    impact_on: str = "landing"
+    predict_touchdown: float = 1.5
+    predict_from: float = 0.9
+    slip_lift: float = 0.02
+    landing_xy_max: float = 0.08
     gains: TaskGains = field(default_factory=TaskGains)
 
     def __post_init__(self) -> None:
@@ -81,6 +93,8 @@ class GaitConfig:
                 and self.width >= self.min_width):
             raise InputError("gait: need T_S, T_D > 0, T_start >= T_D, height in [0.2, 0.36] m, "
                              "width >= min_width > 0")
+        if self.impact_on not in ("landing", "stance") or not self.landing_xy_max >= 0:
+            raise InputError("gait: impact_on must be 'landing' or 'stance', landing_xy_max >= 0")
         if self.first_swing not in ("right", "left"):
             raise InputError("first_swing must be 'right' or 'left'")
 

@@ -19,11 +19,13 @@ import pinocchio as pin
 
 from aslb_coop.control.gait import GaitConfig
 from aslb_coop.control.hlip import Hlip
+from aslb_coop.control.impact import landing_inertia, normal_impulse_velocity
 from aslb_coop.control.measure import Measured
 from aslb_coop.control.paper_planner import PaperPlanner, StepReference
 from aslb_coop.control.swing import min_jerk, swing_reference
 from aslb_coop.control.wbc_qp import A1, A_LEG, NX, CooperativeWbc, Task, WbcSettings, WbcSolution
 from aslb_coop.robots.aslb.params import nominal_base_rotation
+from aslb_coop.simulate.model import SimModel
 
 OTHER = {"right": "left", "left": "right"}
 
@@ -68,8 +70,12 @@ class TickInfo:
 class WalkingController:
     """tau = controller(t, measured, contact) with the gait of ``cfg``."""
 
-    def __init__(self, cfg: GaitConfig, ground_z: float, settings: WbcSettings | None = None):
+    def __init__(self, cfg: GaitConfig, ground_z: float, settings: WbcSettings | None = None,
+                 sim: SimModel | None = None, dt: float = 0.002):
         self.cfg = cfg
+        self.dt = float(dt)                  # control period [s]
+        self._t = 0.0
+        self.sim = sim                       # tree model for the impact-aware touchdown
         self.ground_z = ground_z
         self.qp = CooperativeWbc(settings)
         self.ps = PhaseState(swing=cfg.first_swing)
@@ -149,8 +155,9 @@ class WalkingController:
     # ------------------------------------------------------------------ state machine
     def advance_phase(self, t: float, me: Measured, contact: dict[str, bool]) -> None:
         ps, cfg = self.ps, self.cfg
+        self._t = t
         el = t - ps.t0
-        if ps.phase in ("start", "ds") and el >= ps.T:
+        if ps.phase in ("start", "ds") and (el >= ps.T or self._trailing_slides(me)):
             stance = OTHER[ps.swing]
             self.stance_feet[stance] = me.inputs.p_foot[stance].copy()
             if ps.phase == "start":
@@ -161,7 +168,8 @@ class WalkingController:
             ps.foothold = self.plan_foothold(t, me)
             self._paper_plan(me, stance)
         elif ps.phase == "ss":
-            if contact.get(ps.swing, False) and el > 0.5 * ps.T:
+            if (contact.get(ps.swing, False) or self._touchdown_imminent(me)) and \
+                    el > 0.5 * ps.T:
                 ps.steps += 1
                 ps.touchdowns.append(t)
                 self._integrate_speed(t, me)
@@ -170,6 +178,26 @@ class WalkingController:
                 ps.swing = OTHER[ps.swing]
             elif el <= cfg.retarget_until * ps.T:
                 ps.foothold = self.plan_foothold(t, me)
+
+    def _trailing_slides(self, me: Measured) -> bool:
+        """In double support, the foot about to lift slides (horizontal speed above
+        ``cfg.slip_lift`` [m/s]): lift it now rather than drag it through the phase."""
+        if self.ps.phase != "ds" or self.cfg.slip_lift <= 0.0:
+            return False
+        return float(np.hypot(*me.inputs.v_foot[self.ps.swing][:2])) > self.cfg.slip_lift
+
+    def _touchdown_imminent(self, me: Measured) -> bool:
+        """Late in the swing (from ``predict_from`` of it), the swing foot, descending, reaches
+        the ground before the next tick: switch to
+        double support now, so that the torques acting at the contact are the ones that
+        hold both feet inside the friction pyramid (not the swing's)."""
+        ps = self.ps
+        if self.cfg.predict_touchdown <= 0.0 or self._t - ps.t0 < self.cfg.predict_from * ps.T:
+            return False
+        leg = self.ps.swing
+        vz = float(me.inputs.v_foot[leg][2])
+        gap = float(me.inputs.p_foot[leg][2] - self.ground_z)
+        return vz < -0.02 and gap < -vz * self.cfg.predict_touchdown * self.dt
 
     def _paper_plan(self, me: Measured, stance: str) -> None:
         """The paper's contact and swing QPs from the measured state (soft bounds)."""
@@ -240,8 +268,14 @@ class WalkingController:
         swing_ref = np.full(3, np.nan)
         if ps.phase == "ss":
             leg = ps.swing
+            v_xy = None
+            if cfg.impact_aware and self.sim is not None and me.q is not None:
+                lam = landing_inertia(self.sim, me.q, leg, (OTHER[leg],),
+                                      OTHER[leg] if cfg.impact_on == 'stance' else None)
+                v_xy = normal_impulse_velocity(lam, cfg.touchdown_speed, cfg.landing_xy_max)
             p, v, a = swing_reference(t - ps.t0, ps.T, ps.p0, ps.foothold, self.ground_z,
-                                      cfg.swing_height, cfg.touchdown_speed, cfg.swing_land)
+                                      cfg.swing_height, cfg.touchdown_speed, cfg.swing_land,
+                                      v_xy)
             Js = np.zeros((3, NX))
             Js[:, A_LEG[leg]] = inp.Jc_world[leg]
             rhs = (a + g.kp_swing * (p - inp.p_foot[leg]) + g.kd_swing * (v - inp.v_foot[leg])

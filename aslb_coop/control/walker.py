@@ -120,8 +120,8 @@ class WalkingController:
     # ------------------------------------------------------------------ planner
     def plan_foothold(self, t: float, me: Measured) -> np.ndarray:
         """H-LIP foothold (world) of the current swing from the measured CoM state."""
-        cfg, ps, hl = self.cfg, self.ps, self.hlip
-        assert hl is not None
+        cfg, ps, hl, hl_lat = self.cfg, self.ps, self.hlip, self.hlip_lat
+        assert hl is not None and hl_lat is not None
         stance = OTHER[ps.swing]
         ps_xy = self.stance_feet[stance][:2]
         H = rz(self.yaw0)[:2, :2]
@@ -137,8 +137,8 @@ class WalkingController:
         x_star, u_star = hl.orbit1(float(v_ref[0]))
         ux = hl.step(xs, x_star, u_star)
         side = 1 if ps.swing == "left" else -1
-        xo, uo = self.hlip_lat.orbit2(vy_d, cfg.width)[side]
-        uy = self.hlip_lat.step(ys, xo, uo)
+        xo, uo = hl_lat.orbit2(vy_d, cfg.width)[side]
+        uy = hl_lat.step(ys, xo, uo)
         uy = max(uy, cfg.min_width) if side > 0 else min(uy, -cfg.min_width)
         uy = float(np.clip(uy, -0.30, 0.30))
         # kinematic reach of the foothold relative to the predicted CoM at touchdown

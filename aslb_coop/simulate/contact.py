@@ -5,6 +5,12 @@ Modes: ``free`` (no force), ``stick`` (3 rows: the foot point held at its anchor
 friction direction, opposite to the slip velocity). A contact holds only while f_n >= 0 and,
 when sticking, |f_t| <= mu f_n (Coulomb circle); otherwise it lifts (free) or slides.
 Forces are the ground's force on the robot, world frame [N] (impulses [N s] at impacts).
+
+Impacts: a touchdown is resolved in one step as an impulse problem. A foot that already carries
+a finite load ``f`` [N] keeps transmitting it over the step in which the impact happens, so its
+unilateral and friction checks are on the total impulse of the step, ``P + h f`` [N s]
+(:func:`load_impulse`), not on the impact impulse ``P`` alone; the landing foot (no load yet)
+is checked on ``P``.
 """
 
 from __future__ import annotations
@@ -30,8 +36,11 @@ class FootContact:
     free_steps: int = 0
     in_stance: bool = False
     history: list[float] = field(default_factory=list)
+    load: np.ndarray = field(default_factory=lambda: np.zeros(3))
 
     def make_stick(self, p: np.ndarray, ground_z: float) -> None:
+        if self.mode == FREE:
+            self.load = np.zeros(3)
         self.mode = STICK
         self.anchor = np.array([p[0], p[1], ground_z])
 
@@ -115,6 +124,17 @@ def contact_force(c: FootContact, lam: np.ndarray, mu: float) -> np.ndarray:
     if c.mode == SLIDE:
         return lam[0] * (E_Z + mu * c.fdir)
     return np.zeros(3)
+
+
+def load_impulse(c: FootContact, h: float) -> np.ndarray:
+    """Impulse [N s] of the contact's last acceleration-level force ``c.load`` [N] over a step
+    h [s], in the multipliers' space of its current mode (3 world components when sticking,
+    the normal component when sliding, nothing when free)."""
+    if c.mode == STICK:
+        return h * c.load
+    if c.mode == SLIDE:
+        return h * c.load[2:3]
+    return np.zeros(0)
 
 
 def check_mode(c: FootContact, lam: np.ndarray, mu: float, tol: float = 1e-9) -> float:

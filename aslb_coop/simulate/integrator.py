@@ -11,7 +11,14 @@ post-stabilisation at the start of every step: mass-weighted Gauss-Newton projec
 the closures and the sticking contacts (to ``proj_tol``), then mass-orthogonal projection of v
 onto their tangent space. Time stepping: semi-implicit (symplectic) Euler,
 v+ = v + h a(q, v), q+ = q (+) h v+. Touchdown of a free foot (z <= ground, descending) is a
-plastic impact: v+ = v- + M^-1 Jf^T P with Jc v+ = 0, resolved with the same active set.
+plastic impact: v+ = v- + M^-1 Jf^T P with Jc v+ = 0, resolved with the same active set;
+a foot already loaded is checked on its impulse over the step, P + h f (f its last contact
+force [N]), see :mod:`aslb_coop.simulate.contact`.
+
+End of a slide: a sliding contact whose tangential velocity would reverse within the step
+(v_t+ . v_t- <= 0 under the semi-implicit update) is switched to stick with the stop row
+J_t a = -drift_t - v_t / h (tangential velocity zero at the step end) and re-checked by the
+same active set: if its stick force leaves the cone it slides again.
 """
 
 from __future__ import annotations
@@ -32,6 +39,7 @@ from aslb_coop.simulate.contact import (
     check_mode,
     contact_block,
     contact_force,
+    load_impulse,
     switch_mode,
 )
 from aslb_coop.simulate.model import SimModel, evaluate, evaluate_positions
@@ -110,25 +118,30 @@ def closure_blocks(J_cl, drift_cl, err_cl, v, s: SimSettings, level: str) -> lis
     return [RowBlock(J_cl, J_cl, gamma, "_closure")]
 
 
-def solve_active_set(sim, Mf, f, cl_blocks, contacts, rows_of, s: SimSettings):
+def solve_active_set(sim, Mf, f, cl_blocks, contacts, rows_of, s: SimSettings,
+                     preload_h: float = 0.0):
     """Solve with the contacts' modes, switching the worst-violating contact until consistent.
 
-    ``rows_of(leg, c)`` builds a contact's RowBlock. Returns (x, {leg: force or impulse},
-    multipliers of ``cl_blocks``)."""
+    ``rows_of(leg, c)`` builds a contact's RowBlock. ``preload_h`` [s] > 0 (impacts): each
+    contact's modes are checked on its impulse plus its load impulse ``preload_h * c.load``
+    (:func:`load_impulse`), the total impulse of the step. Returns (x, {leg: force or
+    impulse}, multipliers of ``cl_blocks``)."""
     for _ in range(s.active_set_iter):
         legs = [leg for leg, c in contacts.items() if c.mode != FREE]
         blocks = cl_blocks + [rows_of(leg, contacts[leg]) for leg in legs]
         x, lams = solve_rows(Mf, f, blocks)
         lam_of = dict(zip(legs, lams[len(cl_blocks):], strict=True))
         worst, worst_leg = 0.0, None
+        total = {leg: lam_of[leg] + load_impulse(contacts[leg], preload_h) if preload_h > 0
+                 else lam_of[leg] for leg in legs}
         for leg in legs:
-            viol = check_mode(contacts[leg], lam_of[leg], s.mu)
+            viol = check_mode(contacts[leg], total[leg], s.mu)
             if viol > worst:
                 worst, worst_leg = viol, leg
         if worst_leg is None:
             forces = {leg: contact_force(contacts[leg], lam_of[leg], s.mu) for leg in legs}
             return x, forces, lams[:len(cl_blocks)]
-        switch_mode(contacts[worst_leg], lam_of[worst_leg], s.mu)
+        switch_mode(contacts[worst_leg], total[worst_leg], s.mu)
     raise SolverError("simulation contact active set", "no consistent contact modes",
                       f"after {s.active_set_iter} switches")
 
@@ -215,7 +228,7 @@ def step(sim: SimModel, q, v, tau, contacts: dict[str, FootContact], s: SimSetti
                 c.fdir = -vt / max(np.linalg.norm(vt), 1e-300)
         dv, info.impulses, _ = solve_active_set(sim, Mf, np.zeros(sim.nv), cl, contacts,
                                              lambda leg, c: _impact_rows(leg, c, v, rows_vel),
-                                             s)
+                                             s, preload_h=s.h)
         v = v + dv
     q, v, pos = project_state(sim, q, v, contacts, s)
     kin = evaluate(sim, q, v, pos)
@@ -238,19 +251,41 @@ def step(sim: SimModel, q, v, tau, contacts: dict[str, FootContact], s: SimSetti
     Mf = cholesky_factor(M_eff)
     cl = closure_blocks(kin.J_cl, kin.drift_cl, kin.err_cl, v, s, "acc")
 
+    stopping: set[str] = set()
+
     def rows_acc(leg, c):
-        return contact_block(leg, c, kin.J_foot[leg], kin.drift_foot[leg], kin.p_foot[leg],
-                             kin.v_foot[leg], s.mu, s.baumgarte_kp, s.baumgarte_kd,
-                             sim.ground_z, "acc")
+        blk = contact_block(leg, c, kin.J_foot[leg], kin.drift_foot[leg], kin.p_foot[leg],
+                            kin.v_foot[leg], s.mu, s.baumgarte_kp, s.baumgarte_kd,
+                            sim.ground_z, "acc")
+        if leg in stopping and c.mode == STICK:
+            blk.gamma[:2] = -kin.drift_foot[leg][:2] - kin.v_foot[leg][:2] / s.h
+        return blk
 
     extra = assist(q, v, kin) if assist is not None else []
     a, info.forces, lam_fixed = solve_active_set(sim, Mf, f, cl + extra, contacts, rows_acc, s)
+    for leg, c in contacts.items():
+        if c.mode == SLIDE and slide_reverses(kin.v_foot[leg], kin.J_foot[leg] @ a
+                                              + kin.drift_foot[leg], s.h):
+            stopping.add(leg)
+            c.make_stick(kin.p_foot[leg], sim.ground_z)
+    if stopping:
+        a, info.forces, lam_fixed = solve_active_set(sim, Mf, f, cl + extra, contacts,
+                                                     rows_acc, s)
+    for leg, c in contacts.items():
+        c.load = info.forces.get(leg, np.zeros(3)).copy()
     if extra:
         info.assist = np.concatenate(lam_fixed[len(cl):])
     info.accel = a
     v_next = v + s.h * a
     q_next = pin.integrate(sim.model, q, s.h * v_next)
     return q_next, v_next, q, v, info
+
+
+def slide_reverses(v_foot: np.ndarray, a_foot: np.ndarray, h: float) -> bool:
+    """Whether a sliding foot's tangential velocity [m/s] reverses (or stops) within a step of
+    h [s] under its acceleration a_foot [m/s^2]: v_t+ . v_t- <= 0 with v_t+ = v_t- + h a_t."""
+    vt = v_foot[:2]
+    return float(vt @ (vt + h * a_foot[:2])) <= 0.0
 
 
 def _impact_rows(leg, c: FootContact, v, rows_vel) -> RowBlock:

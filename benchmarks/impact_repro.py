@@ -1,23 +1,20 @@
 """Minimal reproduction: the Pinocchio simulator's plastic touchdown impact on a loaded stance foot.
 
-The ASLB stands on its right foot (sticking, on the ground); the left foot touches the ground
-descending vertically at ``s`` [m/s] (no horizontal velocity), closures and the right foot at
-rest. One impact is resolved exactly as :func:`aslb_coop.simulate.integrator.step` does
-(``Jc v+ = 0`` on the closures and every contact, active set on the impulses alone). Printed,
-per landing speed: both feet's impulses [N s], the stance foot's mode after the impact, the
-tangential/normal ratio of each impulse. The ratios and the modes do not depend on ``s``:
-however soft the landing, the stance foot's impulse is what it is in direction, and a foot that
-carries its share of the weight (about 36 N, i.e. 36 mN s per 1 ms step) is switched to
-``free`` or ``slide`` by an impulse of a few mN s, because the finite contact force acting
-during the step is not part of the impact's friction/unilateral check.
+The ASLB stands on its right foot (sticking, on the ground): one simulator step on that foot
+alone gives the contact its load f [N]. The left foot then touches the ground descending
+vertically at ``s`` [m/s] (no horizontal velocity), closures and the right foot at rest. One
+impact is resolved exactly as :func:`aslb_coop.simulate.integrator.step` does (``Jc v+ = 0`` on
+the closures and every contact, modes checked on P + h f, ``preload_h = h``). Printed, per
+landing speed: the right foot's load, both feet's impulses, the tangential/normal ratio of
+each impulse and of the right foot's total P + h f, the right foot's mode after the impact.
+The impulse ratios do not depend on ``s``; the right foot's impulse alone leaves the friction
+cone, but its load over the step keeps the total inside and the loaded foot stays stuck.
 
 Second, a sliding contact under a tangential load below mu f_n: a 1 kg point mass on the ground
 (three prismatic joints), pushed horizontally with P = 0.5 mu m g, started sliding at v0. In
-Coulomb friction it stops within v0 / ((mu - 0.5 mu) g) and sticks. The simulator re-sticks a
-sliding contact only when its tangential speed is below ``slip_eps`` = 0.1 mm/s at the start of
-a step, and the friction direction is explicit (from the velocity at the step start): the
-velocity overshoots through zero every step (h (mu g +- P/m) ~ 2-6 mm/s per step), the contact
-never sticks again and creeps in the direction of the load.
+Coulomb friction it stops within v0 / ((mu - 0.5 mu) g) and sticks. The simulator sticks a
+sliding contact whose tangential velocity would reverse (or stop) within the step
+(:func:`aslb_coop.simulate.integrator.slide_reverses`), and within the step it stops.
 
 Usage: ``python benchmarks/impact_repro.py [--mu 0.4]``.
 """
@@ -53,10 +50,25 @@ def landing_velocity(sim, q, speed: float, landing: str = "left") -> np.ndarray:
     return np.linalg.lstsq(np.vstack(rows), np.concatenate(rhs), rcond=None)[0]
 
 
-def impact(sim, q, v, mu: float, landing: str = "left") -> tuple[dict, dict]:
-    """(impulses [N s], modes after the impact) of one plastic touchdown of ``landing``."""
+def standing_load(sim, q, mu: float) -> dict:
+    """Contacts after one simulator step standing on the right foot alone (left foot FREE),
+    joints held by a stiff implicit PD (``pd_gains``): the right contact then carries its
+    load ``c.load`` [N], as it does in a walk when the other foot lands."""
     s = SimSettings(mu=mu)
     contacts = initial_contacts(sim, q, tol=1e-4)
+    contacts["left"] = FootContact()
+    kp, kd = np.zeros(sim.nv), np.zeros(sim.nv)
+    kp[sim.act_v], kd[sim.act_v] = 1e4, 1e2
+    step(sim, q, np.zeros(sim.nv), np.zeros(sim.nv), contacts, s, pd_gains=(kp, kd))
+    return contacts
+
+
+def impact(sim, q, v, mu: float, landing: str = "left") -> tuple[dict, dict, np.ndarray]:
+    """(impulses [N s], modes after the impact, stance load [N]) of one plastic touchdown of
+    ``landing``, checked as the simulator's step does (``preload_h = h``)."""
+    s = SimSettings(mu=mu)
+    contacts = standing_load(sim, q, mu)
+    load = contacts["right"].load.copy()
     M, J_cl, err_cl, J_foot, p_foot = evaluate_positions(sim, q)
     contacts[landing] = FootContact()
     contacts[landing].start_stance(p_foot[landing], sim.ground_z)
@@ -71,8 +83,8 @@ def impact(sim, q, v, mu: float, landing: str = "left") -> tuple[dict, dict]:
         return blk
 
     _, imp, _ = solve_active_set(sim, cholesky_factor(M), np.zeros(sim.nv), cl, contacts,
-                                 rows, s)
-    return imp, {leg: c.mode for leg, c in contacts.items()}
+                                 rows, s, preload_h=s.h)
+    return imp, {leg: c.mode for leg, c in contacts.items()}, load
 
 
 def sliding_block(mu: float, v0: float, seconds: float = 1.0) -> tuple[float, int, int]:
@@ -104,12 +116,12 @@ def main(argv: list[str] | None = None) -> int:
     q, _ = standing_state(eng, GaitConfig())
     sim = eng.sim
     print(f"mu = {a.mu}; stance foot: right (sticking); landing foot: left")
-    print("| landing speed [m/s] | left impulse [uN s] | right impulse [uN s] | "
-          "left |Pt|/Pn | right |Pt|/Pn | right mode after |")
-    print("|---|---|---|---|---|---|")
+    print("| landing speed [m/s] | right load [N] | left impulse [uN s] | right impulse [uN s] | "
+          "left |Pt|/Pn | right |Pt|/Pn | right (P + h f) t/n | right mode after |")
+    print("|---|---|---|---|---|---|---|---|")
     for speed in (0.15, 0.05, 0.01, 0.002):
         v = landing_velocity(sim, q, speed)
-        imp, modes = impact(sim, q, v, a.mu)
+        imp, modes, load = impact(sim, q, v, a.mu)
         cells = []
         for leg in ("left", "right"):
             p = imp.get(leg, np.zeros(3))
@@ -117,8 +129,10 @@ def main(argv: list[str] | None = None) -> int:
         ratios = [float(np.hypot(*imp[leg][:2]) / max(abs(imp[leg][2]), 1e-300))
                   if leg in imp and modes[leg] != FREE else float("nan")
                   for leg in ("left", "right")]
-        print(f"| {speed} | {cells[0]} | {cells[1]} | {ratios[0]:.3f} | {ratios[1]:.3f} | "
-              f"{modes['right']} |")
+        tot = imp.get("right", np.zeros(3)) + SimSettings().h * load
+        r_tot = float(np.hypot(*tot[:2]) / max(abs(tot[2]), 1e-300))
+        print(f"| {speed} | {load[2]:.1f} | {cells[0]} | {cells[1]} | {ratios[0]:.3f} | "
+              f"{ratios[1]:.3f} | {r_tot:.3f} | {modes['right']} |")
     print()
     print(f"1 kg point mass, mu = {a.mu}, pushed with 0.5 mu m g, 1 s of simulation:")
     print("| v0 [mm/s] | Coulomb: stops after [mm] | simulator: displacement [mm] | "

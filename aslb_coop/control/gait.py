@@ -53,7 +53,9 @@ class GaitConfig:
     made normal ('landing' or 'stance'); predict_touchdown [-]: switch to double support when
     the descending swing foot is less than this many control periods from the ground (0: on
     the engine's contact only), from predict_from [-] of the swing on; slip_lift [m/s]: end a
-    double support early when the trailing foot slides faster than this (0: never)."""
+    double support early when the trailing foot slides faster than this (0: never);
+    foothold_rate_tau [s]: low-pass time constant of the retargeted foothold's rate fed to the
+    swing velocity reference (negative: not fed)."""
 
     u_ref: tuple[float, float, float] = (0.10, 0.0, 0.0)
     T_S: float = 0.20
@@ -81,6 +83,7 @@ class GaitConfig:
     predict_from: float = 0.9
     slip_lift: float = 0.02
     landing_xy_max: float = 0.08
+    foothold_rate_tau: float = 0.01
     gains: TaskGains = field(default_factory=TaskGains)
 
     def __post_init__(self) -> None:

@@ -93,6 +93,7 @@ class WalkingController:
         self.paper: PaperPlanner | None = None
         self.reference: StepReference | None = None
         self.slack_max = 0.0
+        self.foothold_rate = np.zeros(2)     # horizontal foothold velocity [m/s] (retargeting)
 
     # ------------------------------------------------------------------ references
     def velocity_world(self) -> np.ndarray:
@@ -166,6 +167,7 @@ class WalkingController:
             ps.phase, ps.t0, ps.T = "ss", t, cfg.T_S
             ps.p0 = me.inputs.p_foot[ps.swing].copy()
             ps.foothold = self.plan_foothold(t, me)
+            self.foothold_rate = np.zeros(2)
             self._paper_plan(me, stance)
         elif ps.phase == "ss":
             if (contact.get(ps.swing, False) or self._touchdown_imminent(me)) and \
@@ -177,7 +179,20 @@ class WalkingController:
                 ps.phase, ps.t0, ps.T = "ds", t, cfg.T_D
                 ps.swing = OTHER[ps.swing]
             elif el <= cfg.retarget_until * ps.T:
-                ps.foothold = self.plan_foothold(t, me)
+                new = self.plan_foothold(t, me)
+                self._foothold_moved(new[:2] - ps.foothold[:2])
+                ps.foothold = new
+            else:
+                self.foothold_rate = np.zeros(2)
+
+    def _foothold_moved(self, d: np.ndarray) -> None:
+        """Low-passed rate of the retargeted foothold [m/s] (time constant
+        ``cfg.foothold_rate_tau`` [s]): the swing velocity reference carries it, so the swing
+        foot follows a foothold that moves instead of lagging it by kd / kp times its speed."""
+        if self.cfg.foothold_rate_tau < 0.0:
+            return
+        a = self.dt / (self.dt + self.cfg.foothold_rate_tau)
+        self.foothold_rate = (1.0 - a) * self.foothold_rate + a * d / self.dt
 
     def _trailing_slides(self, me: Measured) -> bool:
         """In double support, the foot about to lift slides (horizontal speed above
@@ -276,6 +291,7 @@ class WalkingController:
             p, v, a = swing_reference(t - ps.t0, ps.T, ps.p0, ps.foothold, self.ground_z,
                                       cfg.swing_height, cfg.touchdown_speed, cfg.swing_land,
                                       v_xy)
+            v[:2] += min_jerk((t - ps.t0) / (cfg.swing_land * ps.T))[0] * self.foothold_rate
             Js = np.zeros((3, NX))
             Js[:, A_LEG[leg]] = inp.Jc_world[leg]
             rhs = (a + g.kp_swing * (p - inp.p_foot[leg]) + g.kd_swing * (v - inp.v_foot[leg])

@@ -46,7 +46,8 @@ class GaitConfig:
     speed_gain, lateral_speed_gain [-] per-step integral gains of the step-average velocity
     error (sagittal; lateral, over two steps; the lateral path feedback already integrates);
     poles: eigenvalues of the H-LIP step-to-step loop (lateral_poles: of the lateral one,
-    None: the same); max_reach [m] horizontal bound of
+    None: the same; default deadbeat, which a large push needs:
+    with 0.3 the lateral recovery overshoots into a sway of several steps); max_reach [m] horizontal bound of
     the foothold relative to the CoM; first_swing: the leg that steps first;
     impact_aware: land along the velocity whose impact impulse is normal (:mod:`.impact`),
     its horizontal part at most landing_xy_max [m/s]; impact_on: the foot whose impulse is
@@ -74,7 +75,7 @@ class GaitConfig:
     speed_gain: float = 0.6
     lateral_speed_gain: float = 0.0
     poles: tuple[float, float] = (0.0, 0.0)
-    lateral_poles: tuple[float, float] | None = (0.3, 0.0)
+    lateral_poles: tuple[float, float] | None = (0.0, 0.0)
     max_reach: float = 0.14
     first_swing: str = "left"
     impact_aware: bool = True

@@ -47,7 +47,8 @@ class GaitConfig:
     error (sagittal; lateral, over two steps; the lateral path feedback already integrates);
     poles: eigenvalues of the H-LIP step-to-step loop (lateral_poles: of the lateral one,
     None: the same; default deadbeat, which a large push needs:
-    with 0.3 the lateral recovery overshoots into a sway of several steps); max_reach [m] horizontal bound of
+    with 0.3 the lateral recovery overshoots into a sway of several steps);
+    max_reach [m] horizontal bound of
     the foothold relative to the CoM; first_swing: the leg that steps first;
     impact_aware: land along the velocity whose impact impulse is normal (:mod:`.impact`),
     its horizontal part at most landing_xy_max [m/s]; impact_on: the foot whose impulse is

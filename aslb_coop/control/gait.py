@@ -57,7 +57,8 @@ class GaitConfig:
     the engine's contact only), from predict_from [-] of the swing on; slip_lift [m/s]: end a
     double support early when the trailing foot slides faster than this (0: never);
     foothold_rate_tau [s]: low-pass time constant of the retargeted foothold's rate fed to the
-    swing velocity reference (negative: not fed)."""
+    swing velocity reference (negative: not fed); lateral_lookahead: widen a lateral step
+    when the next one, by the other leg, would be clamped at min_width."""
 
     u_ref: tuple[float, float, float] = (0.10, 0.0, 0.0)
     T_S: float = 0.20
@@ -86,6 +87,7 @@ class GaitConfig:
     slip_lift: float = 0.02
     landing_xy_max: float = 0.08
     foothold_rate_tau: float = 0.01
+    lateral_lookahead: bool = True
     gains: TaskGains = field(default_factory=TaskGains)
 
     def __post_init__(self) -> None:

@@ -139,7 +139,10 @@ class WalkingController:
         ux = hl.step(xs, x_star, u_star)
         side = 1 if ps.swing == "left" else -1
         xo, uo = hl_lat.orbit2(vy_d, cfg.width)[side]
+        orbit = hl_lat.orbit2(vy_d, cfg.width)
         uy = hl_lat.step(ys, xo, uo)
+        if cfg.lateral_lookahead:
+            uy = self._widen_for_clamped_next(ys, uy, side, orbit)
         uy = max(uy, cfg.min_width) if side > 0 else min(uy, -cfg.min_width)
         uy = float(np.clip(uy, -0.30, 0.30))
         # kinematic reach of the foothold relative to the predicted CoM at touchdown
@@ -152,6 +155,27 @@ class WalkingController:
         out[:2] = ps_xy + H @ step
         out[2] = self.ground_z
         return out
+
+    def _widen_for_clamped_next(self, ys: np.ndarray, uy: float, side: int,
+                                orbit: dict) -> float:
+        """Lateral step uy [m] widened (never narrowed) when the next step, by the other leg,
+        would hit the minimum width (the feet may not cross): this step is then chosen so that
+        the state after both, the next one clamped, is nearest (position, velocity / lam) to
+        the orbit; H-LIP step-to-step map x+ = A x + B u."""
+        hl, mw = self.hlip_lat, self.cfg.min_width
+        assert hl is not None
+        A, B = hl.A, hl.B
+        x1 = A @ ys + B * uy
+        xo1, uo1 = orbit[-side]
+        u1 = hl.step(x1, xo1, uo1)
+        u1c = max(u1, mw) if -side > 0 else min(u1, -mw)
+        if u1c == u1:
+            return uy
+        W = np.diag([1.0, 1.0 / hl.lam])
+        g = W @ (A @ B)
+        r = W @ (orbit[side][0] - A @ A @ ys - B * u1c)
+        u_ls = float(g @ r / (g @ g))
+        return max(uy, u_ls) if side > 0 else min(uy, u_ls)
 
     # ------------------------------------------------------------------ state machine
     def advance_phase(self, t: float, me: Measured, contact: dict[str, bool]) -> None:

@@ -87,7 +87,7 @@ class GaitConfig:
     slip_lift: float = 0.02
     landing_xy_max: float = 0.08
     foothold_rate_tau: float = 0.01
-    lateral_lookahead: bool = True
+    lateral_lookahead: bool = False
     gains: TaskGains = field(default_factory=TaskGains)
 
     def __post_init__(self) -> None:

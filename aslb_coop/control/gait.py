@@ -46,14 +46,19 @@ class GaitConfig:
     speed_gain, lateral_speed_gain [-] per-step integral gains of the step-average velocity
     error (sagittal; lateral, over two steps; the lateral path feedback already integrates);
     poles: eigenvalues of the H-LIP step-to-step loop (lateral_poles: of the lateral one,
-    None: the same); max_reach [m] horizontal bound of
+    None: the same; default deadbeat, which a large push needs:
+    with 0.3 the lateral recovery overshoots into a sway of several steps);
+    max_reach [m] horizontal bound of
     the foothold relative to the CoM; first_swing: the leg that steps first;
     impact_aware: land along the velocity whose impact impulse is normal (:mod:`.impact`),
     its horizontal part at most landing_xy_max [m/s]; impact_on: the foot whose impulse is
     made normal ('landing' or 'stance'); predict_touchdown [-]: switch to double support when
     the descending swing foot is less than this many control periods from the ground (0: on
     the engine's contact only), from predict_from [-] of the swing on; slip_lift [m/s]: end a
-    double support early when the trailing foot slides faster than this (0: never)."""
+    double support early when the trailing foot slides faster than this (0: never);
+    foothold_rate_tau [s]: low-pass time constant of the retargeted foothold's rate fed to the
+    swing velocity reference (negative: not fed); lateral_lookahead: widen a lateral step
+    when the next one, by the other leg, would be clamped at min_width."""
 
     u_ref: tuple[float, float, float] = (0.10, 0.0, 0.0)
     T_S: float = 0.20
@@ -72,7 +77,7 @@ class GaitConfig:
     speed_gain: float = 0.6
     lateral_speed_gain: float = 0.0
     poles: tuple[float, float] = (0.0, 0.0)
-    lateral_poles: tuple[float, float] | None = (0.3, 0.0)
+    lateral_poles: tuple[float, float] | None = (0.0, 0.0)
     max_reach: float = 0.14
     first_swing: str = "left"
     impact_aware: bool = True
@@ -81,6 +86,8 @@ class GaitConfig:
     predict_from: float = 0.9
     slip_lift: float = 0.02
     landing_xy_max: float = 0.08
+    foothold_rate_tau: float = 0.01
+    lateral_lookahead: bool = False
     gains: TaskGains = field(default_factory=TaskGains)
 
     def __post_init__(self) -> None:

@@ -93,6 +93,7 @@ class WalkingController:
         self.paper: PaperPlanner | None = None
         self.reference: StepReference | None = None
         self.slack_max = 0.0
+        self.foothold_rate = np.zeros(2)     # horizontal foothold velocity [m/s] (retargeting)
 
     # ------------------------------------------------------------------ references
     def velocity_world(self) -> np.ndarray:
@@ -138,7 +139,10 @@ class WalkingController:
         ux = hl.step(xs, x_star, u_star)
         side = 1 if ps.swing == "left" else -1
         xo, uo = hl_lat.orbit2(vy_d, cfg.width)[side]
+        orbit = hl_lat.orbit2(vy_d, cfg.width)
         uy = hl_lat.step(ys, xo, uo)
+        if cfg.lateral_lookahead:
+            uy = self._widen_for_clamped_next(ys, uy, side, orbit)
         uy = max(uy, cfg.min_width) if side > 0 else min(uy, -cfg.min_width)
         uy = float(np.clip(uy, -0.30, 0.30))
         # kinematic reach of the foothold relative to the predicted CoM at touchdown
@@ -151,6 +155,27 @@ class WalkingController:
         out[:2] = ps_xy + H @ step
         out[2] = self.ground_z
         return out
+
+    def _widen_for_clamped_next(self, ys: np.ndarray, uy: float, side: int,
+                                orbit: dict) -> float:
+        """Lateral step uy [m] widened (never narrowed) when the next step, by the other leg,
+        would hit the minimum width (the feet may not cross): this step is then chosen so that
+        the state after both, the next one clamped, is nearest (position, velocity / lam) to
+        the orbit; H-LIP step-to-step map x+ = A x + B u."""
+        hl, mw = self.hlip_lat, self.cfg.min_width
+        assert hl is not None
+        A, B = hl.A, hl.B
+        x1 = A @ ys + B * uy
+        xo1, uo1 = orbit[-side]
+        u1 = hl.step(x1, xo1, uo1)
+        u1c = max(u1, mw) if -side > 0 else min(u1, -mw)
+        if u1c == u1:
+            return uy
+        W = np.diag([1.0, 1.0 / hl.lam])
+        g = W @ (A @ B)
+        r = W @ (orbit[side][0] - A @ A @ ys - B * u1c)
+        u_ls = float(g @ r / (g @ g))
+        return max(uy, u_ls) if side > 0 else min(uy, u_ls)
 
     # ------------------------------------------------------------------ state machine
     def advance_phase(self, t: float, me: Measured, contact: dict[str, bool]) -> None:
@@ -166,6 +191,7 @@ class WalkingController:
             ps.phase, ps.t0, ps.T = "ss", t, cfg.T_S
             ps.p0 = me.inputs.p_foot[ps.swing].copy()
             ps.foothold = self.plan_foothold(t, me)
+            self.foothold_rate = np.zeros(2)
             self._paper_plan(me, stance)
         elif ps.phase == "ss":
             if (contact.get(ps.swing, False) or self._touchdown_imminent(me)) and \
@@ -177,7 +203,20 @@ class WalkingController:
                 ps.phase, ps.t0, ps.T = "ds", t, cfg.T_D
                 ps.swing = OTHER[ps.swing]
             elif el <= cfg.retarget_until * ps.T:
-                ps.foothold = self.plan_foothold(t, me)
+                new = self.plan_foothold(t, me)
+                self._foothold_moved(new[:2] - ps.foothold[:2])
+                ps.foothold = new
+            else:
+                self.foothold_rate = np.zeros(2)
+
+    def _foothold_moved(self, d: np.ndarray) -> None:
+        """Low-passed rate of the retargeted foothold [m/s] (time constant
+        ``cfg.foothold_rate_tau`` [s]): the swing velocity reference carries it, so the swing
+        foot follows a foothold that moves instead of lagging it by kd / kp times its speed."""
+        if self.cfg.foothold_rate_tau < 0.0:
+            return
+        a = self.dt / (self.dt + self.cfg.foothold_rate_tau)
+        self.foothold_rate = (1.0 - a) * self.foothold_rate + a * d / self.dt
 
     def _trailing_slides(self, me: Measured) -> bool:
         """In double support, the foot about to lift slides (horizontal speed above
@@ -276,6 +315,7 @@ class WalkingController:
             p, v, a = swing_reference(t - ps.t0, ps.T, ps.p0, ps.foothold, self.ground_z,
                                       cfg.swing_height, cfg.touchdown_speed, cfg.swing_land,
                                       v_xy)
+            v[:2] += min_jerk((t - ps.t0) / (cfg.swing_land * ps.T))[0] * self.foothold_rate
             Js = np.zeros((3, NX))
             Js[:, A_LEG[leg]] = inp.Jc_world[leg]
             rhs = (a + g.kp_swing * (p - inp.p_foot[leg]) + g.kd_swing * (v - inp.v_foot[leg])

@@ -45,7 +45,8 @@ def test_fault_config_roundtrip_and_nominal():
     f = FaultConfig(delay_s=0.1, loss_prob=0.2, noise_sigma=0.01, wind_n=1, seed=7)
     d = f.to_dict()
     assert d == {"delay_s": 0.1, "loss_prob": 0.2, "noise_sigma": 0.01, "wind_n": 1.0,
-                 "rover_accel": 0.0, "rover_yaw_rate": 0.0, "seed": 7, "predict": True}
+                 "rover_accel": 0.0, "rover_yaw_rate": 0.0, "seed": 7, "predict": True,
+                 "wind_steady": (0.0, 0.0, 0.0), "terrain": "flat"}
     assert FaultConfig.from_dict(d) == f
     assert not f.nominal and FaultConfig(seed=4).nominal
     with pytest.raises(ScenarioError):

@@ -78,8 +78,20 @@ class FaultConfig:
     rover_yaw_rate: float = 0.0
     seed: int = 0
     predict: bool = True
+    wind_steady: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    terrain: str = "flat"
 
     def __post_init__(self) -> None:
+        try:
+            ws = tuple(float(v) for v in self.wind_steady)
+        except (TypeError, ValueError):
+            raise ScenarioError(f"fault wind_steady must be 3 numbers, got "
+                                f"{self.wind_steady!r}") from None
+        if len(ws) != 3 or not all(math.isfinite(v) for v in ws):
+            raise ScenarioError(f"fault wind_steady must be 3 finite numbers, got {ws}")
+        object.__setattr__(self, "wind_steady", ws)
+        if not isinstance(self.terrain, str):
+            raise ScenarioError(f"fault terrain must be a string, got {self.terrain!r}")
         for name in ("delay_s", "loss_prob", "noise_sigma", "wind_n", "rover_accel",
                      "rover_yaw_rate"):
             val = getattr(self, name)
@@ -113,7 +125,8 @@ class FaultConfig:
         """True when no fault is active (the seed does not matter then)."""
         d = self.to_dict()
         d.pop("seed"), d.pop("predict")
-        return all(v == 0.0 for v in d.values())
+        steady, terrain = d.pop("wind_steady"), d.pop("terrain")
+        return all(v == 0.0 for v in d.values()) and not any(steady) and terrain == "flat"
 
     def to_dict(self) -> dict:
         """Plain-JSON dict of the settings (keys are the field names)."""
@@ -239,8 +252,23 @@ def state_noise(x: np.ndarray, rng: np.random.Generator, sigma: float, kind: str
     return x + sigma * scale * rng.standard_normal(scale.size)
 
 
+def check_wind_holdable(faults: FaultConfig, mass: float, g: float, f_max: float,
+                        tilt_max: float) -> None:
+    """ScenarioError unless hovering against the worst wind (steady plus the gust bound in the
+    worst direction) needs at most ``f_max`` [N] of thrust and ``tilt_max`` [rad] of tilt:
+    thrust vector T = m g u3 + F (eq. (60) at rest)."""
+    t = np.array([0.0, 0.0, mass * g]) + np.array(faults.wind_steady)
+    need = float(np.linalg.norm(t)) + faults.wind_n
+    tilt = math.atan2(math.hypot(t[0], t[1]) + faults.wind_n, t[2] - faults.wind_n)
+    if need > f_max or not 0 <= tilt <= tilt_max:
+        raise ScenarioError(
+            f"wind too strong: holding it needs {need:.2f} N of thrust (max {f_max:g}) and "
+            f"{tilt:.2f} rad of tilt (max {tilt_max:g})")
+
+
 class WindGust:
-    """Inertial force [N] on the quad (z down): a mean wind plus a Dryden-like gust, |F| <= wind_n.
+    """Inertial force [N] on the quad (z down): a mean wind plus a Dryden-like gust, |F| <= wind_n,
+    plus the steady wind ``wind_steady`` [N].
 
     Mean: 0.5 wind_n horizontal, random azimuth.  Gust: per axis a sum of ``n_modes`` sines with
     log-spaced frequencies in [0.1, 3] rad/s, random phases, and amplitudes following the Dryden
@@ -260,14 +288,15 @@ class WindGust:
         self.phase = rng.uniform(0.0, 2 * np.pi, size=(3, n_modes))
         az = rng.uniform(0.0, 2 * np.pi)
         self.mean = 0.5 * self.bound * np.array([math.cos(az), math.sin(az), 0.0])
+        self.steady = np.array(faults.wind_steady, float)  # steady wind, added unclipped
 
     def force(self, t: float) -> np.ndarray:
         """Wind force at time ``t`` [s], shape (3,), [N]."""
         if self.bound == 0:
-            return np.zeros(3)
+            return self.steady.copy()
         f = self.mean + np.sum(self.amp * np.sin(self.omega * float(t) + self.phase), axis=1)
         n = float(np.linalg.norm(f))
-        return f * (self.bound / n) if n > self.bound else f
+        return self.steady + (f * (self.bound / n) if n > self.bound else f)
 
 
 class RoverManoeuvre:

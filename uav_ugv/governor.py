@@ -6,18 +6,22 @@ platform; its plan x_nmpc is turned into line segments sampled at the LMPC's hor
 the LMPC tracks x_j(t-1), the latest rover state received, predicted along its horizon (a line /
 arc), and the approach funnel is enforced.  Leader-follower: the rover leads.
 
-Safety: an NMPC failure keeps the last feasible plan (while it lasts), else the LMPC tracks the
-rover directly; an LMPC failure (status or NaN) applies ``hover_brake``.  Every failure is counted;
-the command returned is always finite and inside the input bounds.
+Safety: a non-finite input (state, rover, previous command, estimates) applies ``hover_brake``
+at once, before any solver is called; an NMPC failure keeps the last feasible plan (while it
+lasts), else the LMPC tracks the rover directly; an LMPC failure (status or NaN) applies
+``hover_brake``.  Every failure is counted; the command returned is always finite and inside the
+input bounds.  Landing (``uav_ugv.landing``): the near phase's final approach (noise margin,
+touchdown permission, go-around); once the gear touches, the thrust is cut to idle for good.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import cast
 
 import numpy as np
 
+from .landing import FinalApproach, LandingAux, LandingConfig
 from .lmpc import Lmpc, LmpcConfig
 from .nmpc import Nmpc, NmpcConfig
 from .params import QuadParams, RoverParams
@@ -25,18 +29,20 @@ from .params import QuadParams, RoverParams
 
 @dataclass
 class GovernorConfig:
-    """E_d [m^2] (Fig. 18b), hysteresis factor, heights [m], NMPC trigger every Mu steps."""
+    """E_d [m^2] (Fig. 18b), hysteresis factor, heights [m], NMPC trigger every Mu steps; the
+    near-phase hover and touchdown heights are in ``landing``."""
 
     e_d: float = 2.0
     hysteresis: float = 1.5
     approach_height: float = 0.9
-    hover_offset: float = 0.005
     descent_tau: float = 0.6
     align_tau: float = 0.4  # [s] horizontal reference shaping (0 = off)
     lmpc: LmpcConfig = field(default_factory=LmpcConfig)
     nmpc: NmpcConfig = field(default_factory=NmpcConfig)
     priorities: dict[str, int] | None = None
     disturbance_observer: bool = True
+    landing: LandingConfig = field(default_factory=LandingConfig)
+    idle_thrust: float = 0.0  # [N] after touchdown
 
 
 def wrap(a):
@@ -154,7 +160,11 @@ class Governor:
         self.plan_t: np.ndarray | None = None  # times of the plan points
         self.plan_x: np.ndarray | None = None
         self.next_trigger = -np.inf
-        self.failures = {"nmpc": 0, "lmpc": 0}
+        self.failures = {"nmpc": 0, "lmpc": 0, "nonfinite_input": 0}
+        ap = self.cfg.lmpc.approach
+        self.approach = FinalApproach(replace(self.cfg.landing, kappa=ap.kappa, b=ap.b))
+        self.landed = False
+        self._last_good: np.ndarray | None = None
         self.observer = (DisturbanceObserver(qp, self.cfg.lmpc.dt)
                          if self.cfg.disturbance_observer else None)
 
@@ -179,12 +189,43 @@ class Governor:
         d = np.array([x_r[0], x_r[1], self.z_dock]) - x_q[:3]
         return float(d @ d)
 
+    def _fallback(self, x_q: np.ndarray, why: str) -> tuple[np.ndarray, StepInfo]:
+        """Hover-brake on the last finite state estimate (no solver call)."""
+        self.failures["nonfinite_input"] += 1
+        x = x_q if np.all(np.isfinite(x_q)) else self._last_good
+        x = np.zeros(12) if x is None else x
+        u = hover_brake(x, self.qp)
+        return u, StepInfo(self.mode or 0, 0.0, None, sum(self.failures.values()), why, 0.0)
+
     def step(self, t: float, x_q: np.ndarray, u_prev: np.ndarray,
-             x_r: np.ndarray) -> tuple[np.ndarray, StepInfo]:
-        """Command u [N, N m] at time t [s] from the quad estimate and the rover estimate."""
+             x_r: np.ndarray, aux: LandingAux | None = None) -> tuple[np.ndarray, StepInfo]:
+        """Command u [N, N m] at time t [s] from the quad estimate and the rover estimate;
+        ``aux``: disturbance, pad and contact information (``LandingAux``; None: flat pad at
+        ``dock_height``, own disturbance observer)."""
         cfg, lc = self.cfg, self.cfg.lmpc
-        d_hat = self.observer.update(x_q, u_prev) if self.observer is not None else None
+        aux = aux or LandingAux()
+        try:
+            vals = [np.asarray(v, float) for v in (x_q, u_prev, x_r, t)] + aux.arrays()
+            finite = all(bool(np.all(np.isfinite(v))) for v in vals)
+        except (TypeError, ValueError):
+            finite = False
+        if not finite:
+            return self._fallback(np.asarray(x_q, float), "nonfinite-input")
+        self._last_good = np.array(x_q, float)
+        if aux.contact or self.landed:  # touchdown: cut the thrust, for good
+            self.landed = True
+            return (np.array([cfg.idle_thrust, 0.0, 0.0, 0.0]),
+                    StepInfo(1, 0.0, None, sum(self.failures.values()), "idle", 0.0))
+        if aux.d_hat is not None:
+            d_hat = np.asarray(aux.d_hat, float)
+        else:
+            d_hat = self.observer.update(x_q, u_prev) if self.observer is not None else None
         dm = None if d_hat is None else d_hat / self.qp.mass
+        pad = (np.array([0.0, 0.0, -self.rp.dock_height]) if aux.pad_offset is None
+               else np.asarray(aux.pad_offset, float))
+        self.z_dock = float(pad[2])
+        x_r = np.array(x_r, float)
+        x_r[:2] += pad[:2]  # the pad centre (tilted platform) rides with the rover
         e = self.distance_sq(x_q, x_r)
         if self.mode is None:
             self.mode = 0 if e > cfg.e_d else 1
@@ -201,6 +242,8 @@ class Governor:
                 nc = cfg.nmpc
                 xr_n = predict_rover_many(x_r, nc.dt * np.arange(1, nc.horizon + 1))
                 ref_n = rover_to_quad_ref(xr_n, self.z_dock - cfg.approach_height, x_q[8], dm)
+                if d_hat is not None and hasattr(self.nmpc, "set_disturbance"):
+                    self.nmpc.set_disturbance(d_hat)
                 sol = self.nmpc.solve(x_q, ref_n)
                 nmpc_ms, nmpc_cpu = sol.solve_ms, sol.cpu_ms
                 self.next_trigger = t + nc.control_horizon * nc.dt
@@ -220,9 +263,17 @@ class Governor:
                 fallback = fallback or "no-plan"
             sol_l = self.lmpc.solve(x_q, u_prev, ref, dock, cone=False, f_ext=d_hat)
         else:
-            ref = rover_to_quad_ref(xr_pred, self.z_dock - cfg.hover_offset, x_q[8], dm)
+            v_r = x_r[3] * np.array([np.cos(x_r[2]), np.sin(x_r[2])])
+            h_target, floor = self.approach.update(
+                t, self.z_dock - x_q[2], float(np.linalg.norm(x_q[:2] - x_r[:2])),
+                float(np.linalg.norm(x_q[3:5] - v_r)), aux.sigma)
+            if self.approach.phase == "go-around":
+                fallback = "go-around"
+            ref = rover_to_quad_ref(xr_pred, self.z_dock - h_target, x_q[8], dm)
             self._shape_descent(ref, x_q[2], taus, x_q[:2] - x_r[:2])
-            sol_l = self.lmpc.solve(x_q, u_prev, ref, dock, cone=True, f_ext=d_hat)
+            dock_c = dock.copy()
+            dock_c[:, 2] -= floor - lc.approach.clearance_min  # floor above the surface
+            sol_l = self.lmpc.solve(x_q, u_prev, ref, dock_c, cone=True, f_ext=d_hat)
         u = sol_l.u
         if not sol_l.ok or not np.all(np.isfinite(u)):
             self.failures["lmpc"] += 1

@@ -132,3 +132,49 @@ class RoverParams:
         dock = read_frame_origin(path, "dock")
         return cls(mass=ine.mass, j_z=float(ine.inertia[2, 2]),
                    track_width=float(right[1] - left[1]), dock_height=float(-dock[2]))
+
+
+def read_box(urdf: str | Path, link: str) -> np.ndarray:
+    """Size [m] (3,) of the ``<collision><box>`` of ``link``."""
+    root = ET.parse(Path(urdf)).getroot()
+    for el in root.iter("link"):
+        box = el.find("collision/geometry/box") if el.get("name") == link else None
+        if box is not None:
+            return np.array([float(v) for v in box.get("size", "0 0 0").split()])
+    raise ScenarioError(f"{urdf}: link '{link}' has no collision box")
+
+
+@dataclass(frozen=True)
+class ContactParams:
+    """Landing gear on the platform: a unilateral compliant contact with Coulomb friction.
+
+    Per foot: normal spring k_n [N/m] and damper c_n [N s/m] (force only while pressing,
+    never pulling), tangential (stick) spring k_t [N/m] and damper c_t [N s/m] limited by
+    mu times the normal force (slip).  ``feet`` (4, 3) [m]: the skid points in the quad body
+    frame; ``half_size`` (2,) [m]: half length and width of the platform's top surface;
+    ``substep`` [s]: integration step while in or near contact; ``near`` [m]: height below which
+    the contact integrator is used; ``penetration_tol`` [m]: deeper than this is a hard landing
+    (the gear compresses ~0.1 mm at rest and ~1 mm at a 0.3 m/s touchdown).
+    """
+
+    k_n: float = 2.0e4
+    c_n: float = 100.0
+    k_t: float = 1.0e4
+    c_t: float = 60.0
+    mu: float = 0.8
+    feet: np.ndarray = field(default_factory=lambda: np.array(
+        [[0.1, 0.1, 0.0], [0.1, -0.1, 0.0], [-0.1, -0.1, 0.0], [-0.1, 0.1, 0.0]]))
+    half_size: tuple[float, float] = (0.25, 0.20)
+    substep: float = 1e-3
+    near: float = 0.05
+    penetration_tol: float = 0.005
+
+    @classmethod
+    def from_urdf(cls, quad_urdf: str | Path | None = None, rover_urdf: str | Path | None = None,
+                  **kw: Any) -> ContactParams:
+        """Feet from the quad's ``skid_*`` frames, platform size from the rover's ``platform``."""
+        q = Path(quad_urdf or URDF_DIR / "quadcopter.urdf")
+        r = Path(rover_urdf or URDF_DIR / "rover.urdf")
+        feet = np.array([read_frame_origin(q, f"skid_{n}") for n in ("fr", "fl", "rl", "rr")])
+        size = read_box(r, "platform")
+        return cls(feet=feet, half_size=(0.5 * float(size[0]), 0.5 * float(size[1])), **kw)

@@ -1,41 +1,68 @@
 """Closed-loop docking simulation: rover (leader) + quad (follower) under the governor.
 
-Period dt = LMPC dt (0.02 s); plants integrated with RK4 (zero-order hold).  Fault hooks from
-``uav_ugv.faults`` (engineer H7): the rover -> quad neighbour channel (delay, loss, forward
-prediction), state-estimate noise on both agents, a wind force on the quad, rover manoeuvres.
-Docked: |ex|, |ey| <= tol_xy, |ez| <= tol_z and relative speed <= tol_v held for hold_s
-(true states; e = quad minus the rover's docking point, NED).
+Period dt = LMPC dt (0.02 s); plants integrated with RK4 (zero-order hold); within
+``ContactParams.near`` of the platform and after touchdown the quad is integrated with the
+contact model (``uav_ugv.contact``) at ``ContactParams.substep``.  The platform rides on the
+rover over the terrain (``uav_ugv.terrain``).  Fault hooks from ``uav_ugv.faults``: the rover ->
+quad messages (rover state and pad pose; delay, loss), state-estimate noise on both agents,
+steady wind plus gusts on the quad, rover manoeuvres.  Estimation (``uav_ugv.estimation``): the
+controllers see Kalman-filtered estimates and the disturbance estimate (``estimation=False``:
+the raw estimates, the channel's forward prediction and the governor's own observer).
+Docked (true states, ``uav_ugv.touchdown``): resting on the platform (>= 3 feet pressing,
+relative speed < rest_speed) within tol_xy of the pad centre for hold_s.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import math
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
 
 from . import models
-from .faults import FaultConfig, NeighbourChannel, RoverManoeuvre, WindGust, fault_rngs, state_noise
+from .contact import feet_kinematics, foot_contacts, step_contact
+from .estimation import PadKF, QuadForceKF, RoverKF
+from .faults import (
+    ROVER_NOISE_SCALE,
+    FaultConfig,
+    NeighbourChannel,
+    RoverManoeuvre,
+    WindGust,
+    fault_rngs,
+    state_noise,
+)
 from .governor import Governor, GovernorConfig
-from .params import QuadParams, RoverParams
+from .landing import LandingAux
+from .params import ContactParams, QuadParams, RoverParams
 from .priority import docking_edge_weight
 from .scenarios import Scenario
+from .terrain import parse_terrain, platform_state, track_points
+from .touchdown import TouchdownMonitor
 
 
 @dataclass
 class SimConfig:
-    """Simulation settings (tolerances [m], [m/s]; hold [s])."""
+    """Simulation settings: docking test tol_xy [m], rest_speed [m/s], hold_s [s]; after docking
+    the run goes on for post_dock_s [s] (the rover keeps moving) unless stop_on_dock is False
+    (then it runs to the scenario's end)."""
 
     governor: GovernorConfig = field(default_factory=GovernorConfig)
+    contact: ContactParams | None = None
     tol_xy: float = 0.02
-    tol_z: float = 0.01
-    tol_v: float = 0.1
-    hold_s: float = 0.5
+    rest_speed: float = 0.05
+    hold_s: float = 1.0
+    post_dock_s: float = 2.0
     stop_on_dock: bool = True
+    estimation: bool = True
 
     @property
     def dt(self) -> float:
         return self.governor.lmpc.dt
+
+
+def _none_if_nan(v: float) -> float | None:
+    return None if not math.isfinite(v) else v
 
 
 @dataclass
@@ -62,6 +89,15 @@ class DockResult:
     packets_lost: int = 0
     nmpc_cpu_ms: np.ndarray = field(default_factory=lambda: np.zeros(0))
     lmpc_cpu_ms: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    gear_clearance: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    disturbance_estimate: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    touchdown: dict | None = None
+    resting_time_s: float = 0.0
+    slid_off: bool = False
+    go_arounds: int = 0
+    penetration_max_m: float = 0.0
+    final_error: np.ndarray | None = None
+    approach_violation_max: float = 0.0
 
     @property
     def error(self) -> np.ndarray:
@@ -70,8 +106,21 @@ class DockResult:
 
     @property
     def clearance(self) -> np.ndarray:
-        """Height of the quad above the platform surface [m] (negative = penetration)."""
+        """Height of the lowest foot above the platform plane [m] (negative: the gear's
+        compression in contact); without gear data the quad origin above the pad centre."""
+        if self.gear_clearance.size == self.t.size and self.t.size:
+            return self.gear_clearance
         return self.dock_point[:, 2] - self.quad_state[:, 2]
+
+    def disturbance_rms_error(self) -> float:
+        """RMS [N] of the disturbance estimate minus the true wind force before touchdown."""
+        d = self.disturbance_estimate
+        if d.shape != self.wind_force.shape or not d.size:
+            return float("nan")
+        k = d.shape[0]
+        if self.touchdown is not None:
+            k = max(1, int(np.searchsorted(self.t, self.touchdown["time_s"])))
+        return float(np.sqrt(np.mean(np.sum((d[:k] - self.wind_force[:k]) ** 2, axis=1))))
 
     def summary(self) -> dict:
         """The JSON summary of ``uav-ugv dock --json``."""
@@ -84,8 +133,8 @@ class DockResult:
                 d["total"] = float(np.sum(a))
             return d
 
-        err = self.error[-1]
-        rel_vz = self.quad_state[-1, 5]
+        err = self.error[-1] if self.final_error is None else self.final_error
+        td = self.touchdown
         return {
             "scenario": self.scenario.to_dict(),
             "docked": bool(self.docked),
@@ -93,7 +142,14 @@ class DockResult:
             "switch_time_s": None if self.switch_time is None else round(self.switch_time, 6),
             "final_position_error": [float(v) for v in err],
             "min_clearance_m": float(np.min(self.clearance)),
-            "touchdown_vz_mps": float(rel_vz),
+            "touchdown": td,
+            "touchdown_vz_mps": None if td is None else td["vertical_speed_mps"],
+            "resting_time_s": round(float(self.resting_time_s), 6),
+            "slid_off": bool(self.slid_off),
+            "go_arounds": int(self.go_arounds),
+            "penetration_max_m": float(self.penetration_max_m),
+            "approach_violation_max_mps": float(self.approach_violation_max),
+            "disturbance_estimate_rms_error_n": _none_if_nan(self.disturbance_rms_error()),
             "nmpc_solve_ms": stats(nm, total=True),
             "lmpc_solve_ms": stats(lm),
             "nmpc_cpu_ms": stats(self.nmpc_cpu_ms, total=True),
@@ -105,41 +161,107 @@ class DockResult:
             "nmpc_failures": int(self.solver_failures.get("nmpc", 0)),
             "lmpc_failures": int(self.solver_failures.get("lmpc", 0)),
             "nonfinite_commands": int(self.solver_failures.get("nonfinite_commands", 0)),
+            "nonfinite_inputs": int(self.solver_failures.get("nonfinite_input", 0)),
             "faults": {**self.faults.to_dict(), "packets_lost": int(self.packets_lost)},
             "duration_s": round(float(self.t[-1]), 6),
             "frame": "NED z-down",
         }
 
 
+class _Messages:
+    """Rover -> quad messages: the rover state and the pad offset measured at the same stamp
+    travel together through one ``NeighbourChannel`` (same delay, same losses)."""
+
+    def __init__(self, dt: float, faults: FaultConfig, rngs: dict, x_r0: np.ndarray,
+                 pad0: np.ndarray) -> None:
+        self.dt, self.faults, self.rngs = dt, faults, rngs
+        self.chan = NeighbourChannel(dt, replace(faults, predict=False), rngs["channel"])
+        self.pad_rng = np.random.default_rng([faults.seed, 99])
+        self.pads: dict[int, np.ndarray] = {}
+        sig = faults.noise_sigma
+        self.rover_kf = RoverKF(sig * ROVER_NOISE_SCALE)
+        self.pad_kf = PadKF(sig)
+        self._stamp = -math.inf
+
+    def exchange(self, t: float, x_r: np.ndarray, pad: np.ndarray) -> None:
+        sig = self.faults.noise_sigma
+        self.chan.send(t, state_noise(x_r, self.rngs["noise"], sig, "rover"))
+        self.pads[int(round(t / self.dt))] = pad + (
+            sig * self.pad_rng.standard_normal(3) if sig > 0 else 0.0)
+        x_msg = self.chan.receive(t)
+        stamp = t - self.chan.age
+        if stamp > self._stamp + 1e-9:
+            self._stamp = stamp
+            self.rover_kf.update(stamp, x_msg)
+            self.pad_kf.update(stamp, self.pads[int(round(stamp / self.dt))])
+        # messages older than the newest are never used again
+        for k in [k for k in self.pads if k * self.dt < stamp - 1e-9]:
+            del self.pads[k]
+
+
+def _pad_offset(plat, x_r: np.ndarray) -> np.ndarray:
+    return np.array([plat.p[0] - x_r[0], plat.p[1] - x_r[1], plat.p[2]])
+
+
 def simulate(scenario: Scenario, config: SimConfig | None = None,
              faults: FaultConfig | None = None, qp: QuadParams | None = None,
              rp: RoverParams | None = None) -> DockResult:
-    """Run the closed loop until ``scenario.duration`` or (``stop_on_dock``) docking."""
+    """Run the closed loop until ``scenario.duration``, or ``post_dock_s`` after docking, or
+    once the quad slid off the platform (``stop_on_dock``)."""
     cfg = config or SimConfig()
     faults = faults or FaultConfig()
     qp = qp or QuadParams.from_urdf()
     rp = rp or RoverParams.from_urdf()
+    cp = cfg.contact or ContactParams.from_urdf()
+    terrain = parse_terrain(faults.terrain, faults.seed)
+    tracks = track_points()
     dt = cfg.dt
+    n_sub = max(1, int(round(dt / cp.substep)))
+    h_sub = dt / n_sub
     gov = Governor(qp, rp, cfg.governor, a_ij=docking_edge_weight())
     rngs = fault_rngs(faults.seed)
     x_q, x_r = scenario.quad_x0(), scenario.rover_x0()
-    chan = NeighbourChannel(dt, faults, rngs["channel"])
+    plat = platform_state(terrain, x_r, tracks, rp.dock_height)
+    msgs = _Messages(dt, faults, rngs, x_r, _pad_offset(plat, x_r))
+    chan_raw = NeighbourChannel(dt, faults, rngs["channel"]) if not cfg.estimation else None
+    sig = faults.noise_sigma
+    quad_kf = QuadForceKF(qp, dt, sig, sig)
     wind = WindGust(faults, rngs["wind"])
     man = RoverManoeuvre(faults, rngs["rover"], v0=x_r[3], yaw_rate0=x_r[4])
+    mon = TouchdownMonitor(cp, cfg.tol_xy, cfg.rest_speed, cfg.hold_s)
+    ap = cfg.governor.lmpc.approach
+    delta = np.zeros((4, 3))
     u_q = np.array([qp.hover_thrust, 0.0, 0.0, 0.0])  # u_c(t=0) = [9.81 m_q, 0, 0, 0]
     n = int(round(scenario.duration / dt))
     rec: dict[str, list[Any]] = {k: [] for k in ("t", "xq", "uq", "xr", "ur", "dock", "mode",
-                                                 "lm", "wind")}
+                                                 "lm", "wind", "gear", "dhat")}
     trig_t, trig_ms, trig_cpu, lm_cpu = [], [], [], []
-    switch_time = dock_time = None
-    hold_start = None
+    switch_time = None
     nonfinite = 0
+    viol = 0.0
     for k in range(n + 1):
         t = k * dt
-        chan.send(t, state_noise(x_r, rngs["noise"], faults.noise_sigma, "rover"))
-        x_r_est = chan.receive(t)
-        x_q_est = state_noise(x_q, rngs["noise"], faults.noise_sigma, "quad")
-        u_new, info = gov.step(t, x_q_est, u_q, x_r_est)
+        plat = platform_state(terrain, x_r, tracks, rp.dock_height)
+        x_q_meas = state_noise(x_q, rngs["noise"], sig, "quad")
+        if cfg.estimation:
+            msgs.exchange(t, x_r, _pad_offset(plat, x_r))
+            x_r_est, _ = msgs.rover_kf.estimate(t if faults.predict else msgs.rover_kf.stamp)
+            pad_off, _, pad_sig = msgs.pad_kf.estimate(t)
+            quad_kf.frozen = mon.touchdown is not None
+            x_q_est = quad_kf.update(x_q_meas, u_q)
+            aux = LandingAux(d_hat=quad_kf.force, pad_offset=pad_off,
+                             sigma=math.hypot(quad_kf.sigma_p, pad_sig),
+                             contact=mon.in_contact or mon.touchdown is not None)
+            d_hat = quad_kf.force
+        else:
+            assert chan_raw is not None
+            chan_raw.send(t, state_noise(x_r, rngs["noise"], sig, "rover"))
+            x_r_est, x_q_est = chan_raw.receive(t), x_q_meas
+            aux = LandingAux(pad_offset=_pad_offset(plat, x_r),
+                             contact=mon.touchdown is not None)
+            obs = gov.observer
+            d_hat = obs.d if obs is not None else np.zeros(3)
+        u_new, info = gov.step(t, x_q_est, u_q, x_r_est, aux)
         if not np.all(np.isfinite(u_new)):  # never a NaN command (governor already guards)
             u_new = np.array([qp.hover_thrust, 0.0, 0.0, 0.0])
             nonfinite += 1
@@ -154,37 +276,48 @@ def simulate(scenario: Scenario, config: SimConfig | None = None,
         lm_cpu.append(info.lmpc_cpu_ms)
         u_r = man.traction(t, x_r, rp.mass, rp.j_z, rp.track_width, yaw_sign=-1.0)
         f_w = wind.force(t)
-        dock = np.array([x_r[0], x_r[1], -rp.dock_height])
+        fc = foot_contacts(x_q, plat, cp, delta)
+        gear = -float(np.max(fc.depth))
         for key, val in (("t", t), ("xq", x_q), ("uq", u_q), ("xr", x_r), ("ur", u_r),
-                         ("dock", dock), ("mode", info.mode), ("lm", info.lmpc_ms),
-                         ("wind", f_w)):
+                         ("dock", plat.p), ("mode", info.mode), ("lm", info.lmpc_ms),
+                         ("wind", f_w), ("gear", gear), ("dhat", d_hat)):
             rec[key].append(np.copy(val))
-        # docking test on the true states
-        err = x_q[:3] - dock
-        v_r = np.array([x_r[3] * np.cos(x_r[2]), x_r[3] * np.sin(x_r[2]), 0.0])
-        inside = (abs(err[0]) <= cfg.tol_xy and abs(err[1]) <= cfg.tol_xy
-                  and abs(err[2]) <= cfg.tol_z and np.linalg.norm(x_q[3:6] - v_r) <= cfg.tol_v)
-        if inside:
-            hold_start = t if hold_start is None else hold_start
-            if dock_time is None and t - hold_start >= cfg.hold_s - 1e-9:
-                dock_time = hold_start
-                if cfg.stop_on_dock:
-                    break
-        else:
-            hold_start = None
-            dock_time = None
+        if mon.touchdown is None:  # the approach funnel on the true states, before contact
+            v_rel = x_q[3:6] - plat.v - np.cross(plat.w, x_q[:3] - plat.p)
+            hgt = max(gear, 0.0)
+            if hgt < 1.0:
+                viol = max(viol, float(v_rel @ plat.normal) - (ap.v_td + ap.alpha * hgt))
+        if cfg.stop_on_dock and (
+                (mon.docked and t - mon.dock_time >= cfg.hold_s + cfg.post_dock_s - 1e-9)
+                or (mon.slid_off and t - mon.slid_time >= 0.5)):
+            break
         if k == n:
             break
-        x_q = models.rk4(models.quad_dynamics, x_q, u_q, dt, qp, f_w)
-        x_r = models.rk4(models.rover_dynamics, x_r, u_r, dt, rp)
+        _, v_feet = feet_kinematics(x_q, cp)
+        near = mon.touchdown is not None or gear < cp.near + dt * max(
+            0.0, float(np.max(v_feet @ plat.normal - plat.v @ plat.normal)))
+        if not near:
+            x_q = models.rk4(models.quad_dynamics, x_q, u_q, dt, qp, f_w)
+            x_r = models.rk4(models.rover_dynamics, x_r, u_r, dt, rp)
+            continue
+        for i in range(n_sub):
+            x_q, delta = step_contact(x_q, delta, u_q, qp, f_w, plat, cp, h_sub)
+            x_r = models.rk4(models.rover_dynamics, x_r, u_r, h_sub, rp)
+            plat = platform_state(terrain, x_r, tracks, rp.dock_height)
+            mon.record(t + (i + 1) * h_sub, h_sub, x_q, plat, foot_contacts(x_q, plat, cp, delta))
     arr = {k: np.array(v) for k, v in rec.items()}
+    td = mon.touchdown.to_dict() if mon.touchdown is not None else None
     return DockResult(
         scenario=scenario, faults=faults, t=arr["t"], quad_state=arr["xq"],
         quad_input=arr["uq"], rover_state=arr["xr"], rover_input=arr["ur"],
         dock_point=arr["dock"], mode=arr["mode"].astype(np.int8),
         nmpc_trigger_t=np.array(trig_t), nmpc_solve_ms=np.array(trig_ms),
-        lmpc_solve_ms=arr["lm"], docked=dock_time is not None, dock_time=dock_time,
+        lmpc_solve_ms=arr["lm"], docked=mon.docked, dock_time=mon.dock_time,
         switch_time=switch_time,
         solver_failures={**gov.failures, "nonfinite_commands": nonfinite},
-        wind_force=arr["wind"], packets_lost=chan.lost, nmpc_cpu_ms=np.array(trig_cpu),
-        lmpc_cpu_ms=np.array(lm_cpu))
+        wind_force=arr["wind"], packets_lost=(msgs.chan if chan_raw is None else chan_raw).lost,
+        nmpc_cpu_ms=np.array(trig_cpu), lmpc_cpu_ms=np.array(lm_cpu),
+        gear_clearance=arr["gear"], disturbance_estimate=arr["dhat"], touchdown=td,
+        resting_time_s=mon.resting_time, slid_off=mon.slid_off,
+        go_arounds=gov.approach.go_arounds, penetration_max_m=mon.penetration_max,
+        final_error=mon.dock_error, approach_violation_max=max(viol, 0.0))

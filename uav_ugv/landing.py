@@ -1,0 +1,107 @@
+"""Final approach logic: noise margin, touchdown permission and go-around (near phase).
+
+Heights h [m] are above the pad's surface (estimated), e_xy [m] the estimated horizontal
+offset of the quad from the pad centre, v_xy [m/s] the horizontal relative speed.
+
+* Margin: the approach constraint's floor sits ``margin0 + k_sigma sigma`` above the surface,
+  sigma [m] the std of the relative height estimate (quad and pad filters); the quad hovers
+  ``hover_offset`` above that floor until it may touch.
+* Touchdown: allowed once |e_xy| <= touch_tol and |v_xy| <= touch_speed while h <= floor +
+  ``touch_window``; the target then goes ``touch_depth`` below the surface (the contact stops
+  it) and the floor with it.  Permission is kept until a go-around.
+* Go-around: below ``h_close`` and outside the approach cone widened by ``e_ga``
+  (|e_xy| > (h + b) / kappa + e_ga, the cone of ``lmpc.ApproachConstraint``) for ``t_ga`` s, or
+  ``t_wait`` s at the floor without touchdown permission: climb to ``h_safe`` and retry once
+  above ``0.8 h_safe`` (at most ``max_go_arounds`` retries; after that it holds ``h_safe``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class LandingConfig:
+    """Final-approach parameters (lengths [m], speeds [m/s], times [s])."""
+
+    margin0: float = 0.005
+    k_sigma: float = 3.0
+    hover_offset: float = 0.005
+    touch_tol: float = 0.01
+    touch_speed: float = 0.08
+    touch_window: float = 0.03
+    touch_depth: float = 0.02
+    h_close: float = 0.25
+    e_ga: float = 0.03
+    t_ga: float = 0.5
+    t_wait: float = 4.0
+    kappa: float = 0.5
+    b: float = 0.03
+    h_safe: float = 0.6
+    max_go_arounds: int = 5
+
+
+@dataclass
+class LandingAux:
+    """What the estimators and sensors give the governor besides the two states.
+
+    d_hat [N]: external force estimate (world); pad_offset [m]: pad centre minus the rover's
+    ground point (dx, dy) and the pad's z (NED); sigma [m]: std of the relative height
+    estimate; contact: the landing gear touches (gear switches).
+    """
+
+    d_hat: np.ndarray | None = None
+    pad_offset: np.ndarray | None = None
+    sigma: float = 0.0
+    contact: bool = False
+
+    def arrays(self) -> list[np.ndarray]:
+        out = [np.atleast_1d(np.asarray(self.sigma, float))]
+        out += [np.asarray(a, float) for a in (self.d_hat, self.pad_offset) if a is not None]
+        return out
+
+
+class FinalApproach:
+    """State machine of the near phase: 'descend' -> 'touch', or -> 'go-around' -> 'descend'."""
+
+    def __init__(self, cfg: LandingConfig | None = None) -> None:
+        self.cfg = cfg or LandingConfig()
+        self.phase = "descend"
+        self.go_arounds = 0
+        self._bad_since: float | None = None
+        self._close_since: float | None = None
+
+    def margin(self, sigma: float) -> float:
+        """Floor height above the surface [m] for the relative-height std ``sigma`` [m]."""
+        return self.cfg.margin0 + self.cfg.k_sigma * max(float(sigma), 0.0)
+
+    def update(self, t: float, h: float, e_xy: float, v_xy: float,
+               sigma: float) -> tuple[float, float]:
+        """(target height, floor height) above the surface [m] (negative: below it)."""
+        c = self.cfg
+        floor = self.margin(sigma)
+        if self.phase == "go-around":
+            if h >= 0.8 * c.h_safe and self.go_arounds <= c.max_go_arounds:
+                self.phase = "descend"
+                self._bad_since = self._close_since = None
+            else:
+                return c.h_safe, floor
+        low = h <= floor + c.touch_window + 0.02
+        self._close_since = (t if self._close_since is None else self._close_since) \
+            if low else None
+        bad = h < c.h_close and e_xy > (max(h, 0.0) + c.b) / c.kappa + c.e_ga
+        self._bad_since = (t if self._bad_since is None else self._bad_since) if bad else None
+        waited = (self.phase == "descend" and self._close_since is not None
+                  and t - self._close_since >= c.t_wait)
+        if (self._bad_since is not None and t - self._bad_since >= c.t_ga) or waited:
+            self.go_arounds += 1
+            self.phase = "go-around"
+            return c.h_safe, floor
+        if self.phase == "descend" and h <= floor + c.touch_window and e_xy <= c.touch_tol \
+                and v_xy <= c.touch_speed:
+            self.phase = "touch"
+        if self.phase == "touch":
+            return -c.touch_depth, -c.touch_depth
+        return floor + c.hover_offset, floor

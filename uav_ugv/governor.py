@@ -90,6 +90,14 @@ def rover_to_quad_ref(xr: np.ndarray, z: float, yaw_now: float,
     return ref
 
 
+def disturbance_tilt(yaw: np.ndarray, d_over_m: np.ndarray) -> np.ndarray:
+    """(roll, pitch) (n, 2) [rad] that hold the external acceleration ``d_over_m`` [m/s^2]
+    (world) in hover at the headings ``yaw``: (f / m) C u3 = g u3 + d / m."""
+    xr = np.zeros((np.size(yaw), 5))
+    xr[:, 2] = yaw
+    return rover_to_quad_ref(xr, 0.0, 0.0, d_over_m)[:, 6:8]
+
+
 def hover_brake(x: np.ndarray, qp: QuadParams) -> np.ndarray:
     """Fallback law: level the attitude, brake the velocity, hold altitude; clipped to bounds."""
     v, e, w = x[3:6], x[6:9], x[9:12]
@@ -241,10 +249,17 @@ class Governor:
             if t >= self.next_trigger - 1e-9:
                 nc = cfg.nmpc
                 xr_n = predict_rover_many(x_r, nc.dt * np.arange(1, nc.horizon + 1))
-                ref_n = rover_to_quad_ref(xr_n, self.z_dock - cfg.approach_height, x_q[8], dm)
-                if d_hat is not None and hasattr(self.nmpc, "set_disturbance"):
-                    self.nmpc.set_disturbance(d_hat)
-                sol = self.nmpc.solve(x_q, ref_n)
+                # an NMPC whose model takes the known force gets it and the matching tilt;
+                # otherwise it plans in calm air and the tilt is added to its plan below
+                nmpc_d = d_hat is not None and hasattr(self.nmpc, "set_disturbance")
+                if nmpc_d:
+                    getattr(self.nmpc, "set_disturbance")(d_hat)
+                ref_n = rover_to_quad_ref(xr_n, self.z_dock - cfg.approach_height, x_q[8],
+                                          dm if nmpc_d else None)
+                x_n = np.array(x_q, float)
+                if dm is not None and not nmpc_d:  # calm-air plan from the equivalent attitude
+                    x_n[6:8] -= disturbance_tilt(x_q[8], dm)[0]
+                sol = self.nmpc.solve(x_n, ref_n)
                 nmpc_ms, nmpc_cpu = sol.solve_ms, sol.cpu_ms
                 self.next_trigger = t + nc.control_horizon * nc.dt
                 if sol.ok:
@@ -257,6 +272,8 @@ class Governor:
                 plan_t = cast(np.ndarray, self.plan_t)  # set together with plan_x
                 ref = np.column_stack([np.interp(t + taus, plan_t, self.plan_x[:, k])
                                        for k in range(12)])
+                if dm is not None and not hasattr(self.nmpc, "set_disturbance"):
+                    ref[:, 6:8] += disturbance_tilt(ref[:, 8], dm)
             else:  # no feasible plan left: LMPC tracks the rover at the approach height
                 ref = rover_to_quad_ref(xr_pred, self.z_dock - cfg.approach_height, x_q[8],
                                         dm)

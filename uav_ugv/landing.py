@@ -28,10 +28,10 @@ class LandingConfig:
 
     margin0: float = 0.005
     k_sigma: float = 3.0
-    hover_offset: float = 0.005
+    hover_offset: float = 0.04
     touch_tol: float = 0.01
     touch_speed: float = 0.08
-    touch_window: float = 0.03
+    touch_window: float = 0.06
     touch_depth: float = 0.02
     h_close: float = 0.25
     e_ga: float = 0.03

@@ -53,6 +53,7 @@ class SimConfig:
     rest_speed: float = 0.05
     hold_s: float = 1.0
     post_dock_s: float = 2.0
+    settle_s: float = 5.0  # [s] after touchdown without docking the run ends (thrust is idle)
     stop_on_dock: bool = True
     estimation: bool = True
 
@@ -289,7 +290,9 @@ def simulate(scenario: Scenario, config: SimConfig | None = None,
                 viol = max(viol, float(v_rel @ plat.normal) - (ap.v_td + ap.alpha * hgt))
         if cfg.stop_on_dock and (
                 (mon.docked and t - mon.dock_time >= cfg.hold_s + cfg.post_dock_s - 1e-9)
-                or (mon.slid_off and t - mon.slid_time >= 0.5)):
+                or (mon.slid_off and t - mon.slid_time >= 0.5)
+                or (not mon.docked and mon.touchdown is not None
+                    and t - mon.touchdown.time_s >= cfg.settle_s)):
             break
         if k == n:
             break

@@ -23,6 +23,7 @@ import numpy as np
 
 from .landing import FinalApproach, LandingAux, LandingConfig
 from .lmpc import Lmpc, LmpcConfig
+from .models import rot_zyx as models_rot
 from .nmpc import Nmpc, NmpcConfig
 from .params import QuadParams, RoverParams
 
@@ -243,6 +244,8 @@ class Governor:
             self.mode = 1
         taus = lc.dt * np.arange(1, lc.horizon + 1)
         xr_pred = predict_rover_many(x_r, taus)
+        if aux.pad_rate is not None:  # the pad's own motion on the rover (terrain)
+            xr_pred[:, :2] += np.outer(taus, np.asarray(aux.pad_rate, float)[:2])
         dock = np.column_stack([xr_pred[:, :2], np.full(lc.horizon, self.z_dock)])
         nmpc_ms, nmpc_cpu, fallback = None, None, ""
         if self.mode == 0:
@@ -281,9 +284,20 @@ class Governor:
             sol_l = self.lmpc.solve(x_q, u_prev, ref, dock, cone=False, f_ext=d_hat)
         else:
             v_r = x_r[3] * np.array([np.cos(x_r[2]), np.sin(x_r[2])])
+            # heights of the lowest foot: a tilted quad carries its gear lower; when the thrust
+            # is cut it levels about its lowest feet, which moves its origin by r (1 - cos
+            # tilt) toward where its z axis leans: aim that much short of the pad centre
+            c3 = models_rot(x_q[6:9])[:, 2]
+            cos_t = float(np.clip(c3[2], -1.0, 1.0))
+            drop = cfg.landing.gear_radius * float(np.sqrt(max(0.0, 1.0 - cos_t ** 2)))
+            lean = c3[:2] / max(float(np.linalg.norm(c3[:2])), 1e-9)
+            aim = lean * cfg.landing.pivot_radius * (1.0 - cos_t)
+            x_r[:2] -= aim
+            xr_pred[:, :2] -= aim
             h_target, floor = self.approach.update(
-                t, self.z_dock - x_q[2], float(np.linalg.norm(x_q[:2] - x_r[:2])),
+                t, self.z_dock - x_q[2] - drop, float(np.linalg.norm(x_q[:2] - x_r[:2])),
                 float(np.linalg.norm(x_q[3:5] - v_r)), aux.sigma)
+            h_target, floor = h_target + drop, floor + drop
             if self.approach.phase == "go-around":
                 fallback = "go-around"
             ref = rover_to_quad_ref(xr_pred, self.z_dock - h_target, x_q[8], dm)

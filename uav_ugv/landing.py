@@ -1,6 +1,7 @@
 """Final approach logic: noise margin, touchdown permission and go-around (near phase).
 
-Heights h [m] are above the pad's surface (estimated), e_xy [m] the estimated horizontal
+Heights h [m] are those of the lowest foot above the pad's surface (estimated; a quad tilted
+by theta carries its feet ``gear_radius`` sin(theta) lower), e_xy [m] the estimated horizontal
 offset of the quad from the pad centre, v_xy [m/s] the horizontal relative speed.
 
 * Margin: the approach constraint's floor sits ``margin0 + k_sigma sigma`` above the surface,
@@ -32,7 +33,7 @@ class LandingConfig:
     touch_tol: float = 0.01
     touch_speed: float = 0.08
     touch_window: float = 0.06
-    touch_depth: float = 0.02
+    touch_depth: float = 0.06
     h_close: float = 0.25
     e_ga: float = 0.03
     t_ga: float = 0.5
@@ -41,6 +42,8 @@ class LandingConfig:
     b: float = 0.03
     h_safe: float = 0.6
     max_go_arounds: int = 5
+    gear_radius: float = 0.1414  # [m] horizontal distance of the feet from the body origin
+    pivot_radius: float = 0.10  # [m] distance of a side's feet from the body origin
 
 
 @dataclass
@@ -48,18 +51,21 @@ class LandingAux:
     """What the estimators and sensors give the governor besides the two states.
 
     d_hat [N]: external force estimate (world); pad_offset [m]: pad centre minus the rover's
-    ground point (dx, dy) and the pad's z (NED); sigma [m]: std of the relative height
+    ground point (dx, dy) and the pad's z (NED), pad_rate [m/s] its rate; sigma [m]: std of
+    the relative height
     estimate; contact: the landing gear touches (gear switches).
     """
 
     d_hat: np.ndarray | None = None
     pad_offset: np.ndarray | None = None
+    pad_rate: np.ndarray | None = None
     sigma: float = 0.0
     contact: bool = False
 
     def arrays(self) -> list[np.ndarray]:
         out = [np.atleast_1d(np.asarray(self.sigma, float))]
-        out += [np.asarray(a, float) for a in (self.d_hat, self.pad_offset) if a is not None]
+        out += [np.asarray(a, float) for a in (self.d_hat, self.pad_offset, self.pad_rate)
+                if a is not None]
         return out
 
 

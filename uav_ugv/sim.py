@@ -113,6 +113,13 @@ class DockResult:
             return self.gear_clearance
         return self.dock_point[:, 2] - self.quad_state[:, 2]
 
+    def min_clearance(self) -> float:
+        """Lowest height of the gear above the platform [m] before touchdown (approach)."""
+        c = self.clearance
+        if self.touchdown is not None:
+            c = c[: max(1, int(np.searchsorted(self.t, self.touchdown["time_s"])))]
+        return float(np.min(c))
+
     def disturbance_rms_error(self) -> float:
         """RMS [N] of the disturbance estimate minus the true wind force before touchdown."""
         d = self.disturbance_estimate
@@ -142,7 +149,7 @@ class DockResult:
             "dock_time_s": None if self.dock_time is None else round(self.dock_time, 6),
             "switch_time_s": None if self.switch_time is None else round(self.switch_time, 6),
             "final_position_error": [float(v) for v in err],
-            "min_clearance_m": float(np.min(self.clearance)),
+            "min_clearance_m": self.min_clearance(),
             "touchdown": td,
             "touchdown_vz_mps": None if td is None else td["vertical_speed_mps"],
             "resting_time_s": round(float(self.resting_time_s), 6),
@@ -247,10 +254,10 @@ def simulate(scenario: Scenario, config: SimConfig | None = None,
         if cfg.estimation:
             msgs.exchange(t, x_r, _pad_offset(plat, x_r))
             x_r_est, _ = msgs.rover_kf.estimate(t if faults.predict else msgs.rover_kf.stamp)
-            pad_off, _, pad_sig = msgs.pad_kf.estimate(t)
+            pad_off, pad_rate, pad_sig = msgs.pad_kf.estimate(t)
             quad_kf.frozen = mon.touchdown is not None
             x_q_est = quad_kf.update(x_q_meas, u_q)
-            aux = LandingAux(d_hat=quad_kf.force, pad_offset=pad_off,
+            aux = LandingAux(d_hat=quad_kf.force, pad_offset=pad_off, pad_rate=pad_rate,
                              sigma=math.hypot(quad_kf.sigma_p, pad_sig),
                              contact=mon.in_contact or mon.touchdown is not None)
             d_hat = quad_kf.force
@@ -278,12 +285,14 @@ def simulate(scenario: Scenario, config: SimConfig | None = None,
         u_r = man.traction(t, x_r, rp.mass, rp.j_z, rp.track_width, yaw_sign=-1.0)
         f_w = wind.force(t)
         fc = foot_contacts(x_q, plat, cp, delta)
-        gear = -float(np.max(fc.depth))
+        p_feet, v_feet = feet_kinematics(x_q, cp)
+        gear = (-float(np.max(fc.depth[fc.inside])) if fc.inside.any()
+                else float(plat.p[2] - np.max(p_feet[:, 2])))  # off the plate: vertical
         for key, val in (("t", t), ("xq", x_q), ("uq", u_q), ("xr", x_r), ("ur", u_r),
                          ("dock", plat.p), ("mode", info.mode), ("lm", info.lmpc_ms),
                          ("wind", f_w), ("gear", gear), ("dhat", d_hat)):
             rec[key].append(np.copy(val))
-        if mon.touchdown is None:  # the approach funnel on the true states, before contact
+        if mon.touchdown is None and fc.inside.any():  # the approach funnel before contact
             v_rel = x_q[3:6] - plat.v - np.cross(plat.w, x_q[:3] - plat.p)
             hgt = max(gear, 0.0)
             if hgt < 1.0:
@@ -296,7 +305,6 @@ def simulate(scenario: Scenario, config: SimConfig | None = None,
             break
         if k == n:
             break
-        _, v_feet = feet_kinematics(x_q, cp)
         near = mon.touchdown is not None or gear < cp.near + dt * max(
             0.0, float(np.max(v_feet @ plat.normal - plat.v @ plat.normal)))
         if not near:

@@ -35,6 +35,10 @@ def configure(p: argparse.ArgumentParser) -> None:
                    help="rover speed changes [m/s^2]")
     f.add_argument("--rover-turns", type=float, default=0.0, metavar="W",
                    help="rover random turns of this yaw rate [rad/s]")
+    f.add_argument("--wind-steady", metavar="FX,FY,FZ",
+                   help="steady wind force on the quad [N] (NED), added to the gusts")
+    f.add_argument("--terrain", default="flat", metavar="SPEC",
+                   help="flat | rough:AMPLITUDE:WAVELENGTH [m] (seeded by --seed)")
     f.add_argument("--seed", type=int, default=0, metavar="S", help="seed of the fault streams")
 
 
@@ -47,8 +51,10 @@ def run(args: argparse.Namespace) -> int:
     from aslb_coop.io import atomic_output_dir, check_output_dir, check_output_file
 
     from ..exceptions import ScenarioError
-    from ..faults import FaultConfig
+    from ..faults import FaultConfig, check_wind_holdable
+    from ..params import QuadParams
     from ..scenarios import make_scenario, parse_vector
+    from ..terrain import parse_terrain
 
     if args.out:
         check_output_dir(args.out)
@@ -70,9 +76,15 @@ def run(args: argparse.Namespace) -> int:
     rs = parse_vector(args.rover_start, 3, "--rover-start") if args.rover_start else None
     scenario = make_scenario(args.scenario, qs, rs, args.rover_speed, args.rover_yaw_rate,
                              args.duration)
+    ws = (parse_vector(args.wind_steady, 3, "--wind-steady") if args.wind_steady
+          else (0.0, 0.0, 0.0))
     faults = FaultConfig(delay_s=args.delay, loss_prob=args.loss, noise_sigma=args.noise,
                          wind_n=args.wind, rover_accel=args.rover_accel,
-                         rover_yaw_rate=args.rover_turns, seed=args.seed)
+                         rover_yaw_rate=args.rover_turns, seed=args.seed, wind_steady=ws,
+                         terrain=args.terrain)
+    parse_terrain(faults.terrain, faults.seed)
+    qpar = QuadParams.from_urdf()
+    check_wind_holdable(faults, qpar.mass, qpar.g, qpar.f_max, qpar.tilt_max)
     from ..governor import GovernorConfig  # heavy imports (CasADi, ProxSuite) after validation
     from ..nmpc import SOLVERS, NmpcConfig
     from ..sim import SimConfig, simulate
@@ -110,9 +122,19 @@ def run(args: argparse.Namespace) -> int:
               f"{f' at {res.dock_time:.2f} s' if res.docked else ''}; switch "
               f"{'never' if st is None else f'{st:.2f} s'}; final error "
               f"[{e[0]:+.4f}, {e[1]:+.4f}, {e[2]:+.4f}] m; min clearance "
-              f"{summary['min_clearance_m']:.4f} m; NMPC median "
+              f"{summary['min_clearance_m']:.4f} m; {_touchdown_text(summary)}; NMPC median "
               f"{summary['nmpc_solve_ms']['median'] or 0:.2f} ms x "
               f"{summary['nmpc_solve_ms']['count']}; LMPC median "
               f"{summary['lmpc_solve_ms']['median']:.3f} ms"
               + (f"; wrote {args.out}/" if args.out else ""))
     return 0 if res.docked else 1
+
+
+def _touchdown_text(summary: dict) -> str:
+    td = summary["touchdown"]
+    if td is None:
+        return "no touchdown"
+    return (f"touchdown at {td['time_s']:.2f} s, {td['vertical_speed_mps']:.3f} m/s vertical, "
+            f"{td['horizontal_speed_mps']:.3f} m/s horizontal"
+            + (", slid off" if summary["slid_off"] else "")
+            + f", go-arounds {summary['go_arounds']}")

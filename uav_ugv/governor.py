@@ -256,7 +256,7 @@ class Governor:
                 # otherwise it plans in calm air and the tilt is added to its plan below
                 nmpc_d = d_hat is not None and hasattr(self.nmpc, "set_disturbance")
                 if nmpc_d:
-                    getattr(self.nmpc, "set_disturbance")(d_hat)
+                    self.nmpc.set_disturbance(d_hat)
                 ref_n = rover_to_quad_ref(xr_n, self.z_dock - cfg.approach_height, x_q[8],
                                           dm if nmpc_d else None)
                 x_n = np.array(x_q, float)

@@ -31,6 +31,9 @@ RESULT_COLUMNS = [
     "final_error_m", "min_clearance_m", "max_thrust_n", "nmpc_ms_median", "nmpc_ms_max",
     "nmpc_ms_total", "nmpc_count", "lmpc_ms_median", "lmpc_ms_max", "lmpc_count",
     "nmpc_failures", "lmpc_failures", "solver_failures", "nonfinite_commands", "packets_lost",
+    "touchdown_time_s", "touchdown_vz_mps", "touchdown_vh_mps", "impulse_ns", "peak_force_n",
+    "resting_time_s", "slid_off", "go_arounds", "penetration_max_m", "approach_violation_mps",
+    "disturbance_rms_error_n", "nonfinite_inputs",
     "wall_time_s", "worker", "error",
 ]
 
@@ -63,7 +66,19 @@ def result_fields(res) -> dict:
         l_f = int(_get(summary, "lmpc_failures", 0) or 0)
         nonfinite = int(_get(summary, "nonfinite_commands", 0) or 0)
     docked = bool(_get(summary, "docked", False))
+    td = _get(summary, "touchdown", None) or {}
     return {
+        "touchdown_time_s": _num(td.get("time_s")),
+        "touchdown_vz_mps": _num(td.get("vertical_speed_mps")),
+        "touchdown_vh_mps": _num(td.get("horizontal_speed_mps")),
+        "impulse_ns": _num(td.get("impulse_ns")), "peak_force_n": _num(td.get("peak_force_n")),
+        "resting_time_s": _num(_get(summary, "resting_time_s"), 0.0),
+        "slid_off": bool(_get(summary, "slid_off", False)),
+        "go_arounds": int(_num(_get(summary, "go_arounds"), 0)),
+        "penetration_max_m": _num(_get(summary, "penetration_max_m"), 0.0),
+        "approach_violation_mps": _num(_get(summary, "approach_violation_max_mps"), 0.0),
+        "disturbance_rms_error_n": _num(_get(summary, "disturbance_estimate_rms_error_n")),
+        "nonfinite_inputs": int(_num(_get(summary, "nonfinite_inputs"), 0)),
         "status": "docked" if docked else "not_docked", "docked": docked,
         "dock_time_s": _num(_get(summary, "dock_time_s")),
         "switch_time_s": _num(_get(summary, "switch_time_s")),
@@ -106,7 +121,8 @@ def run_one(spec: ScenarioSpec, simulate: Callable | None = None) -> dict:
         tb = traceback.extract_tb(exc.__traceback__)
         where = f" at {os.path.basename(tb[-1].filename)}:{tb[-1].lineno}" if tb else ""
         row.update(status="error", docked=False, nmpc_failures=0, lmpc_failures=0,
-                   solver_failures=0, nonfinite_commands=0, packets_lost=0,
+                   solver_failures=0, nonfinite_commands=0, packets_lost=0, go_arounds=0,
+                   slid_off=False, penetration_max_m=0.0, nonfinite_inputs=0,
                    error=f"{type(exc).__name__}: {exc}{where}".replace("\n", " ")[:500])
     row["wall_time_s"] = time.perf_counter() - t0
     row["worker"] = f"{socket.gethostname()}:{os.getpid()}"

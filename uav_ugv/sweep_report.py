@@ -9,12 +9,14 @@ from pathlib import Path
 
 import numpy as np
 
+from .params import ContactParams
 from .sweep import RESULT_COLUMNS
 
 INPUT_COLUMNS = [
     "index", "quad_x0", "quad_y0", "quad_z0", "rover_x0", "rover_y0", "rover_psi0",
     "rover_speed", "rover_yaw_rate", "start_distance_m", "duration_s", "delay_s", "loss_prob",
     "noise_sigma", "wind_n", "rover_accel", "rover_turn_rate", "fault_seed", "predict",
+    "wind_steady_n", "terrain",
 ]
 COLUMNS = INPUT_COLUMNS + RESULT_COLUMNS
 #: fault columns that get a ``by_<name>`` table (and plot) when they vary over the sweep
@@ -22,10 +24,22 @@ GROUPS = {"delay": ("delay_s", "neighbour delay [s]", 1.0),
           "loss": ("loss_prob", "packet loss [%]", 100.0)}
 EXTRA_GROUPS = {"noise": ("noise_sigma", "estimate noise sigma [mm]", 1000.0),
                 "wind": ("wind_n", "wind gust bound [N]", 1.0),
+                "wind_steady": ("wind_steady_n", "steady wind [N]", 1.0),
                 "rover_accel": ("rover_accel", "rover acceleration [m/s^2]", 1.0),
                 "rover_turn": ("rover_turn_rate", "rover turn rate [rad/s]", 1.0)}
-#: docking tolerance of issue 4: |ex|, |ey| <= 2 cm, |ez| <= 1 cm
+#: docking tolerance: |ex|, |ey| <= 2 cm, |ez| <= 1 cm
 TOL_XY_M, TOL_Z_M = 0.02, 0.01
+#: a landing gear deeper than this below the platform surface is a penetration (hard landing)
+PENETRATION_TOL_M = ContactParams().penetration_tol
+
+
+def _num0(v, default: float = 0.0) -> float:
+    """v as a float; None, NaN or non-numbers -> ``default``."""
+    try:
+        f = float(v)
+    except (TypeError, ValueError):
+        return default
+    return f if math.isfinite(f) else default
 
 
 def _fmt(v) -> str:
@@ -76,7 +90,7 @@ def read_csv(path: str | Path) -> list[dict]:
             for k, v in rec.items():
                 if v in ("true", "false"):
                     row[k] = v == "true"
-                elif k in ("status", "worker", "error"):
+                elif k in ("status", "worker", "error", "terrain"):
                     row[k] = v
                 elif v == "":
                     row[k] = math.nan
@@ -145,6 +159,7 @@ def summarise(rows: Sequence[dict], n_planned: int | None = None, **meta) -> dic
         "total": int(sum(r["solver_failures"] for r in ran)),
         "scenarios_with_failures": int(sum(r["solver_failures"] > 0 for r in ran)),
         "nonfinite_commands": int(sum(r["nonfinite_commands"] for r in ran)),
+        "nonfinite_inputs": int(sum(_num0(r.get("nonfinite_inputs")) for r in ran)),
     }
     summary = {
         "n": n, "n_planned": n if n_planned is None else n_planned,
@@ -158,7 +173,21 @@ def summarise(rows: Sequence[dict], n_planned: int | None = None, **meta) -> dic
         "dock_time_s": _pct([r["dock_time_s"] for r in ran if r["docked"]]),
         "switch_time_s": _pct([r["switch_time_s"] for r in ran]),
         "min_clearance_m": min(clear) if clear else None,
-        "penetrations": sum(c < 0 for c in clear),
+        "penetrations": sum(_num0(r.get("penetration_max_m")) > PENETRATION_TOL_M
+                            or _num0(r["min_clearance_m"]) < 0 for r in ran),
+        "penetration_max_m": max([_num0(r.get("penetration_max_m")) for r in ran], default=None),
+        "touchdown_vz_mps": _pct([r.get("touchdown_vz_mps", math.nan) for r in ran]),
+        "touchdown_vh_mps": _pct([r.get("touchdown_vh_mps", math.nan) for r in ran]),
+        "touchdown_speed_p95_mps": _pct([r.get("touchdown_vz_mps", math.nan) for r in ran])["p95"],
+        "touched_down": sum(math.isfinite(_num0(r.get("touchdown_vz_mps"), math.nan))
+                            for r in ran),
+        "slid_off": sum(bool(r.get("slid_off")) for r in ran),
+        "go_arounds": int(sum(_num0(r.get("go_arounds")) for r in ran)),
+        "runs_with_go_around": sum(_num0(r.get("go_arounds")) > 0 for r in ran),
+        "approach_violation_max_mps": max(
+            [_num0(r.get("approach_violation_mps")) for r in ran], default=None),
+        "disturbance_rms_error_n": _pct([r.get("disturbance_rms_error_n", math.nan)
+                                         for r in ran], (50, 95)),
         "solver_failures": fails,
         "nmpc_ms_median": _pct([r["nmpc_ms_median"] for r in ran], (50,))["p50"],
         "lmpc_ms_median": _pct([r["lmpc_ms_median"] for r in ran], (50,))["p50"],
@@ -225,6 +254,10 @@ def plot_success(summary: dict, out_dir: str | Path) -> list[Path]:
     return paths
 
 
+def _mps(p: dict, keys=("p50", "p95", "max")) -> str:
+    return " / ".join("-" if p.get(k) is None else f"{p[k]:.3f}" for k in keys)
+
+
 def markdown(summary: dict) -> str:
     """The summary as Markdown: headline numbers and one table per fault level."""
     fe, dt = summary["final_error_m"], summary["dock_time_s"]
@@ -246,7 +279,11 @@ def markdown(summary: dict) -> str:
              f"(in {sf['scenarios_with_failures']} scenarios), non-finite commands caught "
              f"{sf['nonfinite_commands']}; min clearance "
              f"{cm(summary['min_clearance_m'])} cm ({summary['penetrations']} scenarios below "
-             "the platform surface)", ""]
+             "the platform surface)",
+             f"- touchdown vertical speed p50 / p95 / max: {_mps(summary['touchdown_vz_mps'])} "
+             f"m/s; horizontal p95 {_mps(summary['touchdown_vh_mps'], ('p95',))} m/s; "
+             f"go-arounds {summary['go_arounds']} (in {summary['runs_with_go_around']} runs); "
+             f"slid off {summary['slid_off']}", ""]
     for name, (col, label, scale) in (GROUPS | EXTRA_GROUPS).items():
         stats = summary.get(f"by_{name}") or []
         if len(stats) < 2:

@@ -16,6 +16,7 @@ import numpy as np
 
 from .exceptions import ScenarioError
 from .faults import FaultConfig
+from .terrain import parse_terrain
 
 #: flag / key names of the fault levels -> FaultConfig field
 FAULT_KEYS = {
@@ -71,6 +72,8 @@ class FaultSpace:
 
     levels: dict[str, LevelSpec] = field(default_factory=dict)  # FaultConfig field -> spec
     predict: bool = True  # FaultConfig.predict of every scenario
+    wind_steady: LevelSpec | None = None  # steady wind magnitude [N], random azimuth
+    terrains: tuple[str, ...] = ("flat",)  # terrain specs, each equally likely
 
     @classmethod
     def parse(cls, items: dict[str, str | None], faults_text: str | None = None,
@@ -83,6 +86,13 @@ class FaultSpace:
                 raise ScenarioError(f"malformed --faults item '{tok}': expected NAME=SPEC")
             merged[key.strip().replace("_", "-")] = val
         merged.update({k: v for k, v in items.items() if v is not None})
+        wind_steady = (LevelSpec.parse(merged.pop("wind-steady"), "--wind-steady")
+                       if "wind-steady" in merged else None)
+        if wind_steady is not None and wind_steady.extremes[0] < 0:
+            raise ScenarioError(f"--wind-steady must be >= 0 N, got {wind_steady}")
+        terrains = tuple(t.strip() for t in merged.pop("terrain", "flat").split(","))
+        for spec_t in terrains:
+            parse_terrain(spec_t)
         levels = {}
         for key, text in merged.items():
             name = FAULT_KEYS.get(key, key.replace("-", "_"))
@@ -92,14 +102,25 @@ class FaultSpace:
             lo, hi = cast("tuple[Any, Any]", spec.extremes)  # float, int or bool field
             FaultConfig(**{name: lo}), FaultConfig(**{name: hi})  # validates the range
             levels[name] = spec
-        return cls(levels, bool(predict))
+        return cls(levels, bool(predict), wind_steady, terrains)
 
     def sample(self, rng: np.random.Generator, seed: int) -> FaultConfig:
-        kw = {name: spec.sample(rng) for name, spec in sorted(self.levels.items())}
+        kw: dict[str, Any] = {name: spec.sample(rng) for name, spec in sorted(self.levels.items())}
+        if self.wind_steady is not None:
+            mag, az = self.wind_steady.sample(rng), float(rng.uniform(-math.pi, math.pi))
+            kw["wind_steady"] = (mag * math.cos(az), mag * math.sin(az), 0.0)
+        if len(self.terrains) > 1:
+            kw["terrain"] = self.terrains[int(rng.integers(len(self.terrains)))]
+        elif self.terrains != ("flat",):
+            kw["terrain"] = self.terrains[0]
         return FaultConfig(seed=seed, predict=self.predict, **kw)
 
     def describe(self) -> dict[str, str]:
         d = {name: str(spec) for name, spec in sorted(self.levels.items())}
+        if self.wind_steady is not None:
+            d["wind_steady"] = str(self.wind_steady)
+        if self.terrains != ("flat",):
+            d["terrain"] = ",".join(self.terrains)
         return d if self.predict else d | {"predict": "false"}
 
 
@@ -133,6 +154,7 @@ class ScenarioSpec:
             "delay_s": f.delay_s, "loss_prob": f.loss_prob, "noise_sigma": f.noise_sigma,
             "wind_n": f.wind_n, "rover_accel": f.rover_accel,
             "rover_turn_rate": f.rover_yaw_rate, "fault_seed": f.seed, "predict": f.predict,
+            "wind_steady_n": math.hypot(*f.wind_steady), "terrain": f.terrain,
         }
 
     def to_dict(self) -> dict:

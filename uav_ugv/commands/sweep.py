@@ -19,6 +19,7 @@ FAULT_FLAGS = (
     ("wind", "gust force bound [N]"),
     ("rover-accel", "rover speed-change rate [m/s^2]"),
     ("rover-turns", "rover turn-manoeuvre yaw rate [rad/s]"),
+    ("wind-steady", "steady wind magnitude [N], random horizontal direction per scenario"),
 )
 
 
@@ -44,6 +45,8 @@ def configure(p: argparse.ArgumentParser) -> None:
         g.add_argument(f"--{name}", metavar="SPEC", help=help_)
     g.add_argument("--faults", metavar="'NAME=SPEC ...'",
                    help="all levels in one string, e.g. 'delay=0,0.1,0.2,0.3 loss=0:0.5'")
+    g.add_argument("--terrain", metavar="SPECS",
+                   help="flat | rough:AMPLITUDE:WAVELENGTH, or a comma list to choose from")
     g.add_argument("--no-predict", action="store_true",
                    help="hold the newest rover message instead of predicting it forward")
     s = p.add_argument_group("random starts")
@@ -66,6 +69,8 @@ def run(args: argparse.Namespace) -> int:
     from aslb_coop.io import atomic_output_dir
 
     from ..exceptions import ScenarioError
+    from ..faults import FaultConfig, check_wind_holdable
+    from ..params import QuadParams
     from ..sweep import Progress, run_sweep
     from ..sweep_report import CsvJournal, markdown, plot_success, summarise, write_csv
     from ..sweep_space import FaultSpace, SamplingConfig, sample_specs
@@ -80,8 +85,14 @@ def run(args: argparse.Namespace) -> int:
         raise ScenarioError(f"--min-success must be in [0, 1], got {args.min_success}")
     if args.max_range < 1.0:
         raise ScenarioError(f"--max-range must be >= 1 m, got {args.max_range}")
-    space = FaultSpace.parse({n: getattr(args, n.replace("-", "_")) for n, _ in FAULT_FLAGS},
-                             args.faults, predict=not args.no_predict)
+    levels = {n: getattr(args, n.replace("-", "_")) for n, _ in FAULT_FLAGS}
+    levels["terrain"] = args.terrain
+    space = FaultSpace.parse(levels, args.faults, predict=not args.no_predict)
+    worst = FaultConfig(
+        wind_n=space.levels["wind_n"].extremes[1] if "wind_n" in space.levels else 0.0,
+        wind_steady=(space.wind_steady.extremes[1] if space.wind_steady else 0.0, 0.0, 0.0))
+    qpar = QuadParams.from_urdf()
+    check_wind_holdable(worst, qpar.mass, qpar.g, qpar.f_max, qpar.tilt_max)
     cfg = SamplingConfig(max_range_m=args.max_range, max_rover_speed=args.max_speed,
                          max_rover_yaw_rate=args.max_yaw_rate, duration_s=args.duration,
                          altitude_m=(1.0, min(4.0, args.max_range)))

@@ -149,13 +149,14 @@ class RoverKF:
 
 
 class PadKF:
-    """Per-axis [q, q'] KF of the pad offset (dx, dy, z) [m] from time-stamped messages."""
+    """Per-axis [q, q'] KF of the pad offset (dx, dy, z) [m] from time-stamped messages;
+    ``sigma`` [m] the measurement std (scalar or per axis); covariances (2, 2) per axis."""
 
-    def __init__(self, sigma: float, q_acc: float = 2.0) -> None:
-        self.r = max(float(sigma), 1e-4) ** 2
+    def __init__(self, sigma: float | np.ndarray, q_acc: float = 1.0) -> None:
+        self.r = np.maximum(np.broadcast_to(np.asarray(sigma, float), (3,)), 1e-4) ** 2
         self.q_acc = q_acc
         self.x: np.ndarray | None = None  # (2, 3)
-        self.p = np.diag([self.r, 0.25])
+        self.p = np.stack([np.diag([r, 0.25]) for r in self.r])  # (3, 2, 2)
         self.stamp = -math.inf
 
     def update(self, stamp: float, z: np.ndarray) -> None:
@@ -168,14 +169,14 @@ class PadKF:
             return
         a, q = _cv_model(stamp - self.stamp, self.q_acc)
         x, p = a @ self.x, a @ self.p @ a.T + q
-        k = p[:, 0] / (p[0, 0] + self.r)
-        self.x = x + np.outer(k, z - x[0])
-        self.p = p - np.outer(k, p[0])
+        k = p[:, :, 0] / (p[:, 0, 0] + self.r)[:, None]  # (3, 2)
+        self.x = x + k.T * (z - x[0])
+        self.p = p - k[:, :, None] * p[:, None, 0, :]
         self.stamp = stamp
 
     def estimate(self, t: float) -> tuple[np.ndarray, np.ndarray, float]:
-        """(offset (3), rate (3), position std [m]) predicted to ``t`` [s]."""
+        """(offset (3), rate (3), std of the pad's z [m]) predicted to ``t`` [s]."""
         assert self.x is not None, "PadKF.estimate before any message"
         a, q = _cv_model(max(t - self.stamp, 0.0), self.q_acc)
-        x, p = a @ self.x, a @ self.p @ a.T + q
+        x, p = a @ self.x, a @ self.p[2] @ a.T + q
         return x[0], x[1], math.sqrt(p[0, 0])

@@ -188,14 +188,14 @@ class _Messages:
         self.pads: dict[int, np.ndarray] = {}
         sig = faults.noise_sigma
         self.rover_kf = RoverKF(sig * ROVER_NOISE_SCALE)
-        self.pad_kf = PadKF(sig)
+        self.pad_kf = PadKF(sig * PAD_NOISE_SCALE)
         self._stamp = -math.inf
 
     def exchange(self, t: float, x_r: np.ndarray, pad: np.ndarray) -> None:
         sig = self.faults.noise_sigma
         self.chan.send(t, state_noise(x_r, self.rngs["noise"], sig, "rover"))
         self.pads[int(round(t / self.dt))] = pad + (
-            sig * self.pad_rng.standard_normal(3) if sig > 0 else 0.0)
+            sig * PAD_NOISE_SCALE * self.pad_rng.standard_normal(3) if sig > 0 else 0.0)
         x_msg = self.chan.receive(t)
         stamp = t - self.chan.age
         if stamp > self._stamp + 1e-9:
@@ -205,6 +205,11 @@ class _Messages:
         # messages older than the newest are never used again
         for k in [k for k in self.pads if k * self.dt < stamp - 1e-9]:
             del self.pads[k]
+
+
+#: noise of the pad offset (dx, dy, z) per noise_sigma: dx, dy come from the rover's attitude
+#: (0.1 rad per m, times the 0.1 m platform height), z like a position
+PAD_NOISE_SCALE = np.array([0.01, 0.01, 1.0])
 
 
 def _pad_offset(plat, x_r: np.ndarray) -> np.ndarray:

@@ -17,7 +17,7 @@ Z_PAD = -0.1
 IDLE = np.zeros(4)
 
 
-def _static(v=np.zeros(3), p=(0.0, 0.0, Z_PAD)) -> PlatformState:
+def _static(v=(0.0, 0.0, 0.0), p=(0.0, 0.0, Z_PAD)) -> PlatformState:
     return PlatformState(np.array(p, float), np.eye(3), np.array(v, float), np.zeros(3))
 
 

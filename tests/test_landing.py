@@ -1,0 +1,155 @@
+"""Final approach (margin, touchdown permission, go-around) and the governor's input guard."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from uav_ugv import lmpc, nmpc
+from uav_ugv.governor import Governor
+from uav_ugv.landing import FinalApproach, LandingAux, LandingConfig
+from uav_ugv.params import QuadParams, RoverParams
+
+CFG = LandingConfig()
+DT = 0.02
+
+
+def _run(fa, n, h, e, v=0.0, sigma=0.0, t0=0.0):
+    out = None
+    for k in range(n):
+        out = fa.update(t0 + k * DT, h, e, v, sigma)
+    return out
+
+
+def test_margin_grows_with_the_estimate_covariance():
+    fa = FinalApproach()
+    assert fa.margin(0.0) == CFG.margin0
+    assert fa.margin(0.02) == pytest.approx(CFG.margin0 + CFG.k_sigma * 0.02)
+    target, floor = fa.update(0.0, 1.0, 0.5, 0.0, 0.02)
+    assert floor == pytest.approx(fa.margin(0.02)) and target == pytest.approx(
+        floor + CFG.hover_offset)
+
+
+def test_go_around_outside_the_cone_close_to_the_pad():
+    fa = FinalApproach()
+    h = 0.1
+    e_out = (h + CFG.b) / CFG.kappa + CFG.e_ga + 0.01  # outside the widened cone
+    n_ga = int(round(CFG.t_ga / DT))
+    _run(fa, n_ga - 2, h, e_out)  # not yet: must persist t_ga
+    assert fa.phase == "descend" and fa.go_arounds == 0
+    target, _ = _run(fa, 4, h, e_out, t0=(n_ga - 2) * DT)
+    assert fa.phase == "go-around" and fa.go_arounds == 1 and target == CFG.h_safe
+    # climbing: the target stays up until 0.8 h_safe, then the approach is retried
+    assert _run(fa, 10, 0.3, 0.0, t0=1.0)[0] == CFG.h_safe and fa.phase == "go-around"
+    fa.update(2.0, 0.8 * CFG.h_safe + 0.01, 0.0, 0.0, 0.0)
+    assert fa.phase == "descend" and fa.go_arounds == 1
+
+
+def test_no_go_around_inside_the_cone_or_high_up():
+    fa = FinalApproach()
+    _run(fa, 200, 0.1, 0.5 * (0.1 + CFG.b) / CFG.kappa)  # inside the cone, 4 s
+    _run(fa, 200, CFG.h_close + 0.05, 5.0, t0=4.0)  # far off, but high
+    assert fa.go_arounds == 0
+
+
+def test_go_around_after_waiting_at_the_floor_unaligned():
+    fa = FinalApproach()
+    floor = fa.margin(0.0)
+    e = 2 * CFG.touch_tol  # inside the cone, not aligned enough to touch
+    n = int(round(CFG.t_wait / DT))
+    _run(fa, n - 1, floor + 0.01, e)
+    assert fa.phase == "descend"
+    _run(fa, 3, floor + 0.01, e, t0=(n - 1) * DT)
+    assert fa.phase == "go-around" and fa.go_arounds == 1
+
+
+def test_touchdown_permission_when_aligned_and_slow():
+    fa = FinalApproach()
+    floor = fa.margin(0.0)
+    assert fa.update(0.0, floor + 0.02, CFG.touch_tol / 2, 2 * CFG.touch_speed, 0.0)[0] > 0
+    target, fl = fa.update(0.02, floor + 0.02, CFG.touch_tol / 2, CFG.touch_speed / 2, 0.0)
+    assert fa.phase == "touch" and target == fl == -CFG.touch_depth
+
+
+def test_retries_are_bounded():
+    fa = FinalApproach(LandingConfig(max_go_arounds=2, t_ga=0.04))
+    t = 0.0
+    for _ in range(5):
+        t = t + 1.0
+        _run(fa, 5, 0.05, 2.0, t0=t)
+        fa.update(t + 0.5, CFG.h_safe, 0.0, 0.0, 0.0)
+    assert fa.go_arounds == 3 and fa.phase == "go-around"  # holds h_safe after 2 retries
+
+
+# ------------------------------------------------------------------ governor input guard
+@pytest.fixture(scope="module")
+def gov_parts():
+    return QuadParams.from_urdf(), RoverParams.from_urdf()
+
+
+def _no_solver(*_a, **_k):
+    raise AssertionError("a solver was called with a non-finite input")
+
+
+def _inputs():
+    x_q = np.zeros(12)
+    x_q[:3] = [0.3, 0.2, -1.0]
+    return x_q, np.array([9.81, 0, 0, 0]), np.array([0.0, 0.0, 0.0, 0.5, 0.1])
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+@pytest.mark.parametrize("where", ["x_q", "u_prev", "x_r", "t", "d_hat", "pad_offset",
+                                   "pad_rate", "sigma"])
+def test_nonfinite_input_falls_back_without_any_solver_call(monkeypatch, gov_parts, bad,
+                                                            where):
+    qp, rp = gov_parts
+    gov = Governor(qp, rp)
+    monkeypatch.setattr(lmpc.Lmpc, "solve", _no_solver)
+    monkeypatch.setattr(nmpc.Nmpc, "solve", _no_solver)
+    x_q, u_prev, x_r = _inputs()
+    t = 0.0
+    aux = {"d_hat": np.zeros(3), "pad_offset": np.array([0.0, 0.0, -0.1]),
+           "pad_rate": np.zeros(3), "sigma": 0.0}
+    if where == "x_q":
+        x_q[4] = bad
+    elif where == "u_prev":
+        u_prev[0] = bad
+    elif where == "x_r":
+        x_r[2] = bad
+    elif where == "t":
+        t = bad
+    elif where == "sigma":
+        aux["sigma"] = bad
+    else:
+        aux[where] = np.array([0.0, bad, 0.0])
+    u, info = gov.step(t, x_q, u_prev, x_r, LandingAux(**aux))
+    assert np.all(np.isfinite(u))
+    assert np.all(u >= qp.u_min()) and np.all(u <= qp.u_max())
+    assert info.fallback == "nonfinite-input" and gov.failures["nonfinite_input"] == 1
+
+
+def test_fallback_uses_the_last_finite_state_and_recovers(gov_parts):
+    qp, rp = gov_parts
+    gov = Governor(qp, rp)
+    x_q, u_prev, x_r = _inputs()
+    x_q[3] = 1.0  # moving: the brake acts on the last finite state
+    u0, info0 = gov.step(0.0, x_q, u_prev, x_r)
+    assert info0.fallback == ""
+    bad = x_q.copy()
+    bad[:] = np.nan
+    u1, info1 = gov.step(0.02, bad, u0, x_r)
+    assert info1.fallback == "nonfinite-input" and np.all(np.isfinite(u1))
+    assert u1[2] != 0.0  # pitch torque braking the forward speed of the last good state
+    u2, info2 = gov.step(0.04, x_q, u1, x_r)
+    assert info2.fallback == "" and np.all(np.isfinite(u2))
+
+
+def test_touchdown_cuts_the_thrust_to_idle(monkeypatch, gov_parts):
+    qp, rp = gov_parts
+    gov = Governor(qp, rp)
+    monkeypatch.setattr(lmpc.Lmpc, "solve", _no_solver)
+    x_q, u_prev, x_r = _inputs()
+    u, info = gov.step(0.0, x_q, u_prev, x_r, LandingAux(contact=True))
+    assert info.fallback == "idle" and np.array_equal(u, [0.0, 0.0, 0.0, 0.0])
+    u, info = gov.step(0.02, x_q, u, x_r)  # latched: stays idle
+    assert info.fallback == "idle" and u[0] == 0.0

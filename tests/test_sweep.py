@@ -90,7 +90,8 @@ def test_summarise_matches_numpy(tmp_path):
     assert s["dock_time_s"]["p50"] == pytest.approx(
         np.median([r["dock_time_s"] for r in ran if r["docked"]]))
     assert s["solver_failures"] == {"nmpc": 20, "lmpc": 40, "total": 60,
-                                    "scenarios_with_failures": 40, "nonfinite_commands": 0}
+                                    "scenarios_with_failures": 40, "nonfinite_commands": 0,
+                                    "nonfinite_inputs": 0}
     assert s["min_clearance_m"] == 0.0
     assert [g["delay_s"] for g in s["by_delay"]] == pytest.approx([0.0, 0.1, 0.2])
     assert sum(g["n"] for g in s["by_delay"]) == 41

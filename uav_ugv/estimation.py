@@ -3,7 +3,7 @@
 * ``QuadForceKF``: per axis (x, y, z share one covariance) the extended state [p, v, d] with
   d the external force [N] (wind), from eq. (60): p+ = p + dt v + dt^2/2 (a + d/m),
   v+ = v + dt (a + d/m), d+ = d + random walk, with a = g u3 - (f/m) C(e) u3 from the applied
-  thrust and the attitude estimate; measured p and v.  d is the disturbance estimate that the
+  thrust and the attitude estimate (mean of the period's two ends); measured p and v.  d is the disturbance estimate that the
   MPCs take as a known force (a force observer from the model's prediction error).
 * ``RoverKF``: extended Kalman filter on the rover's constant-turn model (61) unforced,
   x = [px, py, psi, vx, wz] with white accelerations on vx and wz, fed by the time-stamped,
@@ -52,6 +52,7 @@ class QuadForceKF:
         self.x: np.ndarray | None = None
         self.p = np.diag([self.r[0, 0], self.r[1, 1], 4.0])
         self.frozen = False
+        self._e_prev = np.zeros(3)
 
     @property
     def force(self) -> np.ndarray:
@@ -71,7 +72,9 @@ class QuadForceKF:
             self.x = np.vstack([x_meas[0:3], x_meas[3:6], np.zeros(3)])
         else:
             qp = self.qp
-            acc = np.array([0.0, 0.0, qp.g]) - (u_applied[0] / qp.mass) * rot_zyx(x_meas[6:9])[:, 2]
+            # thrust direction over the period: mean of its two ends (the quad rotates)
+            c3 = 0.5 * (rot_zyx(x_meas[6:9])[:, 2] + rot_zyx(self._e_prev)[:, 2])
+            acc = np.array([0.0, 0.0, qp.g]) - (u_applied[0] / qp.mass) * c3
             b = np.array([self.dt ** 2 / 2, self.dt, 0.0])
             self.x = self.a @ self.x + np.outer(b, acc)
             self.p = self.a @ self.p @ self.a.T + self.q
@@ -85,6 +88,7 @@ class QuadForceKF:
             self.x = self.x + k @ innov
             self.p = (np.eye(3) - k @ self.h) @ self.p
             self.x[2] = np.clip(self.x[2], -self.bound, self.bound)
+        self._e_prev = x_meas[6:9].copy()
         out = x_meas.copy()
         out[0:3], out[3:6] = self.x[0], self.x[1]
         return out

@@ -56,6 +56,7 @@ class SimConfig:
     settle_s: float = 5.0  # [s] after touchdown without docking the run ends (thrust is idle)
     stop_on_dock: bool = True
     estimation: bool = True
+    force_walk: float = 3.0  # [N/sqrt(s)] random walk of the disturbance in the force KF
 
     @property
     def dt(self) -> float:
@@ -238,7 +239,7 @@ def simulate(scenario: Scenario, config: SimConfig | None = None,
     msgs = _Messages(dt, faults, rngs, x_r, _pad_offset(plat, x_r))
     chan_raw = NeighbourChannel(dt, faults, rngs["channel"]) if not cfg.estimation else None
     sig = faults.noise_sigma
-    quad_kf = QuadForceKF(qp, dt, sig, sig)
+    quad_kf = QuadForceKF(qp, dt, sig, sig, q_force=cfg.force_walk)
     wind = WindGust(faults, rngs["wind"])
     man = RoverManoeuvre(faults, rngs["rover"], v0=x_r[3], yaw_rate0=x_r[4])
     mon = TouchdownMonitor(cp, cfg.tol_xy, cfg.rest_speed, cfg.hold_s)

@@ -144,12 +144,17 @@ def test_fallback_uses_the_last_finite_state_and_recovers(gov_parts):
     assert info2.fallback == "" and np.all(np.isfinite(u2))
 
 
-def test_touchdown_cuts_the_thrust_to_idle(monkeypatch, gov_parts):
+def test_touchdown_ramps_the_thrust_to_idle(monkeypatch, gov_parts):
     qp, rp = gov_parts
     gov = Governor(qp, rp)
     monkeypatch.setattr(lmpc.Lmpc, "solve", _no_solver)
     x_q, u_prev, x_r = _inputs()
+    x_q[6:8] = [0.2, -0.1]  # tilted at touchdown: the ramp levels it
+    ramp = gov.cfg.idle_ramp_s
     u, info = gov.step(0.0, x_q, u_prev, x_r, LandingAux(contact=True))
-    assert info.fallback == "idle" and np.array_equal(u, [0.0, 0.0, 0.0, 0.0])
-    u, info = gov.step(0.02, x_q, u, x_r)  # latched: stays idle
-    assert info.fallback == "idle" and u[0] == 0.0
+    assert info.fallback == "idle" and u[0] == pytest.approx(u_prev[0])
+    assert u[1] < 0 and u[2] > 0  # torques against the roll and the pitch
+    u, _ = gov.step(ramp / 2, x_q, u, x_r)  # latched, no contact flag needed
+    assert u[0] == pytest.approx(0.5 * (u_prev[0] + gov.cfg.idle_thrust))
+    u, info = gov.step(ramp + 0.02, x_q, u, x_r)
+    assert info.fallback == "idle" and np.array_equal(u, [gov.cfg.idle_thrust, 0, 0, 0])

@@ -3,8 +3,9 @@
 * ``QuadForceKF``: per axis (x, y, z share one covariance) the extended state [p, v, d] with
   d the external force [N] (wind), from eq. (60): p+ = p + dt v + dt^2/2 (a + d/m),
   v+ = v + dt (a + d/m), d+ = d + random walk, with a = g u3 - (f/m) C(e) u3 from the applied
-  thrust and the attitude estimate (mean of the period's two ends); measured p and v.  d is the disturbance estimate that the
-  MPCs take as a known force (a force observer from the model's prediction error).
+  thrust and the attitude estimate (mean of the period's two ends); measured p and v.  d is
+  the disturbance estimate that the MPCs take as a known force (a force observer from the
+  model's prediction error).
 * ``RoverKF``: extended Kalman filter on the rover's constant-turn model (61) unforced,
   x = [px, py, psi, vx, wz] with white accelerations on vx and wz, fed by the time-stamped,
   delayed, lossy messages: it is kept at the stamp of the newest message and predicted forward

@@ -44,6 +44,7 @@ class GovernorConfig:
     disturbance_observer: bool = True
     landing: LandingConfig = field(default_factory=LandingConfig)
     idle_thrust: float = 0.0  # [N] after touchdown
+    idle_ramp_s: float = 0.3  # [s] thrust ramp to idle after touchdown (attitude levelled)
 
 
 def wrap(a):
@@ -173,6 +174,8 @@ class Governor:
         ap = self.cfg.lmpc.approach
         self.approach = FinalApproach(replace(self.cfg.landing, kappa=ap.kappa, b=ap.b))
         self.landed = False
+        self._touch = (0.0, 0.0)  # time [s] and thrust [N] at touchdown
+        self._int_xy = np.zeros(2)  # [m] integral of the horizontal offset, times k_int
         self._last_good: np.ndarray | None = None
         self.observer = (DisturbanceObserver(qp, self.cfg.lmpc.dt)
                          if self.cfg.disturbance_observer else None)
@@ -198,6 +201,20 @@ class Governor:
         d = np.array([x_r[0], x_r[1], self.z_dock]) - x_q[:3]
         return float(d @ d)
 
+    def _touchdown_command(self, t: float, x_q: np.ndarray) -> np.ndarray:
+        """Thrust ramped from its touchdown value to idle over ``idle_ramp_s`` while the
+        attitude is levelled (PD on roll and pitch), then idle with no torque."""
+        t0, f0 = self._touch
+        ramp = self.cfg.idle_ramp_s
+        if ramp <= 0 or t - t0 >= ramp:
+            return np.array([self.cfg.idle_thrust, 0.0, 0.0, 0.0])
+        s = (t - t0) / ramp
+        f = self.cfg.idle_thrust + (1.0 - s) * (f0 - self.cfg.idle_thrust)
+        kp, kd = 4.0, 1.0
+        err = np.array([x_q[6], x_q[7], 0.0])
+        tau = np.diag(self.qp.inertia) * (-kp * kp * err - 2 * kp * kd * x_q[9:12])
+        return np.clip(np.array([f, *tau]), self.qp.u_min(), self.qp.u_max())
+
     def _fallback(self, x_q: np.ndarray, why: str) -> tuple[np.ndarray, StepInfo]:
         """Hover-brake on the last finite state estimate (no solver call)."""
         self.failures["nonfinite_input"] += 1
@@ -221,9 +238,10 @@ class Governor:
         if not finite:
             return self._fallback(np.asarray(x_q, float), "nonfinite-input")
         self._last_good = np.array(x_q, float)
-        if aux.contact or self.landed:  # touchdown: cut the thrust, for good
-            self.landed = True
-            return (np.array([cfg.idle_thrust, 0.0, 0.0, 0.0]),
+        if aux.contact or self.landed:  # touchdown: thrust down to idle, for good
+            if not self.landed:
+                self.landed, self._touch = True, (t, float(u_prev[0]))
+            return (self._touchdown_command(t, x_q),
                     StepInfo(1, 0.0, None, sum(self.failures.values()), "idle", 0.0))
         if aux.d_hat is not None:
             d_hat = np.asarray(aux.d_hat, float)
@@ -300,8 +318,16 @@ class Governor:
             h_target, floor = h_target + drop, floor + drop
             if self.approach.phase == "go-around":
                 fallback = "go-around"
+            # integral action on the horizontal offset close to the pad (removes the tracking
+            # bias the LMPC keeps under a steady force)
+            off = x_q[:2] - x_r[:2]
+            lc_l = cfg.landing
+            if self.z_dock - x_q[2] < lc_l.h_close and self.approach.phase != "go-around":
+                self._int_xy = np.clip(self._int_xy + lc_l.k_int * lc.dt * off,
+                                       -lc_l.int_max, lc_l.int_max)
             ref = rover_to_quad_ref(xr_pred, self.z_dock - h_target, x_q[8], dm)
-            self._shape_descent(ref, x_q[2], taus, x_q[:2] - x_r[:2])
+            ref[:, 0:2] -= self._int_xy
+            self._shape_descent(ref, x_q[2], taus, off + self._int_xy)
             dock_c = dock.copy()
             dock_c[:, 2] -= floor - lc.approach.clearance_min  # floor above the surface
             sol_l = self.lmpc.solve(x_q, u_prev, ref, dock_c, cone=True, f_ext=d_hat)

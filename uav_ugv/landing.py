@@ -10,6 +10,13 @@ offset of the quad from the pad centre, v_xy [m/s] the horizontal relative speed
 * Touchdown: allowed once |e_xy| <= touch_tol and |v_xy| <= touch_speed while h <= floor +
   ``touch_window``; the target then goes ``touch_depth`` below the surface (the contact stops
   it) and the floor with it.  Permission is kept until a go-around.
+* Aim: a quad leaning by theta to hold a wind lands on its lowest feet and, when the thrust
+  goes, levels about them and is pushed on while its load builds up: its origin moves by
+  ~``pivot_radius`` (1 - cos theta) toward where its z axis leans (geometric part 0.10-0.14 m
+  for the feet; 0.30 m fitted on closed-loop 4 N wind runs), so the near phase aims that much
+  short of the pad centre (``Governor``).
+* Integral action below ``h_close`` (gain ``k_int``, bound ``int_max``) on the horizontal
+  offset removes the LMPC's tracking bias under a steady force.
 * Go-around: below ``h_close`` and outside the approach cone widened by ``e_ga``
   (|e_xy| > (h + b) / kappa + e_ga, the cone of ``lmpc.ApproachConstraint``) for ``t_ga`` s, or
   ``t_wait`` s at the floor without touchdown permission: climb to ``h_safe`` and retry once
@@ -43,7 +50,9 @@ class LandingConfig:
     h_safe: float = 0.6
     max_go_arounds: int = 5
     gear_radius: float = 0.1414  # [m] horizontal distance of the feet from the body origin
-    pivot_radius: float = 0.10  # [m] distance of a side's feet from the body origin
+    pivot_radius: float = 0.30  # [m] landing-shift length (fitted, see the docstring)
+    k_int: float = 0.3  # [1/s] integral gain on the horizontal offset below h_close
+    int_max: float = 0.1  # [m] bound of the integral's reference shift
 
 
 @dataclass

@@ -84,3 +84,23 @@ def test_cli_sweep_bad_inputs_exit_2(uav_cli, tmp_path, args, needle):
     res = uav_cli("sweep", "--n", "1", *args, "--out", tmp_path / "x")
     assert_one_line_error(res, 2, needle)
     assert not (tmp_path / "x").exists()
+
+
+def test_sweep_with_wind_and_terrain_on_a_dask_local_cluster():
+    from dask.distributed import LocalCluster
+
+    from uav_ugv.sweep import run_sweep
+    from uav_ugv.sweep_space import FaultSpace, SamplingConfig, sample_specs
+
+    space = FaultSpace.parse({"wind-steady": "2", "terrain": "rough:0.02:1"})
+    specs = sample_specs(2, 3, space, SamplingConfig(duration_s=1.0))
+    assert all(math.hypot(*s.faults.wind_steady) == pytest.approx(2.0) for s in specs)
+    assert specs[0].faults.wind_steady != specs[1].faults.wind_steady  # random directions
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
+                      dashboard_address=None) as cluster:
+        res = run_sweep(specs, scheduler=cluster.scheduler_address)
+    assert res.backend.startswith("dask:") and len(res.rows) == 2
+    for r in res.rows:
+        assert r["error"] == "" and r["terrain"] == "rough:0.02:1"
+        assert r["wind_steady_n"] == pytest.approx(2.0) and r["go_arounds"] == 0
+        assert r["penetration_max_m"] == 0.0 and not r["slid_off"]

@@ -23,7 +23,7 @@ import numpy as np
 
 from .landing import FinalApproach, LandingAux, LandingConfig
 from .lmpc import Lmpc, LmpcConfig
-from .models import rot_zyx as models_rot
+from .models import rot_zyx
 from .nmpc import Nmpc, NmpcConfig
 from .params import QuadParams, RoverParams
 
@@ -243,6 +243,7 @@ class Governor:
                 self.landed, self._touch = True, (t, float(u_prev[0]))
             return (self._touchdown_command(t, x_q),
                     StepInfo(1, 0.0, None, sum(self.failures.values()), "idle", 0.0))
+        d_hat: np.ndarray | None
         if aux.d_hat is not None:
             d_hat = np.asarray(aux.d_hat, float)
         else:
@@ -272,9 +273,11 @@ class Governor:
                 xr_n = predict_rover_many(x_r, nc.dt * np.arange(1, nc.horizon + 1))
                 # an NMPC whose model takes the known force gets it and the matching tilt;
                 # otherwise it plans in calm air and the tilt is added to its plan below
-                nmpc_d = d_hat is not None and hasattr(self.nmpc, "set_disturbance")
-                if nmpc_d:
-                    self.nmpc.set_disturbance(d_hat)
+                setter = getattr(self.nmpc, "set_disturbance", None)
+                nmpc_d = False
+                if setter is not None and d_hat is not None:
+                    setter(d_hat)
+                    nmpc_d = True
                 ref_n = rover_to_quad_ref(xr_n, self.z_dock - cfg.approach_height, x_q[8],
                                           dm if nmpc_d else None)
                 x_n = np.array(x_q, float)
@@ -305,7 +308,7 @@ class Governor:
             # heights of the lowest foot: a tilted quad carries its gear lower; when the thrust
             # is cut it levels about its lowest feet, which moves its origin by r (1 - cos
             # tilt) toward where its z axis leans: aim that much short of the pad centre
-            c3 = models_rot(x_q[6:9])[:, 2]
+            c3 = rot_zyx(x_q[6:9])[:, 2]
             cos_t = float(np.clip(c3[2], -1.0, 1.0))
             drop = cfg.landing.gear_radius * float(np.sqrt(max(0.0, 1.0 - cos_t ** 2)))
             lean = c3[:2] / max(float(np.linalg.norm(c3[:2])), 1e-9)

@@ -217,6 +217,16 @@ def _pad_offset(plat, x_r: np.ndarray) -> np.ndarray:
     return np.array([plat.p[0] - x_r[0], plat.p[1] - x_r[1], plat.p[2]])
 
 
+def _finished(t: float, mon: TouchdownMonitor, cfg: SimConfig) -> bool:
+    """Docked and held on for ``post_dock_s``, slid off 0.5 s ago, or touched down without
+    docking ``settle_s`` ago."""
+    if mon.docked and mon.dock_time is not None:
+        return t - mon.dock_time >= cfg.hold_s + cfg.post_dock_s - 1e-9
+    if mon.slid_off and mon.slid_time is not None:
+        return t - mon.slid_time >= 0.5
+    return mon.touchdown is not None and t - mon.touchdown.time_s >= cfg.settle_s
+
+
 def simulate(scenario: Scenario, config: SimConfig | None = None,
              faults: FaultConfig | None = None, qp: QuadParams | None = None,
              rp: RoverParams | None = None) -> DockResult:
@@ -303,11 +313,7 @@ def simulate(scenario: Scenario, config: SimConfig | None = None,
             hgt = max(gear, 0.0)
             if hgt < 1.0:
                 viol = max(viol, float(v_rel @ plat.normal) - (ap.v_td + ap.alpha * hgt))
-        if cfg.stop_on_dock and (
-                (mon.docked and t - mon.dock_time >= cfg.hold_s + cfg.post_dock_s - 1e-9)
-                or (mon.slid_off and t - mon.slid_time >= 0.5)
-                or (not mon.docked and mon.touchdown is not None
-                    and t - mon.touchdown.time_s >= cfg.settle_s)):
+        if cfg.stop_on_dock and _finished(t, mon, cfg):
             break
         if k == n:
             break

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 from collections.abc import Callable
+from typing import cast
 
 
 def configure(p: argparse.ArgumentParser) -> None:
@@ -76,8 +77,8 @@ def run(args: argparse.Namespace) -> int:
     rs = parse_vector(args.rover_start, 3, "--rover-start") if args.rover_start else None
     scenario = make_scenario(args.scenario, qs, rs, args.rover_speed, args.rover_yaw_rate,
                              args.duration)
-    ws = (parse_vector(args.wind_steady, 3, "--wind-steady") if args.wind_steady
-          else (0.0, 0.0, 0.0))
+    ws = cast("tuple[float, float, float]", parse_vector(args.wind_steady, 3, "--wind-steady")
+              if args.wind_steady else (0.0, 0.0, 0.0))
     faults = FaultConfig(delay_s=args.delay, loss_prob=args.loss, noise_sigma=args.noise,
                          wind_n=args.wind, rover_accel=args.rover_accel,
                          rover_yaw_rate=args.rover_turns, seed=args.seed, wind_steady=ws,

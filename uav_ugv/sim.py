@@ -100,6 +100,7 @@ class DockResult:
     penetration_max_m: float = 0.0
     final_error: np.ndarray | None = None
     approach_violation_max: float = 0.0
+    crashed: bool = False  # went below the ground (off the platform)
 
     @property
     def error(self) -> np.ndarray:
@@ -158,6 +159,7 @@ class DockResult:
             "go_arounds": int(self.go_arounds),
             "penetration_max_m": float(self.penetration_max_m),
             "approach_violation_max_mps": float(self.approach_violation_max),
+            "crashed": bool(self.crashed),
             "disturbance_estimate_rms_error_n": _none_if_nan(self.disturbance_rms_error()),
             "nmpc_solve_ms": stats(nm, total=True),
             "lmpc_solve_ms": stats(lm),
@@ -263,6 +265,7 @@ def simulate(scenario: Scenario, config: SimConfig | None = None,
     switch_time = None
     nonfinite = 0
     viol = 0.0
+    crashed = False
     for k in range(n + 1):
         t = k * dt
         plat = platform_state(terrain, x_r, tracks, rp.dock_height)
@@ -313,6 +316,9 @@ def simulate(scenario: Scenario, config: SimConfig | None = None,
             hgt = max(gear, 0.0)
             if hgt < 1.0:
                 viol = max(viol, float(v_rel @ plat.normal) - (ap.v_td + ap.alpha * hgt))
+        if x_q[2] > -float(terrain.height(x_q[:2])):  # below the ground: a crash
+            crashed = True
+            break
         if cfg.stop_on_dock and _finished(t, mon, cfg):
             break
         if k == n:
@@ -343,4 +349,4 @@ def simulate(scenario: Scenario, config: SimConfig | None = None,
         gear_clearance=arr["gear"], disturbance_estimate=arr["dhat"], touchdown=td,
         resting_time_s=mon.resting_time, slid_off=mon.slid_off,
         go_arounds=gov.approach.go_arounds, penetration_max_m=mon.penetration_max,
-        final_error=mon.dock_error, approach_violation_max=max(viol, 0.0))
+        final_error=mon.dock_error, approach_violation_max=max(viol, 0.0), crashed=crashed)

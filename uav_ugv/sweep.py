@@ -33,7 +33,7 @@ RESULT_COLUMNS = [
     "nmpc_failures", "lmpc_failures", "solver_failures", "nonfinite_commands", "packets_lost",
     "touchdown_time_s", "touchdown_vz_mps", "touchdown_vh_mps", "impulse_ns", "peak_force_n",
     "resting_time_s", "slid_off", "go_arounds", "penetration_max_m", "approach_violation_mps",
-    "disturbance_rms_error_n", "nonfinite_inputs",
+    "disturbance_rms_error_n", "nonfinite_inputs", "crashed",
     "wall_time_s", "worker", "error",
 ]
 
@@ -79,6 +79,7 @@ def result_fields(res) -> dict:
         "approach_violation_mps": _num(_get(summary, "approach_violation_max_mps"), 0.0),
         "disturbance_rms_error_n": _num(_get(summary, "disturbance_estimate_rms_error_n")),
         "nonfinite_inputs": int(_num(_get(summary, "nonfinite_inputs"), 0)),
+        "crashed": bool(_get(summary, "crashed", False)),
         "status": "docked" if docked else "not_docked", "docked": docked,
         "dock_time_s": _num(_get(summary, "dock_time_s")),
         "switch_time_s": _num(_get(summary, "switch_time_s")),
@@ -122,7 +123,7 @@ def run_one(spec: ScenarioSpec, simulate: Callable | None = None) -> dict:
         where = f" at {os.path.basename(tb[-1].filename)}:{tb[-1].lineno}" if tb else ""
         row.update(status="error", docked=False, nmpc_failures=0, lmpc_failures=0,
                    solver_failures=0, nonfinite_commands=0, packets_lost=0, go_arounds=0,
-                   slid_off=False, penetration_max_m=0.0, nonfinite_inputs=0,
+                   slid_off=False, penetration_max_m=0.0, nonfinite_inputs=0, crashed=False,
                    error=f"{type(exc).__name__}: {exc}{where}".replace("\n", " ")[:500])
     row["wall_time_s"] = time.perf_counter() - t0
     row["worker"] = f"{socket.gethostname()}:{os.getpid()}"

@@ -173,8 +173,8 @@ def summarise(rows: Sequence[dict], n_planned: int | None = None, **meta) -> dic
         "dock_time_s": _pct([r["dock_time_s"] for r in ran if r["docked"]]),
         "switch_time_s": _pct([r["switch_time_s"] for r in ran]),
         "min_clearance_m": min(clear) if clear else None,
-        "penetrations": sum(_num0(r.get("penetration_max_m")) > PENETRATION_TOL_M
-                            or _num0(r["min_clearance_m"]) < 0 for r in ran),
+        "penetrations": sum(_num0(r.get("penetration_max_m")) > PENETRATION_TOL_M for r in ran),
+        "crashes": sum(bool(r.get("crashed")) for r in ran),
         "penetration_max_m": max([_num0(r.get("penetration_max_m")) for r in ran], default=None),
         "touchdown_vz_mps": _pct([r.get("touchdown_vz_mps", math.nan) for r in ran]),
         "touchdown_vh_mps": _pct([r.get("touchdown_vh_mps", math.nan) for r in ran]),
@@ -278,12 +278,13 @@ def markdown(summary: dict) -> str:
              f"- solver failures: NMPC {sf['nmpc']}, LMPC {sf['lmpc']} "
              f"(in {sf['scenarios_with_failures']} scenarios), non-finite commands caught "
              f"{sf['nonfinite_commands']}; min clearance "
-             f"{cm(summary['min_clearance_m'])} cm ({summary['penetrations']} scenarios below "
-             "the platform surface)",
+             f"{cm(summary['min_clearance_m'])} cm; {summary['penetrations']} hard landings "
+             f"(gear deeper than {100 * PENETRATION_TOL_M:g} cm below the platform surface)",
              f"- touchdown vertical speed p50 / p95 / max: {_mps(summary['touchdown_vz_mps'])} "
              f"m/s; horizontal p95 {_mps(summary['touchdown_vh_mps'], ('p95',))} m/s; "
              f"go-arounds {summary['go_arounds']} (in {summary['runs_with_go_around']} runs); "
-             f"slid off {summary['slid_off']}", ""]
+             f"slid off {summary['slid_off']}; crashes (below the ground) {summary['crashes']}",
+             ""]
     for name, (col, label, scale) in (GROUPS | EXTRA_GROUPS).items():
         stats = summary.get(f"by_{name}") or []
         if len(stats) < 2:

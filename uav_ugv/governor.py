@@ -201,6 +201,18 @@ class Governor:
         d = np.array([x_r[0], x_r[1], self.z_dock]) - x_q[:3]
         return float(d @ d)
 
+    def _limit_plan_tilt(self, tilt_wind: float) -> None:
+        """The calm-air plan may tilt only by what the wind's holding tilt leaves of the tilt
+        bound (at least 0.1 rad): roll / pitch bounds of the NMPC's predicted states (the
+        IPOPT / sqpmethod transcription's ``lbz`` / ``ubz``; others are left as they are)."""
+        lbz, ubz = getattr(self.nmpc, "lbz", None), getattr(self.nmpc, "ubz", None)
+        if lbz is None or ubz is None:
+            return
+        left = max(0.1, self.qp.tilt_max - tilt_wind)
+        n_x = 12 * self.cfg.nmpc.horizon
+        for k in (6, 7):
+            lbz[k:n_x:12], ubz[k:n_x:12] = -left, left
+
     def _touchdown_command(self, t: float, x_q: np.ndarray) -> np.ndarray:
         """Thrust ramped from its touchdown value to idle over ``idle_ramp_s`` while the
         attitude is levelled (PD on roll and pitch), then idle with no torque."""
@@ -282,7 +294,9 @@ class Governor:
                                           dm if nmpc_d else None)
                 x_n = np.array(x_q, float)
                 if dm is not None and not nmpc_d:  # calm-air plan from the equivalent attitude
-                    x_n[6:8] -= disturbance_tilt(x_q[8], dm)[0]
+                    tilt_w = disturbance_tilt(x_q[8], dm)[0]
+                    x_n[6:8] -= tilt_w
+                    self._limit_plan_tilt(float(np.linalg.norm(tilt_w)))
                 sol = self.nmpc.solve(x_n, ref_n)
                 nmpc_ms, nmpc_cpu = sol.solve_ms, sol.cpu_ms
                 self.next_trigger = t + nc.control_horizon * nc.dt

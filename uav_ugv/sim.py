@@ -32,7 +32,7 @@ from .faults import (
     fault_rngs,
     state_noise,
 )
-from .governor import Governor, GovernorConfig
+from .governor import Governor, GovernorConfig, disturbance_tilt
 from .landing import LandingAux
 from .params import ContactParams, QuadParams, RoverParams
 from .priority import docking_edge_weight
@@ -258,6 +258,11 @@ def simulate(scenario: Scenario, config: SimConfig | None = None,
     ap = cfg.governor.lmpc.approach
     delta = np.zeros((4, 3))
     u_q = np.array([qp.hover_thrust, 0.0, 0.0, 0.0])  # u_c(t=0) = [9.81 m_q, 0, 0, 0]
+    f_w0 = wind.force(0.0)
+    if np.any(f_w0):  # in flight: hovering against the wind, its force estimate converged
+        x_q[6:8] = disturbance_tilt(x_q[8], f_w0 / qp.mass)[0]
+        u_q[0] = float(np.linalg.norm(np.array([0.0, 0.0, qp.mass * qp.g]) + f_w0))
+        quad_kf.x = np.vstack([x_q[0:3], x_q[3:6], f_w0])
     n = int(round(scenario.duration / dt))
     rec: dict[str, list[Any]] = {k: [] for k in ("t", "xq", "uq", "xr", "ur", "dock", "mode",
                                                  "lm", "wind", "gear", "dhat")}

@@ -158,3 +158,14 @@ def test_touchdown_ramps_the_thrust_to_idle(monkeypatch, gov_parts):
     assert u[0] == pytest.approx(0.5 * (u_prev[0] + gov.cfg.idle_thrust))
     u, info = gov.step(ramp + 0.02, x_q, u, x_r)
     assert info.fallback == "idle" and np.array_equal(u, [gov.cfg.idle_thrust, 0, 0, 0])
+
+
+def test_no_touchdown_without_confidence_in_the_horizontal_estimate():
+    fa = FinalApproach()
+    floor = fa.margin(0.0)
+    e = CFG.touch_tol / 2
+    sig_bad = (CFG.dock_tol - e) / CFG.k_sigma_xy + 0.001
+    fa.update(0.0, floor + 0.02, e, 0.0, 0.0, sig_bad)
+    assert fa.phase == "descend"
+    fa.update(0.02, floor + 0.02, e, 0.0, 0.0, sig_bad - 0.002)
+    assert fa.phase == "touch"

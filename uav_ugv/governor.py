@@ -331,7 +331,7 @@ class Governor:
             xr_pred[:, :2] -= aim
             h_target, floor = self.approach.update(
                 t, self.z_dock - x_q[2] - drop, float(np.linalg.norm(x_q[:2] - x_r[:2])),
-                float(np.linalg.norm(x_q[3:5] - v_r)), aux.sigma)
+                float(np.linalg.norm(x_q[3:5] - v_r)), aux.sigma, aux.sigma_xy)
             h_target, floor = h_target + drop, floor + drop
             if self.approach.phase == "go-around":
                 fallback = "go-around"

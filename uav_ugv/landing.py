@@ -7,9 +7,11 @@ offset of the quad from the pad centre, v_xy [m/s] the horizontal relative speed
 * Margin: the approach constraint's floor sits ``margin0 + k_sigma sigma`` above the surface,
   sigma [m] the std of the relative height estimate (quad and pad filters); the quad hovers
   ``hover_offset`` above that floor until it may touch.
-* Touchdown: allowed once |e_xy| <= touch_tol and |v_xy| <= touch_speed while h <= floor +
-  ``touch_window``; the target then goes ``touch_depth`` below the surface (the contact stops
-  it) and the floor with it.  Permission is kept until a go-around.
+* Touchdown: allowed once |e_xy| <= touch_tol, |e_xy| + k_sigma_xy sigma_xy <= dock_tol
+  (confident of landing within the docking tolerance; sigma_xy the std of the horizontal
+  offset estimate) and |v_xy| <= touch_speed while h <= floor + ``touch_window``; the target
+  then goes ``touch_depth`` below the surface (the contact stops it) and the floor with it.
+  Permission is kept until a go-around.
 * Aim: a quad leaning by theta to hold a wind lands on its lowest feet and, when the thrust
   goes, levels about them and is pushed on while its load builds up: its origin moves by
   ~``pivot_radius`` (1 - cos theta) toward where its z axis leans (geometric part 0.10-0.14 m
@@ -41,6 +43,8 @@ class LandingConfig:
     touch_speed: float = 0.08
     touch_window: float = 0.06
     touch_depth: float = 0.06
+    dock_tol: float = 0.02  # [m] the docking tolerance the touchdown must be confident of
+    k_sigma_xy: float = 2.0
     h_close: float = 0.25
     e_ga: float = 0.03
     t_ga: float = 0.5
@@ -62,17 +66,19 @@ class LandingAux:
     d_hat [N]: external force estimate (world); pad_offset [m]: pad centre minus the rover's
     ground point (dx, dy) and the pad's z (NED), pad_rate [m/s] its rate; sigma [m]: std of
     the relative height
-    estimate; contact: the landing gear touches (gear switches).
+    estimate, sigma_xy [m] that of the horizontal offset; contact: the landing gear touches
+    (gear switches).
     """
 
     d_hat: np.ndarray | None = None
     pad_offset: np.ndarray | None = None
     pad_rate: np.ndarray | None = None
     sigma: float = 0.0
+    sigma_xy: float = 0.0
     contact: bool = False
 
     def arrays(self) -> list[np.ndarray]:
-        out = [np.atleast_1d(np.asarray(self.sigma, float))]
+        out = [np.atleast_1d(np.asarray([self.sigma, self.sigma_xy], float))]
         out += [np.asarray(a, float) for a in (self.d_hat, self.pad_offset, self.pad_rate)
                 if a is not None]
         return out
@@ -93,8 +99,9 @@ class FinalApproach:
         return self.cfg.margin0 + self.cfg.k_sigma * max(float(sigma), 0.0)
 
     def update(self, t: float, h: float, e_xy: float, v_xy: float,
-               sigma: float) -> tuple[float, float]:
-        """(target height, floor height) above the surface [m] (negative: below it)."""
+               sigma: float, sigma_xy: float = 0.0) -> tuple[float, float]:
+        """(target height, floor height) above the surface [m] (negative: below it);
+        ``sigma_xy`` [m] the std of the horizontal offset estimate."""
         c = self.cfg
         floor = self.margin(sigma)
         if self.phase == "go-around":
@@ -115,7 +122,7 @@ class FinalApproach:
             self.phase = "go-around"
             return c.h_safe, floor
         if self.phase == "descend" and h <= floor + c.touch_window and e_xy <= c.touch_tol \
-                and v_xy <= c.touch_speed:
+                and v_xy <= c.touch_speed and e_xy + c.k_sigma_xy * sigma_xy <= c.dock_tol:
             self.phase = "touch"
         if self.phase == "touch":
             return -c.touch_depth, -c.touch_depth

@@ -277,12 +277,14 @@ def simulate(scenario: Scenario, config: SimConfig | None = None,
         x_q_meas = state_noise(x_q, rngs["noise"], sig, "quad")
         if cfg.estimation:
             msgs.exchange(t, x_r, _pad_offset(plat, x_r))
-            x_r_est, _ = msgs.rover_kf.estimate(t if faults.predict else msgs.rover_kf.stamp)
+            x_r_est, p_r = msgs.rover_kf.estimate(t if faults.predict else msgs.rover_kf.stamp)
             pad_off, pad_rate, pad_sig = msgs.pad_kf.estimate(t)
             quad_kf.frozen = mon.touchdown is not None
             x_q_est = quad_kf.update(x_q_meas, u_q)
             aux = LandingAux(d_hat=quad_kf.force, pad_offset=pad_off, pad_rate=pad_rate,
                              sigma=math.hypot(quad_kf.sigma_p, pad_sig),
+                             sigma_xy=math.sqrt(quad_kf.sigma_p ** 2
+                                                + float(np.linalg.eigvalsh(p_r[:2, :2])[-1])),
                              contact=mon.in_contact or mon.touchdown is not None)
             d_hat = quad_kf.force
         else:

@@ -45,6 +45,9 @@ class GovernorConfig:
     landing: LandingConfig = field(default_factory=LandingConfig)
     idle_thrust: float = 0.0  # [N] after touchdown
     idle_ramp_s: float = 0.3  # [s] thrust ramp to idle after touchdown (attitude levelled)
+    far_yaw_slew: float = 0.5  # [rad/s] yaw-reference rate toward the rover, far phase
+    guard_height: float = 0.3  # [m] above the pad: below it and sinking away from the pad ...
+    guard_radius: float = 1.0  # [m] ... (horizontally, outside the cone) the guard climbs
 
 
 def wrap(a):
@@ -66,7 +69,8 @@ def predict_rover_many(x_r: np.ndarray, taus: np.ndarray) -> np.ndarray:
 
 
 def rover_to_quad_ref(xr: np.ndarray, z: float, yaw_now: float,
-                      d_over_m: np.ndarray | None = None) -> np.ndarray:
+                      d_over_m: np.ndarray | None = None,
+                      yaw: np.ndarray | None = None) -> np.ndarray:
     """Quad reference states (n, 12) over rover states (n, 5): same p_xy, v, yaw, yaw rate, at
     height z (NED); yaw unwrapped near ``yaw_now``; roll/pitch the feed-forward tilt that gives
     the rover's centripetal acceleration against the estimated external acceleration
@@ -75,7 +79,7 @@ def rover_to_quad_ref(xr: np.ndarray, z: float, yaw_now: float,
     ref = np.zeros((n, 12))
     ref[:, 0], ref[:, 1], ref[:, 2] = xr[:, 0], xr[:, 1], z
     ref[:, 3], ref[:, 4] = xr[:, 3] * np.cos(xr[:, 2]), xr[:, 3] * np.sin(xr[:, 2])
-    ref[:, 8] = yaw_now + wrap(xr[:, 2] - yaw_now)
+    ref[:, 8] = yaw_now + wrap(xr[:, 2] - yaw_now) if yaw is None else yaw
     ref[:, 11] = xr[:, 4]
     # feed-forward tilt of the rover's centripetal acceleration (a = vx wz n, n left normal):
     # thrust direction C u3 ~ g u3 - a; in the heading frame Ry(pitch) Rx(roll) u3
@@ -174,6 +178,7 @@ class Governor:
         ap = self.cfg.lmpc.approach
         self.approach = FinalApproach(replace(self.cfg.landing, kappa=ap.kappa, b=ap.b))
         self.landed = False
+        self.guard_steps = 0  # samples the altitude guard overrode the LMPC
         self._touch = (0.0, 0.0)  # time [s] and thrust [N] at touchdown
         self._int_xy = np.zeros(2)  # [m] integral of the horizontal offset, times k_int
         self._last_good: np.ndarray | None = None
@@ -200,6 +205,13 @@ class Governor:
         """e of Sec. 8.4 [m^2]."""
         d = np.array([x_r[0], x_r[1], self.z_dock]) - x_q[:3]
         return float(d @ d)
+
+    def _slewed_yaw(self, yaw_now: float, psi: np.ndarray, dt: float) -> np.ndarray:
+        """Far-phase yaw reference: toward the rover's heading at most ``far_yaw_slew``
+        [rad/s] (a quad translates in any heading; fast yawing while tilted against a wind
+        upsets the linearised tracking)."""
+        step = self.cfg.far_yaw_slew * dt * np.arange(1, psi.size + 1)
+        return yaw_now + np.clip(wrap(psi - yaw_now), -step, step)
 
     def _limit_plan_tilt(self, tilt_wind: float) -> None:
         """The calm-air plan may tilt only by what the wind's holding tilt leaves of the tilt
@@ -291,7 +303,8 @@ class Governor:
                     setter(d_hat)
                     nmpc_d = True
                 ref_n = rover_to_quad_ref(xr_n, self.z_dock - cfg.approach_height, x_q[8],
-                                          dm if nmpc_d else None)
+                                          dm if nmpc_d else None,
+                                          self._slewed_yaw(x_q[8], xr_n[:, 2], nc.dt))
                 x_n = np.array(x_q, float)
                 if dm is not None and not nmpc_d:  # calm-air plan from the equivalent attitude
                     tilt_w = disturbance_tilt(x_q[8], dm)[0]
@@ -314,7 +327,7 @@ class Governor:
                     ref[:, 6:8] += disturbance_tilt(ref[:, 8], dm)
             else:  # no feasible plan left: LMPC tracks the rover at the approach height
                 ref = rover_to_quad_ref(xr_pred, self.z_dock - cfg.approach_height, x_q[8],
-                                        dm)
+                                        dm, self._slewed_yaw(x_q[8], xr_pred[:, 2], lc.dt))
                 fallback = fallback or "no-plan"
             sol_l = self.lmpc.solve(x_q, u_prev, ref, dock, cone=False, f_ext=d_hat)
         else:
@@ -353,6 +366,12 @@ class Governor:
             self.failures["lmpc"] += 1
             u = hover_brake(x_q, self.qp)
             fallback = "hover-brake"
+        elif (self.z_dock - x_q[2] < cfg.guard_height and x_q[5] > 0
+              and float(np.linalg.norm(x_q[:2] - x_r[:2])) > cfg.guard_radius):
+            # sinking low beside the rover (e.g. thrust saturated in wind): level and climb
+            u = hover_brake(x_q, self.qp)
+            fallback = "altitude-guard"
+            self.guard_steps += 1
         info = StepInfo(self.mode, sol_l.solve_ms, nmpc_ms,
                         self.failures["nmpc"] + self.failures["lmpc"], fallback,
                         sol_l.cpu_ms, nmpc_cpu)

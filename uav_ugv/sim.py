@@ -101,6 +101,7 @@ class DockResult:
     final_error: np.ndarray | None = None
     approach_violation_max: float = 0.0
     crashed: bool = False  # went below the ground (off the platform)
+    altitude_guard_steps: int = 0
 
     @property
     def error(self) -> np.ndarray:
@@ -160,6 +161,7 @@ class DockResult:
             "penetration_max_m": float(self.penetration_max_m),
             "approach_violation_max_mps": float(self.approach_violation_max),
             "crashed": bool(self.crashed),
+            "altitude_guard_steps": int(self.altitude_guard_steps),
             "disturbance_estimate_rms_error_n": _none_if_nan(self.disturbance_rms_error()),
             "nmpc_solve_ms": stats(nm, total=True),
             "lmpc_solve_ms": stats(lm),
@@ -356,4 +358,5 @@ def simulate(scenario: Scenario, config: SimConfig | None = None,
         gear_clearance=arr["gear"], disturbance_estimate=arr["dhat"], touchdown=td,
         resting_time_s=mon.resting_time, slid_off=mon.slid_off,
         go_arounds=gov.approach.go_arounds, penetration_max_m=mon.penetration_max,
-        final_error=mon.dock_error, approach_violation_max=max(viol, 0.0), crashed=crashed)
+        final_error=mon.dock_error, approach_violation_max=max(viol, 0.0), crashed=crashed,
+        altitude_guard_steps=gov.guard_steps)

@@ -169,3 +169,20 @@ def test_no_touchdown_without_confidence_in_the_horizontal_estimate():
     assert fa.phase == "descend"
     fa.update(0.02, floor + 0.02, e, 0.0, 0.0, sig_bad - 0.002)
     assert fa.phase == "touch"
+
+
+def test_altitude_guard_beside_the_rover(gov_parts):
+    from uav_ugv.governor import hover_brake
+
+    qp, rp = gov_parts
+    gov = Governor(qp, rp)
+    x_q = np.zeros(12)
+    x_q[:3] = [5.0, 0.0, -rp.dock_height - 0.15]  # 15 cm above the pad's height, 5 m away
+    x_q[5] = 0.5  # sinking
+    x_r = np.array([0.0, 0.0, 0.0, 0.5, 0.0])
+    u, info = gov.step(0.0, x_q, np.array([9.81, 0, 0, 0]), x_r)
+    assert info.fallback == "altitude-guard" and gov.guard_steps == 1
+    assert np.allclose(u, hover_brake(x_q, qp)) and u[0] > qp.hover_thrust  # climbs
+    x_q[5] = -0.5  # climbing already: the controllers fly
+    _, info = gov.step(0.02, x_q, u, x_r)
+    assert info.fallback != "altitude-guard"

@@ -6,19 +6,24 @@ platform; its plan x_nmpc is turned into line segments sampled at the LMPC's hor
 the LMPC tracks x_j(t-1), the latest rover state received, predicted along its horizon (a line /
 arc), and the approach funnel is enforced.  Leader-follower: the rover leads.
 
-Safety: an NMPC failure keeps the last feasible plan (while it lasts), else the LMPC tracks the
-rover directly; an LMPC failure (status or NaN) applies ``hover_brake``.  Every failure is counted;
-the command returned is always finite and inside the input bounds.
+Safety: a non-finite input (state, rover, previous command, estimates) applies ``hover_brake``
+at once, before any solver is called; an NMPC failure keeps the last feasible plan (while it
+lasts), else the LMPC tracks the rover directly; an LMPC failure (status or NaN) applies
+``hover_brake``.  Every failure is counted; the command returned is always finite and inside the
+input bounds.  Landing (``uav_ugv.landing``): the near phase's final approach (noise margin,
+touchdown permission, go-around); once the gear touches, the thrust is cut to idle for good.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import cast
 
 import numpy as np
 
+from uav_ugv.landing import FinalApproach, LandingAux, LandingConfig
 from uav_ugv.lmpc import Lmpc, LmpcConfig
+from uav_ugv.models import rot_zyx
 from uav_ugv.nmpc import NmpcConfig
 from uav_ugv.params import QuadParams, RoverParams
 from uav_ugv.rti import make_nmpc
@@ -26,18 +31,24 @@ from uav_ugv.rti import make_nmpc
 
 @dataclass
 class GovernorConfig:
-    """E_d [m^2] (Fig. 18b), hysteresis factor, heights [m], NMPC trigger every Mu steps."""
+    """E_d [m^2] (Fig. 18b), hysteresis factor, heights [m], NMPC trigger every Mu steps; the
+    near-phase hover and touchdown heights are in ``landing``."""
 
     e_d: float = 2.0
     hysteresis: float = 1.5
     approach_height: float = 0.9
-    hover_offset: float = 0.005
     descent_tau: float = 0.6
     align_tau: float = 0.4  # [s] horizontal reference shaping (0 = off)
     lmpc: LmpcConfig = field(default_factory=LmpcConfig)
     nmpc: NmpcConfig = field(default_factory=NmpcConfig)
     priorities: dict[str, int] | None = None
     disturbance_observer: bool = True
+    landing: LandingConfig = field(default_factory=LandingConfig)
+    idle_thrust: float = 0.0  # [N] after touchdown
+    idle_ramp_s: float = 0.3  # [s] thrust ramp to idle after touchdown (attitude levelled)
+    far_yaw_slew: float = 0.5  # [rad/s] yaw-reference rate toward the rover, far phase
+    guard_height: float = 0.3  # [m] above the pad: below it and sinking away from the pad ...
+    guard_radius: float = 1.0  # [m] ... (horizontally, outside the cone) the guard climbs
 
 
 def wrap(a):
@@ -59,7 +70,8 @@ def predict_rover_many(x_r: np.ndarray, taus: np.ndarray) -> np.ndarray:
 
 
 def rover_to_quad_ref(xr: np.ndarray, z: float, yaw_now: float,
-                      d_over_m: np.ndarray | None = None) -> np.ndarray:
+                      d_over_m: np.ndarray | None = None,
+                      yaw: np.ndarray | None = None) -> np.ndarray:
     """Quad reference states (n, 12) over rover states (n, 5): same p_xy, v, yaw, yaw rate, at
     height z (NED); yaw unwrapped near ``yaw_now``; roll/pitch the feed-forward tilt that gives
     the rover's centripetal acceleration against the estimated external acceleration
@@ -68,7 +80,7 @@ def rover_to_quad_ref(xr: np.ndarray, z: float, yaw_now: float,
     ref = np.zeros((n, 12))
     ref[:, 0], ref[:, 1], ref[:, 2] = xr[:, 0], xr[:, 1], z
     ref[:, 3], ref[:, 4] = xr[:, 3] * np.cos(xr[:, 2]), xr[:, 3] * np.sin(xr[:, 2])
-    ref[:, 8] = yaw_now + wrap(xr[:, 2] - yaw_now)
+    ref[:, 8] = yaw_now + wrap(xr[:, 2] - yaw_now) if yaw is None else yaw
     ref[:, 11] = xr[:, 4]
     # feed-forward tilt of the rover's centripetal acceleration (a = vx wz n, n left normal):
     # thrust direction C u3 ~ g u3 - a; in the heading frame Ry(pitch) Rx(roll) u3
@@ -83,6 +95,14 @@ def rover_to_quad_ref(xr: np.ndarray, z: float, yaw_now: float,
     ref[:, 6] = np.arcsin(-d[:, 1])
     ref[:, 7] = np.arctan2(d[:, 0], d[:, 2])
     return ref
+
+
+def disturbance_tilt(yaw: np.ndarray, d_over_m: np.ndarray) -> np.ndarray:
+    """(roll, pitch) (n, 2) [rad] that hold the external acceleration ``d_over_m`` [m/s^2]
+    (world) in hover at the headings ``yaw``: (f / m) C u3 = g u3 + d / m."""
+    xr = np.zeros((np.size(yaw), 5))
+    xr[:, 2] = yaw
+    return rover_to_quad_ref(xr, 0.0, 0.0, d_over_m)[:, 6:8]
 
 
 def hover_brake(x: np.ndarray, qp: QuadParams) -> np.ndarray:
@@ -119,7 +139,7 @@ class StepInfo:
 class DisturbanceObserver:
     """External-force estimate [N] (inertial) from the velocity prediction error of eq. (60):
     d <- d + gain (m (v_meas - v_pred) / dt), clipped to ``bound``; v_pred from the previous
-    estimate, input and d.  Gives the LMPC an integral-like action against wind."""
+    estimate, input and d.  Gives both MPCs an integral-like action against wind."""
 
     def __init__(self, qp: QuadParams, dt: float, gain: float = 0.25,
                  bound: float = 6.0) -> None:
@@ -155,7 +175,14 @@ class Governor:
         self.plan_t: np.ndarray | None = None  # times of the plan points
         self.plan_x: np.ndarray | None = None
         self.next_trigger = -np.inf
-        self.failures = {"nmpc": 0, "lmpc": 0}
+        self.failures = {"nmpc": 0, "lmpc": 0, "nonfinite_input": 0}
+        ap = self.cfg.lmpc.approach
+        self.approach = FinalApproach(replace(self.cfg.landing, kappa=ap.kappa, b=ap.b))
+        self.landed = False
+        self.guard_steps = 0  # samples the altitude guard overrode the LMPC
+        self._touch = (0.0, 0.0)  # time [s] and thrust [N] at touchdown
+        self._int_xy = np.zeros(2)  # [m] integral of the horizontal offset, times k_int
+        self._last_good: np.ndarray | None = None
         self.observer = (DisturbanceObserver(qp, self.cfg.lmpc.dt)
                          if self.cfg.disturbance_observer else None)
 
@@ -180,12 +207,66 @@ class Governor:
         d = np.array([x_r[0], x_r[1], self.z_dock]) - x_q[:3]
         return float(d @ d)
 
+    def _slewed_yaw(self, yaw_now: float, psi: np.ndarray, dt: float) -> np.ndarray:
+        """Far-phase yaw reference: toward the rover's heading at most ``far_yaw_slew``
+        [rad/s] (a quad translates in any heading; fast yawing while tilted against a wind
+        upsets the linearised tracking)."""
+        step = self.cfg.far_yaw_slew * dt * np.arange(1, psi.size + 1)
+        return yaw_now + np.clip(wrap(psi - yaw_now), -step, step)
+
+    def _touchdown_command(self, t: float, x_q: np.ndarray) -> np.ndarray:
+        """Thrust ramped from its touchdown value to idle over ``idle_ramp_s`` while the
+        attitude is levelled (PD on roll and pitch), then idle with no torque."""
+        t0, f0 = self._touch
+        ramp = self.cfg.idle_ramp_s
+        if ramp <= 0 or t - t0 >= ramp:
+            return np.array([self.cfg.idle_thrust, 0.0, 0.0, 0.0])
+        s = (t - t0) / ramp
+        f = self.cfg.idle_thrust + (1.0 - s) * (f0 - self.cfg.idle_thrust)
+        kp, kd = 4.0, 1.0
+        err = np.array([x_q[6], x_q[7], 0.0])
+        tau = np.diag(self.qp.inertia) * (-kp * kp * err - 2 * kp * kd * x_q[9:12])
+        return np.clip(np.array([f, *tau]), self.qp.u_min(), self.qp.u_max())
+
+    def _fallback(self, x_q: np.ndarray, why: str) -> tuple[np.ndarray, StepInfo]:
+        """Hover-brake on the last finite state estimate (no solver call)."""
+        self.failures["nonfinite_input"] += 1
+        x = x_q if np.all(np.isfinite(x_q)) else self._last_good
+        x = np.zeros(12) if x is None else x
+        u = hover_brake(x, self.qp)
+        return u, StepInfo(self.mode or 0, 0.0, None, sum(self.failures.values()), why, 0.0)
+
     def step(self, t: float, x_q: np.ndarray, u_prev: np.ndarray,
-             x_r: np.ndarray) -> tuple[np.ndarray, StepInfo]:
-        """Command u [N, N m] at time t [s] from the quad estimate and the rover estimate."""
+             x_r: np.ndarray, aux: LandingAux | None = None) -> tuple[np.ndarray, StepInfo]:
+        """Command u [N, N m] at time t [s] from the quad estimate and the rover estimate;
+        ``aux``: disturbance, pad and contact information (``LandingAux``; None: flat pad at
+        ``dock_height``, own disturbance observer)."""
         cfg, lc = self.cfg, self.cfg.lmpc
-        d_hat = self.observer.update(x_q, u_prev) if self.observer is not None else None
+        aux = aux or LandingAux()
+        try:
+            vals = [np.asarray(v, float) for v in (x_q, u_prev, x_r, t)] + aux.arrays()
+            finite = all(bool(np.all(np.isfinite(v))) for v in vals)
+        except (TypeError, ValueError):
+            finite = False
+        if not finite:
+            return self._fallback(np.asarray(x_q, float), "nonfinite-input")
+        self._last_good = np.array(x_q, float)
+        if aux.contact or self.landed:  # touchdown: thrust down to idle, for good
+            if not self.landed:
+                self.landed, self._touch = True, (t, float(u_prev[0]))
+            return (self._touchdown_command(t, x_q),
+                    StepInfo(1, 0.0, None, sum(self.failures.values()), "idle", 0.0))
+        d_hat: np.ndarray | None
+        if aux.d_hat is not None:
+            d_hat = np.asarray(aux.d_hat, float)
+        else:
+            d_hat = self.observer.update(x_q, u_prev) if self.observer is not None else None
         dm = None if d_hat is None else d_hat / self.qp.mass
+        pad = (np.array([0.0, 0.0, -self.rp.dock_height]) if aux.pad_offset is None
+               else np.asarray(aux.pad_offset, float))
+        self.z_dock = float(pad[2])
+        x_r = np.array(x_r, float)
+        x_r[:2] += pad[:2]  # the pad centre (tilted platform) rides with the rover
         e = self.distance_sq(x_q, x_r)
         if self.mode is None:
             self.mode = 0 if e > cfg.e_d else 1
@@ -195,13 +276,19 @@ class Governor:
             self.mode = 1
         taus = lc.dt * np.arange(1, lc.horizon + 1)
         xr_pred = predict_rover_many(x_r, taus)
+        if aux.pad_rate is not None:  # the pad's own motion on the rover (terrain)
+            xr_pred[:, :2] += np.outer(taus, np.asarray(aux.pad_rate, float)[:2])
         dock = np.column_stack([xr_pred[:, :2], np.full(lc.horizon, self.z_dock)])
         nmpc_ms, nmpc_cpu, fallback = None, None, ""
         if self.mode == 0:
             if t >= self.next_trigger - 1e-9:
                 nc = cfg.nmpc
                 xr_n = predict_rover_many(x_r, nc.dt * np.arange(1, nc.horizon + 1))
-                ref_n = rover_to_quad_ref(xr_n, self.z_dock - cfg.approach_height, x_q[8], dm)
+                # the NMPC's model takes the estimated force as known (its tilt bound is what
+                # the thrust left by the force allows) and plans the tilt that holds it
+                self.nmpc.set_disturbance(d_hat)
+                ref_n = rover_to_quad_ref(xr_n, self.z_dock - cfg.approach_height, x_q[8], dm,
+                                          self._slewed_yaw(x_q[8], xr_n[:, 2], nc.dt))
                 sol = self.nmpc.solve(x_q, ref_n)
                 nmpc_ms, nmpc_cpu = sol.solve_ms, sol.cpu_ms
                 self.next_trigger = t + nc.control_horizon * nc.dt
@@ -217,18 +304,51 @@ class Governor:
                                        for k in range(12)])
             else:  # no feasible plan left: LMPC tracks the rover at the approach height
                 ref = rover_to_quad_ref(xr_pred, self.z_dock - cfg.approach_height, x_q[8],
-                                        dm)
+                                        dm, self._slewed_yaw(x_q[8], xr_pred[:, 2], lc.dt))
                 fallback = fallback or "no-plan"
             sol_l = self.lmpc.solve(x_q, u_prev, ref, dock, cone=False, f_ext=d_hat)
         else:
-            ref = rover_to_quad_ref(xr_pred, self.z_dock - cfg.hover_offset, x_q[8], dm)
-            self._shape_descent(ref, x_q[2], taus, x_q[:2] - x_r[:2])
-            sol_l = self.lmpc.solve(x_q, u_prev, ref, dock, cone=True, f_ext=d_hat)
+            v_r = x_r[3] * np.array([np.cos(x_r[2]), np.sin(x_r[2])])
+            # heights of the lowest foot: a tilted quad carries its gear lower; when the thrust
+            # is cut it levels about its lowest feet, which moves its origin by r (1 - cos
+            # tilt) toward where its z axis leans: aim that much short of the pad centre
+            c3 = rot_zyx(x_q[6:9])[:, 2]
+            cos_t = float(np.clip(c3[2], -1.0, 1.0))
+            drop = cfg.landing.gear_radius * float(np.sqrt(max(0.0, 1.0 - cos_t ** 2)))
+            lean = c3[:2] / max(float(np.linalg.norm(c3[:2])), 1e-9)
+            aim = lean * cfg.landing.pivot_radius * (1.0 - cos_t)
+            x_r[:2] -= aim
+            xr_pred[:, :2] -= aim
+            h_target, floor = self.approach.update(
+                t, self.z_dock - x_q[2] - drop, float(np.linalg.norm(x_q[:2] - x_r[:2])),
+                float(np.linalg.norm(x_q[3:5] - v_r)), aux.sigma, aux.sigma_xy)
+            h_target, floor = h_target + drop, floor + drop
+            if self.approach.phase == "go-around":
+                fallback = "go-around"
+            # integral action on the horizontal offset close to the pad (removes the tracking
+            # bias the LMPC keeps under a steady force)
+            off = x_q[:2] - x_r[:2]
+            lc_l = cfg.landing
+            if self.z_dock - x_q[2] < lc_l.h_close and self.approach.phase != "go-around":
+                self._int_xy = np.clip(self._int_xy + lc_l.k_int * lc.dt * off,
+                                       -lc_l.int_max, lc_l.int_max)
+            ref = rover_to_quad_ref(xr_pred, self.z_dock - h_target, x_q[8], dm)
+            ref[:, 0:2] -= self._int_xy
+            self._shape_descent(ref, x_q[2], taus, off + self._int_xy)
+            dock_c = dock.copy()
+            dock_c[:, 2] -= floor - lc.approach.clearance_min  # floor above the surface
+            sol_l = self.lmpc.solve(x_q, u_prev, ref, dock_c, cone=True, f_ext=d_hat)
         u = sol_l.u
         if not sol_l.ok or not np.all(np.isfinite(u)):
             self.failures["lmpc"] += 1
             u = hover_brake(x_q, self.qp)
             fallback = "hover-brake"
+        elif (self.z_dock - x_q[2] < cfg.guard_height and x_q[5] > 0
+              and float(np.linalg.norm(x_q[:2] - x_r[:2])) > cfg.guard_radius):
+            # sinking low beside the rover (e.g. thrust saturated in wind): level and climb
+            u = hover_brake(x_q, self.qp)
+            fallback = "altitude-guard"
+            self.guard_steps += 1
         info = StepInfo(self.mode, sol_l.solve_ms, nmpc_ms,
                         self.failures["nmpc"] + self.failures["lmpc"], fallback,
                         sol_l.cpu_ms, nmpc_cpu)

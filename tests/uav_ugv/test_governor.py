@@ -1,0 +1,70 @@
+"""The governor feeds the disturbance estimate to both MPCs as a known force."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from uav_ugv import lmpc, models, rti
+from uav_ugv.governor import Governor
+from uav_ugv.landing import LandingAux
+from uav_ugv.nmpc_problem import tilt_limit
+from uav_ugv.params import QuadParams, RoverParams
+
+QP, RP = QuadParams.from_urdf(), RoverParams.from_urdf()
+D_HAT = np.array([2.0, -1.5, 1.0])  # [N] sideways and pushing down: lowers the tilt bound
+
+
+@pytest.fixture()
+def calls(monkeypatch):
+    """Every NMPC solve (its known force at the call, its solution) and LMPC solve (f_ext)."""
+    out = {"nmpc": [], "lmpc": []}
+    n_solve, l_solve = rti.RtiNmpc.solve, lmpc.Lmpc.solve
+
+    def nmpc_spy(self, x_c, x_ref, d=None):
+        sol = n_solve(self, x_c, x_ref, d)
+        out["nmpc"].append((self.d.copy(), np.array(x_c), sol))
+        return sol
+
+    def lmpc_spy(self, *args, f_ext=None, **kw):
+        out["lmpc"].append(None if f_ext is None else np.array(f_ext))
+        return l_solve(self, *args, f_ext=f_ext, **kw)
+
+    monkeypatch.setattr(rti.RtiNmpc, "solve", nmpc_spy)
+    monkeypatch.setattr(lmpc.Lmpc, "solve", lmpc_spy)
+    return out
+
+
+def test_far_phase_gives_the_estimate_to_the_nmpc_and_the_lmpc(calls):
+    gov = Governor(QP, RP)
+    x_q = np.zeros(12)
+    x_q[:3] = [-6.0, 3.0, -1.5]
+    u, info = gov.step(0.0, x_q, np.array([QP.hover_thrust, 0, 0, 0]),
+                       np.array([0.0, 0.0, 0.3, 0.5, 0.05]), LandingAux(d_hat=D_HAT))
+    assert info.mode == 0 and info.fallback == "" and np.all(np.isfinite(u))
+    (d_n, x_c, sol), = calls["nmpc"]
+    assert sol.ok
+    np.testing.assert_array_equal(d_n, D_HAT)
+    np.testing.assert_array_equal(calls["lmpc"][0], D_HAT)
+    # the plan is the Euler rollout of its inputs under the force (numpy model of eq. (60))
+    roll = [x_c]
+    for k in range(gov.cfg.nmpc.horizon):
+        roll.append(roll[-1] + gov.cfg.nmpc.dt * models.quad_dynamics(
+            roll[-1], sol.u_plan[k], QP, D_HAT))
+    np.testing.assert_allclose(np.array(roll), sol.x_plan, atol=1e-9)
+    # thrust within 0..12 N; tilt within what the thrust left by the force allows
+    lim = tilt_limit(QP, D_HAT)
+    assert lim == pytest.approx(np.arccos((QP.hover_thrust + D_HAT[2]) / QP.f_max))
+    assert lim < QP.tilt_max
+    assert np.all(sol.u_plan[:, 0] >= 0) and np.all(sol.u_plan[:, 0] <= QP.f_max + 1e-9)
+    assert np.max(np.abs(sol.x_plan[1:, 6:8])) <= lim + 1e-3
+
+
+def test_near_phase_gives_the_estimate_to_the_lmpc(calls):
+    gov = Governor(QP, RP)
+    x_q = np.zeros(12)
+    x_q[:3] = [0.2, -0.1, -RP.dock_height - 0.5]
+    _, info = gov.step(0.0, x_q, np.array([QP.hover_thrust, 0, 0, 0]),
+                       np.array([0.0, 0.0, 0.0, 0.5, 0.0]), LandingAux(d_hat=D_HAT))
+    assert info.mode == 1 and not calls["nmpc"]
+    np.testing.assert_array_equal(calls["lmpc"][0], D_HAT)

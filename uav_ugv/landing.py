@@ -1,0 +1,129 @@
+"""Final approach logic: noise margin, touchdown permission and go-around (near phase).
+
+Heights h [m] are those of the lowest foot above the pad's surface (estimated; a quad tilted
+by theta carries its feet ``gear_radius`` sin(theta) lower), e_xy [m] the estimated horizontal
+offset of the quad from the pad centre, v_xy [m/s] the horizontal relative speed.
+
+* Margin: the approach constraint's floor sits ``margin0 + k_sigma sigma`` above the surface,
+  sigma [m] the std of the relative height estimate (quad and pad filters); the quad hovers
+  ``hover_offset`` above that floor until it may touch.
+* Touchdown: allowed once |e_xy| <= touch_tol, |e_xy| + k_sigma_xy sigma_xy <= dock_tol
+  (confident of landing within the docking tolerance; sigma_xy the std of the horizontal
+  offset estimate) and |v_xy| <= touch_speed while h <= floor + ``touch_window``; the target
+  then goes ``touch_depth`` below the surface (the contact stops it) and the floor with it.
+  Permission is kept until a go-around.
+* Aim: a quad leaning by theta to hold a wind lands on its lowest feet and, when the thrust
+  goes, levels about them and is pushed on while its load builds up: its origin moves by
+  ~``pivot_radius`` (1 - cos theta) toward where its z axis leans (geometric part 0.10-0.14 m
+  for the feet; 0.30 m fitted on closed-loop 4 N wind runs), so the near phase aims that much
+  short of the pad centre (``Governor``).
+* Integral action below ``h_close`` (gain ``k_int``, bound ``int_max``) on the horizontal
+  offset removes the LMPC's tracking bias under a steady force.
+* Go-around: below ``h_close`` and outside the approach cone widened by ``e_ga``
+  (|e_xy| > (h + b) / kappa + e_ga, the cone of ``lmpc.ApproachConstraint``) for ``t_ga`` s, or
+  ``t_wait`` s at the floor without touchdown permission: climb to ``h_safe`` and retry once
+  above ``0.8 h_safe`` (at most ``max_go_arounds`` retries; after that it holds ``h_safe``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class LandingConfig:
+    """Final-approach parameters (lengths [m], speeds [m/s], times [s])."""
+
+    margin0: float = 0.005
+    k_sigma: float = 3.0
+    hover_offset: float = 0.04
+    touch_tol: float = 0.01
+    touch_speed: float = 0.08
+    touch_window: float = 0.06
+    touch_depth: float = 0.06
+    dock_tol: float = 0.02  # [m] the docking tolerance the touchdown must be confident of
+    k_sigma_xy: float = 1.0
+    h_close: float = 0.25
+    e_ga: float = 0.03
+    t_ga: float = 0.5
+    t_wait: float = 4.0
+    kappa: float = 0.5
+    b: float = 0.03
+    h_safe: float = 0.6
+    max_go_arounds: int = 5
+    gear_radius: float = 0.1414  # [m] horizontal distance of the feet from the body origin
+    pivot_radius: float = 0.30  # [m] landing-shift length (fitted, see the docstring)
+    k_int: float = 0.3  # [1/s] integral gain on the horizontal offset below h_close
+    int_max: float = 0.1  # [m] bound of the integral's reference shift
+
+
+@dataclass
+class LandingAux:
+    """What the estimators and sensors give the governor besides the two states.
+
+    d_hat [N]: external force estimate (world); pad_offset [m]: pad centre minus the rover's
+    ground point (dx, dy) and the pad's z (NED), pad_rate [m/s] its rate; sigma [m]: std of
+    the relative height
+    estimate, sigma_xy [m] that of the horizontal offset; contact: the landing gear touches
+    (gear switches).
+    """
+
+    d_hat: np.ndarray | None = None
+    pad_offset: np.ndarray | None = None
+    pad_rate: np.ndarray | None = None
+    sigma: float = 0.0
+    sigma_xy: float = 0.0
+    contact: bool = False
+
+    def arrays(self) -> list[np.ndarray]:
+        out = [np.atleast_1d(np.asarray([self.sigma, self.sigma_xy], float))]
+        out += [np.asarray(a, float) for a in (self.d_hat, self.pad_offset, self.pad_rate)
+                if a is not None]
+        return out
+
+
+class FinalApproach:
+    """State machine of the near phase: 'descend' -> 'touch', or -> 'go-around' -> 'descend'."""
+
+    def __init__(self, cfg: LandingConfig | None = None) -> None:
+        self.cfg = cfg or LandingConfig()
+        self.phase = "descend"
+        self.go_arounds = 0
+        self._bad_since: float | None = None
+        self._close_since: float | None = None
+
+    def margin(self, sigma: float) -> float:
+        """Floor height above the surface [m] for the relative-height std ``sigma`` [m]."""
+        return self.cfg.margin0 + self.cfg.k_sigma * max(float(sigma), 0.0)
+
+    def update(self, t: float, h: float, e_xy: float, v_xy: float,
+               sigma: float, sigma_xy: float = 0.0) -> tuple[float, float]:
+        """(target height, floor height) above the surface [m] (negative: below it);
+        ``sigma_xy`` [m] the std of the horizontal offset estimate."""
+        c = self.cfg
+        floor = self.margin(sigma)
+        if self.phase == "go-around":
+            if h >= 0.8 * c.h_safe and self.go_arounds <= c.max_go_arounds:
+                self.phase = "descend"
+                self._bad_since = self._close_since = None
+            else:
+                return c.h_safe, floor
+        low = h <= floor + c.touch_window + 0.02
+        self._close_since = (t if self._close_since is None else self._close_since) \
+            if low else None
+        bad = h < c.h_close and e_xy > (max(h, 0.0) + c.b) / c.kappa + c.e_ga
+        self._bad_since = (t if self._bad_since is None else self._bad_since) if bad else None
+        waited = (self.phase == "descend" and self._close_since is not None
+                  and t - self._close_since >= c.t_wait)
+        if (self._bad_since is not None and t - self._bad_since >= c.t_ga) or waited:
+            self.go_arounds += 1
+            self.phase = "go-around"
+            return c.h_safe, floor
+        if self.phase == "descend" and h <= floor + c.touch_window and e_xy <= c.touch_tol \
+                and v_xy <= c.touch_speed and e_xy + c.k_sigma_xy * sigma_xy <= c.dock_tol:
+            self.phase = "touch"
+        if self.phase == "touch":
+            return -c.touch_depth, -c.touch_depth
+        return floor + c.hover_offset, floor

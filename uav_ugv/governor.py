@@ -105,17 +105,28 @@ def disturbance_tilt(yaw: np.ndarray, d_over_m: np.ndarray) -> np.ndarray:
     return rover_to_quad_ref(xr, 0.0, 0.0, d_over_m)[:, 6:8]
 
 
-def hover_brake(x: np.ndarray, qp: QuadParams) -> np.ndarray:
-    """Fallback law: level the attitude, brake the velocity, hold altitude; clipped to bounds."""
+def hover_brake(x: np.ndarray, qp: QuadParams, d: np.ndarray | None = None,
+                brake_xy: bool = True) -> np.ndarray:
+    """Fallback law: level the attitude (or hold the tilt against a known force d [N], world
+    NED), brake the velocity (only the vertical one if not ``brake_xy``: all the thrust for
+    the altitude), hold altitude; clipped to bounds.  Thrust vector wanted:
+    f C u3 = m (g u3 - a) + d with a = -kv v (eq. (60) solved for the input)."""
     v, e, w = x[3:6], x[6:9], x[9:12]
     kv, kp, kd = 1.5, 4.0, 1.0
     acc = -kv * v  # desired inertial acceleration (z down)
-    f = qp.mass * (qp.g - acc[2]) / max(np.cos(e[0]) * np.cos(e[1]), 0.5)
-    # desired roll/pitch for horizontal braking (small-angle, yaw-rotated)
+    if not brake_xy:
+        acc[:2] = 0.0
+    dd = np.zeros(3) if d is None else np.asarray(d, float)
+    f = (qp.mass * (qp.g - acc[2]) + dd[2]) / max(np.cos(e[0]) * np.cos(e[1]), 0.5)
+    # desired roll/pitch (yaw-rotated): small-angle braking plus the tilt holding d
     cy, sy = np.cos(e[2]), np.sin(e[2])
     ax, ay = cy * acc[0] + sy * acc[1], -sy * acc[0] + cy * acc[1]
     pitch_d = np.clip(-ax / qp.g, -0.3, 0.3)
     roll_d = np.clip(ay / qp.g, -0.3, 0.3)
+    if d is not None:
+        hold = disturbance_tilt(np.array([e[2]]), dd / qp.mass)[0]
+        roll_d = np.clip(roll_d + hold[0], -qp.tilt_max, qp.tilt_max)
+        pitch_d = np.clip(pitch_d + hold[1], -qp.tilt_max, qp.tilt_max)
     err = np.array([e[0] - roll_d, e[1] - pitch_d, 0.0])
     t = np.diag(qp.inertia) * (-kp * kp * err - 2 * kp * kd * w)
     u = np.array([f, *t])
@@ -341,12 +352,13 @@ class Governor:
         u = sol_l.u
         if not sol_l.ok or not np.all(np.isfinite(u)):
             self.failures["lmpc"] += 1
-            u = hover_brake(x_q, self.qp)
+            u = hover_brake(x_q, self.qp, d_hat)
             fallback = "hover-brake"
         elif (self.z_dock - x_q[2] < cfg.guard_height and x_q[5] > 0
               and float(np.linalg.norm(x_q[:2] - x_r[:2])) > cfg.guard_radius):
-            # sinking low beside the rover (e.g. thrust saturated in wind): level and climb
-            u = hover_brake(x_q, self.qp)
+            # sinking low beside the rover (e.g. thrust saturated in wind): hold the wind's
+            # tilt and stop the descent
+            u = hover_brake(x_q, self.qp, d_hat, brake_xy=False)
             fallback = "altitude-guard"
             self.guard_steps += 1
         info = StepInfo(self.mode, sol_l.solve_ms, nmpc_ms,

@@ -213,18 +213,6 @@ class Governor:
         step = self.cfg.far_yaw_slew * dt * np.arange(1, psi.size + 1)
         return yaw_now + np.clip(wrap(psi - yaw_now), -step, step)
 
-    def _limit_plan_tilt(self, tilt_wind: float) -> None:
-        """The calm-air plan may tilt only by what the wind's holding tilt leaves of the tilt
-        bound (at least 0.1 rad): roll / pitch bounds of the NMPC's predicted states (the
-        IPOPT / sqpmethod transcription's ``lbz`` / ``ubz``; others are left as they are)."""
-        lbz, ubz = getattr(self.nmpc, "lbz", None), getattr(self.nmpc, "ubz", None)
-        if lbz is None or ubz is None:
-            return
-        left = max(0.1, self.qp.tilt_max - tilt_wind)
-        n_x = 12 * self.cfg.nmpc.horizon
-        for k in (6, 7):
-            lbz[k:n_x:12], ubz[k:n_x:12] = -left, left
-
     def _touchdown_command(self, t: float, x_q: np.ndarray) -> np.ndarray:
         """Thrust ramped from its touchdown value to idle over ``idle_ramp_s`` while the
         attitude is levelled (PD on roll and pitch), then idle with no torque."""
@@ -307,9 +295,7 @@ class Governor:
                                           self._slewed_yaw(x_q[8], xr_n[:, 2], nc.dt))
                 x_n = np.array(x_q, float)
                 if dm is not None and not nmpc_d:  # calm-air plan from the equivalent attitude
-                    tilt_w = disturbance_tilt(x_q[8], dm)[0]
-                    x_n[6:8] -= tilt_w
-                    self._limit_plan_tilt(float(np.linalg.norm(tilt_w)))
+                    x_n[6:8] -= disturbance_tilt(x_q[8], dm)[0]
                 sol = self.nmpc.solve(x_n, ref_n)
                 nmpc_ms, nmpc_cpu = sol.solve_ms, sol.cpu_ms
                 self.next_trigger = t + nc.control_horizon * nc.dt

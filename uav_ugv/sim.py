@@ -57,6 +57,7 @@ class SimConfig:
     stop_on_dock: bool = True
     estimation: bool = True
     force_walk: float = 3.0  # [N/sqrt(s)] random walk of the disturbance in the force KF
+    start_in_flight: bool = True  # the quad starts holding the initial wind (else level)
 
     @property
     def dt(self) -> float:
@@ -261,7 +262,7 @@ def simulate(scenario: Scenario, config: SimConfig | None = None,
     delta = np.zeros((4, 3))
     u_q = np.array([qp.hover_thrust, 0.0, 0.0, 0.0])  # u_c(t=0) = [9.81 m_q, 0, 0, 0]
     f_w0 = wind.force(0.0)
-    if np.any(f_w0):  # in flight: hovering against the wind, its force estimate converged
+    if np.any(f_w0) and cfg.start_in_flight:  # hovering against the wind, estimate converged
         x_q[6:8] = disturbance_tilt(x_q[8], f_w0 / qp.mass)[0]
         u_q[0] = float(np.linalg.norm(np.array([0.0, 0.0, qp.mass * qp.g]) + f_w0))
         quad_kf.x = np.vstack([x_q[0:3], x_q[3:6], f_w0])

@@ -161,10 +161,11 @@ def test_touchdown_ramps_the_thrust_to_idle(monkeypatch, gov_parts):
 
 
 def test_no_touchdown_without_confidence_in_the_horizontal_estimate():
-    fa = FinalApproach()
+    cfg = LandingConfig(k_sigma_xy=1.0)
+    fa = FinalApproach(cfg)
     floor = fa.margin(0.0)
-    e = CFG.touch_tol / 2
-    sig_bad = (CFG.dock_tol - e) / CFG.k_sigma_xy + 0.001
+    e = cfg.touch_tol / 2
+    sig_bad = (cfg.dock_tol - e) / cfg.k_sigma_xy + 0.001
     fa.update(0.0, floor + 0.02, e, 0.0, 0.0, sig_bad)
     assert fa.phase == "descend"
     fa.update(0.02, floor + 0.02, e, 0.0, 0.0, sig_bad - 0.002)

@@ -44,7 +44,7 @@ class LandingConfig:
     touch_window: float = 0.06
     touch_depth: float = 0.06
     dock_tol: float = 0.02  # [m] the docking tolerance the touchdown must be confident of
-    k_sigma_xy: float = 1.0
+    k_sigma_xy: float = 0.0  # off: the rover filter is conservative over message delays
     h_close: float = 0.25
     e_ga: float = 0.03
     t_ga: float = 0.5

@@ -23,14 +23,15 @@ Z_MAX = -0.15  # the governor's: platform surface z_dock = -0.1, minus 5 cm
 @pytest.fixture(scope="module")
 def recorded():
     """Trigger problems of a closed-loop long-range run with the default (RTI) NMPC: x_c,
-    x_ref, the RTI's linearisation point and its plan."""
+    x_ref, the RTI's linearisation point, its plan and the known force it was given (the
+    governor's disturbance estimate)."""
     rec = []
     orig = rti.RtiNmpc.solve
 
     def spy(self, x_c, x_ref, d=None):
         sol = orig(self, x_c, x_ref, d)
         u0 = self._u.copy()  # the linearisation point of this trigger
-        rec.append((x_c.copy(), x_ref.copy(), u0, sol))
+        rec.append((x_c.copy(), x_ref.copy(), u0, sol, self.d.copy()))
         return sol
 
     with pytest.MonkeyPatch.context() as mp:
@@ -51,14 +52,14 @@ def test_iterated_gauss_newton_reaches_ipopt_optimum(recorded):
     gn = rti.RtiNmpc(QP, NmpcConfig(), None, A_IJ, Z_MAX, rti.RtiConfig(iterations=60))
     np.testing.assert_allclose(gn.w, ip.w)
     for k in (1, 4, 10, 20):
-        x_c, x_ref, u0, _ = recorded[k]
+        x_c, x_ref, u0, _, _ = recorded[k]
         a = ip.solve(x_c, x_ref)
         gn.start_from(u0)
         b = gn.solve(x_c, x_ref)
         assert a.ok and b.ok, (a.status, b.status)
         np.testing.assert_allclose(b.u_plan, a.u_plan, atol=2e-4)
         np.testing.assert_allclose(b.x_plan, a.x_plan, atol=1e-4)
-    x_c, x_ref, u0, _ = recorded[10]  # with a known force pushing down and sideways
+    x_c, x_ref, u0, _, _ = recorded[10]  # with a known force pushing down and sideways
     d = np.array([1.5, -1.0, 1.2])
     a = ip.solve(x_c, x_ref, d=d)
     gn.start_from(u0)
@@ -77,8 +78,8 @@ def test_real_time_iteration_first_control_close_to_ipopt(recorded):
     same final errors).  The first trigger starts from hover and is excluded."""
     ip = _ipopt()
     diffs = []
-    for x_c, x_ref, _, sol in recorded:
-        ref = ip.solve(x_c, x_ref)
+    for x_c, x_ref, _, sol, d in recorded:
+        ref = ip.solve(x_c, x_ref, d=d)
         assert ref.ok and sol.ok
         diffs.append(np.abs(sol.u_plan[0] - ref.u_plan[0]))
     diffs = np.array(diffs[1:])
@@ -90,14 +91,14 @@ def test_real_time_iteration_first_control_close_to_ipopt(recorded):
 def test_plan_respects_bounds_and_euler_model(recorded):
     """RTI plans: inputs in their box, tilt/speed/platform bounds (linearised: to 1e-3), and
     the states the exact Euler rollout of the inputs."""
-    for x_c, _, _, sol in recorded[1:]:
+    for x_c, _, _, sol, d in recorded[1:]:
         assert np.all(sol.u_plan >= QP.u_min() - 1e-7) and np.all(sol.u_plan <= QP.u_max() + 1e-7)
         xp = sol.x_plan
         assert np.all(np.abs(xp[1:, 6:8]) <= QP.tilt_max + 1e-3)
         assert np.all(xp[1:, 2] <= Z_MAX + 1e-3)
         roll = [x_c]
         for k in range(10):
-            roll.append(roll[-1] + 0.1 * models.quad_dynamics(roll[-1], sol.u_plan[k], QP))
+            roll.append(roll[-1] + 0.1 * models.quad_dynamics(roll[-1], sol.u_plan[k], QP, d))
         np.testing.assert_allclose(np.array(roll), xp, atol=1e-9)
 
 
@@ -107,7 +108,7 @@ def test_compiled_and_interpreted_give_the_same_numbers(recorded):
     assert not b.code.compiled
     if not a.code.compiled:
         pytest.skip(f"no compiled code here: {a.code.reason}")
-    x_c, x_ref, u0, _ = recorded[5]
+    x_c, x_ref, u0, _, _ = recorded[5]
     p = a.problem.parameters(x_c, x_ref, np.array([0.3, -0.2, 0.1]))
     for oa, ob in zip(a.evaluate(u0, p), b.evaluate(u0, p), strict=True):
         np.testing.assert_allclose(oa, ob, rtol=1e-12, atol=1e-12)
@@ -267,7 +268,7 @@ def test_daqp_and_proxsuite_take_the_same_step(recorded):
     pytest.importorskip("daqp")
     a = rti.RtiNmpc(QP, NmpcConfig(), None, A_IJ, Z_MAX, rti.RtiConfig(qp_solver="daqp"))
     b = rti.RtiNmpc(QP, NmpcConfig(), None, A_IJ, Z_MAX, rti.RtiConfig(qp_solver="proxsuite"))
-    for x_c, x_ref, u0, _ in recorded[::4]:
+    for x_c, x_ref, u0, _, _ in recorded[::4]:
         a.start_from(u0)
         b.start_from(u0)
         sa, sb = a.solve(x_c, x_ref), b.solve(x_c, x_ref)

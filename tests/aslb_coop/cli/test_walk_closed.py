@@ -45,7 +45,10 @@ def _sim_velocity_from_state(z) -> np.ndarray:
     td = z["sim_touchdowns"]
     i, j = td[1], td[-1]
     c = z["sim_contact"]
-    assert c[i].all() and not c[i - 1].all()  # a touchdown in the engine's own contacts
+    # a touchdown in the engine's own contacts: double support is entered when the landing
+    # foot is predicted to touch within 1.5 control periods, so contact follows a few samples on
+    i = next(k for k in range(i, i + 6) if c[k].all())
+    assert not c[td[1] - 1].all()
     com = [pin.centerOfMass(model, data, z["sim_q_tree"][k]) for k in (i, j)]
     d = (com[1] - com[0]) / (z["sim_t"][j] - z["sim_t"][i])
     return np.array([d[0], d[2], -d[1]])

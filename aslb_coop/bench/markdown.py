@@ -83,7 +83,8 @@ def performance_md(res: dict[str, Any], note: str = "", plots: str | None = None
     if "coupled" in res:
         out += _coupled_md(res["coupled"])
     for key, title in (("aslb_closed_loop", "The paper's case: closed-loop ASLB, lumped vs agents"),
-                       ("walking", "ASLB walking QPs"), ("docking", "Docking MPC")):
+                       ("walking", "ASLB walking QPs"), ("docking", "Docking MPC"),
+                       ("agents_parallel", "Agents' EoM evaluated in parallel (measured)")):
         if key not in res:
             continue
         sec = res[key] or {}
@@ -96,6 +97,14 @@ def performance_md(res: dict[str, Any], note: str = "", plots: str | None = None
                 out += [f"Source: `{sec['source']}`; the LMPC columns pool the LMPC calls of "
                         "all its runs (long-range and proximity), hence the same figures on "
                         "every row. Paper: MATLAB 2019b on an Intel Core i7-4720HQ.", ""]
+            if key == "agents_parallel":
+                out += ["Compiled CasADi functions of each agent's M, C v, G (adam-robotics, "
+                        "checked equal to Pinocchio), cached in the user compile cache. "
+                        "*sequential* = the agents one Python call after the other; *serial map* "
+                        "= one call that evaluates them in turn in C; *parallel* = one "
+                        "`Function.map(k, 'thread')` call, wall clock, the measured critical "
+                        "path; *agent max* = the slowest agent alone (the ideal critical path).",
+                        ""]
             if key == "aslb_closed_loop":
                 out += ["Both sides are the toolkit's Python functions (`closed_loop."
                         "lumped_dynamics` vs `AslbAgents.agent_dynamics`: Pinocchio's CRBA, "

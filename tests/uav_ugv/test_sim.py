@@ -30,6 +30,7 @@ def _check_docked(res):
     return s
 
 
+@pytest.mark.slow
 def test_proximity_docks_lmpc_only():
     res = simulate(make_scenario("proximity", duration=12.0))
     s = _check_docked(res)
@@ -37,6 +38,7 @@ def test_proximity_docks_lmpc_only():
     assert s["nmpc_solve_ms"]["count"] == 0
 
 
+@pytest.mark.slow
 def test_long_range_docks_with_switch():
     res = simulate(make_scenario("long-range", duration=30.0))
     s = _check_docked(res)

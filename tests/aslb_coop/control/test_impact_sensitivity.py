@@ -116,6 +116,7 @@ def test_low_friction_walk_sticks_pinocchio():
     assert len(slips) >= 5 and max(slips) < 0.002
 
 
+@pytest.mark.slow
 def test_forward_push_recovered_pinocchio():
     """5 N forward for 0.1 s in step 3, Pinocchio engine: no fall, and the push acted (the
     CoM's forward speed after it exceeds the unpushed walk's)."""

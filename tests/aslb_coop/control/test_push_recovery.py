@@ -5,6 +5,7 @@ the H-LIP law retargets while the push acts, and the walk must go on."""
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from aslb_coop.control import ClosedLoopConfig, GaitConfig, parse_push, walk_closed_loop
 from aslb_coop.engines import make_engine
@@ -29,6 +30,7 @@ def _landing_error(res, t_after: float) -> float:
     return float(np.min(np.linalg.norm(feet - fh, axis=1)))
 
 
+@pytest.mark.slow
 def test_lateral_push_recovered_with_foothold_rate():
     res = _walk(GaitConfig())
     assert not res.fell, res.fall_reason
@@ -38,6 +40,7 @@ def test_lateral_push_recovered_with_foothold_rate():
     assert _landing_error(res, 2.18) < 3e-3
 
 
+@pytest.mark.slow
 def test_without_foothold_rate_the_swing_lags_the_foothold():
     res = _walk(GaitConfig(foothold_rate_tau=-1.0))
     assert _landing_error(res, 2.18) > 1e-2

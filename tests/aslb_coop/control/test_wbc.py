@@ -124,6 +124,7 @@ def test_qp_tolerance_robustness(pin_walk):
     assert abs(x10 - x8) < 0.05 * abs(x8)
 
 
+@pytest.mark.slow
 def test_lateral_push_recovered():
     """8 N sideways for 0.1 s at mid-stance of step 7 (MuJoCo: the referee engine)."""
     pytest.importorskip("mujoco")
@@ -169,6 +170,7 @@ def test_four_step_walk_mujoco():
     assert eng.closure_residual() < 1e-3
 
 
+@pytest.mark.slow
 def test_state_noise_is_seeded():
     """Same seed: the same walk; another seed: a different one; both stay up."""
     pytest.importorskip("mujoco")

@@ -144,6 +144,7 @@ def _near_spec(index=0, duration=8.0, **fault_kw):
                         FaultConfig(**fault_kw))
 
 
+@pytest.mark.slow
 def test_run_one_real_sim_row_matches_simulate():
     from uav_ugv.scenarios import custom
     from uav_ugv.sim import simulate

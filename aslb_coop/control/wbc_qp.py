@@ -31,6 +31,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from aslb_coop.errors import InputError
+from coop_common.qp import QpProblem, QpSettings, QpSolver
 
 LEGS = ("right", "left")
 A1, A2, A3 = slice(0, 6), slice(6, 15), slice(15, 24)
@@ -176,8 +177,6 @@ class CooperativeWbc:
     """The QP built once (structure), updated and warm-started every tick."""
 
     def __init__(self, settings: WbcSettings | None = None) -> None:
-        from proxsuite import proxqp
-
         self.s = settings or WbcSettings()
         if not (self.s.mu > 0 and 0 <= self.s.margin < 1 and self.s.tau_max > 0):
             raise InputError("whole-body QP needs mu > 0, 0 <= margin < 1, tau_max > 0")
@@ -190,17 +189,9 @@ class CooperativeWbc:
             cm[5 * i:5 * i + 5, F[leg]] = True
         cm[10:16, 42:48] = np.eye(6, dtype=bool)
         self.incsc = _Csc(cm)
-        self.qp = proxqp.sparse.QP(NX, N_EQ, N_IN)
-        st = self.qp.settings
-        st.eps_abs = self.s.eps
-        st.eps_rel = 0.0
-        st.max_iter = self.s.max_iter
-        st.verbose = False
-        st.eps_primal_inf = 1e-10
-        st.eps_dual_inf = 1e-10
-        st.initial_guess = proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
-        self._solved = proxqp.QPSolverOutput.PROXQP_SOLVED
-        self.initialised = False
+        self.qp_settings = QpSettings(eps_abs=self.s.eps, eps_rel=0.0, max_iter=self.s.max_iter,
+                                      eps_primal_inf=1e-10, eps_dual_inf=1e-10)
+        self.qp: QpSolver | None = None
         self.reg = np.zeros(NX)
         self.reg[0:24] = self.s.reg_a
         self.reg[24:36] = self.s.reg_w
@@ -255,22 +246,25 @@ class CooperativeWbc:
         C, lo, hi = self.inequalities(stance, f_max)
         t0 = time.perf_counter()
         Hs, As, Cs = self.hcsc(H), self.eq(A), self.incsc(C)
-        if not self.initialised:
-            self.qp.init(Hs, g, As, b, Cs, lo, hi)
-            self.initialised = True
+        if self.qp is None:
+            self.qp = self._build(Hs, g, As, b, Cs, lo, hi)
         else:
-            self.qp.update(Hs, g, As, b, Cs, lo, hi, update_preconditioner=True)
-        self.qp.solve()
-        res = self.qp.results
-        if res.info.status != self._solved:
-            # a stale warm start can stall the solver: one cold restart
-            self.qp.init(Hs, g, As, b, Cs, lo, hi)
-            self.qp.solve()
-            res = self.qp.results
+            self.qp.update_values(H=Hs, g=g, A=As, b=b, C=Cs, l=lo, u=hi,
+                                  update_preconditioner=True)
+        res = self.qp.solve()
+        if not res.ok:  # a stale warm start can stall the solver: one cold restart
+            self.qp = self._build(Hs, g, As, b, Cs, lo, hi)
+            res = self.qp.solve()
         ms = 1e3 * (time.perf_counter() - t0)
-        x = np.array(res.x)
-        ok = res.info.status == self._solved and bool(np.all(np.isfinite(x)))
-        return WbcSolution(x, ok, str(res.info.status).split(".")[-1], ms, int(res.info.iter))
+        ok = res.ok and bool(np.all(np.isfinite(res.x)))
+        return WbcSolution(res.x, ok, res.status, ms, int(res.iterations))
+
+    def _build(self, H, g, A, b, C, lo, hi) -> QpSolver:
+        """The persistent sparse solver on these values, warm-started from its second solve."""
+        qp = QpSolver(QpProblem(H, g, A, b, C, lo, hi, name="whole-body QP"), "sparse",
+                      self.qp_settings)
+        qp.warm_start()
+        return qp
 
 
 __all__ = ["CooperativeWbc", "WbcInputs", "WbcSettings", "WbcSolution", "Task",

@@ -53,6 +53,14 @@ def _switch(ax, d, label: bool = False) -> None:
         ax.axvline(st, **SWITCH_STYLE, label="NMPC -> LMPC switch" if label else None)
 
 
+def _finish(axs, d, ncol: int) -> None:
+    """Grid, the NMPC -> LMPC switch line and the legend on every time axis."""
+    for a in axs:
+        a.grid(alpha=0.3)
+        _switch(a, d, label=True)
+        a.legend(fontsize=7, loc="upper right", ncol=ncol)
+
+
 def _title(fig_label: str, what: str) -> str:
     return f"{what} (paper {fig_label})" if fig_label else what
 
@@ -90,10 +98,7 @@ def plot_all(d: dict, out: str | Path) -> list[Path]:
         axs[1].plot(t, uq[:, 1 + j], label=f"torque τ_{c}")
     axs[1].set_ylabel("torque τ_q [N m]")
     axs[1].set_xlabel("time t [s]")
-    for a in axs:
-        a.grid(alpha=0.3)
-        _switch(a, d, label=True)
-        a.legend(fontsize=7, loc="upper right", ncol=4)
+    _finish(axs, d, ncol=4)
     fig.suptitle(_title(figs["inputs"], f"Quadcopter inputs, {scen} docking"))
     files.append(_save(fig, out / "inputs.png", plt))
 
@@ -136,10 +141,7 @@ def plot_all(d: dict, out: str | Path) -> list[Path]:
     axs[2].plot(t, xr[:, 4], label="yaw rate ω_r [rad/s]")
     axs[2].set_ylabel("v_r [m/s], ω_r [rad/s]")
     axs[2].set_xlabel("time t [s]")
-    for a in axs:
-        a.grid(alpha=0.3)
-        _switch(a, d, label=True)
-        a.legend(fontsize=7, loc="upper right", ncol=3)
+    _finish(axs, d, ncol=3)
     fig.suptitle(f"Rover states, {scen} docking (NED)")
     files.append(_save(fig, out / "rover.png", plt))
 

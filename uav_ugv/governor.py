@@ -37,6 +37,7 @@ class GovernorConfig:
     e_d: float = 2.0
     hysteresis: float = 1.5
     approach_height: float = 0.9
+    far_min_height: float = 0.4  # [m] above the platform: floor of the far-phase plan
     descent_tau: float = 0.6
     align_tau: float = 0.4  # [s] horizontal reference shaping (0 = off)
     lmpc: LmpcConfig = field(default_factory=LmpcConfig)
@@ -45,7 +46,8 @@ class GovernorConfig:
     disturbance_observer: bool = True
     landing: LandingConfig = field(default_factory=LandingConfig)
     idle_thrust: float = 0.0  # [N] after touchdown
-    idle_ramp_s: float = 0.3  # [s] thrust ramp to idle after touchdown (attitude levelled)
+    idle_ramp_s: float = 0.3  # [s] thrust ramp to idle after touchdown
+    hold_tilt: float = 1.0  # fraction of the touchdown tilt held during the ramp (0: level)
     far_yaw_slew: float = 0.5  # [rad/s] yaw-reference rate toward the rover, far phase
     guard_height: float = 0.3  # [m] above the pad: below it and sinking away from the pad ...
     guard_radius: float = 1.0  # [m] ... (horizontally, outside the cone) the guard climbs
@@ -181,7 +183,7 @@ class Governor:
         self.z_dock = -rp.dock_height
         self.lmpc = Lmpc(qp, self.cfg.lmpc, self.cfg.priorities, a_ij)
         self.nmpc = make_nmpc(qp, self.cfg.nmpc, self.cfg.priorities, a_ij,
-                              z_max=self.z_dock - 0.05)
+                              z_max=self.z_dock - self.cfg.far_min_height)
         self.mode: int | None = None
         self.plan_t: np.ndarray | None = None  # times of the plan points
         self.plan_x: np.ndarray | None = None
@@ -192,6 +194,7 @@ class Governor:
         self.landed = False
         self.guard_steps = 0  # samples the altitude guard overrode the LMPC
         self._touch = (0.0, 0.0)  # time [s] and thrust [N] at touchdown
+        self._touch_tilt = np.zeros(2)  # [rad] roll, pitch at touchdown
         self._int_xy = np.zeros(2)  # [m] integral of the horizontal offset, times k_int
         self._last_good: np.ndarray | None = None
         self.observer = (DisturbanceObserver(qp, self.cfg.lmpc.dt)
@@ -219,8 +222,8 @@ class Governor:
         return float(d @ d)
 
     def _slewed_yaw(self, yaw_now: float, psi: np.ndarray, dt: float) -> np.ndarray:
-        """Far-phase yaw reference: toward the rover's heading at most ``far_yaw_slew``
-        [rad/s] (a quad translates in any heading; fast yawing while tilted against a wind
+        """Yaw reference: toward the rover's heading at most ``far_yaw_slew`` [rad/s], in both
+        phases (a quad translates in any heading; fast yawing while tilted against a wind
         upsets the linearised tracking)."""
         step = self.cfg.far_yaw_slew * dt * np.arange(1, psi.size + 1)
         return yaw_now + np.clip(wrap(psi - yaw_now), -step, step)
@@ -235,7 +238,7 @@ class Governor:
         s = (t - t0) / ramp
         f = self.cfg.idle_thrust + (1.0 - s) * (f0 - self.cfg.idle_thrust)
         kp, kd = 4.0, 1.0
-        err = np.array([x_q[6], x_q[7], 0.0])
+        err = np.array([x_q[6] - self._touch_tilt[0], x_q[7] - self._touch_tilt[1], 0.0])
         tau = np.diag(self.qp.inertia) * (-kp * kp * err - 2 * kp * kd * x_q[9:12])
         return np.clip(np.array([f, *tau]), self.qp.u_min(), self.qp.u_max())
 
@@ -265,6 +268,7 @@ class Governor:
         if aux.contact or self.landed:  # touchdown: thrust down to idle, for good
             if not self.landed:
                 self.landed, self._touch = True, (t, float(u_prev[0]))
+                self._touch_tilt = np.array(x_q[6:8], float) * self.cfg.hold_tilt
             return (self._touchdown_command(t, x_q),
                     StepInfo(1, 0.0, None, sum(self.failures.values()), "idle", 0.0))
         d_hat: np.ndarray | None
@@ -343,7 +347,8 @@ class Governor:
             if self.z_dock - x_q[2] < lc_l.h_close and self.approach.phase != "go-around":
                 self._int_xy = np.clip(self._int_xy + lc_l.k_int * lc.dt * off,
                                        -lc_l.int_max, lc_l.int_max)
-            ref = rover_to_quad_ref(xr_pred, self.z_dock - h_target, x_q[8], dm)
+            ref = rover_to_quad_ref(xr_pred, self.z_dock - h_target, x_q[8], dm,
+                                    self._slewed_yaw(x_q[8], xr_pred[:, 2], lc.dt))
             ref[:, 0:2] -= self._int_xy
             self._shape_descent(ref, x_q[2], taus, off + self._int_xy)
             dock_c = dock.copy()

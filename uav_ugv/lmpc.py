@@ -26,7 +26,7 @@ import scipy.linalg
 
 from coop_common.codegen import CompiledFunctions, bind, compile_functions
 from coop_common.qp import QpProblem, QpSettings, QpSolver
-from uav_ugv.lmpc_qp import BIG, lmpc_qp_function, parameter_size
+from uav_ugv.lmpc_qp import BIG, TILT_FACES, lmpc_qp_function, parameter_size
 from uav_ugv.models import NUQ, NXQ, quad_linearization
 from uav_ugv.params import QuadParams
 from uav_ugv.priority import state_error_weight
@@ -168,7 +168,7 @@ class Lmpc:
                               cfg.rho_quad, self._coef_cone, self._steps, cfg.approach)
         self.code = (compile_functions([fn], "uav_ugv_lmpc") if compile
                      else CompiledFunctions({fn.name(): fn}, False, reason="compile off"))
-        nv, nr = mu * NUQ + 1, self._coef_cone.shape[0] * self._steps.size
+        nv, nr = mu * NUQ + 1, (self._coef_cone.shape[0] + TILT_FACES) * self._steps.size
         self.nv, self.n_rows = nv, nr
         self._p = np.zeros(parameter_size(m))
         self._out = [np.zeros((nv, nv)), np.zeros(nv), np.zeros((nr, nv)), np.zeros(nr),

@@ -6,8 +6,11 @@ linearisation of (60) at (x_c, clip(u_c)) with the known force f_ext in the drif
 condensed prediction dx_{1..M} = G + Hb dU (control horizon Mu, held after), the cost of (67)
 in the current heading frame, the approach-constraint rows C v <= hi on the steps ``steps``
 (v = (dU, s), s the slack; rows 2..5 of each step are the cone, disabled by use_cone = 0, all
-rows by use_rows = 0), and the box of (dU, s).  The same algebra as ``lmpc.discretise``,
-``lmpc.prediction`` and ``heading_transform``, checked against them in tests/test_rti.py.
+rows by use_rows = 0), the tilt rows (always on, same steps: (roll, pitch) inside the regular
+octagon inscribed in the circle of radius ``tilt_limit`` = the tilt the thrust left by f_ext
+allows, f_max cos(tilt) >= m g + f_z) and the box of (dU, s).  The same algebra as
+``lmpc.discretise``, ``lmpc.prediction`` and ``heading_transform``, checked against them in
+tests/uav_ugv/test_rti.py.
 """
 
 from __future__ import annotations
@@ -19,6 +22,16 @@ from uav_ugv.models import NUQ, NXQ, quad_casadi
 from uav_ugv.params import QuadParams
 
 BIG = 1e20  #: ProxSuite's "no bound"
+TILT_FACES = 8  #: faces of the tilt polygon (regular octagon)
+
+
+def tilt_rows(n_faces: int = TILT_FACES) -> np.ndarray:
+    """(n, 12) coefficients a_j . (roll, pitch) of a regular polygon's faces: a_j x <= T cos(pi / n)
+    keeps (roll, pitch) inside the circle of radius T."""
+    phi = 2 * np.pi * np.arange(n_faces) / n_faces
+    out = np.zeros((n_faces, NXQ))
+    out[:, 6], out[:, 7] = np.cos(phi), np.sin(phi)
+    return out
 
 
 def parameter_size(horizon: int) -> int:
@@ -84,6 +97,9 @@ def lmpc_qp_function(qp: QuadParams, dt: float, horizon: int, control_horizon: i
     rows, his = [], []
     coef = ca.DM(coef_cone)
     ap = approach
+    coef_t = tilt_rows()
+    cos_t = ca.fmin(1.0, ca.fmax(-1.0, (qp.hover_thrust + f_ext[2]) / qp.f_max))
+    tilt = ca.fmin(qp.tilt_max, ca.acos(cos_t)) * np.cos(np.pi / coef_t.shape[0])
     for k in steps:
         zd = dock[2, k]
         xk = x_c + g_all[k]
@@ -95,6 +111,9 @@ def lmpc_qp_function(qp: QuadParams, dt: float, horizon: int, control_horizon: i
         on = ca.vertcat(use_rows, use_rows, *([use_rows * use_cone] * 4))
         his.append(ca.if_else(on > 0.5, rhs, BIG))
         rows.append(ca.horzcat(ca.mtimes(coef, hb_all[k]), -ca.DM.ones(coef.shape[0], 1)))
+        his.append(tilt - ca.mtimes(ca.DM(coef_t), xk))
+        rows.append(ca.horzcat(ca.mtimes(ca.DM(coef_t), hb_all[k]),
+                               -ca.DM.ones(coef_t.shape[0], 1)))
     c_rows = ca.vertcat(*rows)
     lb = ca.vertcat(ca.repmat(ca.DM(qp.u_min()) - u_c, mu, 1), 0.0)
     ub = ca.vertcat(ca.repmat(ca.DM(qp.u_max()) - u_c, mu, 1), 1e3)

@@ -45,6 +45,8 @@ class NmpcConfig:
     q: float = 5.0
     r: float = 1.0
     qs: float = 40.0
+    vz_down_max: float = 1.0  # [m/s] descent-speed bound of the plan (braking under the thrust
+    # left by a wind takes ~0.5 m from 1 m/s at 5 N)
     solver: str = "rti"
     qpsol: str = "qrqp"
     max_iter: int = 50
@@ -86,7 +88,7 @@ class Nmpc:
         self.d = np.zeros(3)  # known external force [N] (world NED), see set_disturbance
         c = self.cfg
         self.problem = NmpcProblem(qp, c.horizon, c.control_horizon, c.dt, self.w, c.q, c.r,
-                                   z_max)
+                                   z_max, c.vz_down_max)
         self._build()
         self._warm: np.ndarray | None = None
         self._lam_x: np.ndarray | None = None

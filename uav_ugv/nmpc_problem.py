@@ -5,7 +5,8 @@ p = (x_c [12], vec(Xref) [12 M], d [3], tilt [1]): the current state, the refere
 constant external force d [N] on the quad (world NED, as eq. (60)) and the tilt bound [rad].
 Least-squares cost (65): 0.5 |r|^2 with r_k = (L^T (X_k - Xref_k), sqrt(q) (X_k - x_c),
 sqrt(r) (U_k - u_hover)), L L^T = W.  Bounds: 0 <= f <= f_max, |t| <= t_max, |v| <= v_max,
-|roll|, |pitch| <= tilt, |w| <= w_max, z <= z_max (above the platform).
+|roll|, |pitch| <= tilt, |w| <= w_max, z <= z_max (above the platform), vz <= vz_down_max
+(a descent the thrust left can still brake).
 
 Two forms of the same problem: ``transcription`` (multiple shooting, decision (X, U), equality
 constraints g = 0; for IPOPT / sqpmethod) and ``condensed`` (single shooting, decision U, the
@@ -46,6 +47,7 @@ class NmpcProblem:
     q: float
     r: float
     z_max: float
+    vz_down_max: float = math.inf  # [m/s]
     u_hover: np.ndarray = field(init=False)
     p: ca.SX = field(init=False)
 
@@ -124,7 +126,8 @@ class NmpcProblem:
         qp, inf = self.qp, np.inf
         v, w = qp.v_max, qp.w_max
         lo = np.array([-inf, -inf, -inf, -v, -v, -v, -tilt, -tilt, -inf, -w, -w, -w])
-        hi = np.array([inf, inf, self.z_max, v, v, v, tilt, tilt, inf, w, w, w])
+        vz = min(v, self.vz_down_max)
+        hi = np.array([inf, inf, self.z_max, v, v, vz, tilt, tilt, inf, w, w, w])
         return lo, hi
 
     def state_bounds_symbolic(self) -> tuple[ca.SX, ca.SX]:

@@ -95,7 +95,7 @@ class RtiNmpc:
         self.w = state_error_weight(c.qs * np.eye(NXQ), a_ij, priorities)
         self.z_max = z_max
         self.problem = NmpcProblem(qp, c.horizon, c.control_horizon, c.dt, self.w, c.q, c.r,
-                                   z_max)
+                                   z_max, c.vz_down_max)
         self.u_hover = self.problem.u_hover
         self.d = np.zeros(3)
         fns = [condensed_qp_function(self.problem, self.rti.reg),

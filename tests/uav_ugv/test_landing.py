@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from uav_ugv import lmpc, nmpc, rti
-from uav_ugv.governor import Governor
+from uav_ugv.governor import Governor, GovernorConfig
 from uav_ugv.landing import FinalApproach, LandingAux, LandingConfig
 from uav_ugv.params import QuadParams, RoverParams
 
@@ -146,19 +146,44 @@ def test_fallback_uses_the_last_finite_state_and_recovers(gov_parts):
 
 
 def test_touchdown_ramps_the_thrust_to_idle(monkeypatch, gov_parts):
+    """The thrust ramps to idle while the touchdown tilt is held (friction then carries the
+    wind the tilted thrust held: no slide while W <= mu m g), or levelled with hold_tilt 0."""
     qp, rp = gov_parts
     gov = Governor(qp, rp)
     monkeypatch.setattr(lmpc.Lmpc, "solve", _no_solver)
     x_q, u_prev, x_r = _inputs()
-    x_q[6:8] = [0.2, -0.1]  # tilted at touchdown: the ramp levels it
+    x_q[6:8] = [0.2, -0.1]  # tilted at touchdown
     ramp = gov.cfg.idle_ramp_s
     u, info = gov.step(0.0, x_q, u_prev, x_r, LandingAux(contact=True))
     assert info.fallback == "idle" and u[0] == pytest.approx(u_prev[0])
-    assert u[1] < 0 and u[2] > 0  # torques against the roll and the pitch
-    u, _ = gov.step(ramp / 2, x_q, u, x_r)  # latched, no contact flag needed
+    assert u[1] == pytest.approx(0.0, abs=1e-12) and u[2] == pytest.approx(0.0, abs=1e-12)
+    x_lev = x_q.copy()
+    x_lev[6:8] = [0.1, -0.05]  # the contact levels it: torques back toward the held tilt
+    u, _ = gov.step(ramp / 2, x_lev, u, x_r)  # latched, no contact flag needed
     assert u[0] == pytest.approx(0.5 * (u_prev[0] + gov.cfg.idle_thrust))
+    assert u[1] > 0 and u[2] < 0
     u, info = gov.step(ramp + 0.02, x_q, u, x_r)
     assert info.fallback == "idle" and np.array_equal(u, [gov.cfg.idle_thrust, 0, 0, 0])
+    level = Governor(qp, rp, GovernorConfig(hold_tilt=0.0))
+    u, _ = level.step(0.0, x_q, u_prev, x_r, LandingAux(contact=True))
+    assert u[1] < 0 and u[2] > 0  # torques against the roll and the pitch
+
+
+def test_touch_permission_withdrawn_when_drifting_off():
+    """Granted at |e| <= touch_tol; drifting beyond touch_abort while still high withdraws it
+    (hover above the floor again), not a go-around; once the feet are low it is kept."""
+    cfg = LandingConfig()
+    fa = FinalApproach(cfg)
+    floor = fa.margin(0.0)
+    h = floor + 0.02
+    assert fa.update(0.0, h, 0.5 * cfg.touch_tol, 0.0, 0.0)[0] == -cfg.touch_depth
+    assert fa.phase == "touch"
+    target, _ = fa.update(0.02, h, cfg.touch_abort + 0.002, 0.0, 0.0)
+    assert fa.phase == "descend" and target == pytest.approx(floor + cfg.hover_offset)
+    assert fa.go_arounds == 0
+    fa.update(0.04, h, 0.5 * cfg.touch_tol, 0.0, 0.0)
+    fa.update(0.06, 0.5 * cfg.touch_abort_h, cfg.touch_abort + 0.002, 0.0, 0.0)
+    assert fa.phase == "touch"
 
 
 def test_no_touchdown_without_confidence_in_the_horizontal_estimate():

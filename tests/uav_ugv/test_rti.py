@@ -8,6 +8,7 @@ import pytest
 
 from uav_ugv import models, rti
 from uav_ugv.lmpc import Lmpc, LmpcConfig, discretise, heading_transform, prediction
+from uav_ugv.lmpc_qp import tilt_rows
 from uav_ugv.nmpc import Nmpc, NmpcConfig
 from uav_ugv.nmpc_problem import tilt_limit
 from uav_ugv.params import QuadParams
@@ -132,7 +133,7 @@ def test_lmpc_qp_data_match_the_numpy_algebra(rng):
     ref = x + rng.normal(scale=0.2, size=(m, 12))
     d = np.array([0.7, -1.1, 0.4])
     lm.solve(x, u, ref, None, f_ext=d)
-    hq, gq, _, hi, lb, ub, g_c, hb_c = [o.copy() for o in lm._out]
+    hq, gq, rows, hi, lb, ub, g_c, hb_c = [o.copy() for o in lm._out]
     a, b, c = discretise(QP, x, u, cfg.dt)
     c[3:6] += cfg.dt * d / QP.mass  # the known force in the drift
     g, hb = prediction(a, b, c, m, cfg.control_horizon)
@@ -147,7 +148,20 @@ def test_lmpc_qp_data_match_the_numpy_algebra(rng):
     np.testing.assert_allclose(hq[:4, :4], h_ref, rtol=1e-10)
     np.testing.assert_allclose(gq[:4], g_ref, rtol=1e-10, atol=1e-9)
     assert hq[4, 4] == 2 * cfg.rho_quad and gq[4] == cfg.rho
-    assert np.all(hi >= 1e19)  # no dock: every approach row off
+    # per constrained step: 6 approach rows (no dock: off), then the tilt polygon, whose bound
+    # is the tilt the thrust left by d allows (f_max cos T = m g + d_z)
+    poly = tilt_rows()
+    t_lim = min(QP.tilt_max, np.arccos((QP.hover_thrust + d[2]) / QP.f_max))
+    per = 6 + poly.shape[0]
+    for i, k in enumerate(lm._steps):
+        blk = slice(i * per, (i + 1) * per)
+        assert np.all(hi[blk][:6] >= 1e19)
+        xk = x + g[12 * k:12 * (k + 1)]
+        np.testing.assert_allclose(hi[blk][6:], t_lim * np.cos(np.pi / 8) - poly @ xk,
+                                   atol=1e-12)
+        np.testing.assert_allclose(rows[blk][6:, :4], poly @ hb[12 * k:12 * (k + 1)],
+                                   atol=1e-12)
+        assert np.all(rows[blk][:, 4] == -1.0)  # every row relaxed by the one slack
     np.testing.assert_allclose(lb[:4], QP.u_min() - u)
     np.testing.assert_allclose(ub[:4], QP.u_max() - u)
 
@@ -274,3 +288,26 @@ def test_daqp_and_proxsuite_take_the_same_step(recorded):
         sa, sb = a.solve(x_c, x_ref), b.solve(x_c, x_ref)
         assert sa.ok and sb.ok
         np.testing.assert_allclose(sa.u_plan, sb.u_plan, atol=1e-5)
+
+
+@pytest.mark.parametrize("vz_down", [1.0, float("inf")])
+def test_plan_descends_no_faster_than_its_bound(vz_down):
+    """A 7.5 m drop to the reference: the RTI plans (closed loop on the Euler model) keep
+    vz <= vz_down_max, a descent the thrust left can brake; unbounded, they dive faster."""
+    cfg = NmpcConfig(vz_down_max=vz_down)
+    ctrl = rti.RtiNmpc(QP, cfg, None, A_IJ, Z_MAX)
+    x = np.zeros(12)
+    x[2] = -8.0
+    ref = np.zeros((cfg.horizon, 12))
+    ref[:, 2] = -0.5
+    vz = []
+    for _ in range(15):
+        sol = ctrl.solve(x, ref)
+        assert sol.ok
+        vz.append(sol.x_plan[1:, 5].max())
+        for k in range(cfg.control_horizon):  # apply the plan's moves (Euler, as planned)
+            x = x + cfg.dt * models.quad_dynamics(x, sol.u_plan[k], QP, np.zeros(3))
+    if np.isfinite(vz_down):
+        assert max(vz) <= vz_down + 0.02
+    else:
+        assert max(vz) > 2.0

@@ -93,8 +93,8 @@ def phase_targets(cfg: WalkConfig, nn: int, leg: int, u_ref_xz: np.ndarray
     ox = orbit(cfg.omega0, cfg.dt, nn, 0.0, float(u[0]))
     oz = orbit(cfg.omega0, cfg.dt, nn, side, float(u[1]))
     if not cfg.orbit_sagittal:
-        ox = np.c_[np.zeros(nn), np.full(nn, -u[0])]
-    return np.c_[ox[:, 0], oz[:, 0]], np.c_[ox[:, 1], oz[:, 1]]
+        ox = np.stack([np.zeros(nn), np.full(nn, -u[0])], axis=1)
+    return np.stack([ox[:, 0], oz[:, 0]], axis=1), np.stack([ox[:, 1], oz[:, 1]], axis=1)
 
 
 @dataclass(frozen=True)

@@ -30,6 +30,7 @@ from typing import cast
 import numpy as np
 import scipy.sparse as sp
 
+from aslb_coop.walking.consensus_reduction import consensus_reduction
 from aslb_coop.walking.qp import solve_walking_qp
 from aslb_coop.walking.sparse_rows import RowBuilder
 from coop_common.qp import QpProblem, QpResult
@@ -147,25 +148,25 @@ def assemble(p: ForceProblem):
     lay = _Layout(n_int)
     nom = lay.pack(p.x_nom, p.F_nom, p.W_nom)
     eq = RowBuilder(lay.size)
-    for k in range(n_int):
-        for a in range(3):
-            blocks, grav = _dyn_blocks(p, lay, k, a)
-            val = -p.dt * grav - _apply(blocks, nom)
-            eq.add(blocks, val, family=f"dynamics (45) agent {a + 1}")
+    # rows stage by stage (the interval's rows next to its variables): ProxSuite's sparse
+    # factorisation of the KKT matrix then stays banded (the same equations in any row order).
+    # Rows are added with their constants; b = constant - A nom once they are all in.
+    eq.add([(lay.x(0, 0), np.eye(6))], p.x0_body, family="initial state")
     cons = p.consensus
+    ac = p.contact - 1
+    zeros = np.zeros(cons.shape[0])
     for k in range(n_int + 1):
         ja = [p.dyn[min(k, n_int - 1)][a].J_interface for a in range(3)]
-        blocks = [(lay.x(k, 0), cons[:, 0:6] @ ja[0] + cons[:, 6:12] @ ja[0]),
-                  (lay.x(k, 1), cons[:, 12:18] @ ja[1]), (lay.x(k, 2), cons[:, 18:24] @ ja[2])]
-        eq.add(blocks, -_apply(blocks, nom), family="state consensus (26)")
-    for k in range(n_int):
-        blocks = [(lay.w(k, 0), cons)]
-        eq.add(blocks, -_apply(blocks, nom), family="wrench consensus (26)")
-    ac = p.contact - 1
-    for k in range(n_int):
-        blocks = [(lay.x(k, ac), p.dyn[k][ac].J_contact)]
-        eq.add(blocks, -_apply(blocks, nom), family="no-slip contact (53)")
-    eq.add([(lay.x(0, 0), np.eye(6))], p.x0_body - p.x_nom[0, :6], family="initial state")
+        eq.add([(lay.x(k, 0), cons[:, 0:6] @ ja[0] + cons[:, 6:12] @ ja[0]),
+                (lay.x(k, 1), cons[:, 12:18] @ ja[1]), (lay.x(k, 2), cons[:, 18:24] @ ja[2])],
+               zeros, family="state consensus (26)")
+        if k == n_int:
+            break
+        eq.add([(lay.x(k, ac), p.dyn[k][ac].J_contact)], 0.0, family="no-slip contact (53)")
+        eq.add([(lay.w(k, 0), cons)], zeros, family="wrench consensus (26)")
+        for a in range(3):
+            blocks, grav = _dyn_blocks(p, lay, k, a)
+            eq.add(blocks, -p.dt * grav, family=f"dynamics (45) agent {a + 1}")
     ineq = RowBuilder(lay.size)
     pf = friction_rows(p.mu)
     for k in range(n_int):
@@ -185,46 +186,38 @@ def assemble(p: ForceProblem):
         for k in range(n_int):
             blocks.append((lay.x(k, 0), p.dt * row[None, :] @ np.eye(3, 6)))
             blocks.append((lay.x(k, sa) + 6, p.dt * row[None, :] @ p.dyn[k][sa].J_contact[:, 6:9]))
-        eq.add(blocks, -pz - row @ rs0 - _apply(blocks, nom), family="touch-down (ours)")
+        eq.add(blocks, -pz - row @ rs0, family="touch-down (ours)")
+    b, _ = eq.bounds()
+    b = b - eq.product(nom)
     # cost (56)-(59): H depends only on the configuration (built once per one), g on nom
     g = _cost_gradient(p, lay, nom)
     H = _cost_hessian(n_int, p.contact, p.Qu, p.Qvert, p.Qomega, p.Qtrack, p.Qw, p.dt,
                       p.Qreg).copy()
     A = eq.matrix()
-    b, _ = eq.bounds()
     C = ineq.matrix()
     lo, hi = ineq.bounds()
     return H, g, A, b, C, lo, hi, eq, ineq, lay, nom
 
 
 def _cost_gradient(p: ForceProblem, lay: _Layout, nom: np.ndarray) -> np.ndarray:
-    """g of the cost at the nominal (corrections 0): the terms of :func:`_cost_hessian`."""
+    """g of the cost at the nominal (corrections 0): the terms of :func:`_cost_hessian` (the
+    Qtrack term targets the nominal itself, so its gradient is zero)."""
     n_int = p.N
     g = np.zeros(lay.size)
-
-    def quad(idx: np.ndarray, w: float, target: np.ndarray) -> None:
-        """gradient of w |v[idx] - target|^2 with v = nom + delta, at delta = 0."""
-        for i, t in zip(idx, target, strict=True):
-            g[i] += 2 * w * (nom[i] - t)
-
     uref = np.broadcast_to(np.asarray(p.u_ref, float), (n_int + 1, 3))
-    for k in range(1, n_int + 1):
-        b = lay.x(k, 0)
-        quad(np.array([b, b + 2]), p.Qu, uref[k, [0, 2]])
-        quad(np.array([b + 1]), p.Qvert, uref[k, [1]])
-        quad(np.arange(b + 3, b + 6), p.Qomega, np.zeros(3))
-    sa = 5 - p.contact - 1
-    for k in range(n_int + 1):
-        idx = np.arange(lay.x(k, sa) + 6, lay.x(k, sa) + 9)
-        quad(idx, p.Qtrack, nom[idx])
+    body = lay.STRIDE * np.arange(1, n_int + 1)  # lay.x(k, 0), k = 1..N
+    weights = np.array([p.Qu, p.Qvert, p.Qu])
+    g[body[:, None] + np.arange(3)] += 2 * weights * (nom[body[:, None] + np.arange(3)]
+                                                      - uref[1:])
+    omega = body[:, None] + np.arange(3, 6)
+    g[omega] += 2 * p.Qomega * nom[omega]
     wq = p.Qw * p.dt**2  # eq. (59) as printed: qdd ~ dt (x_{k+1} - x_k)
-    for k in range(n_int):
-        for a in (1, 2):
-            for j in range(3):
-                i0, i1 = lay.x(k, a) + 6 + j, lay.x(k + 1, a) + 6 + j
-                dv = nom[i1] - nom[i0]
-                g[i0] += -2 * wq * dv
-                g[i1] += 2 * wq * dv
+    joints = np.r_[OFF[1] + 6:OFF[1] + 9, OFF[2] + 6:OFF[2] + 9]
+    i0 = (lay.STRIDE * np.arange(n_int))[:, None] + joints  # (N, 6): the legs' joints at k
+    i1 = i0 + lay.STRIDE                                      # ... and at k + 1
+    dv = nom[i1] - nom[i0]
+    g[i0] += -2 * wq * dv
+    g[i1] += 2 * wq * dv
     return g
 
 
@@ -320,10 +313,19 @@ def dynamics_residual(p: ForceProblem, x, F, W, tau) -> np.ndarray:
 
 
 def solve_force(p: ForceProblem) -> ForceSolution:
-    """Assemble and solve the sparse force QP; report residuals and the binding family."""
+    """Assemble and solve the sparse force QP (its consensus rows in closed form,
+    :mod:`.consensus_reduction`; ``qp.x`` then holds every correction, ``qp.y`` the duals of
+    the other equality rows); report residuals and the binding family."""
     H, g, A, b, C, lo, hi, eq, ineq, lay, nom = assemble(p)
-    res = solve_walking_qp(QpProblem(H, g, A, b, C, lo, hi, name="force_qp.solve_force"),
-                           sparse=True, eps=1e-10, max_iter=1000, max_iter_in=100)
+    # the consensus rows (26) in closed form: the same QP on about half the variables. Its
+    # tolerance 1e-12 costs about one iteration more and keeps the solution within ~1e-9
+    # (relative) of the exact minimiser (an active-set solve of the full QP)
+    red = consensus_reduction(A, b, eq.families.get("state consensus (26)", [])
+                              + eq.families.get("wrench consensus (26)", []))
+    hr, gr, ar, br, cr, lr, ur = red.reduce(H, g, A, b, C, lo, hi)
+    res = solve_walking_qp(QpProblem(hr, gr, ar, br, cr, lr, ur, name="force_qp.solve_force"),
+                           sparse=True, eps=1e-12, max_iter=1000, max_iter_in=100)
+    res.x = red.full(res.x)  # the corrections of every variable
     full = nom + res.x
     x, F, W = unpack(lay, full)
     tau = recover_torques(p, x, F, W) if np.all(np.isfinite(full)) else np.full((p.N, 6), np.nan)

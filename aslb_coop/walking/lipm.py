@@ -49,5 +49,5 @@ def orbit(omega0: float, dt: float, nn: int, offset: float, u_mean: float) -> np
     s = np.arange(nn) * dt - 0.5 * T
     c = offset / np.cosh(0.5 * w * T)
     e = -u_mean * T / (2.0 * np.sinh(0.5 * w * T))
-    return np.c_[c * np.cosh(w * s) + e * np.sinh(w * s),
-                 w * (c * np.sinh(w * s) + e * np.cosh(w * s))]
+    ch, sh = np.cosh(w * s), np.sinh(w * s)
+    return np.stack([c * ch + e * sh, w * (c * sh + e * ch)], axis=1)

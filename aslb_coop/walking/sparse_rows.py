@@ -68,6 +68,14 @@ class RowBuilder:
                                            np.concatenate(self.cols)[keep])),
                              shape=(self.n, self.ncols))
 
+    def product(self, vec: np.ndarray) -> np.ndarray:
+        """M vec (one entry per row) over every stored entry (none dropped)."""
+        if not self.rows:
+            return np.zeros(0)
+        rows = np.concatenate(self.rows)
+        terms = np.concatenate(self.vals) * vec[np.concatenate(self.cols)]
+        return np.bincount(rows, weights=terms, minlength=self.n)
+
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
         if not self.lo:
             return np.zeros(0), np.zeros(0)

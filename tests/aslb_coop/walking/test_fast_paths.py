@@ -3,7 +3,10 @@
 ``walk_plans_3steps.npz`` holds the plans (force-QP trajectories, torques, nominal angles and
 forces) of the first 3 steps of the walk with the gait defaults of that time (``SAVED_GAIT``),
 saved before the fast paths existed; the plans must equal them to round-off (the contact QP's
-cost is now summed per phase in one vectorised pass, a different order of the same sums).
+cost is now summed per phase in one vectorised pass, a different order of the same sums) and
+to the force QP's solver tolerance: the reference solved the full force QP to 1e-10, whose
+result is itself up to ~4e-9 relative from the exact minimiser (measured against an active-set
+solve); the force QP now runs with its consensus rows in closed form to 1e-12, within 1e-9.
 """
 
 from __future__ import annotations
@@ -55,7 +58,7 @@ def test_plans_equal_the_saved_ones(plans):
                           ("theta2", plan.theta_nom[2]), ("theta3", plan.theta_nom[3])):
             want = ref[f"step{s}_{name}"]
             scale = max(1.0, float(np.abs(want).max()))
-            np.testing.assert_allclose(arr, want, rtol=0, atol=1e-9 * scale,
+            np.testing.assert_allclose(arr, want, rtol=0, atol=1e-8 * scale,
                                        err_msg=f"step {s} {name}")
 
 

@@ -21,6 +21,10 @@ import scipy.linalg as sla
 import scipy.sparse as sp
 
 _BASES: dict[tuple[tuple[int, ...], bytes], tuple[np.ndarray, np.ndarray]] = {}
+#: T and the kept rows per structure (sizes, spans, column ranges and bases), with the bases
+#: they were built from (kept alive, so their ids stay unique) and the reduced Hessians T'HT
+#: already formed (the force QP's H depends on its configuration only)
+_STRUCTURES: dict[tuple, tuple[sp.csc_matrix, np.ndarray, list, dict]] = {}
 
 
 def nullspace_and_pinv(block: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -47,17 +51,27 @@ class ConsensusReduction:
     T: sp.csc_matrix        # (n, n_reduced)
     shift: np.ndarray       # (n,)
     kept_rows: np.ndarray   # indices of the rows of A not solved in closed form
+    a_kept: sp.csr_matrix   # those rows of A
+    hessians: dict          # T'HT per H (its pattern and values), shared by one structure
 
     def full(self, xi: np.ndarray) -> np.ndarray:
         """Corrections of every variable from the reduced ones."""
         return self.shift + self.T @ xi
 
-    def reduce(self, H, g, A, b, C, lo, hi):
-        """(H, g, A, b, C, lo, hi) of the QP on xi (sparse CSC matrices)."""
+    def reduce(self, H, g, b, C, lo, hi):
+        """(H, g, A, b, C, lo, hi) of the QP on xi (sparse CSC matrices), from the full QP's
+        (H, g, b, C, lo, hi) and its A given to :func:`consensus_reduction`."""
         T, s = self.T, self.shift
-        a_kept = A[self.kept_rows]
+        a_kept = self.a_kept
         cs = C @ s
-        return ((T.T @ H @ T).tocsc(), T.T @ (g + H @ s), (a_kept @ T).tocsc(),
+        h = sp.csc_matrix(H)
+        key = (h.indptr.tobytes(), h.indices.tobytes(), h.data.tobytes())
+        hr = self.hessians.get(key)
+        if hr is None:
+            if len(self.hessians) > 16:
+                self.hessians.clear()
+            hr = self.hessians[key] = (T.T @ h @ T).tocsc()
+        return (hr.copy(), T.T @ (g + h @ s), (a_kept @ T).tocsc(),
                 b[self.kept_rows] - a_kept @ s, (C @ T).tocsc(), lo - cs, hi - cs)
 
 
@@ -85,6 +99,20 @@ def consensus_reduction(A: sp.spmatrix, b: np.ndarray,
         segments.append((c0, c1, z))
         solved[r0:r1] = True
     segments.sort(key=lambda seg: seg[0])
+    key = (a.shape, tuple(spans), tuple((c0, c1, id(z)) for c0, c1, z in segments))
+    cached = _STRUCTURES.get(key)
+    if cached is None:
+        if len(_STRUCTURES) > 64:
+            _STRUCTURES.clear()
+        cached = _STRUCTURES[key] = (_substitution(n, segments), np.flatnonzero(~solved),
+                                     [z for _, _, z in segments], {})
+    T, kept, _, hessians = cached
+    return ConsensusReduction(T, shift, kept, a[kept], hessians)
+
+
+def _substitution(n: int, segments: list) -> sp.csc_matrix:
+    """T (n x n_reduced): Z on each segment's columns, the identity elsewhere, in column
+    order."""
     rows, cols, vals = [], [], []
     col = 0   # next reduced variable
     free = 0  # first full column not yet mapped
@@ -107,6 +135,5 @@ def consensus_reduction(A: sp.spmatrix, b: np.ndarray,
     cols.append(col + np.arange(ident.size))
     vals.append(np.ones(ident.size))
     col += ident.size
-    T = sp.csc_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
-                      shape=(n, col))
-    return ConsensusReduction(T, shift, np.flatnonzero(~solved))
+    return sp.csc_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                         shape=(n, col))

@@ -322,7 +322,7 @@ def solve_force(p: ForceProblem) -> ForceSolution:
     # (relative) of the exact minimiser (an active-set solve of the full QP)
     red = consensus_reduction(A, b, eq.families.get("state consensus (26)", [])
                               + eq.families.get("wrench consensus (26)", []))
-    hr, gr, ar, br, cr, lr, ur = red.reduce(H, g, A, b, C, lo, hi)
+    hr, gr, ar, br, cr, lr, ur = red.reduce(H, g, b, C, lo, hi)
     res = solve_walking_qp(QpProblem(hr, gr, ar, br, cr, lr, ur, name="force_qp.solve_force"),
                            sparse=True, eps=1e-12, max_iter=1000, max_iter_in=100)
     res.x = red.full(res.x)  # the corrections of every variable

@@ -33,8 +33,8 @@ def test_reduced_qp_has_the_full_minimiser(rng):
     H, g, A, b = _problem(rng)
     red = consensus_reduction(sp.csc_matrix(A), b, [(0, 4), (4, 7)])
     C = np.zeros((0, H.shape[0]))
-    hr, gr, ar, br, *_ = red.reduce(sp.csc_matrix(H), g, sp.csc_matrix(A), b, sp.csc_matrix(C),
-                                    np.zeros(0), np.zeros(0))
+    hr, gr, ar, br, *_ = red.reduce(sp.csc_matrix(H), g, b, sp.csc_matrix(C), np.zeros(0),
+                                    np.zeros(0))
     assert hr.shape == (30 - 7, 30 - 7) and ar.shape == (3, 30 - 7)
     np.testing.assert_array_equal(red.kept_rows, [7, 8, 9])
     xi = _kkt(hr.toarray(), gr, ar.toarray(), br)
@@ -68,3 +68,13 @@ def test_overlapping_blocks_are_refused(rng):
     A[2:4, 3:8] = rng.normal(size=(2, 5))
     with pytest.raises(ValueError, match="overlap"):
         consensus_reduction(sp.csc_matrix(A), np.zeros(4), [(0, 2), (2, 4)])
+
+
+def test_reduced_hessian_follows_the_values_of_h(rng):
+    H, g, A, b = _problem(rng)
+    C = sp.csc_matrix((0, 30))
+    for scale in (1.0, 2.0, 1.0):
+        red = consensus_reduction(sp.csc_matrix(A), b, [(0, 4), (4, 7)])
+        hr = red.reduce(sp.csc_matrix(scale * H), g, b, C, np.zeros(0), np.zeros(0))[0]
+        t = red.T.toarray()
+        np.testing.assert_allclose(hr.toarray(), t.T @ (scale * H) @ t, rtol=0, atol=1e-12)

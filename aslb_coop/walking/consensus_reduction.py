@@ -17,7 +17,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg as sla
 import scipy.sparse as sp
 
 _BASES: dict[tuple[tuple[int, ...], bytes], tuple[np.ndarray, np.ndarray]] = {}
@@ -33,7 +32,9 @@ def nullspace_and_pinv(block: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     key = (block.shape, block.tobytes())
     out = _BASES.get(key)
     if out is None:
-        z = sla.null_space(block)
+        _, sv, vh = np.linalg.svd(block)  # ker R from the SVD, as scipy.linalg.null_space
+        rank = int(np.sum(sv > max(block.shape) * np.finfo(float).eps * sv.max(initial=0.0)))
+        z = vh[rank:].T.copy()
         z[np.abs(z) < 1e-14] = 0.0  # round-off of the SVD: no spurious fill
         out = (z, np.linalg.pinv(block))
         for a in out:

@@ -228,32 +228,26 @@ def _cost_hessian(n_int: int, contact: int, Qu: float, Qvert: float, Qomega: flo
     Qomega on omega_B, Qtrack on the swing-leg rates, Qw on dt (x_{k+1} - x_k) of the legs'
     joints (do not modify the cached matrix: copy it)."""
     lay = _Layout(n_int)
-    hd: dict[tuple[int, int], float] = {}
-
-    def quad(idx, w: float) -> None:
-        for i in idx:
-            hd[(i, i)] = hd.get((i, i), 0.0) + 2 * w
-
-    for k in range(1, n_int + 1):
-        b = lay.x(k, 0)
-        quad(np.array([b, b + 2]), Qu)
-        quad(np.array([b + 1]), Qvert)
-        quad(np.arange(b + 3, b + 6), Qomega)
+    n = lay.size
+    diag = np.zeros(n)
+    body = lay.STRIDE * np.arange(1, n_int + 1)  # lay.x(k, 0), k = 1..N
+    diag[body] += 2 * Qu
+    diag[body + 2] += 2 * Qu
+    diag[body + 1] += 2 * Qvert
+    diag[body[:, None] + np.arange(3, 6)] += 2 * Qomega
     sa = 5 - contact - 1
-    for k in range(n_int + 1):
-        quad(np.arange(lay.x(k, sa) + 6, lay.x(k, sa) + 9), Qtrack)
+    diag[(lay.STRIDE * np.arange(n_int + 1) + OFF[sa] + 6)[:, None] + np.arange(3)] += 2 * Qtrack
     wq = Qw * dt**2
-    for k in range(n_int):
-        for a in (1, 2):
-            for j in range(3):
-                i0, i1 = lay.x(k, a) + 6 + j, lay.x(k + 1, a) + 6 + j
-                for (r, c), v in (((i0, i0), 1), ((i1, i1), 1), ((i0, i1), -1), ((i1, i0), -1)):
-                    hd[(r, c)] = hd.get((r, c), 0.0) + 2 * wq * v
-    for i in range(lay.size):
-        hd[(i, i)] = hd.get((i, i), 0.0) + 2 * Qreg
-    keys = np.array(list(hd.keys()))
-    return sp.csc_matrix((np.array(list(hd.values())), (keys[:, 0], keys[:, 1])),
-                         shape=(lay.size, lay.size))
+    joints = np.r_[OFF[1] + 6:OFF[1] + 9, OFF[2] + 6:OFF[2] + 9]
+    i0 = ((lay.STRIDE * np.arange(n_int))[:, None] + joints).ravel()  # joints at k
+    i1 = i0 + lay.STRIDE                                                # ... and at k + 1
+    diag[i0] += 2 * wq
+    diag[i1] += 2 * wq
+    diag += 2 * Qreg
+    off = np.full(i0.size, -2 * wq)
+    return sp.csc_matrix((np.concatenate([diag, off, off]),
+                          (np.concatenate([np.arange(n), i0, i1]),
+                           np.concatenate([np.arange(n), i1, i0]))), shape=(n, n))
 
 
 def _apply(blocks, vec: np.ndarray) -> np.ndarray:

@@ -23,7 +23,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from aslb_coop.bench.timing import time_calls
-from coop_common.qp import QpProblem, QpResult, QpSolver, recording
+from coop_common.qp import SOLVED_STATUSES, QpProblem, QpResult, QpSolver, recording
 
 _INF = 1e20
 
@@ -153,7 +153,7 @@ BACKENDS = {
 
 
 def _solved(status: str) -> bool:
-    return status in ("PROXQP_SOLVED", "solved")
+    return status in SOLVED_STATUSES or status == "solved"
 
 
 def compare(q: RecordedQp, repeats: int) -> dict[str, Any]:

@@ -5,7 +5,8 @@ A walk of ``cfg.walking_steps`` steps runs with the planner's own solver while e
 ``plan_step`` call is timed (the whole step: the contact-horizon search, swing and force QPs
 and their assembly). Each recorded QP type (named by the planner function that posed it) then
 gets its planner solve times, and a sample of its problems is re-solved by ProxSuite dense,
-ProxSuite sparse and OSQP (setup + solve each) to compare time and accuracy on the SAME problems.
+ProxSuite sparse and OSQP (setup + solve each) to compare time and accuracy on the SAME problems
+(the planner's own backend is ProxSuite, and DAQP for the force QP).
 The issue's target: planning one step in less than one sample period (50 ms).
 """
 
@@ -18,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from aslb_coop.bench.qp_backends import BACKENDS, compare, record_qps, unpack
+from coop_common.qp import SOLVED_STATUSES
 
 SAMPLE_PERIOD_MS = 50.0
 
@@ -77,7 +79,7 @@ def run(cfg) -> dict[str, Any]:
     t_start = time.perf_counter()
     types: dict[str, Any] = {}
     for name, lst in by_type.items():
-        solved = [q for q in lst if q.status == "PROXQP_SOLVED"]
+        solved = [q for q in lst if q.status in SOLVED_STATUSES]
         pick = (solved or lst)
         idx = np.linspace(0, len(pick) - 1, min(per_sample, len(pick))).round().astype(int)
         comps = []
@@ -141,8 +143,9 @@ def table(sec: dict[str, Any]) -> list[str]:
            f"median {fmt(sec['step_ms_median'])} ms, max {fmt(sec['step_ms_max'])} ms "
            f"(target < {sec['sample_period_ms']:.0f} ms); "
            f"walk total {fmt(sec['walk_total_ms'])} ms",
-           "per QP type: planner's ProxSuite solve [ms]; re-solve of the same problems "
-           "(setup + solve) [us], max |x - x_planner|"]
+           "per QP type: planner's solve [ms] (ProxSuite; the force QP: DAQP, its consensus "
+           "rows in closed form); re-solve of the same problems (setup + solve) [us], "
+           "max |x - x_planner|"]
     if sec.get("walk_failure"):
         out.insert(1, f"  the walk stopped early: {sec['walk_failure']}")
     rows = []

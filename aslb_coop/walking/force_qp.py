@@ -317,8 +317,13 @@ def solve_force(p: ForceProblem) -> ForceSolution:
     red = consensus_reduction(A, b, eq.families.get("state consensus (26)", [])
                               + eq.families.get("wrench consensus (26)", []))
     hr, gr, ar, br, cr, lr, ur = red.reduce(H, g, b, C, lo, hi)
-    res = solve_walking_qp(QpProblem(hr, gr, ar, br, cr, lr, ur, name="force_qp.solve_force"),
-                           sparse=True, eps=1e-12, max_iter=1000, max_iter_in=100)
+    qp = QpProblem(hr, gr, ar, br, cr, lr, ur, name="force_qp.solve_force")
+    # DAQP (dual active set) is ~4x faster than ProxSuite at this size; it needs independent
+    # equality rows and a strictly convex cost, so a failed solve is repeated by the proximal
+    # ProxSuite (which also reports the infeasible problems as before)
+    res = solve_walking_qp(qp, backend="daqp", eps=1e-12, max_iter=1000)
+    if not res.ok:
+        res = solve_walking_qp(qp, sparse=True, eps=1e-12, max_iter=1000, max_iter_in=100)
     res.x = red.full(res.x)  # the corrections of every variable
     full = nom + res.x
     x, F, W = unpack(lay, full)

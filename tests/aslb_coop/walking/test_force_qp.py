@@ -118,3 +118,24 @@ def test_solution_satisfies_lumped_robot_dynamics(step1):
         lhs = dyn.M @ (v1 - v0) + cfg.dt * (dyn.C @ v0 + dyn.G)
         rhs = cfg.dt * (dyn.S @ fs.tau[k] + dyn.J_feet["right"].T @ (rot @ fs.F[k]))
         assert np.abs(lhs - rhs).max() <= 1e-7
+
+
+def test_failed_active_set_solve_falls_back_to_proxsuite(step1, monkeypatch):
+    """A DAQP failure (e.g. dependent equality rows) is solved again by ProxSuite: the same
+    plan to the tolerances, ProxSuite's status."""
+    from aslb_coop.walking import force_qp
+
+    cfg, sp = step1
+    original = force_qp.solve_walking_qp
+
+    def failing_daqp(problem, **kw):
+        res = original(problem, **kw)
+        if kw.get("backend") == "daqp":
+            res.status = "DAQP_CYCLING"
+        return res
+
+    monkeypatch.setattr(force_qp, "solve_walking_qp", failing_daqp)
+    fs = force_qp.solve_force(sp.problem)
+    assert fs.qp.status == "PROXQP_SOLVED" and not fs.binding
+    np.testing.assert_allclose(fs.x, sp.force.x, rtol=0, atol=1e-7)
+    np.testing.assert_allclose(fs.F, sp.force.F, rtol=0, atol=1e-6)

@@ -11,6 +11,7 @@ from aslb_coop.walking.config import WalkConfig
 from aslb_coop.walking.contact_qp import phase_targets
 from aslb_coop.walking.lipm import orbit
 from aslb_coop.walking.walk import walk
+from coop_common.qp import SOLVED_STATUSES
 
 CASES = [(0.05, 0.0, 0.0), (0.10, 0.0, 0.0), (0.15, 0.0, 0.0), (0.10, 0.0, 0.03),
          (0.10, 0.0, -0.03)]
@@ -18,7 +19,7 @@ CASES = [(0.05, 0.0, 0.0), (0.10, 0.0, 0.0), (0.15, 0.0, 0.0), (0.10, 0.0, 0.03)
 
 def _check(res, u_ref, tol=0.10):
     assert res.status == "complete", res.message
-    assert all(set(s.qp_status.values()) == {"PROXQP_SOLVED"} for s in res.steps)
+    assert all(set(s.qp_status.values()) <= SOLVED_STATUSES for s in res.steps)
     assert max(s.friction_violation for s in res.steps) <= 1e-9
     assert max(s.dynamics_residual for s in res.steps) <= 1e-9
     mean = res.mean_body_velocity()  # steps 3..end

@@ -9,6 +9,7 @@ from aslb_coop.errors import InputError
 from aslb_coop.walking.config import WalkConfig, check_vref
 from aslb_coop.walking.results import FORMAT, read_npz, write_npz
 from aslb_coop.walking.walk import walk
+from coop_common.qp import SOLVED_STATUSES
 from tests.conftest import assert_one_line_error
 
 
@@ -22,7 +23,7 @@ def test_walk_two_steps(short_walk, tmp_path):
     assert len(res.steps) >= 1
     assert [s.contact_leg for s in res.steps] == [2, 3][: len(res.steps)]
     for s in res.steps:
-        assert all(v == "PROXQP_SOLVED" for v in s.qp_status.values())
+        assert set(s.qp_status.values()) <= SOLVED_STATUSES
         assert s.dynamics_residual <= 1e-6
     k = len(res.t)
     assert k == int(res.step_Nn.sum())

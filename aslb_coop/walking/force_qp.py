@@ -1,4 +1,4 @@
-"""Cooperative force optimisation, eq. (42)-(59): one SPARSE ProxSuite QP over the three agents.
+"""Cooperative force optimisation, eq. (42)-(59): one QP over the three agents (sparse).
 
 Agents by paper number: 1 body (nv 6), 2 right leg (nv 9), 3 left leg (nv 9); stacked state
 x_k = [x_1; x_2; x_3] (24) at samples k = 1..N+1, inputs at k = 1..N: contact force F_C (3, F_B,
@@ -19,6 +19,8 @@ u_ref,xz), Qw on the leg joint accelerations dt (x_{k+1} - x_k) (eq. 59 as print
 (ours) Qvert on u_B,y, Qomega on the body angular velocity, Qtrack on the swing-leg rates (to
 the Bezier) and a tiny regularisation of the corrections.
 Optional (ours): the stance foot, integrated from its joint rates, stays in its box.
+Solved (:func:`solve_force`) with the consensus rows (26) in closed form
+(:mod:`.consensus_reduction`) by DAQP, or ProxSuite sparse when DAQP fails.
 """
 
 from __future__ import annotations
@@ -307,7 +309,7 @@ def dynamics_residual(p: ForceProblem, x, F, W, tau) -> np.ndarray:
 
 
 def solve_force(p: ForceProblem) -> ForceSolution:
-    """Assemble and solve the sparse force QP (its consensus rows in closed form,
+    """Assemble and solve the force QP (its consensus rows in closed form,
     :mod:`.consensus_reduction`; ``qp.x`` then holds every correction, ``qp.y`` the duals of
     the other equality rows); report residuals and the binding family."""
     H, g, A, b, C, lo, hi, eq, ineq, lay, nom = assemble(p)

@@ -6,7 +6,7 @@ saved before the fast paths existed; the plans must equal them to round-off (the
 cost is now summed per phase in one vectorised pass, a different order of the same sums) and
 to the force QP's solver tolerance: the reference solved the full force QP to 1e-10, whose
 result is itself up to ~4e-9 relative from the exact minimiser (measured against an active-set
-solve); the force QP now runs with its consensus rows in closed form to 1e-12, within 1e-9.
+solve); the force QP now runs with its consensus rows in closed form (DAQP), within 1e-9.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Cooperative force optimisation, eq. (42)-(59): one SPARSE ProxSuite QP over the three agents.
+"""Cooperative force optimisation, eq. (42)-(59): one QP over the three agents (sparse).
 
 Agents by paper number: 1 body (nv 6), 2 right leg (nv 9), 3 left leg (nv 9); stacked state
 x_k = [x_1; x_2; x_3] (24) at samples k = 1..N+1, inputs at k = 1..N: contact force F_C (3, F_B,
@@ -19,6 +19,8 @@ u_ref,xz), Qw on the leg joint accelerations dt (x_{k+1} - x_k) (eq. 59 as print
 (ours) Qvert on u_B,y, Qomega on the body angular velocity, Qtrack on the swing-leg rates (to
 the Bezier) and a tiny regularisation of the corrections.
 Optional (ours): the stance foot, integrated from its joint rates, stays in its box.
+Solved (:func:`solve_force`) with the consensus rows (26) in closed form
+(:mod:`.consensus_reduction`) by DAQP, or ProxSuite sparse when DAQP fails.
 """
 
 from __future__ import annotations
@@ -30,6 +32,7 @@ from typing import cast
 import numpy as np
 import scipy.sparse as sp
 
+from aslb_coop.walking.consensus_reduction import consensus_reduction
 from aslb_coop.walking.qp import solve_walking_qp
 from aslb_coop.walking.sparse_rows import RowBuilder
 from coop_common.qp import QpProblem, QpResult
@@ -147,25 +150,25 @@ def assemble(p: ForceProblem):
     lay = _Layout(n_int)
     nom = lay.pack(p.x_nom, p.F_nom, p.W_nom)
     eq = RowBuilder(lay.size)
-    for k in range(n_int):
-        for a in range(3):
-            blocks, grav = _dyn_blocks(p, lay, k, a)
-            val = -p.dt * grav - _apply(blocks, nom)
-            eq.add(blocks, val, family=f"dynamics (45) agent {a + 1}")
+    # rows stage by stage (the interval's rows next to its variables): ProxSuite's sparse
+    # factorisation of the KKT matrix then stays banded (the same equations in any row order).
+    # Rows are added with their constants; b = constant - A nom once they are all in.
+    eq.add([(lay.x(0, 0), np.eye(6))], p.x0_body, family="initial state")
     cons = p.consensus
+    ac = p.contact - 1
+    zeros = np.zeros(cons.shape[0])
     for k in range(n_int + 1):
         ja = [p.dyn[min(k, n_int - 1)][a].J_interface for a in range(3)]
-        blocks = [(lay.x(k, 0), cons[:, 0:6] @ ja[0] + cons[:, 6:12] @ ja[0]),
-                  (lay.x(k, 1), cons[:, 12:18] @ ja[1]), (lay.x(k, 2), cons[:, 18:24] @ ja[2])]
-        eq.add(blocks, -_apply(blocks, nom), family="state consensus (26)")
-    for k in range(n_int):
-        blocks = [(lay.w(k, 0), cons)]
-        eq.add(blocks, -_apply(blocks, nom), family="wrench consensus (26)")
-    ac = p.contact - 1
-    for k in range(n_int):
-        blocks = [(lay.x(k, ac), p.dyn[k][ac].J_contact)]
-        eq.add(blocks, -_apply(blocks, nom), family="no-slip contact (53)")
-    eq.add([(lay.x(0, 0), np.eye(6))], p.x0_body - p.x_nom[0, :6], family="initial state")
+        eq.add([(lay.x(k, 0), cons[:, 0:6] @ ja[0] + cons[:, 6:12] @ ja[0]),
+                (lay.x(k, 1), cons[:, 12:18] @ ja[1]), (lay.x(k, 2), cons[:, 18:24] @ ja[2])],
+               zeros, family="state consensus (26)")
+        if k == n_int:
+            break
+        eq.add([(lay.x(k, ac), p.dyn[k][ac].J_contact)], 0.0, family="no-slip contact (53)")
+        eq.add([(lay.w(k, 0), cons)], zeros, family="wrench consensus (26)")
+        for a in range(3):
+            blocks, grav = _dyn_blocks(p, lay, k, a)
+            eq.add(blocks, -p.dt * grav, family=f"dynamics (45) agent {a + 1}")
     ineq = RowBuilder(lay.size)
     pf = friction_rows(p.mu)
     for k in range(n_int):
@@ -185,46 +188,38 @@ def assemble(p: ForceProblem):
         for k in range(n_int):
             blocks.append((lay.x(k, 0), p.dt * row[None, :] @ np.eye(3, 6)))
             blocks.append((lay.x(k, sa) + 6, p.dt * row[None, :] @ p.dyn[k][sa].J_contact[:, 6:9]))
-        eq.add(blocks, -pz - row @ rs0 - _apply(blocks, nom), family="touch-down (ours)")
+        eq.add(blocks, -pz - row @ rs0, family="touch-down (ours)")
+    b, _ = eq.bounds()
+    b = b - eq.product(nom)
     # cost (56)-(59): H depends only on the configuration (built once per one), g on nom
     g = _cost_gradient(p, lay, nom)
     H = _cost_hessian(n_int, p.contact, p.Qu, p.Qvert, p.Qomega, p.Qtrack, p.Qw, p.dt,
                       p.Qreg).copy()
     A = eq.matrix()
-    b, _ = eq.bounds()
     C = ineq.matrix()
     lo, hi = ineq.bounds()
     return H, g, A, b, C, lo, hi, eq, ineq, lay, nom
 
 
 def _cost_gradient(p: ForceProblem, lay: _Layout, nom: np.ndarray) -> np.ndarray:
-    """g of the cost at the nominal (corrections 0): the terms of :func:`_cost_hessian`."""
+    """g of the cost at the nominal (corrections 0): the terms of :func:`_cost_hessian` (the
+    Qtrack term targets the nominal itself, so its gradient is zero)."""
     n_int = p.N
     g = np.zeros(lay.size)
-
-    def quad(idx: np.ndarray, w: float, target: np.ndarray) -> None:
-        """gradient of w |v[idx] - target|^2 with v = nom + delta, at delta = 0."""
-        for i, t in zip(idx, target, strict=True):
-            g[i] += 2 * w * (nom[i] - t)
-
     uref = np.broadcast_to(np.asarray(p.u_ref, float), (n_int + 1, 3))
-    for k in range(1, n_int + 1):
-        b = lay.x(k, 0)
-        quad(np.array([b, b + 2]), p.Qu, uref[k, [0, 2]])
-        quad(np.array([b + 1]), p.Qvert, uref[k, [1]])
-        quad(np.arange(b + 3, b + 6), p.Qomega, np.zeros(3))
-    sa = 5 - p.contact - 1
-    for k in range(n_int + 1):
-        idx = np.arange(lay.x(k, sa) + 6, lay.x(k, sa) + 9)
-        quad(idx, p.Qtrack, nom[idx])
+    body = lay.STRIDE * np.arange(1, n_int + 1)  # lay.x(k, 0), k = 1..N
+    weights = np.array([p.Qu, p.Qvert, p.Qu])
+    g[body[:, None] + np.arange(3)] += 2 * weights * (nom[body[:, None] + np.arange(3)]
+                                                      - uref[1:])
+    omega = body[:, None] + np.arange(3, 6)
+    g[omega] += 2 * p.Qomega * nom[omega]
     wq = p.Qw * p.dt**2  # eq. (59) as printed: qdd ~ dt (x_{k+1} - x_k)
-    for k in range(n_int):
-        for a in (1, 2):
-            for j in range(3):
-                i0, i1 = lay.x(k, a) + 6 + j, lay.x(k + 1, a) + 6 + j
-                dv = nom[i1] - nom[i0]
-                g[i0] += -2 * wq * dv
-                g[i1] += 2 * wq * dv
+    joints = np.r_[OFF[1] + 6:OFF[1] + 9, OFF[2] + 6:OFF[2] + 9]
+    i0 = (lay.STRIDE * np.arange(n_int))[:, None] + joints  # (N, 6): the legs' joints at k
+    i1 = i0 + lay.STRIDE                                      # ... and at k + 1
+    dv = nom[i1] - nom[i0]
+    g[i0] += -2 * wq * dv
+    g[i1] += 2 * wq * dv
     return g
 
 
@@ -235,32 +230,26 @@ def _cost_hessian(n_int: int, contact: int, Qu: float, Qvert: float, Qomega: flo
     Qomega on omega_B, Qtrack on the swing-leg rates, Qw on dt (x_{k+1} - x_k) of the legs'
     joints (do not modify the cached matrix: copy it)."""
     lay = _Layout(n_int)
-    hd: dict[tuple[int, int], float] = {}
-
-    def quad(idx, w: float) -> None:
-        for i in idx:
-            hd[(i, i)] = hd.get((i, i), 0.0) + 2 * w
-
-    for k in range(1, n_int + 1):
-        b = lay.x(k, 0)
-        quad(np.array([b, b + 2]), Qu)
-        quad(np.array([b + 1]), Qvert)
-        quad(np.arange(b + 3, b + 6), Qomega)
+    n = lay.size
+    diag = np.zeros(n)
+    body = lay.STRIDE * np.arange(1, n_int + 1)  # lay.x(k, 0), k = 1..N
+    diag[body] += 2 * Qu
+    diag[body + 2] += 2 * Qu
+    diag[body + 1] += 2 * Qvert
+    diag[body[:, None] + np.arange(3, 6)] += 2 * Qomega
     sa = 5 - contact - 1
-    for k in range(n_int + 1):
-        quad(np.arange(lay.x(k, sa) + 6, lay.x(k, sa) + 9), Qtrack)
+    diag[(lay.STRIDE * np.arange(n_int + 1) + OFF[sa] + 6)[:, None] + np.arange(3)] += 2 * Qtrack
     wq = Qw * dt**2
-    for k in range(n_int):
-        for a in (1, 2):
-            for j in range(3):
-                i0, i1 = lay.x(k, a) + 6 + j, lay.x(k + 1, a) + 6 + j
-                for (r, c), v in (((i0, i0), 1), ((i1, i1), 1), ((i0, i1), -1), ((i1, i0), -1)):
-                    hd[(r, c)] = hd.get((r, c), 0.0) + 2 * wq * v
-    for i in range(lay.size):
-        hd[(i, i)] = hd.get((i, i), 0.0) + 2 * Qreg
-    keys = np.array(list(hd.keys()))
-    return sp.csc_matrix((np.array(list(hd.values())), (keys[:, 0], keys[:, 1])),
-                         shape=(lay.size, lay.size))
+    joints = np.r_[OFF[1] + 6:OFF[1] + 9, OFF[2] + 6:OFF[2] + 9]
+    i0 = ((lay.STRIDE * np.arange(n_int))[:, None] + joints).ravel()  # joints at k
+    i1 = i0 + lay.STRIDE                                                # ... and at k + 1
+    diag[i0] += 2 * wq
+    diag[i1] += 2 * wq
+    diag += 2 * Qreg
+    off = np.full(i0.size, -2 * wq)
+    return sp.csc_matrix((np.concatenate([diag, off, off]),
+                          (np.concatenate([np.arange(n), i0, i1]),
+                           np.concatenate([np.arange(n), i1, i0]))), shape=(n, n))
 
 
 def _apply(blocks, vec: np.ndarray) -> np.ndarray:
@@ -320,10 +309,24 @@ def dynamics_residual(p: ForceProblem, x, F, W, tau) -> np.ndarray:
 
 
 def solve_force(p: ForceProblem) -> ForceSolution:
-    """Assemble and solve the sparse force QP; report residuals and the binding family."""
+    """Assemble and solve the force QP (its consensus rows in closed form,
+    :mod:`.consensus_reduction`; ``qp.x`` then holds every correction, ``qp.y`` the duals of
+    the other equality rows); report residuals and the binding family."""
     H, g, A, b, C, lo, hi, eq, ineq, lay, nom = assemble(p)
-    res = solve_walking_qp(QpProblem(H, g, A, b, C, lo, hi, name="force_qp.solve_force"),
-                           sparse=True, eps=1e-10, max_iter=1000, max_iter_in=100)
+    # the consensus rows (26) in closed form: the same QP on about half the variables. Its
+    # tolerance 1e-12 costs about one iteration more and keeps the solution within ~1e-9
+    # (relative) of the exact minimiser (an active-set solve of the full QP)
+    red = consensus_reduction(A, b, eq.families.get("state consensus (26)", [])
+                              + eq.families.get("wrench consensus (26)", []))
+    hr, gr, ar, br, cr, lr, ur = red.reduce(H, g, b, C, lo, hi)
+    qp = QpProblem(hr, gr, ar, br, cr, lr, ur, name="force_qp.solve_force")
+    # DAQP (dual active set) is ~4x faster than ProxSuite at this size; it needs independent
+    # equality rows and a strictly convex cost, so a failed solve is repeated by the proximal
+    # ProxSuite (which also reports the infeasible problems as before)
+    res = solve_walking_qp(qp, backend="daqp", eps=1e-12, max_iter=1000)
+    if not res.ok:
+        res = solve_walking_qp(qp, sparse=True, eps=1e-12, max_iter=1000, max_iter_in=100)
+    res.x = red.full(res.x)  # the corrections of every variable
     full = nom + res.x
     x, F, W = unpack(lay, full)
     tau = recover_torques(p, x, F, W) if np.all(np.isfinite(full)) else np.full((p.N, 6), np.nan)

@@ -157,7 +157,9 @@ class PadKF:
     """Per-axis [q, q'] KF of the pad offset (dx, dy, z) [m] from time-stamped messages;
     ``sigma`` [m] the measurement std (scalar or per axis); covariances (2, 2) per axis."""
 
-    def __init__(self, sigma: float | np.ndarray, q_acc: float = 1.0) -> None:
+    def __init__(self, sigma: float | np.ndarray, q_acc: float = 0.1) -> None:
+        # q_acc [m/s^2/sqrt(Hz)] small: the estimate is predicted over the message delay, and a
+        # noisy rate times 0.2 s moved the pad height by centimetres
         self.r = np.maximum(np.broadcast_to(np.asarray(sigma, float), (3,)), 1e-4) ** 2
         self.q_acc = q_acc
         self.x: np.ndarray | None = None  # (2, 3)

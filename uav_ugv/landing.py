@@ -11,8 +11,9 @@ offset of the quad from the pad centre, v_xy [m/s] the horizontal relative speed
   (confident of landing within the docking tolerance; sigma_xy the std of the horizontal
   offset estimate) and |v_xy| <= touch_speed while h <= floor + ``touch_window``; the target
   then goes ``touch_depth`` below the surface (the contact stops it) and the floor with it.
-  Permission is withdrawn (back to the hover above the floor) when, still ``touch_abort_h``
-  above the surface, the offset grows beyond ``touch_abort``; a go-around ends it too.
+  While still ``touch_abort_h`` above the surface, an offset beyond ``touch_abort`` pauses the
+  descent (the height is held) until the offset is back within ``touch_tol``.  Permission is
+  kept until a go-around.
 * Aim: a quad leaning by theta to hold a wind lands on its lowest feet and, when the thrust
   goes, levels about them and is pushed on while its load builds up: its origin moves by
   ~``pivot_radius`` (1 - cos theta) toward where its z axis leans (geometric part 0.10-0.14 m
@@ -44,7 +45,7 @@ class LandingConfig:
     touch_speed: float = 0.08
     touch_window: float = 0.06
     touch_depth: float = 0.06
-    touch_abort: float = 0.015  # [m] offset that withdraws the touchdown permission ...
+    touch_abort: float = 0.015  # [m] offset that pauses the touchdown descent ...
     touch_abort_h: float = 0.01  # [m] ... while the feet are still this high
     dock_tol: float = 0.02  # [m] the docking tolerance the touchdown must be confident of
     k_sigma_xy: float = 0.0  # off: the rover filter is conservative over message delays
@@ -96,6 +97,7 @@ class FinalApproach:
         self.go_arounds = 0
         self._bad_since: float | None = None
         self._close_since: float | None = None
+        self.paused = False  # touch phase: descent held while realigning
 
     def margin(self, sigma: float) -> float:
         """Floor height above the surface [m] for the relative-height std ``sigma`` [m]."""
@@ -127,9 +129,12 @@ class FinalApproach:
         if self.phase == "descend" and h <= floor + c.touch_window and e_xy <= c.touch_tol \
                 and v_xy <= c.touch_speed and e_xy + c.k_sigma_xy * sigma_xy <= c.dock_tol:
             self.phase = "touch"
-        if self.phase == "touch" and e_xy > c.touch_abort and h > c.touch_abort_h:
-            self.phase = "descend"  # drifted off while descending: hover and realign
-            self._close_since = t
         if self.phase == "touch":
+            # drifted off while descending: hold the height and realign, then go on
+            if h > c.touch_abort_h and (e_xy > c.touch_abort
+                                        or (self.paused and e_xy > c.touch_tol)):
+                self.paused = True
+                return h, -c.touch_depth
+            self.paused = False
             return -c.touch_depth, -c.touch_depth
         return floor + c.hover_offset, floor

@@ -56,7 +56,8 @@ class SimConfig:
     settle_s: float = 5.0  # [s] after touchdown without docking the run ends (thrust is idle)
     stop_on_dock: bool = True
     estimation: bool = True
-    force_walk: float = 3.0  # [N/sqrt(s)] random walk of the disturbance in the force KF
+    force_walk: float = 10.0  # [N/sqrt(s)] random walk of the disturbance in the force KF
+    # (gusts up to 3 rad/s: a slower estimate lets the soft position loop wander centimetres)
     start_in_flight: bool = True  # the quad starts holding the initial wind (else level)
 
     @property

@@ -169,9 +169,9 @@ def test_touchdown_ramps_the_thrust_to_idle(monkeypatch, gov_parts):
     assert u[1] < 0 and u[2] > 0  # torques against the roll and the pitch
 
 
-def test_touch_permission_withdrawn_when_drifting_off():
-    """Granted at |e| <= touch_tol; drifting beyond touch_abort while still high withdraws it
-    (hover above the floor again), not a go-around; once the feet are low it is kept."""
+def test_touch_descent_paused_while_drifting_off():
+    """Granted at |e| <= touch_tol; drifting beyond touch_abort while still high holds the
+    height (no go-around) until the offset is back within touch_tol; low feet go on."""
     cfg = LandingConfig()
     fa = FinalApproach(cfg)
     floor = fa.margin(0.0)
@@ -179,11 +179,12 @@ def test_touch_permission_withdrawn_when_drifting_off():
     assert fa.update(0.0, h, 0.5 * cfg.touch_tol, 0.0, 0.0)[0] == -cfg.touch_depth
     assert fa.phase == "touch"
     target, _ = fa.update(0.02, h, cfg.touch_abort + 0.002, 0.0, 0.0)
-    assert fa.phase == "descend" and target == pytest.approx(floor + cfg.hover_offset)
-    assert fa.go_arounds == 0
-    fa.update(0.04, h, 0.5 * cfg.touch_tol, 0.0, 0.0)
-    fa.update(0.06, 0.5 * cfg.touch_abort_h, cfg.touch_abort + 0.002, 0.0, 0.0)
-    assert fa.phase == "touch"
+    assert fa.phase == "touch" and fa.paused and target == pytest.approx(h)
+    mid = 0.5 * (cfg.touch_tol + cfg.touch_abort)  # hysteresis: still paused
+    assert fa.update(0.04, h, mid, 0.0, 0.0)[0] == pytest.approx(h)
+    assert fa.update(0.06, h, 0.5 * cfg.touch_tol, 0.0, 0.0)[0] == -cfg.touch_depth
+    target, _ = fa.update(0.08, 0.5 * cfg.touch_abort_h, cfg.touch_abort + 0.002, 0.0, 0.0)
+    assert target == -cfg.touch_depth and fa.go_arounds == 0
 
 
 def test_no_touchdown_without_confidence_in_the_horizontal_estimate():

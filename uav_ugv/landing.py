@@ -12,8 +12,8 @@ offset of the quad from the pad centre, v_xy [m/s] the horizontal relative speed
   offset estimate) and |v_xy| <= touch_speed while h <= floor + ``touch_window``; the target
   then goes ``touch_depth`` below the surface (the contact stops it) and the floor with it.
   While still ``touch_abort_h`` above the surface, an offset beyond ``touch_abort`` pauses the
-  descent (the height is held) until the offset is back within ``touch_tol``.  Permission is
-  kept until a go-around.
+  descent (the height is held) until the offset is back within ``touch_tol``; held for
+  ``t_wait`` s, it becomes a go-around.
 * Aim: a quad leaning by theta to hold a wind lands on its lowest feet and, when the thrust
   goes, levels about them and is pushed on while its load builds up: its origin moves by
   ~``pivot_radius`` (1 - cos theta) toward where its z axis leans (geometric part 0.10-0.14 m
@@ -23,7 +23,8 @@ offset of the quad from the pad centre, v_xy [m/s] the horizontal relative speed
   offset removes the LMPC's tracking bias under a steady force.
 * Go-around: below ``h_close`` and outside the approach cone widened by ``e_ga``
   (|e_xy| > (h + b) / kappa + e_ga, the cone of ``lmpc.ApproachConstraint``) for ``t_ga`` s, or
-  ``t_wait`` s at the floor without touchdown permission: climb to ``h_safe`` and retry once
+  ``t_wait`` s at the floor without touchdown permission (or with the touchdown descent
+  paused): climb to ``h_safe`` and retry once
   above ``0.8 h_safe`` (at most ``max_go_arounds`` retries; after that it holds ``h_safe``).
 """
 
@@ -98,6 +99,7 @@ class FinalApproach:
         self._bad_since: float | None = None
         self._close_since: float | None = None
         self.paused = False  # touch phase: descent held while realigning
+        self._paused_since = 0.0
 
     def margin(self, sigma: float) -> float:
         """Floor height above the surface [m] for the relative-height std ``sigma`` [m]."""
@@ -133,7 +135,13 @@ class FinalApproach:
             # drifted off while descending: hold the height and realign, then go on
             if h > c.touch_abort_h and (e_xy > c.touch_abort
                                         or (self.paused and e_xy > c.touch_tol)):
-                self.paused = True
+                if not self.paused:
+                    self.paused, self._paused_since = True, t
+                elif t - self._paused_since >= c.t_wait:  # cannot realign: climb, retry
+                    self.paused = False
+                    self.go_arounds += 1
+                    self.phase = "go-around"
+                    return c.h_safe, floor
                 return h, -c.touch_depth
             self.paused = False
             return -c.touch_depth, -c.touch_depth

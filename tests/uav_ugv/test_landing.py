@@ -171,7 +171,8 @@ def test_touchdown_ramps_the_thrust_to_idle(monkeypatch, gov_parts):
 
 def test_touch_descent_paused_while_drifting_off():
     """Granted at |e| <= touch_tol; drifting beyond touch_abort while still high holds the
-    height (no go-around) until the offset is back within touch_tol; low feet go on."""
+    height until the offset is back within touch_tol; low feet go on; paused for t_wait, it
+    goes around."""
     cfg = LandingConfig()
     fa = FinalApproach(cfg)
     floor = fa.margin(0.0)
@@ -185,6 +186,12 @@ def test_touch_descent_paused_while_drifting_off():
     assert fa.update(0.06, h, 0.5 * cfg.touch_tol, 0.0, 0.0)[0] == -cfg.touch_depth
     target, _ = fa.update(0.08, 0.5 * cfg.touch_abort_h, cfg.touch_abort + 0.002, 0.0, 0.0)
     assert target == -cfg.touch_depth and fa.go_arounds == 0
+    off = cfg.touch_abort + 0.002  # paused for t_wait: a go-around
+    fa.update(1.0, h, off, 0.0, 0.0)
+    fa.update(1.0 + 0.5 * cfg.t_wait, h, off, 0.0, 0.0)
+    assert fa.phase == "touch" and fa.paused
+    assert fa.update(1.0 + cfg.t_wait, h, off, 0.0, 0.0)[0] == cfg.h_safe
+    assert fa.phase == "go-around" and fa.go_arounds == 1
 
 
 def test_no_touchdown_without_confidence_in_the_horizontal_estimate():

@@ -15,10 +15,11 @@ offset of the quad from the pad centre, v_xy [m/s] the horizontal relative speed
   descent (the height is held) until the offset is back within ``touch_tol``; held for
   ``t_wait`` s, it becomes a go-around.
 * Aim: a quad leaning by theta to hold a wind lands on its lowest feet and, when the thrust
-  goes, levels about them and is pushed on while its load builds up: its origin moves by
-  ~``pivot_radius`` (1 - cos theta) toward where its z axis leans (geometric part 0.10-0.14 m
-  for the feet; 0.30 m fitted on closed-loop 4 N wind runs), so the near phase aims that much
-  short of the pad centre (``Governor``).
+  goes (its touchdown tilt held through the ramp, ``GovernorConfig.hold_tilt``), levels about
+  them while its load builds up: its origin moves by ~``pivot_radius`` (1 - cos theta) toward
+  where its z axis leans (geometric part 0.10-0.14 m for the feet, the rest stick-slip; 0.35 m
+  fitted on closed-loop steady 4 N and 5 N wind runs), so the near phase aims that much short
+  of the pad centre (``Governor``).
 * Integral action below ``h_close`` (gain ``k_int``, bound ``int_max``) on the horizontal
   offset removes the LMPC's tracking bias under a steady force.
 * Go-around: below ``h_close`` and outside the approach cone widened by ``e_ga``

@@ -28,7 +28,7 @@ import numpy as np
 
 from coop_common.qp import QpProblem, QpSettings, QpSolver
 from uav_ugv.models import NUQ, NXQ
-from uav_ugv.nmpc_problem import BOUNDED, NmpcProblem
+from uav_ugv.nmpc_problem import BOUNDED, NmpcProblem, altitude_weighted
 from uav_ugv.params import QuadParams
 from uav_ugv.priority import state_error_weight
 
@@ -45,6 +45,7 @@ class NmpcConfig:
     q: float = 5.0
     r: float = 1.0
     qs: float = 40.0
+    altitude_weight: float = 5.0  # z and vz error weight factor on W (Qs = 40 I otherwise)
     vz_down_max: float = 1.0  # [m/s] descent-speed bound of the plan (braking under the thrust
     # left by a wind takes ~0.5 m from 1 m/s at 5 N)
     solver: str = "rti"
@@ -82,7 +83,9 @@ class Nmpc:
 
             raise ScenarioError(f"NMPC solver '{self.cfg.solver}' is not one of {SOLVERS[1:]}"
                                 " (rti: uav_ugv.rti.RtiNmpc)")
-        self.w = state_error_weight(self.cfg.qs * np.eye(NXQ), a_ij, priorities)
+        self.w = altitude_weighted(
+            state_error_weight(self.cfg.qs * np.eye(NXQ), a_ij, priorities),
+            self.cfg.altitude_weight)
         self.u_hover = np.array([qp.hover_thrust, 0, 0, 0])
         self.z_max = z_max
         self.d = np.zeros(3)  # known external force [N] (world NED), see set_disturbance

@@ -27,6 +27,15 @@ from uav_ugv.params import QuadParams
 BOUNDED = (2, 3, 4, 5, 6, 7, 9, 10, 11)  #: state components with finite bounds: z, v, e_12, w
 
 
+def altitude_weighted(w: np.ndarray, factor: float) -> np.ndarray:
+    """D W D with D = diag(1, 1, sqrt(factor), 1, 1, sqrt(factor), 1, ...): the height and
+    vertical-speed errors weighted ``factor`` times more (altitude before the horizontal
+    chase when a wind leaves little thrust)."""
+    d = np.ones(NXQ)
+    d[[2, 5]] = math.sqrt(factor)
+    return d[:, None] * w * d[None, :]
+
+
 def tilt_limit(qp: QuadParams, d: np.ndarray | None = None) -> float:
     """|roll|, |pitch| bound [rad] under a known force d [N] (NED): tilt_max, lowered so that
     the thrust left at f_max still holds the weight and d_z: f_max cos(tilt) >= m g + d_z."""

@@ -30,7 +30,7 @@ from coop_common.codegen import CompiledFunctions, bind, compile_functions, say_
 from coop_common.qp import QpProblem, QpSettings, QpSolver
 from uav_ugv.models import NUQ, NXQ
 from uav_ugv.nmpc import Nmpc, NmpcConfig, NmpcSolution, nonfinite_solution
-from uav_ugv.nmpc_problem import BOUNDED, NmpcProblem
+from uav_ugv.nmpc_problem import BOUNDED, NmpcProblem, altitude_weighted
 from uav_ugv.params import QuadParams
 from uav_ugv.priority import state_error_weight
 
@@ -92,7 +92,8 @@ class RtiNmpc:
         self.qp, self.cfg = qp, cfg or NmpcConfig()
         self.rti = rti or RtiConfig()
         c = self.cfg
-        self.w = state_error_weight(c.qs * np.eye(NXQ), a_ij, priorities)
+        self.w = altitude_weighted(state_error_weight(c.qs * np.eye(NXQ), a_ij, priorities),
+                                   c.altitude_weight)
         self.z_max = z_max
         self.problem = NmpcProblem(qp, c.horizon, c.control_horizon, c.dt, self.w, c.q, c.r,
                                    z_max, c.vz_down_max)

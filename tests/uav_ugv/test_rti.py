@@ -72,7 +72,8 @@ def test_iterated_gauss_newton_reaches_ipopt_optimum(recorded):
 
 def test_real_time_iteration_first_control_close_to_ipopt(recorded):
     """One GN QP per trigger from the shifted plan.  Tolerance: 0.3 N on the thrust (2.5 % of
-    its 0..12 N range) and 0.01 N m on the torques (1.7 % of 0.6 N m).  Why not tighter: GN
+    its 0..12 N range) and 0.015 N m on the torques (2.5 % of 0.6 N m; the height errors,
+    weighted 5x, make the residuals more curved: 0.012 N m measured).  Why not tighter: GN
     neglects the residual curvature, which is large while the quad is metres from the target,
     so the RTI iterates contract only linearly toward the optimum (measured ~0.87 per trigger
     on the thrust, torques much faster); the closed-loop outcomes are the same (docked,
@@ -85,7 +86,7 @@ def test_real_time_iteration_first_control_close_to_ipopt(recorded):
         diffs.append(np.abs(sol.u_plan[0] - ref.u_plan[0]))
     diffs = np.array(diffs[1:])
     assert np.all(diffs[:, 0] <= 0.3), diffs[:, 0].max()
-    assert np.all(diffs[:, 1:] <= 0.01), diffs[:, 1:].max()
+    assert np.all(diffs[:, 1:] <= 0.015), diffs[:, 1:].max()
     assert diffs[-1, 0] < 0.5 * diffs[:8, 0].max()  # and it keeps converging
 
 
@@ -311,3 +312,21 @@ def test_plan_descends_no_faster_than_its_bound(vz_down):
         assert max(vz) <= vz_down + 0.02
     else:
         assert max(vz) > 2.0
+
+
+def test_altitude_weight_scales_the_height_errors_only():
+    """D W D: |L^T e|^2 of a height / vertical-speed error grows by the factor, other errors
+    keep their cost, and the cross terms scale by sqrt(factor)."""
+    from uav_ugv.nmpc_problem import altitude_weighted
+
+    rng = np.random.default_rng(3)
+    a = rng.normal(size=(12, 12))
+    w = a @ a.T
+    wa = altitude_weighted(w, 5.0)
+    for i in range(12):
+        e = np.zeros(12)
+        e[i] = 1.0
+        assert e @ wa @ e == pytest.approx((5.0 if i in (2, 5) else 1.0) * (e @ w @ e))
+    assert wa[2, 0] == pytest.approx(np.sqrt(5.0) * w[2, 0])
+    np.testing.assert_allclose(wa, wa.T)
+    assert np.linalg.eigvalsh(wa).min() > 0

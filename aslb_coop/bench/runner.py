@@ -29,7 +29,7 @@ class BenchConfig:
     chain_ns: list[int] = field(default_factory=lambda: [6, 12, 18, 24, 36, 48, 60])
     chain_ks: list[int] = field(default_factory=lambda: [3, 6])
     qp_repeats: int = 200
-    walking_steps: int = 10  # the first steps are the long ones (Nn 7-8): a 4-step median is half start-up
+    walking_steps: int = 10  # the first steps are the long ones (Nn 7-8): 4 are half start-up
     docking_duration_s: float | None = None  # None: the scenario's own duration
     nmpc_solvers: list[str] = field(
         default_factory=lambda: ["rti", "ipopt", "sqpmethod", "gn-proxqp"])

@@ -7,8 +7,8 @@ condensed prediction dx_{1..M} = G + Hb dU (control horizon Mu, held after), the
 in the current heading frame, the approach-constraint rows C v <= hi on the steps ``steps``
 (v = (dU, s), s the slack; rows 2..5 of each step are the cone, disabled by use_cone = 0, all
 rows by use_rows = 0), the tilt rows (always on, same steps: (roll, pitch) inside the regular
-octagon inscribed in the circle of radius ``tilt_limit`` = the tilt the thrust left by f_ext
-allows, f_max cos(tilt) >= m g + f_z) and the box of (dU, s).  The same algebra as
+octagon inscribed in the circle of radius ``nmpc_problem.tilt_limit_of``: the tilt the thrust
+left by f_ext allows, f_max cos(tilt) >= m g + f_z) and the box of (dU, s).  The same algebra as
 ``lmpc.discretise``, ``lmpc.prediction`` and ``heading_transform``, checked against them in
 tests/uav_ugv/test_rti.py.
 """
@@ -19,6 +19,7 @@ import casadi as ca
 import numpy as np
 
 from uav_ugv.models import NUQ, NXQ, quad_casadi
+from uav_ugv.nmpc_problem import tilt_limit_of
 from uav_ugv.params import QuadParams
 
 BIG = 1e20  #: ProxSuite's "no bound"
@@ -98,8 +99,7 @@ def lmpc_qp_function(qp: QuadParams, dt: float, horizon: int, control_horizon: i
     coef = ca.DM(coef_cone)
     ap = approach
     coef_t = tilt_rows()
-    cos_t = ca.fmin(1.0, ca.fmax(-1.0, (qp.hover_thrust + f_ext[2]) / qp.f_max))
-    tilt = ca.fmin(qp.tilt_max, ca.acos(cos_t)) * np.cos(np.pi / coef_t.shape[0])
+    tilt = tilt_limit_of(qp, f_ext[2]) * np.cos(np.pi / coef_t.shape[0])
     for k in steps:
         zd = dock[2, k]
         xk = x_c + g_all[k]

@@ -36,12 +36,17 @@ def altitude_weighted(w: np.ndarray, factor: float) -> np.ndarray:
     return d[:, None] * w * d[None, :]
 
 
+def tilt_limit_of(qp: QuadParams, dz):
+    """Tilt bound [rad] for the vertical force component dz [N] (NED): tilt_max, lowered so that
+    the thrust left at f_max still holds the weight and dz: f_max cos(tilt) >= m g + dz.  A
+    float for a float ``dz``, an expression for a CasADi symbol (the LMPC's QP function)."""
+    c = ca.fmin(1.0, ca.fmax(-1.0, (qp.hover_thrust + dz) / qp.f_max))
+    return ca.fmin(qp.tilt_max, ca.acos(c))
+
+
 def tilt_limit(qp: QuadParams, d: np.ndarray | None = None) -> float:
-    """|roll|, |pitch| bound [rad] under a known force d [N] (NED): tilt_max, lowered so that
-    the thrust left at f_max still holds the weight and d_z: f_max cos(tilt) >= m g + d_z."""
-    dz = 0.0 if d is None else float(d[2])
-    c = (qp.hover_thrust + dz) / qp.f_max
-    return min(qp.tilt_max, math.acos(min(1.0, max(-1.0, c))))
+    """|roll|, |pitch| bound [rad] under a known force d [N] (NED), ``tilt_limit_of`` its d_z."""
+    return float(tilt_limit_of(qp, 0.0 if d is None else float(d[2])))
 
 
 @dataclass

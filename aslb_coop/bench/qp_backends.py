@@ -126,7 +126,7 @@ def proxsuite_solve(p: dict[str, Any], sparse: bool):
     from aslb_coop.walking.qp import solve_walking_qp
 
     r = solve_walking_qp(QpProblem(p["H"], p["g"], p["A"], p["b"], p["C"], p["l"], p["u"]),
-                         sparse=sparse, eps=p["eps"])
+                         backend="sparse" if sparse else "dense", eps=p["eps"])
     return r.x, r.status
 
 

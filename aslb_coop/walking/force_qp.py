@@ -325,7 +325,8 @@ def solve_force(p: ForceProblem) -> ForceSolution:
     # ProxSuite (which also reports the infeasible problems as before)
     res = solve_walking_qp(qp, backend="daqp", eps=1e-12, max_iter=1000)
     if not res.ok:
-        res = solve_walking_qp(qp, sparse=True, eps=1e-12, max_iter=1000, max_iter_in=100)
+        res = solve_walking_qp(qp, backend="sparse", eps=1e-12, max_iter=1000,
+                               max_iter_in=100)
     res.x = red.full(res.x)  # the corrections of every variable
     full = nom + res.x
     x, F, W = unpack(lay, full)

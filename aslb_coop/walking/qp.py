@@ -15,13 +15,11 @@ def walking_settings(eps: float = 1e-10, max_iter: int = 10000,
                       primal_infeasibility_solving=False)
 
 
-def solve_walking_qp(problem: QpProblem, *, sparse: bool = False, eps: float = 1e-10,
-                     max_iter: int = 10000, max_iter_in: int = 100,
-                     backend: str | None = None) -> QpResult:
-    """Build and solve one walking QP (ProxSuite dense, or sparse if ``sparse``, or the QP
-    layer's ``backend`` when given)."""
-    return solve_qp(problem, backend or ("sparse" if sparse else "dense"),
-                    walking_settings(eps, max_iter, max_iter_in))
+def solve_walking_qp(problem: QpProblem, *, backend: str = "dense", eps: float = 1e-10,
+                     max_iter: int = 10000, max_iter_in: int = 100) -> QpResult:
+    """Build and solve one walking QP with the QP layer's ``backend`` ("dense" / "sparse":
+    ProxSuite, "daqp")."""
+    return solve_qp(problem, backend, walking_settings(eps, max_iter, max_iter_in))
 
 
 _REUSED: dict[tuple, QpSolver] = {}

@@ -41,6 +41,7 @@ class GovernorConfig:
     descent_tau: float = 0.6
     align_tau: float = 0.4  # [s] horizontal reference shaping (0 = off)
     lmpc: LmpcConfig = field(default_factory=LmpcConfig)
+    near_control_horizon: int | None = 3  # LMPC moves Mu near the pad (None: lmpc's)
     nmpc: NmpcConfig = field(default_factory=NmpcConfig)
     priorities: dict[str, int] | None = None
     disturbance_observer: bool = True
@@ -182,6 +183,10 @@ class Governor:
         self.qp, self.rp, self.cfg = qp, rp, cfg or GovernorConfig()
         self.z_dock = -rp.dock_height
         self.lmpc = Lmpc(qp, self.cfg.lmpc, self.cfg.priorities, a_ij)
+        mu_near = self.cfg.near_control_horizon
+        self.lmpc_near = (self.lmpc if mu_near in (None, self.cfg.lmpc.control_horizon)
+                          else Lmpc(qp, replace(self.cfg.lmpc, control_horizon=mu_near),
+                                    self.cfg.priorities, a_ij))
         self.nmpc = make_nmpc(qp, self.cfg.nmpc, self.cfg.priorities, a_ij,
                               z_max=self.z_dock - self.cfg.far_min_height)
         self.mode: int | None = None
@@ -353,7 +358,7 @@ class Governor:
             self._shape_descent(ref, x_q[2], taus, off + self._int_xy)
             dock_c = dock.copy()
             dock_c[:, 2] -= floor - lc.approach.clearance_min  # floor above the surface
-            sol_l = self.lmpc.solve(x_q, u_prev, ref, dock_c, cone=True, f_ext=d_hat)
+            sol_l = self.lmpc_near.solve(x_q, u_prev, ref, dock_c, cone=True, f_ext=d_hat)
         u = sol_l.u
         if not sol_l.ok or not np.all(np.isfinite(u)):
             self.failures["lmpc"] += 1

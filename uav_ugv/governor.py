@@ -41,7 +41,9 @@ class GovernorConfig:
     descent_tau: float = 0.6
     align_tau: float = 0.4  # [s] horizontal reference shaping (0 = off)
     lmpc: LmpcConfig = field(default_factory=LmpcConfig)
-    near_control_horizon: int | None = 3  # LMPC moves Mu near the pad (None: lmpc's)
+    fine_control_horizon: int | None = 3  # LMPC moves Mu over the pad (None: lmpc's)
+    fine_radius: float = 0.15  # [m] horizontal offset and ...
+    fine_height: float = 0.3  # [m] ... height of the feet within which it is used (left at 2x)
     nmpc: NmpcConfig = field(default_factory=NmpcConfig)
     priorities: dict[str, int] | None = None
     disturbance_observer: bool = True
@@ -183,10 +185,11 @@ class Governor:
         self.qp, self.rp, self.cfg = qp, rp, cfg or GovernorConfig()
         self.z_dock = -rp.dock_height
         self.lmpc = Lmpc(qp, self.cfg.lmpc, self.cfg.priorities, a_ij)
-        mu_near = self.cfg.near_control_horizon
-        self.lmpc_near = (self.lmpc if mu_near in (None, self.cfg.lmpc.control_horizon)
-                          else Lmpc(qp, replace(self.cfg.lmpc, control_horizon=mu_near),
+        mu_fine = self.cfg.fine_control_horizon
+        self.lmpc_fine = (self.lmpc if mu_fine in (None, self.cfg.lmpc.control_horizon)
+                          else Lmpc(qp, replace(self.cfg.lmpc, control_horizon=mu_fine),
                                     self.cfg.priorities, a_ij))
+        self.fine = False  # the fine LMPC is flying
         self.nmpc = make_nmpc(qp, self.cfg.nmpc, self.cfg.priorities, a_ij,
                               z_max=self.z_dock - self.cfg.far_min_height)
         self.mode: int | None = None
@@ -301,6 +304,7 @@ class Governor:
         dock = np.column_stack([xr_pred[:, :2], np.full(lc.horizon, self.z_dock)])
         nmpc_ms, nmpc_cpu, fallback = None, None, ""
         if self.mode == 0:
+            self.fine = False
             if t >= self.next_trigger - 1e-9:
                 nc = cfg.nmpc
                 xr_n = predict_rover_many(x_r, nc.dt * np.arange(1, nc.horizon + 1))
@@ -358,7 +362,12 @@ class Governor:
             self._shape_descent(ref, x_q[2], taus, off + self._int_xy)
             dock_c = dock.copy()
             dock_c[:, 2] -= floor - lc.approach.clearance_min  # floor above the surface
-            sol_l = self.lmpc_near.solve(x_q, u_prev, ref, dock_c, cone=True, f_ext=d_hat)
+            h_feet, e_xy = self.z_dock - x_q[2] - drop, float(np.linalg.norm(off))
+            k = 1.0 if not self.fine else 2.0
+            self.fine = (self.approach.phase != "go-around" and e_xy <= k * cfg.fine_radius
+                         and h_feet <= k * cfg.fine_height)
+            mpc = self.lmpc_fine if self.fine else self.lmpc
+            sol_l = mpc.solve(x_q, u_prev, ref, dock_c, cone=True, f_ext=d_hat)
         u = sol_l.u
         if not sol_l.ok or not np.all(np.isfinite(u)):
             self.failures["lmpc"] += 1

@@ -17,7 +17,7 @@ _LAZY: dict[str, str] = {
     "Governor": "governor", "GovernorConfig": "governor",
     "Scenario": "scenarios", "SCENARIOS": "scenarios", "make_scenario": "scenarios",
     "custom": "scenarios",
-    "simulate": "sim", "SimConfig": "sim", "DockResult": "sim",
+    "simulate": "sim", "SimConfig": "sim", "DockResult": "dock_result",
     "read_npz": "results", "write_npz": "results",
     "FaultConfig": "faults", "NeighbourChannel": "faults", "WindGust": "faults",
     "RoverManoeuvre": "faults",

@@ -12,6 +12,8 @@
   to the query time (``estimate``), so a delay costs only prediction.
 * ``PadKF``: the pad centre's offset from the rover's ground point (dx, dy, z) as per-axis
   constant-velocity states, carried by the same messages (heave and tilt of rough terrain).
+* ``DisturbanceObserver``: the governor's own force estimate from the velocity prediction error
+  (used when no filter supplies one).
 """
 
 from __future__ import annotations
@@ -21,7 +23,7 @@ import math
 import numpy as np
 
 from uav_ugv.faults import predict_rover
-from uav_ugv.models import rot_zyx
+from uav_ugv.models import quad_dynamics, rk4, rot_zyx
 from uav_ugv.params import QuadParams
 
 
@@ -187,3 +189,26 @@ class PadKF:
         a, q = _cv_model(max(t - self.stamp, 0.0), self.q_acc)
         x, p = a @ self.x, a @ self.p[2] @ a.T + q
         return x[0], x[1], math.sqrt(p[0, 0])
+
+
+class DisturbanceObserver:
+    """External-force estimate [N] (inertial) from the velocity prediction error of eq. (60):
+    d <- d + gain (m (v_meas - v_pred) / dt), clipped to ``bound``; v_pred from the previous
+    estimate, input and d.  Gives both MPCs an integral-like action against wind."""
+
+    def __init__(self, qp: QuadParams, dt: float, gain: float = 0.25,
+                 bound: float = 6.0) -> None:
+        self.qp, self.dt, self.gain, self.bound = qp, dt, gain, bound
+        self.d = np.zeros(3)
+        self._prev: tuple[np.ndarray, np.ndarray] | None = None
+
+    def update(self, x: np.ndarray, u_applied: np.ndarray) -> np.ndarray:
+        """Feed the new state estimate and the input applied since the previous call."""
+        if self._prev is not None:
+            x0, _ = self._prev
+            pred = rk4(quad_dynamics, x0, u_applied, self.dt, self.qp, self.d)
+            r = self.qp.mass * (x[3:6] - pred[3:6]) / self.dt
+            if np.all(np.isfinite(r)):
+                self.d = np.clip(self.d + self.gain * r, -self.bound, self.bound)
+        self._prev = (np.array(x, float), np.array(u_applied, float))
+        return self.d

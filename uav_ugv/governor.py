@@ -21,11 +21,14 @@ from typing import cast
 
 import numpy as np
 
+from uav_ugv.estimation import DisturbanceObserver
+from uav_ugv.fallback import hover_brake
 from uav_ugv.landing import FinalApproach, LandingAux, LandingConfig
 from uav_ugv.lmpc import Lmpc, LmpcConfig
 from uav_ugv.models import rot_zyx
 from uav_ugv.nmpc import NmpcConfig
 from uav_ugv.params import QuadParams, RoverParams
+from uav_ugv.references import predict_rover_many, rover_to_quad_ref, wrap
 from uav_ugv.rti import make_nmpc
 
 
@@ -54,89 +57,6 @@ class GovernorConfig:
     guard_radius: float = 1.0  # [m] ... (horizontally, outside the cone) the guard climbs
 
 
-def wrap(a):
-    """Angle(s) wrapped to [-pi, pi)."""
-    return (np.asarray(a) + np.pi) % (2 * np.pi) - np.pi
-
-
-def predict_rover_many(x_r: np.ndarray, taus: np.ndarray) -> np.ndarray:
-    """Rover states (n, 5) at times ``taus`` ahead (constant vx, wz: unicycle arcs)."""
-    px, py, psi, vx, wz = x_r
-    taus = np.asarray(taus, float)
-    if abs(wz) < 1e-9:
-        dx, dy = vx * taus * np.cos(psi), vx * taus * np.sin(psi)
-    else:
-        dx = vx / wz * (np.sin(psi + wz * taus) - np.sin(psi))
-        dy = -vx / wz * (np.cos(psi + wz * taus) - np.cos(psi))
-    n = taus.size
-    return np.column_stack([px + dx, py + dy, psi + wz * taus, np.full(n, vx), np.full(n, wz)])
-
-
-def rover_to_quad_ref(xr: np.ndarray, z: float, yaw_now: float,
-                      d_over_m: np.ndarray | None = None,
-                      yaw: np.ndarray | None = None) -> np.ndarray:
-    """Quad reference states (n, 12) over rover states (n, 5): same p_xy, v, yaw, yaw rate, at
-    height z (NED); yaw unwrapped near ``yaw_now``; roll/pitch the feed-forward tilt that gives
-    the rover's centripetal acceleration against the estimated external acceleration
-    ``d_over_m`` [m/s^2] (world): (f / m) C u3 = g u3 + d / m - a_ref."""
-    n = xr.shape[0]
-    ref = np.zeros((n, 12))
-    ref[:, 0], ref[:, 1], ref[:, 2] = xr[:, 0], xr[:, 1], z
-    ref[:, 3], ref[:, 4] = xr[:, 3] * np.cos(xr[:, 2]), xr[:, 3] * np.sin(xr[:, 2])
-    ref[:, 8] = yaw_now + wrap(xr[:, 2] - yaw_now) if yaw is None else yaw
-    ref[:, 11] = xr[:, 4]
-    # feed-forward tilt of the rover's centripetal acceleration (a = vx wz n, n left normal):
-    # thrust direction C u3 ~ g u3 - a; in the heading frame Ry(pitch) Rx(roll) u3
-    a_lat = xr[:, 3] * xr[:, 4]  # [m/s^2] along the body y (right) axis of the rover
-    d = np.column_stack([np.zeros(n), -a_lat, np.full(n, 9.81)])
-    if d_over_m is not None:  # external acceleration, rotated into each heading frame
-        c, s_ = np.cos(ref[:, 8]), np.sin(ref[:, 8])
-        d[:, 0] += c * d_over_m[0] + s_ * d_over_m[1]
-        d[:, 1] += -s_ * d_over_m[0] + c * d_over_m[1]
-        d[:, 2] += d_over_m[2]
-    d /= np.linalg.norm(d, axis=1, keepdims=True)
-    ref[:, 6] = np.arcsin(-d[:, 1])
-    ref[:, 7] = np.arctan2(d[:, 0], d[:, 2])
-    return ref
-
-
-def disturbance_tilt(yaw: np.ndarray, d_over_m: np.ndarray) -> np.ndarray:
-    """(roll, pitch) (n, 2) [rad] that hold the external acceleration ``d_over_m`` [m/s^2]
-    (world) in hover at the headings ``yaw``: (f / m) C u3 = g u3 + d / m."""
-    xr = np.zeros((np.size(yaw), 5))
-    xr[:, 2] = yaw
-    return rover_to_quad_ref(xr, 0.0, 0.0, d_over_m)[:, 6:8]
-
-
-def hover_brake(x: np.ndarray, qp: QuadParams, d: np.ndarray | None = None,
-                brake_xy: bool = True) -> np.ndarray:
-    """Fallback law: level the attitude (or hold the tilt against a known force d [N], world
-    NED), brake the velocity (only the vertical one if not ``brake_xy``: all the thrust for
-    the altitude), hold altitude; clipped to bounds.  Thrust vector wanted:
-    f C u3 = m (g u3 - a) + d with a = -kv v (eq. (60) solved for the input)."""
-    v, e, w = x[3:6], x[6:9], x[9:12]
-    kv, kp, kd = 1.5, 4.0, 1.0
-    acc = -kv * v  # desired inertial acceleration (z down)
-    if not brake_xy:
-        acc[:2] = 0.0
-    dd = np.zeros(3) if d is None else np.asarray(d, float)
-    f = (qp.mass * (qp.g - acc[2]) + dd[2]) / max(np.cos(e[0]) * np.cos(e[1]), 0.5)
-    # desired roll/pitch (yaw-rotated): small-angle braking plus the tilt holding d
-    cy, sy = np.cos(e[2]), np.sin(e[2])
-    ax, ay = cy * acc[0] + sy * acc[1], -sy * acc[0] + cy * acc[1]
-    pitch_d = np.clip(-ax / qp.g, -0.3, 0.3)
-    roll_d = np.clip(ay / qp.g, -0.3, 0.3)
-    if d is not None:
-        hold = disturbance_tilt(np.array([e[2]]), dd / qp.mass)[0]
-        roll_d = np.clip(roll_d + hold[0], -qp.tilt_max, qp.tilt_max)
-        pitch_d = np.clip(pitch_d + hold[1], -qp.tilt_max, qp.tilt_max)
-    err = np.array([e[0] - roll_d, e[1] - pitch_d, 0.0])
-    t = np.diag(qp.inertia) * (-kp * kp * err - 2 * kp * kd * w)
-    u = np.array([f, *t])
-    u = np.where(np.isfinite(u), u, [qp.hover_thrust, 0, 0, 0])
-    return np.clip(u, qp.u_min(), qp.u_max())
-
-
 @dataclass
 class StepInfo:
     """What the governor did at one sample."""
@@ -148,31 +68,6 @@ class StepInfo:
     fallback: str
     lmpc_cpu_ms: float = float("nan")
     nmpc_cpu_ms: float | None = None
-
-
-class DisturbanceObserver:
-    """External-force estimate [N] (inertial) from the velocity prediction error of eq. (60):
-    d <- d + gain (m (v_meas - v_pred) / dt), clipped to ``bound``; v_pred from the previous
-    estimate, input and d.  Gives both MPCs an integral-like action against wind."""
-
-    def __init__(self, qp: QuadParams, dt: float, gain: float = 0.25,
-                 bound: float = 6.0) -> None:
-        self.qp, self.dt, self.gain, self.bound = qp, dt, gain, bound
-        self.d = np.zeros(3)
-        self._prev: tuple[np.ndarray, np.ndarray] | None = None
-
-    def update(self, x: np.ndarray, u_applied: np.ndarray) -> np.ndarray:
-        """Feed the new state estimate and the input applied since the previous call."""
-        if self._prev is not None:
-            from uav_ugv.models import quad_dynamics, rk4
-
-            x0, _ = self._prev
-            pred = rk4(quad_dynamics, x0, u_applied, self.dt, self.qp, self.d)
-            r = self.qp.mass * (x[3:6] - pred[3:6]) / self.dt
-            if np.all(np.isfinite(r)):
-                self.d = np.clip(self.d + self.gain * r, -self.bound, self.bound)
-        self._prev = (np.array(x, float), np.array(u_applied, float))
-        return self.d
 
 
 class Governor:

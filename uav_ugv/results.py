@@ -14,8 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
+from uav_ugv.dock_result import DockResult
 from uav_ugv.errors import ResultFormatError
-from uav_ugv.sim import DockResult
 
 FORMAT = "uav-ugv-dock/1"
 REQUIRED = ("format", "t", "quad_state", "quad_input", "rover_state", "rover_input",

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from uav_ugv import models
-from uav_ugv.estimation import PadKF, QuadForceKF, RoverKF
+from uav_ugv.estimation import DisturbanceObserver, PadKF, QuadForceKF, RoverKF
 from uav_ugv.faults import ROVER_NOISE_SCALE, predict_rover
 from uav_ugv.params import QuadParams
 
@@ -115,3 +115,16 @@ def test_pad_kf_tracks_a_ramp_and_reduces_noise():
     assert np.all(rms < sig) and rms[2] < 0.7 * sig[2]
     assert np.mean(rates, axis=0) == pytest.approx([0.0, 0.0, 0.02], abs=0.01)
     assert np.std(errs[:, 2]) < s_z < 2 * np.std(errs[:, 2])
+
+
+def test_disturbance_observer_estimates_constant_force():
+    qp = QP
+    obs = DisturbanceObserver(qp, 0.02)
+    force = np.array([0.4, -0.3, 0.2])
+    x = np.zeros(12)
+    x[2] = -1.0
+    u = np.array([qp.hover_thrust, 0.0, 0.001, 0.0])
+    for _ in range(300):
+        obs.update(x, u)
+        x = models.rk4(models.quad_dynamics, x, u, 0.02, qp, force)
+    np.testing.assert_allclose(obs.d, force, atol=1e-3)

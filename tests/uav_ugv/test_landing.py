@@ -207,7 +207,7 @@ def test_no_touchdown_without_confidence_in_the_horizontal_estimate():
 
 
 def test_altitude_guard_beside_the_rover(gov_parts):
-    from uav_ugv.governor import hover_brake
+    from uav_ugv.fallback import hover_brake
 
     qp, rp = gov_parts
     gov = Governor(qp, rp)

@@ -129,34 +129,3 @@ def test_cli_bad_flags_exit_2(uav_cli, tmp_path, args, needle):
     res = uav_cli("dock", *args, "--out", tmp_path / "x")
     assert_one_line_error(res, 2, needle)
     assert not (tmp_path / "x").exists()
-
-
-def test_disturbance_observer_estimates_constant_force():
-    from uav_ugv import models
-    from uav_ugv.governor import DisturbanceObserver
-    from uav_ugv.params import QuadParams
-
-    qp = QuadParams.from_urdf()
-    obs = DisturbanceObserver(qp, 0.02)
-    force = np.array([0.4, -0.3, 0.2])
-    x = np.zeros(12)
-    x[2] = -1.0
-    u = np.array([qp.hover_thrust, 0.0, 0.001, 0.0])
-    for _ in range(300):
-        obs.update(x, u)
-        x = models.rk4(models.quad_dynamics, x, u, 0.02, qp, force)
-    np.testing.assert_allclose(obs.d, force, atol=1e-3)
-
-
-def test_hover_brake_is_finite_and_brakes():
-    from uav_ugv.governor import hover_brake
-    from uav_ugv.params import QuadParams
-
-    qp = QuadParams.from_urdf()
-    x = np.zeros(12)
-    x[3:6] = [2.0, -1.0, 1.5]  # moving, descending
-    u = hover_brake(x, qp)
-    assert np.all(np.isfinite(u)) and np.all(u >= qp.u_min()) and np.all(u <= qp.u_max())
-    assert u[0] > qp.hover_thrust  # more thrust to stop the descent
-    x[3:6] = np.nan
-    assert np.all(np.isfinite(hover_brake(x, qp)))

@@ -31,7 +31,7 @@ def bench(solvers: list[str], repeat: int) -> dict:
     out: dict = {"machine": {"cpus": os.cpu_count(), "python": platform.python_version(),
                              "processor": platform.processor() or platform.machine()},
                  "nmpc": {}, "lmpc": {}}
-    lm_all, lmc_all = [], []
+    lm_all, lmc_all, mv_all = [], [], []
     for solver in solvers:
         nm, nmc, sw, dt = [], [], [], []
         for _ in range(repeat):
@@ -43,6 +43,7 @@ def bench(solvers: list[str], repeat: int) -> dict:
             nmc.append(res.nmpc_cpu_ms)
             lm_all.append(res.lmpc_solve_ms)
             lmc_all.append(res.lmpc_cpu_ms)
+            mv_all.append(res.lmpc_moves)
             sw.append(res.switch_time)
             dt.append(res.dock_time)
         allnm = np.concatenate(nm)
@@ -59,11 +60,16 @@ def bench(solvers: list[str], repeat: int) -> dict:
         res = simulate(make_scenario("proximity"))
         lm_all.append(res.lmpc_solve_ms)
         lmc_all.append(res.lmpc_cpu_ms)
-    lm, lmc = np.concatenate(lm_all), np.concatenate(lmc_all)
-    out["lmpc"] = {"median_ms": float(np.median(lm)), "p90_ms": float(np.percentile(lm, 90)),
-                   "max_ms": float(lm.max()), "count": int(lm.size),
-                   "cpu_median_ms": float(np.median(lmc)),
-                   "cpu_p90_ms": float(np.percentile(lmc, 90))}
+        mv_all.append(res.lmpc_moves)
+    lm, lmc, mv = (np.concatenate(a) for a in (lm_all, lmc_all, mv_all))
+    # per LMPC size: Mu = 1 (paper, far phase and approach), Mu = 3 (fine, over the pad)
+    for key, sel in (("lmpc", mv == 1), ("lmpc_fine", mv > 1)):
+        a, c = lm[sel], lmc[sel]
+        out[key] = ({"median_ms": float(np.median(a)), "p90_ms": float(np.percentile(a, 90)),
+                     "max_ms": float(a.max()), "count": int(a.size),
+                     "cpu_median_ms": float(np.median(c)),
+                     "cpu_p90_ms": float(np.percentile(c, 90)),
+                     "moves": int(mv[sel][0])} if a.size else {"count": 0})
     out["load_average"] = os.getloadavg()
     from coop_common.codegen import builds
 
@@ -86,10 +92,12 @@ def main() -> int:
                   f"max {r['max_ms']:.2f} ms, {r['triggers_per_run']} triggers, total "
                   f"{r['total_ms_per_run']:.0f} ms per run | CPU median {r['cpu_median_ms']:.2f}"
                   f" ms, p90 {r['cpu_p90_ms']:.2f} ms, total {r['cpu_total_ms_per_run']:.0f} ms")
-        r = res["lmpc"]
-        print(f"LMPC: median {r['median_ms']:.3f} ms, p90 {r['p90_ms']:.3f} ms, "
-              f"max {r['max_ms']:.2f} ms over {r['count']} solves | CPU median "
-              f"{r['cpu_median_ms']:.3f} ms, p90 {r['cpu_p90_ms']:.3f} ms")
+        for key in ("lmpc", "lmpc_fine"):
+            r = res[key]
+            if r["count"]:
+                print(f"LMPC Mu = {r['moves']}: median {r['median_ms']:.3f} ms, p90 "
+                      f"{r['p90_ms']:.3f} ms, max {r['max_ms']:.2f} ms over {r['count']} solves"
+                      f" | CPU median {r['cpu_median_ms']:.3f} ms, p90 {r['cpu_p90_ms']:.3f} ms")
         print(f"load average during the run: {res['load_average']}")
     return 0
 

@@ -43,6 +43,7 @@ class DockResult:
     packets_lost: int = 0
     nmpc_cpu_ms: np.ndarray = field(default_factory=lambda: np.zeros(0))
     lmpc_cpu_ms: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    lmpc_moves: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int8))  # Mu per step
     gear_clearance: np.ndarray = field(default_factory=lambda: np.zeros(0))
     disturbance_estimate: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
     touchdown: dict | None = None

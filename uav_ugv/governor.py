@@ -70,6 +70,7 @@ class StepInfo:
     fallback: str
     lmpc_cpu_ms: float = float("nan")
     nmpc_cpu_ms: float | None = None
+    lmpc_moves: int = 0  # Mu of the LMPC solved at this sample (0: none)
 
 
 class Governor:
@@ -238,9 +239,9 @@ class Governor:
             aim = lean * cfg.landing.pivot_radius * (1.0 - cos_t)
             x_r[:2] -= aim
             xr_pred[:, :2] -= aim
+            h_feet, e_xy = self.z_dock - x_q[2] - drop, float(np.linalg.norm(x_q[:2] - x_r[:2]))
             h_target, floor = self.approach.update(
-                t, self.z_dock - x_q[2] - drop, float(np.linalg.norm(x_q[:2] - x_r[:2])),
-                float(np.linalg.norm(x_q[3:5] - v_r)), aux.sigma, aux.sigma_xy)
+                t, h_feet, e_xy, float(np.linalg.norm(x_q[3:5] - v_r)), aux.sigma, aux.sigma_xy)
             h_target, floor = h_target + drop, floor + drop
             if self.approach.phase == "go-around":
                 fallback = "go-around"
@@ -257,7 +258,7 @@ class Governor:
             self._shape_descent(ref, x_q[2], taus, off + self._int_xy)
             dock_c = dock.copy()
             dock_c[:, 2] -= floor - lc.approach.clearance_min  # floor above the surface
-            h_feet, e_xy = self.z_dock - x_q[2] - drop, float(np.linalg.norm(off))
+            # over the pad the LMPC plans more moves: a stiffer horizontal loop against gusts
             k = 1.0 if not self.fine else 2.0
             self.fine = (self.approach.phase != "go-around" and e_xy <= k * cfg.fine_radius
                          and h_feet <= k * cfg.fine_height)
@@ -275,7 +276,8 @@ class Governor:
             u = hover_brake(x_q, self.qp, d_hat, brake_xy=False)
             fallback = "altitude-guard"
             self.guard_steps += 1
+        moves = (self.lmpc_fine if self.fine else self.lmpc).cfg.control_horizon
         info = StepInfo(self.mode, sol_l.solve_ms, nmpc_ms,
                         self.failures["nmpc"] + self.failures["lmpc"], fallback,
-                        sol_l.cpu_ms, nmpc_cpu)
+                        sol_l.cpu_ms, nmpc_cpu, moves)
         return u, info

@@ -153,7 +153,7 @@ def simulate(scenario: Scenario, config: SimConfig | None = None,
         quad_kf.x = np.vstack([x_q[0:3], x_q[3:6], f_w0])
     n = int(round(scenario.duration / dt))
     rec: dict[str, list[Any]] = {k: [] for k in ("t", "xq", "uq", "xr", "ur", "dock", "mode",
-                                                 "lm", "wind", "gear", "dhat")}
+                                                 "lm", "moves", "wind", "gear", "dhat")}
     trig_t, trig_ms, trig_cpu, lm_cpu = [], [], [], []
     switch_time = None
     nonfinite = 0
@@ -204,6 +204,7 @@ def simulate(scenario: Scenario, config: SimConfig | None = None,
                 else float(plat.p[2] - np.max(p_feet[:, 2])))  # off the plate: vertical
         for key, val in (("t", t), ("xq", x_q), ("uq", u_q), ("xr", x_r), ("ur", u_r),
                          ("dock", plat.p), ("mode", info.mode), ("lm", info.lmpc_ms),
+                         ("moves", info.lmpc_moves),
                          ("wind", f_w), ("gear", gear), ("dhat", d_hat)):
             rec[key].append(np.copy(val))
         if mon.touchdown is None and fc.inside.any():  # the approach funnel before contact
@@ -236,8 +237,8 @@ def simulate(scenario: Scenario, config: SimConfig | None = None,
         quad_input=arr["uq"], rover_state=arr["xr"], rover_input=arr["ur"],
         dock_point=arr["dock"], mode=arr["mode"].astype(np.int8),
         nmpc_trigger_t=np.array(trig_t), nmpc_solve_ms=np.array(trig_ms),
-        lmpc_solve_ms=arr["lm"], docked=mon.docked, dock_time=mon.dock_time,
-        switch_time=switch_time,
+        lmpc_solve_ms=arr["lm"], lmpc_moves=arr["moves"].astype(np.int8), docked=mon.docked,
+        dock_time=mon.dock_time, switch_time=switch_time,
         solver_failures={**gov.failures, "nonfinite_commands": nonfinite},
         wind_force=arr["wind"], packets_lost=(msgs.chan if chan_raw is None else chan_raw).lost,
         nmpc_cpu_ms=np.array(trig_cpu), lmpc_cpu_ms=np.array(lm_cpu),

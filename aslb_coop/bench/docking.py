@@ -28,9 +28,10 @@ def docking_benchmark():
 
 def from_theirs(raw: dict[str, Any]) -> list[dict[str, Any]]:
     """Rows of :func:`table` from the docking benchmark's output (long-range per solver; the
-    LMPC figures pool long-range and proximity runs)."""
+    LMPC figures pool long-range and proximity runs, per LMPC size: Mu = 1 and the fine
+    Mu = 3 over the pad)."""
     rows = []
-    lm = raw.get("lmpc", {})
+    lm, lmf = raw.get("lmpc", {}), raw.get("lmpc_fine", {})
     for solver, r in raw.get("nmpc", {}).items():
         row = {"scenario": "long-range", "solver": solver,
                "docked": r.get("dock_time_s") is not None,
@@ -40,7 +41,8 @@ def from_theirs(raw: dict[str, Any]) -> list[dict[str, Any]]:
                "nmpc_p99_ms": r.get("p99_ms"), "nmpc_cpu_median_ms": r.get("cpu_median_ms"),
                "nmpc_total_s": r["total_ms_per_run"] / 1e3 if "total_ms_per_run" in r else None,
                "lmpc_count": lm.get("count"), "lmpc_median_ms": lm.get("median_ms"),
-               "lmpc_max_ms": lm.get("max_ms")}
+               "lmpc_max_ms": lm.get("max_ms"), "lmpc_fine_count": lmf.get("count"),
+               "lmpc_fine_median_ms": lmf.get("median_ms"), "lmpc_fine_max_ms": lmf.get("max_ms")}
         if row["nmpc_median_ms"]:
             row["paper_over_ours_per_trigger"] = [1e3 * x / row["nmpc_median_ms"]
                                                   for x in PAPER["nmpc_per_trigger_s"]]
@@ -59,12 +61,14 @@ def table(sec: dict[str, Any]) -> list[str]:
     from aslb_coop.bench.report import text_table
 
     keys = ("scenario", "solver", "docked", "switch_time_s", "nmpc_count", "nmpc_median_ms",
-            "nmpc_max_ms", "nmpc_total_s", "lmpc_count", "lmpc_median_ms", "lmpc_max_ms")
+            "nmpc_max_ms", "nmpc_total_s", "lmpc_count", "lmpc_median_ms", "lmpc_max_ms",
+            "lmpc_fine_count", "lmpc_fine_median_ms")
     rows = [[s.get(k) for k in keys] for s in sec["scenarios"] if "unavailable" not in s]
     out = ["docking MPC solve time (paper: NMPC 50-100 ms per trigger, 13.91 s total, MATLAB)"]
     if rows:
         out += text_table(["scenario", "nlp solver", "docked", "switch s", "nmpc n", "nmpc med ms",
-                       "nmpc max ms", "nmpc total s", "lmpc n", "lmpc med ms", "lmpc max ms"],
+                       "nmpc max ms", "nmpc total s", "lmpc n", "lmpc med ms", "lmpc max ms",
+                       "lmpc3 n", "lmpc3 med ms"],
                       rows)
     for s in sec["scenarios"]:
         r = s.get("paper_over_ours_per_trigger")

@@ -68,3 +68,23 @@ def test_near_phase_gives_the_estimate_to_the_lmpc(calls):
                        np.array([0.0, 0.0, 0.0, 0.5, 0.0]), LandingAux(d_hat=D_HAT))
     assert info.mode == 1 and not calls["nmpc"]
     np.testing.assert_array_equal(calls["lmpc"][0], D_HAT)
+
+
+def test_the_fine_lmpc_flies_only_over_the_pad():
+    """Feet within ``fine_height`` and offset within ``fine_radius``: the Mu = 3 LMPC; higher
+    or farther (and in the far phase): the paper's Mu = 1; once in, it leaves at twice that."""
+    gov = Governor(QP, RP)
+    assert gov.lmpc_fine.cfg.control_horizon == 3 and gov.lmpc.cfg.control_horizon == 1
+    u0, x_r = np.array([QP.hover_thrust, 0, 0, 0]), np.zeros(5)
+
+    def moves(t, dx, h):
+        x_q = np.zeros(12)
+        x_q[:3] = [dx, 0.0, -RP.dock_height - h]
+        return gov.step(t, x_q, u0, x_r)[1].lmpc_moves
+
+    assert moves(0.0, 0.05, 0.6) == 1  # near phase, but high
+    assert moves(0.02, 0.05, 0.2) == 3  # over the pad
+    assert moves(0.04, 0.25, 0.2) == 3  # drifted, within 2 fine_radius: stays
+    assert moves(0.06, 0.35, 0.2) == 1  # beyond: back to Mu = 1
+    assert moves(0.08, 4.0, 1.0) == 1  # far phase
+

@@ -103,3 +103,28 @@ def test_tracking_drives_error_down():
         assert np.all(np.isfinite(u))
         x = models.rk4(models.quad_dynamics, x, u, lm.cfg.dt, QP)
     np.testing.assert_allclose(x[:3], [0, 0, -1.0], atol=5e-3)
+
+
+def _offset_under_unknown_force(moves: int, force: np.ndarray, steps: int = 100) -> float:
+    """|x| [m] after ``steps`` closed-loop samples of hover at the origin with an external force
+    the LMPC does not know (plant: RK4 of eq. (60))."""
+    mpc = Lmpc(QP, LmpcConfig(control_horizon=moves))
+    x, u = np.zeros(12), np.array([QP.hover_thrust, 0.0, 0.0, 0.0])
+    x[2] = -1.0
+    ref = np.zeros((mpc.cfg.horizon, 12))
+    ref[:, 2] = -1.0
+    for _ in range(steps):
+        sol = mpc.solve(x, u, ref, None, cone=False)
+        assert sol.ok
+        u = sol.u
+        x = models.rk4(models.quad_dynamics, x, u, mpc.cfg.dt, QP, force)
+    return float(np.linalg.norm(x[:2]))
+
+
+def test_more_moves_make_a_stiffer_horizontal_loop():
+    """Why the governor flies a Mu = 3 LMPC over the pad: against a force it does not know
+    (the force estimate's lag in gusts), more moves hold the position with a smaller offset
+    than the paper's single held move."""
+    f = np.array([0.5, 0.0, 0.0])  # [N]
+    one, three = _offset_under_unknown_force(1, f), _offset_under_unknown_force(3, f)
+    assert three < 0.75 * one

@@ -249,7 +249,8 @@ class Governor:
             # bias the LMPC keeps under a steady force)
             off = x_q[:2] - x_r[:2]
             lc_l = cfg.landing
-            if self.z_dock - x_q[2] < lc_l.h_close and self.approach.phase != "go-around":
+            if (self.z_dock - x_q[2] < lc_l.h_close and self.approach.phase != "go-around"
+                    and float(np.linalg.norm(off)) <= lc_l.int_radius):
                 self._int_xy = np.clip(self._int_xy + lc_l.k_int * lc.dt * off,
                                        -lc_l.int_max, lc_l.int_max)
             ref = rover_to_quad_ref(xr_pred, self.z_dock - h_target, x_q[8], dm,

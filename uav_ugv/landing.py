@@ -20,8 +20,9 @@ offset of the quad from the pad centre, v_xy [m/s] the horizontal relative speed
   where its z axis leans (geometric part 0.10-0.14 m for the feet, the rest stick-slip; 0.35 m
   fitted on closed-loop steady 4 N and 5 N wind runs), so the near phase aims that much short
   of the pad centre (``Governor``).
-* Integral action below ``h_close`` (gain ``k_int``, bound ``int_max``) on the horizontal
-  offset removes the LMPC's tracking bias under a steady force.
+* Integral action below ``h_close`` and within ``int_radius`` of the aim (gain ``k_int``, bound
+  ``int_max``) on the horizontal offset removes the LMPC's tracking bias under a steady force
+  (conditional integration: an overshoot on the way in does not wind it up).
 * Go-around: below ``h_close`` and outside the approach cone widened by ``e_ga``
   (|e_xy| > (h + b) / kappa + e_ga, the cone of ``lmpc.ApproachConstraint``) for ``t_ga`` s, or
   ``t_wait`` s at the floor without touchdown permission (or with the touchdown descent
@@ -63,6 +64,7 @@ class LandingConfig:
     pivot_radius: float = 0.35  # [m] landing-shift length (fitted, see the docstring)
     k_int: float = 0.3  # [1/s] integral gain on the horizontal offset below h_close
     int_max: float = 0.1  # [m] bound of the integral's reference shift
+    int_radius: float = 0.05  # [m] it integrates only within this offset (no approach wind-up)
 
 
 @dataclass

@@ -57,6 +57,26 @@ def _run(module: str, args: list[str], cwd: Path) -> str:
 #: (the ASLB's coupled QP now runs in the generic CoupledSolver): compared to ``ROUNDOFF`` [abs]
 ROUNDOFF_FIELDS = {"check_aslb": ("max_accel_error", "max_wrench_error", "max_consensus_residual")}
 ROUNDOFF = 1e-11
+#: runs whose floats vary in their last bits from one process to the next (the docking LMPC's
+#: dense ProxSuite solves take SIMD paths that depend on the buffers' alignment): compared to
+#: this relative tolerance, everything else (flags, counts, strings) exactly
+LAST_BITS = {"dock_long_range": 1e-9}
+
+
+def _assert_close(observed, expected, rel: float, where: str = "") -> None:
+    """``observed`` equals ``expected``, floats to ``rel`` (relative, with an abs floor)."""
+    if isinstance(expected, dict):
+        assert isinstance(observed, dict) and observed.keys() == expected.keys(), where
+        for key in expected:
+            _assert_close(observed[key], expected[key], rel, f"{where}.{key}")
+    elif isinstance(expected, list):
+        assert isinstance(observed, list) and len(observed) == len(expected), where
+        for i, (o, e) in enumerate(zip(observed, expected, strict=True)):
+            _assert_close(o, e, rel, f"{where}[{i}]")
+    elif isinstance(expected, float) and not isinstance(observed, bool):
+        assert observed == pytest.approx(expected, rel=rel, abs=1e-12), where
+    else:
+        assert observed == expected, where
 
 
 def _compare(name: str, observed) -> None:
@@ -66,7 +86,10 @@ def _compare(name: str, observed) -> None:
     expected = json.loads(path.read_text())
     for key in ROUNDOFF_FIELDS.get(name, ()):
         assert abs(observed.pop(key) - expected.pop(key)) <= ROUNDOFF, f"{name}: {key}"
-    assert observed == expected, f"{name} differs from {path}"
+    if name in LAST_BITS:
+        _assert_close(observed, expected, LAST_BITS[name], name)
+    else:
+        assert observed == expected, f"{name} differs from {path}"
 
 
 @pytest.mark.slow

@@ -155,8 +155,10 @@ def test_run_one_real_sim_row_matches_simulate():
     assert row["status"] == "docked" and row["docked"] is True and row["error"] == ""
     ref = simulate(custom(spec.quad_start, spec.rover_start, spec.rover_speed,
                           spec.rover_yaw_rate, spec.duration_s), None, spec.faults).summary()
-    assert row["dock_time_s"] == ref["dock_time_s"]
-    assert [row["final_ex"], row["final_ey"], row["final_ez"]] == ref["final_position_error"]
+    # same run: equal up to the dense QP solves' last bits (SIMD paths on the buffers' alignment)
+    assert row["dock_time_s"] == pytest.approx(ref["dock_time_s"], abs=1e-9)
+    assert [row["final_ex"], row["final_ey"], row["final_ez"]] == pytest.approx(
+        ref["final_position_error"], rel=1e-9, abs=1e-12)
     assert row["final_error_m"] == pytest.approx(np.linalg.norm(ref["final_position_error"]))
     assert row["packets_lost"] == ref["faults"]["packets_lost"] > 0
     assert row["lmpc_count"] == ref["lmpc_solve_ms"]["count"] > 0

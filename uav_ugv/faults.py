@@ -1,4 +1,5 @@
-"""Fault injection for the docking simulation: delays, packet loss, noise, wind, rover manoeuvres.
+"""Fault injection for the docking simulation: delays, packet loss, noise (wind: ``wind``,
+rover manoeuvres: ``manoeuvre``).
 
 Section 10 of the paper leaves open "the impact of communication delays and environmental
 disturbances"; this module provides the (pure, seeded) fault models that ``sim.simulate`` applies.
@@ -14,8 +15,9 @@ Conventions
 
 Usage in a sim loop (``dt`` the control period [s])::
 
-    from uav_ugv.faults import (FaultConfig, NeighbourChannel, RoverManoeuvre, WindGust,
-                                fault_rngs, state_noise)
+    from uav_ugv.faults import FaultConfig, NeighbourChannel, fault_rngs, state_noise
+    from uav_ugv.manoeuvre import RoverManoeuvre
+    from uav_ugv.wind import WindGust
 
     faults = faults or FaultConfig()                     # validated on construction
     rngs = fault_rngs(faults.seed)
@@ -148,7 +150,7 @@ def fault_rngs(seed: int) -> dict[str, np.random.Generator]:
     return {n: np.random.default_rng(s) for n, s in zip(names, children, strict=True)}
 
 
-def _check_state(x: np.ndarray, n: int, what: str) -> np.ndarray:
+def check_state(x: np.ndarray, n: int, what: str) -> np.ndarray:
     x = np.asarray(x, dtype=float)
     if x.shape != (n,):
         raise ScenarioError(f"{what} state must have shape ({n},), got {x.shape}")
@@ -162,7 +164,7 @@ def predict_rover(x: np.ndarray, tau: float) -> np.ndarray:
 
     px' = vx cos(psi), py' = vx sin(psi), psi' = wz; vx and wz held.  ``tau`` may be 0.
     """
-    x = _check_state(x, NR, "rover")
+    x = check_state(x, NR, "rover")
     px, py, psi, vx, wz = x
     if abs(wz * tau) < 1e-9:  # straight line (2nd-order term keeps it smooth in wz)
         c, s = math.cos(psi + 0.5 * wz * tau), math.sin(psi + 0.5 * wz * tau)
@@ -197,13 +199,13 @@ class NeighbourChannel:
         self._queue: deque[tuple[float, float, np.ndarray]] = deque()  # (arrival, stamp, x)
         self._last: tuple[float, np.ndarray] | None = None
         if prior is not None:
-            self._last = (float(prior_t), _check_state(prior, NR, "rover prior").copy())
+            self._last = (float(prior_t), check_state(prior, NR, "rover prior").copy())
         self.sent = self.lost = self.delivered = 0
         self.age = 0.0
 
     def send(self, t: float, x_rover: np.ndarray) -> bool:
         """Transmit the rover state at time ``t`` [s]; return False when the packet is lost."""
-        x = _check_state(x_rover, NR, "rover").copy()
+        x = check_state(x_rover, NR, "rover").copy()
         self.sent += 1
         if self._last is None:  # mission prior
             self._last = (float(t), x)
@@ -244,123 +246,9 @@ def state_noise(x: np.ndarray, rng: np.random.Generator, sigma: float, kind: str
         scale = ROVER_NOISE_SCALE
     else:
         raise ScenarioError(f"noise kind must be 'quad' or 'rover', got {kind!r}")
-    x = _check_state(x, scale.size, kind)
+    x = check_state(x, scale.size, kind)
     if sigma < 0 or not math.isfinite(sigma):
         raise ScenarioError(f"noise sigma must be finite and >= 0, got {sigma}")
     if sigma == 0:
         return x.copy()
     return x + sigma * scale * rng.standard_normal(scale.size)
-
-
-def check_wind_holdable(faults: FaultConfig, mass: float, g: float, f_max: float,
-                        tilt_max: float) -> None:
-    """ScenarioError unless hovering against the worst wind (steady plus the gust bound in the
-    worst direction) needs at most ``f_max`` [N] of thrust and ``tilt_max`` [rad] of tilt:
-    thrust vector T = m g u3 + F (eq. (60) at rest)."""
-    t = np.array([0.0, 0.0, mass * g]) + np.array(faults.wind_steady)
-    need = float(np.linalg.norm(t)) + faults.wind_n
-    tilt = math.atan2(math.hypot(t[0], t[1]) + faults.wind_n, t[2] - faults.wind_n)
-    if need > f_max or not 0 <= tilt <= tilt_max:
-        raise ScenarioError(
-            f"wind too strong: holding it needs {need:.2f} N of thrust (max {f_max:g}) and "
-            f"{tilt:.2f} rad of tilt (max {tilt_max:g})")
-
-
-class WindGust:
-    """Inertial force [N] on the quad (z down): a mean wind plus a Dryden-like gust, |F| <= wind_n,
-    plus the steady wind ``wind_steady`` [N].
-
-    Mean: 0.5 wind_n horizontal, random azimuth.  Gust: per axis a sum of ``n_modes`` sines with
-    log-spaced frequencies in [0.1, 3] rad/s, random phases, and amplitudes following the Dryden
-    longitudinal spectrum Phi(w) ~ 1 / (1 + (L w / V)^2) (L / V = 2 s), scaled so that the
-    horizontal axes' amplitudes sum to 0.5 wind_n and the vertical to 0.15 wind_n.  The norm is
-    then clipped to ``wind_n``.  ``force(t)`` is a pure function of ``t`` (any call order).
-    """
-
-    def __init__(self, faults: FaultConfig, rng: np.random.Generator, n_modes: int = 8) -> None:
-        self.bound = faults.wind_n
-        w = np.geomspace(0.1, 3.0, n_modes)
-        dw = np.gradient(w)
-        amp = np.sqrt(dw / (1.0 + (2.0 * w) ** 2))
-        amp /= amp.sum()
-        self.omega = w
-        self.amp = np.outer(np.array([0.5, 0.5, 0.15]), amp) * self.bound  # (3, n_modes)
-        self.phase = rng.uniform(0.0, 2 * np.pi, size=(3, n_modes))
-        az = rng.uniform(0.0, 2 * np.pi)
-        self.mean = 0.5 * self.bound * np.array([math.cos(az), math.sin(az), 0.0])
-        self.steady = np.array(faults.wind_steady, float)  # steady wind, added unclipped
-
-    def force(self, t: float) -> np.ndarray:
-        """Wind force at time ``t`` [s], shape (3,), [N]."""
-        if self.bound == 0:
-            return self.steady.copy()
-        f = self.mean + np.sum(self.amp * np.sin(self.omega * float(t) + self.phase), axis=1)
-        n = float(np.linalg.norm(f))
-        return self.steady + (f * (self.bound / n) if n > self.bound else f)
-
-
-class RoverManoeuvre:
-    """Seeded speed and turn profile of the leader rover, and the traction forces that track it.
-
-    Segments of random length in [3, 8] s: each picks a target speed in [0.2, v_max] (ramped at
-    ``rover_accel`` [m/s^2]) and a yaw rate in {-w, 0, +w} with w = ``rover_yaw_rate`` [rad/s].
-    With both zero the profile holds ``v0`` and ``yaw_rate0``.  The first ``hold_s`` seconds keep
-    the initial motion.  Profiles are precomputed up to ``horizon_s`` and then held.
-    """
-
-    def __init__(self, faults: FaultConfig, rng: np.random.Generator, v0: float = 0.0,
-                 yaw_rate0: float = 0.0, v_max: float = 1.0, horizon_s: float = 600.0,
-                 hold_s: float = 2.0, k_v: float = 2.0, k_w: float = 5.0) -> None:
-        self.a = faults.rover_accel
-        self.w = faults.rover_yaw_rate
-        self.v0, self.w0, self.k_v, self.k_w = float(v0), float(yaw_rate0), k_v, k_w
-        starts, vt, wt = [0.0, hold_s], [self.v0, self.v0], [self.w0, self.w0]
-        t = hold_s
-        while t < horizon_s and (self.a > 0 or self.w > 0):
-            t += rng.uniform(3.0, 8.0)
-            starts.append(t)
-            vt.append(rng.uniform(0.2, v_max) if self.a > 0 else self.v0)
-            wt.append(self.w * rng.choice([-1.0, 0.0, 1.0]) if self.w > 0 else self.w0)
-        self._t = np.array(starts)
-        self._vt = np.array(vt)
-        self._wt = np.array(wt)
-        # speed at each segment start, ramping at rate a toward the segment's target
-        v = [self.v0]
-        for i in range(1, len(starts)):
-            dur = starts[i] - starts[i - 1]
-            v.append(self._ramp(v[-1], vt[i - 1], dur))
-        self._v_start = np.array(v)
-
-    def _ramp(self, v: float, target: float, tau: float) -> float:
-        if self.a == 0:
-            return target
-        step = self.a * tau
-        return target if abs(target - v) <= step else v + math.copysign(step, target - v)
-
-    def reference(self, t: float) -> tuple[float, float, float]:
-        """(speed [m/s], acceleration [m/s^2], yaw rate [rad/s]) references at time ``t`` [s]."""
-        i = int(np.searchsorted(self._t, t, side="right")) - 1
-        i = min(max(i, 0), len(self._t) - 1)
-        v_s, target = self._v_start[i], self._vt[i]
-        v = self._ramp(v_s, target, t - self._t[i])
-        acc = 0.0 if v == target else math.copysign(self.a, target - v)
-        return v, acc, float(self._wt[i])
-
-    def traction(self, t: float, x_rover: np.ndarray, m_r: float, j_r: float,
-                 track_width: float, yaw_sign: float = 1.0,
-                 f_max: float | None = None) -> np.ndarray:
-        """Traction forces (f_right, f_left) [N] that track ``reference(t)``, eq. (61) inverted.
-
-        Assumes vx' = (f_r + f_l) / m_r and wz' = yaw_sign (track_width / 2) (f_r - f_l) / j_r.
-        yaw_sign = +1: right wheels at -track_width/2 on a y-left body axis, yaw about +z up;
-        yaw_sign = -1: y-right / z-down body frame (right wheels at +track_width/2), as
-        ``models.rover_dynamics``.  ``f_max`` [N]: clip each force to [-f_max, f_max].
-        """
-        x = _check_state(x_rover, NR, "rover")
-        v_ref, a_ref, w_ref = self.reference(t)
-        acc = a_ref + self.k_v * (v_ref - x[3])
-        wdot = self.k_w * (w_ref - x[4])
-        fsum = m_r * acc
-        fdiff = yaw_sign * j_r * wdot / (0.5 * track_width)
-        f = np.array([0.5 * (fsum + fdiff), 0.5 * (fsum - fdiff)])
-        return f if f_max is None else np.clip(f, -f_max, f_max)

@@ -28,19 +28,19 @@ from uav_ugv.faults import (
     ROVER_NOISE_SCALE,
     FaultConfig,
     NeighbourChannel,
-    RoverManoeuvre,
-    WindGust,
     fault_rngs,
     state_noise,
 )
 from uav_ugv.governor import Governor, GovernorConfig
 from uav_ugv.landing import LandingAux
+from uav_ugv.manoeuvre import RoverManoeuvre
 from uav_ugv.params import ContactParams, QuadParams, RoverParams
 from uav_ugv.priority import docking_edge_weight
 from uav_ugv.references import disturbance_tilt
 from uav_ugv.scenarios import Scenario
 from uav_ugv.terrain import parse_terrain, platform_state, track_points
 from uav_ugv.touchdown import TouchdownMonitor
+from uav_ugv.wind import WindGust
 
 
 @dataclass

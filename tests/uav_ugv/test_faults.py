@@ -14,12 +14,12 @@ from uav_ugv.faults import (
     ROVER_NOISE_SCALE,
     FaultConfig,
     NeighbourChannel,
-    RoverManoeuvre,
-    WindGust,
     fault_rngs,
     predict_rover,
     state_noise,
 )
+from uav_ugv.manoeuvre import RoverManoeuvre
+from uav_ugv.wind import WindGust
 
 
 def _unicycle_truth(x0: np.ndarray, tau: float) -> np.ndarray:

@@ -55,10 +55,11 @@ def run(args: argparse.Namespace) -> int:
 
     from coop_common.io import atomic_output_dir, check_output_dir, check_output_file
     from uav_ugv.errors import ScenarioError
-    from uav_ugv.faults import FaultConfig, check_wind_holdable
+    from uav_ugv.faults import FaultConfig
     from uav_ugv.params import QuadParams
     from uav_ugv.scenarios import make_scenario, parse_vector
     from uav_ugv.terrain import parse_terrain
+    from uav_ugv.wind import check_wind_holdable
 
     if args.out:
         check_output_dir(args.out, force=args.force)

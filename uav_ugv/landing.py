@@ -9,7 +9,8 @@ offset of the quad from the pad centre, v_xy [m/s] the horizontal relative speed
   ``hover_offset`` above that floor until it may touch.
 * Touchdown: allowed once |e_xy| <= touch_tol, |e_xy| + k_sigma_xy sigma_xy <= dock_tol
   (confident of landing within the docking tolerance; sigma_xy the std of the horizontal
-  offset estimate) and |v_xy| <= touch_speed while h <= floor + ``touch_window``; the target
+  offset estimate) and |v_xy| <= touch_speed while h <= floor + ``touch_window`` (held for
+  ``touch_hold`` s: 0, the default, takes the first sample that meets them); the target
   then goes ``touch_depth`` below the surface (the contact stops it) and the floor with it.
   While still ``touch_abort_h`` above the surface, an offset beyond ``touch_abort`` pauses the
   descent (the height is held) until the offset is back within ``touch_tol``; held for
@@ -45,6 +46,7 @@ class LandingConfig:
     k_sigma: float = 3.0
     hover_offset: float = 0.04
     touch_tol: float = 0.01
+    touch_hold: float = 0.0  # [s] the touchdown conditions must hold this long
     touch_speed: float = 0.08
     touch_window: float = 0.06
     touch_depth: float = 0.06
@@ -101,6 +103,7 @@ class FinalApproach:
         self.go_arounds = 0
         self._bad_since: float | None = None
         self._close_since: float | None = None
+        self._ready_since: float | None = None
         self.paused = False  # touch phase: descent held while realigning
         self._paused_since = 0.0
 
@@ -131,8 +134,11 @@ class FinalApproach:
             self.go_arounds += 1
             self.phase = "go-around"
             return c.h_safe, floor
-        if self.phase == "descend" and h <= floor + c.touch_window and e_xy <= c.touch_tol \
-                and v_xy <= c.touch_speed and e_xy + c.k_sigma_xy * sigma_xy <= c.dock_tol:
+        ready = (self.phase == "descend" and h <= floor + c.touch_window and e_xy <= c.touch_tol
+                 and v_xy <= c.touch_speed and e_xy + c.k_sigma_xy * sigma_xy <= c.dock_tol)
+        self._ready_since = (t if self._ready_since is None else self._ready_since) \
+            if ready else None
+        if ready and t - self._ready_since >= c.touch_hold - 1e-9:
             self.phase = "touch"
         if self.phase == "touch":
             # drifted off while descending: hold the height and realign, then go on

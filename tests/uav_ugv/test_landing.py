@@ -221,3 +221,20 @@ def test_altitude_guard_beside_the_rover(gov_parts):
     x_q[5] = -0.5  # climbing already: the controllers fly
     _, info = gov.step(0.02, x_q, u, x_r)
     assert info.fallback != "altitude-guard"
+
+
+def test_touchdown_waits_for_the_conditions_to_hold():
+    """With ``touch_hold`` the touchdown conditions must hold that long: one noisy sample of
+    the offset inside ``touch_tol`` does not start the descent, a steady one does."""
+    from dataclasses import replace
+
+    fa = FinalApproach(replace(CFG, touch_hold=0.1))
+    h = fa.margin(0.0) + 0.02
+    e_in, e_out = CFG.touch_tol / 2, CFG.touch_tol * 1.5
+    for k in range(20):  # inside and outside in turn: never 0.1 s in a row
+        fa.update(k * DT, h, e_out if k % 2 else e_in, 0.0, 0.0)
+    assert fa.phase == "descend"
+    _run(fa, 5, h, e_in, t0=20 * DT)  # 0.08 s inside: not yet
+    assert fa.phase == "descend"
+    _run(fa, 2, h, e_in, t0=25 * DT)  # 0.1 s inside
+    assert fa.phase == "touch"

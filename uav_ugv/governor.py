@@ -4,7 +4,10 @@ e = |p_j - p_i|^2 with p_j the rover's docking point and p_i the quad position. 
 (triggered every Mu NMPC intervals) plans toward the rover flying ``approach_height`` above the
 platform; its plan x_nmpc is turned into line segments sampled at the LMPC's horizon.  e <= E_d:
 the LMPC tracks x_j(t-1), the latest rover state received, predicted along its horizon (a line /
-arc), and the approach funnel is enforced.  Leader-follower: the rover leads.
+arc), and the approach funnel is enforced.  Over the pad (feet within ``fine_height``, offset
+within ``fine_radius``) a second LMPC with ``fine_control_horizon`` moves flies: the paper's
+single held move (Mu = 1) is a soft horizontal loop against a force it does not know.
+Leader-follower: the rover leads.
 
 Safety: a non-finite input (state, rover, previous command, estimates) applies ``hover_brake``
 at once, before any solver is called; an NMPC failure keeps the last feasible plan (while it

@@ -138,7 +138,7 @@ class FinalApproach:
                  and v_xy <= c.touch_speed and e_xy + c.k_sigma_xy * sigma_xy <= c.dock_tol)
         self._ready_since = (t if self._ready_since is None else self._ready_since) \
             if ready else None
-        if ready and t - self._ready_since >= c.touch_hold - 1e-9:
+        if self._ready_since is not None and t - self._ready_since >= c.touch_hold - 1e-9:
             self.phase = "touch"
         if self.phase == "touch":
             # drifted off while descending: hold the height and realign, then go on

@@ -62,8 +62,10 @@ def bench(solvers: list[str], repeat: int) -> dict:
         lmc_all.append(res.lmpc_cpu_ms)
         mv_all.append(res.lmpc_moves)
     lm, lmc, mv = (np.concatenate(a) for a in (lm_all, lmc_all, mv_all))
-    # per LMPC size: Mu = 1 (paper, far phase and approach), Mu = 3 (fine, over the pad)
-    for key, sel in (("lmpc", mv == 1), ("lmpc_fine", mv > 1)):
+    # per LMPC size: the paper's Mu (far phase and approach) and the fine one over the pad;
+    # samples without an LMPC solve (fallbacks, idle after touchdown: moves 0) are left out
+    mu = GovernorConfig().lmpc.control_horizon
+    for key, sel in (("lmpc", mv == mu), ("lmpc_fine", (mv > 0) & (mv != mu))):
         a, c = lm[sel], lmc[sel]
         out[key] = ({"median_ms": float(np.median(a)), "p90_ms": float(np.percentile(a, 90)),
                      "max_ms": float(a.max()), "count": int(a.size),

@@ -229,7 +229,8 @@ class Governor:
                 ref = rover_to_quad_ref(xr_pred, self.z_dock - cfg.approach_height, x_q[8],
                                         dm, self._slewed_yaw(x_q[8], xr_pred[:, 2], lc.dt))
                 fallback = fallback or "no-plan"
-            sol_l = self.lmpc.solve(x_q, u_prev, ref, dock, cone=False, f_ext=d_hat)
+            mpc = self.lmpc
+            sol_l = mpc.solve(x_q, u_prev, ref, dock, cone=False, f_ext=d_hat)
         else:
             v_r = x_r[3] * np.array([np.cos(x_r[2]), np.sin(x_r[2])])
             # heights of the lowest foot: a tilted quad carries its gear lower; when the thrust
@@ -242,7 +243,8 @@ class Governor:
             aim = lean * cfg.landing.pivot_radius * (1.0 - cos_t)
             x_r[:2] -= aim
             xr_pred[:, :2] -= aim
-            h_feet, e_xy = self.z_dock - x_q[2] - drop, float(np.linalg.norm(x_q[:2] - x_r[:2]))
+            off = x_q[:2] - x_r[:2]
+            h_feet, e_xy = self.z_dock - x_q[2] - drop, float(np.linalg.norm(off))
             h_target, floor = self.approach.update(
                 t, h_feet, e_xy, float(np.linalg.norm(x_q[3:5] - v_r)), aux.sigma, aux.sigma_xy)
             h_target, floor = h_target + drop, floor + drop
@@ -250,10 +252,9 @@ class Governor:
                 fallback = "go-around"
             # integral action on the horizontal offset close to the pad (removes the tracking
             # bias the LMPC keeps under a steady force)
-            off = x_q[:2] - x_r[:2]
             lc_l = cfg.landing
             if (self.z_dock - x_q[2] < lc_l.h_close and self.approach.phase != "go-around"
-                    and float(np.linalg.norm(off)) <= lc_l.int_radius):
+                    and e_xy <= lc_l.int_radius):
                 self._int_xy = np.clip(self._int_xy + lc_l.k_int * lc.dt * off,
                                        -lc_l.int_max, lc_l.int_max)
             ref = rover_to_quad_ref(xr_pred, self.z_dock - h_target, x_q[8], dm,
@@ -280,8 +281,7 @@ class Governor:
             u = hover_brake(x_q, self.qp, d_hat, brake_xy=False)
             fallback = "altitude-guard"
             self.guard_steps += 1
-        moves = (self.lmpc_fine if self.fine else self.lmpc).cfg.control_horizon
         info = StepInfo(self.mode, sol_l.solve_ms, nmpc_ms,
                         self.failures["nmpc"] + self.failures["lmpc"], fallback,
-                        sol_l.cpu_ms, nmpc_cpu, moves)
+                        sol_l.cpu_ms, nmpc_cpu, mpc.cfg.control_horizon)
         return u, info

@@ -87,4 +87,3 @@ def test_the_fine_lmpc_flies_only_over_the_pad():
     assert moves(0.04, 0.25, 0.2) == 3  # drifted, within 2 fine_radius: stays
     assert moves(0.06, 0.35, 0.2) == 1  # beyond: back to Mu = 1
     assert moves(0.08, 4.0, 1.0) == 1  # far phase
-

@@ -9,8 +9,8 @@ offset of the quad from the pad centre, v_xy [m/s] the horizontal relative speed
   ``hover_offset`` above that floor until it may touch.
 * Touchdown: allowed once |e_xy| <= touch_tol, |e_xy| + k_sigma_xy sigma_xy <= dock_tol
   (confident of landing within the docking tolerance; sigma_xy the std of the horizontal
-  offset estimate) and |v_xy| <= touch_speed while h <= floor + ``touch_window`` (held for
-  ``touch_hold`` s: 0, the default, takes the first sample that meets them); the target
+  offset estimate) and |v_xy| <= touch_speed while h <= floor + ``touch_window``, held for
+  ``touch_hold`` s (one noisy sample inside the tolerance does not start a touchdown); the target
   then goes ``touch_depth`` below the surface (the contact stops it) and the floor with it.
   While still ``touch_abort_h`` above the surface, an offset beyond ``touch_abort`` pauses the
   descent (the height is held) until the offset is back within ``touch_tol``; held for
@@ -46,7 +46,7 @@ class LandingConfig:
     k_sigma: float = 3.0
     hover_offset: float = 0.04
     touch_tol: float = 0.01
-    touch_hold: float = 0.0  # [s] the touchdown conditions must hold this long
+    touch_hold: float = 0.3  # [s] the touchdown conditions must hold this long
     touch_speed: float = 0.08
     touch_window: float = 0.06
     touch_depth: float = 0.06

@@ -67,7 +67,10 @@ def test_touchdown_permission_when_aligned_and_slow():
     fa = FinalApproach()
     floor = fa.margin(0.0)
     assert fa.update(0.0, floor + 0.02, CFG.touch_tol / 2, 2 * CFG.touch_speed, 0.0)[0] > 0
-    target, fl = fa.update(0.02, floor + 0.02, CFG.touch_tol / 2, CFG.touch_speed / 2, 0.0)
+    n = int(round(CFG.touch_hold / DT))  # aligned and slow: the touchdown after touch_hold
+    _run(fa, n, floor + 0.02, CFG.touch_tol / 2, CFG.touch_speed / 2, t0=DT)
+    assert fa.phase == "descend"
+    target, fl = fa.update((n + 1) * DT, floor + 0.02, CFG.touch_tol / 2, CFG.touch_speed / 2, 0.0)
     assert fa.phase == "touch" and target == fl == -CFG.touch_depth
 
 
@@ -173,7 +176,7 @@ def test_touch_descent_paused_while_drifting_off():
     """Granted at |e| <= touch_tol; drifting beyond touch_abort while still high holds the
     height until the offset is back within touch_tol; low feet go on; paused for t_wait, it
     goes around."""
-    cfg = LandingConfig()
+    cfg = LandingConfig(touch_hold=0.0)  # granted on the first sample that meets the conditions
     fa = FinalApproach(cfg)
     floor = fa.margin(0.0)
     h = floor + 0.02
@@ -195,7 +198,7 @@ def test_touch_descent_paused_while_drifting_off():
 
 
 def test_no_touchdown_without_confidence_in_the_horizontal_estimate():
-    cfg = LandingConfig(k_sigma_xy=1.0)
+    cfg = LandingConfig(k_sigma_xy=1.0, touch_hold=0.0)
     fa = FinalApproach(cfg)
     floor = fa.margin(0.0)
     e = cfg.touch_tol / 2

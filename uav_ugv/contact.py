@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from uav_ugv.models import quad_dynamics, rot_zyx
+from uav_ugv.models import cross, quad_dynamics, rot_zyx
 from uav_ugv.params import ContactParams, QuadParams
 
 
@@ -57,21 +57,24 @@ class FootContact:
     in_contact: np.ndarray
 
 
-def feet_kinematics(x: np.ndarray, cp: ContactParams) -> tuple[np.ndarray, np.ndarray]:
-    """World positions and velocities (4, 3) of the feet of the quad state ``x``."""
-    c = rot_zyx(x[6:9])
+def feet_kinematics(x: np.ndarray, cp: ContactParams,
+                    c: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """World positions and velocities (4, 3) of the feet of the quad state ``x`` (``c`` its
+    body -> world rotation, computed when not given)."""
+    c = rot_zyx(x[6:9]) if c is None else c
     r_w = cp.feet @ c.T
-    v_w = x[3:6] + np.cross(x[9:12], cp.feet) @ c.T
+    v_w = x[3:6] + cross(x[9:12], cp.feet) @ c.T
     return x[:3] + r_w, v_w
 
 
 def foot_contacts(x: np.ndarray, plat: PlatformState, cp: ContactParams,
                   delta: np.ndarray) -> FootContact:
     """Contact forces of the four feet for the bristles ``delta`` (4, 3) [m]."""
-    p_f, v_f = feet_kinematics(x, cp)
+    c = rot_zyx(x[6:9])
+    p_f, v_f = feet_kinematics(x, cp, c)
     rel = p_f - plat.p
     s = rel @ plat.rot  # platform coordinates
-    v_plat = plat.v + np.cross(plat.w, rel)
+    v_plat = plat.v + cross(plat.w, rel)
     v_rel = v_f - v_plat
     n = plat.normal
     vn = v_rel @ n
@@ -80,15 +83,14 @@ def foot_contacts(x: np.ndarray, plat: PlatformState, cp: ContactParams,
     # feet deeper than 5 cm are under the plate, not on it
     touching = inside & (s[:, 2] > 0.0) & (s[:, 2] < 0.05)
     f_n = np.where(touching, np.maximum(0.0, cp.k_n * s[:, 2] + cp.c_n * vn), 0.0)
-    v_t = v_rel - np.outer(vn, n)
+    v_t = v_rel - vn[:, None] * n
     f_t = -cp.k_t * delta - cp.c_t * v_t
     lim = cp.mu * f_n
-    nt = np.linalg.norm(f_t, axis=1)
+    nt = np.sqrt(np.sum(f_t * f_t, axis=1))
     scale = np.where(nt > lim, lim / np.maximum(nt, 1e-12), 1.0)
     f_t = f_t * scale[:, None] * touching[:, None]
-    force = f_t - np.outer(f_n, n)
-    c = rot_zyx(x[6:9])
-    tau_b = np.sum(np.cross(cp.feet, force @ c), axis=0)
+    force = f_t - f_n[:, None] * n
+    tau_b = np.sum(cross(cp.feet, force @ c), axis=0)
     return FootContact(s[:, 2], f_n, v_rel, inside, force, force.sum(axis=0), tau_b,
                        v_t * touching[:, None], touching)
 
@@ -108,9 +110,9 @@ def project_bristles(x: np.ndarray, plat: PlatformState, cp: ContactParams,
     """Bristles after a step: zero off contact, tangent to the plate, |k_t delta| <= mu F_n."""
     fc = foot_contacts(x, plat, cp, delta)
     n = plat.normal
-    d = delta - np.outer(delta @ n, n)
+    d = delta - (delta @ n)[:, None] * n
     lim = cp.mu * fc.f_n / cp.k_t
-    nd = np.linalg.norm(d, axis=1)
+    nd = np.sqrt(np.sum(d * d, axis=1))
     d = d * np.where(nd > lim, lim / np.maximum(nd, 1e-15), 1.0)[:, None]
     return d * fc.in_contact[:, None]
 

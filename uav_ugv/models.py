@@ -37,6 +37,18 @@ def rot_zyx(e: np.ndarray) -> np.ndarray:
     ])
 
 
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a x b over the last axis (broadcast): ``np.cross``'s arithmetic, without its overhead
+    (it dominated the contact simulation)."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    c0 = a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1]
+    out = np.empty(np.shape(c0) + (3,))
+    out[..., 0] = c0
+    out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
+    out[..., 2] = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+    return out
+
+
 def euler_rate_map_inv(e: np.ndarray) -> np.ndarray:
     """E(e)^-1 with w = E(e) e' for the z-y-x sequence (singular at pitch = +-pi/2)."""
     cr, sr = np.cos(e[0]), np.sin(e[0])
@@ -53,7 +65,7 @@ def quad_dynamics(x: np.ndarray, u: np.ndarray, qp: QuadParams,
     if f_ext is not None:
         acc = acc + np.asarray(f_ext) / qp.mass
     j = qp.inertia
-    wdot = np.linalg.solve(j, u[1:4] - np.cross(w, j @ w))
+    wdot = np.linalg.solve(j, u[1:4] - cross(w, j @ w))
     return np.concatenate([x[3:6], acc, euler_rate_map_inv(e) @ w, wdot])
 
 
@@ -148,7 +160,7 @@ def quad_linearization(x: np.ndarray, u: np.ndarray, qp: QuadParams):
     j = qp.inertia
     jinv = np.linalg.inv(j)
     jw = j @ w
-    wdot = jinv @ (u[1:4] - np.cross(w, jw))
+    wdot = jinv @ (u[1:4] - cross(w, jw))
 
     def skew(v):
         return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])

@@ -208,7 +208,7 @@ def simulate(scenario: Scenario, config: SimConfig | None = None,
                          ("wind", f_w), ("gear", gear), ("dhat", d_hat)):
             rec[key].append(np.copy(val))
         if mon.touchdown is None and fc.inside.any():  # the approach funnel before contact
-            v_rel = x_q[3:6] - plat.v - np.cross(plat.w, x_q[:3] - plat.p)
+            v_rel = x_q[3:6] - plat.v - models.cross(plat.w, x_q[:3] - plat.p)
             hgt = max(gear, 0.0)
             if hgt < 1.0:
                 viol = max(viol, float(v_rel @ plat.normal) - (ap.v_td + ap.alpha * hgt))

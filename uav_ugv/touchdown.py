@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from uav_ugv.contact import FootContact, PlatformState
+from uav_ugv.models import cross
 from uav_ugv.params import ContactParams
 
 
@@ -54,7 +55,7 @@ class TouchdownMonitor:
                fc: FootContact) -> None:
         """State after a step of ``h`` [s] ending at ``t`` [s]."""
         rel = x[:3] - plat.p
-        v_rel = x[3:6] - (plat.v + np.cross(plat.w, rel))
+        v_rel = x[3:6] - (plat.v + cross(plat.w, rel))
         n = plat.normal
         vn = float(v_rel @ n)
         f_n = float(fc.f_n.sum())

@@ -26,6 +26,17 @@ def test_params_from_urdf():
     assert RP.dock_height == pytest.approx(0.10)
 
 
+def test_cross_is_numpys_bit_for_bit():
+    """The simulation's cross product broadcasts like ``np.cross`` and rounds like it (the
+    contact simulation's results do not move with it)."""
+    rng = np.random.default_rng(3)
+    for sa, sb in [((3,), (3,)), ((4, 3), (4, 3)), ((3,), (4, 3)), ((4, 3), (3,))]:
+        a = rng.normal(size=sa) * 10.0 ** rng.uniform(-6, 6, size=sa)
+        b = rng.normal(size=sb)
+        assert np.array_equal(models.cross(a, b), np.cross(a, b))
+    np.testing.assert_allclose(models.cross(np.eye(3)[0], np.eye(3)[1]), np.eye(3)[2])
+
+
 @pytest.mark.parametrize("seed", range(5))
 def test_quad_matches_pinocchio_aba(seed):
     rng = np.random.default_rng(seed)

@@ -1,4 +1,5 @@
-"""Same behaviour: the JSON of the main commands equals snapshots taken before a refactor.
+"""Same behaviour: the JSON of the main commands equals snapshots taken before a refactor
+(floats to their last bits, see ``LAST_BITS``).
 
 Timing fields (keys ending in ``_ms``) are excluded; a ``count`` inside them is kept.  So is
 the compiled-code build record (``codegen``: cache paths and hits depend on the machine).
@@ -57,10 +58,11 @@ def _run(module: str, args: list[str], cwd: Path) -> str:
 #: (the ASLB's coupled QP now runs in the generic CoupledSolver): compared to ``ROUNDOFF`` [abs]
 ROUNDOFF_FIELDS = {"check_aslb": ("max_accel_error", "max_wrench_error", "max_consensus_residual")}
 ROUNDOFF = 1e-11
-#: runs whose floats vary in their last bits from one process to the next (the docking LMPC's
-#: dense ProxSuite solves take SIMD paths that depend on the buffers' alignment): compared to
-#: this relative tolerance, everything else (flags, counts, strings) exactly
-LAST_BITS = {"dock_long_range": 1e-9}
+#: floats vary in their last bits from one process or CPU to the next (dense ProxSuite solves
+#: take SIMD paths that depend on the buffers' alignment and the CPU; seen on the walk and the
+#: docking): floats are compared to this relative tolerance, everything else (flags, counts,
+#: strings) exactly
+LAST_BITS = 1e-9
 
 
 def _assert_close(observed, expected, rel: float, where: str = "") -> None:
@@ -86,10 +88,7 @@ def _compare(name: str, observed) -> None:
     expected = json.loads(path.read_text())
     for key in ROUNDOFF_FIELDS.get(name, ()):
         assert abs(observed.pop(key) - expected.pop(key)) <= ROUNDOFF, f"{name}: {key}"
-    if name in LAST_BITS:
-        _assert_close(observed, expected, LAST_BITS[name], name)
-    else:
-        assert observed == expected, f"{name} differs from {path}"
+    _assert_close(observed, expected, LAST_BITS, name)
 
 
 @pytest.mark.slow

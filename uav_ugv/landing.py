@@ -10,8 +10,12 @@ offset of the quad from the pad centre, v_xy [m/s] the horizontal relative speed
 * Touchdown: allowed once |e_xy| <= touch_tol, |e_xy| + k_sigma_xy sigma_xy <= dock_tol
   (confident of landing within the docking tolerance; sigma_xy the std of the horizontal
   offset estimate) and |v_xy| <= touch_speed while h <= floor + ``touch_window``, held for
-  ``touch_hold`` s (one noisy sample inside the tolerance does not start a touchdown); the target
-  then goes ``touch_depth`` below the surface (the contact stops it) and the floor with it.
+  ``touch_hold`` s (one noisy sample inside the tolerance does not start a touchdown); with
+  position fixes noisier than ``mean_hold_above`` (std [m]), whose filtered offset jitters by
+  about the tolerance, each sample would almost never stay inside it: the offset and the speed
+  tested are then the norms of their means over the last ``touch_hold`` s (``statistics``).
+  The target then goes ``touch_depth`` below the surface (the contact stops it) and the floor
+  with it.
   While still ``touch_abort_h`` above the surface, an offset beyond ``touch_abort`` pauses the
   descent (the height is held) until the offset is back within ``touch_tol``; held for
   ``t_wait`` s, it becomes a go-around.
@@ -67,6 +71,7 @@ class LandingConfig:
     k_int: float = 0.3  # [1/s] integral gain on the horizontal offset below h_close
     int_max: float = 0.1  # [m] bound of the integral's reference shift
     int_radius: float = 0.05  # [m] it integrates only within this offset (no approach wind-up)
+    mean_hold_above: float = 0.03  # [m] fixes noisier than this: the tests take window means
 
 
 @dataclass
@@ -76,7 +81,8 @@ class LandingAux:
     d_hat [N]: external force estimate (world); pad_offset [m]: pad centre minus the rover's
     ground point (dx, dy) and the pad's z (NED), pad_rate [m/s] its rate; sigma [m]: std of
     the relative height
-    estimate, sigma_xy [m] that of the horizontal offset; contact: the landing gear touches
+    estimate, sigma_xy [m] that of the horizontal offset; sigma_fix [m]: std of the agents'
+    position fixes (the filters' measurement noise); contact: the landing gear touches
     (gear switches).
     """
 
@@ -85,10 +91,11 @@ class LandingAux:
     pad_rate: np.ndarray | None = None
     sigma: float = 0.0
     sigma_xy: float = 0.0
+    sigma_fix: float = 0.0
     contact: bool = False
 
     def arrays(self) -> list[np.ndarray]:
-        out = [np.atleast_1d(np.asarray([self.sigma, self.sigma_xy], float))]
+        out = [np.atleast_1d(np.asarray([self.sigma, self.sigma_xy, self.sigma_fix], float))]
         out += [np.asarray(a, float) for a in (self.d_hat, self.pad_offset, self.pad_rate)
                 if a is not None]
         return out
@@ -106,10 +113,26 @@ class FinalApproach:
         self._ready_since: float | None = None
         self.paused = False  # touch phase: descent held while realigning
         self._paused_since = 0.0
+        self._window: list[tuple[float, np.ndarray, np.ndarray]] = []  # (t, offset, velocity)
 
     def margin(self, sigma: float) -> float:
         """Floor height above the surface [m] for the relative-height std ``sigma`` [m]."""
         return self.cfg.margin0 + self.cfg.k_sigma * max(float(sigma), 0.0)
+
+    def statistics(self, t: float, off: np.ndarray, v_rel: np.ndarray,
+                   sigma_fix: float = 0.0) -> tuple[float, float]:
+        """(offset [m], speed [m/s]) that ``update`` tests, from the horizontal offset
+        ``off`` [m] and relative velocity ``v_rel`` [m/s]: their norms, or with fixes of std
+        ``sigma_fix`` [m] above ``mean_hold_above``, the norms of their means over the last
+        ``touch_hold`` s."""
+        if sigma_fix <= self.cfg.mean_hold_above:
+            return float(np.linalg.norm(off)), float(np.linalg.norm(v_rel))
+        span = max(self.cfg.touch_hold, 1e-9)
+        self._window = [w for w in self._window if t - w[0] < span - 1e-9]
+        self._window.append((t, np.array(off, float), np.array(v_rel, float)))
+        off_m = np.mean([w[1] for w in self._window], axis=0)
+        v_m = np.mean([w[2] for w in self._window], axis=0)
+        return float(np.linalg.norm(off_m)), float(np.linalg.norm(v_m))
 
     def update(self, t: float, h: float, e_xy: float, v_xy: float,
                sigma: float, sigma_xy: float = 0.0) -> tuple[float, float]:

@@ -173,7 +173,7 @@ def simulate(scenario: Scenario, config: SimConfig | None = None,
                              sigma=math.hypot(quad_kf.sigma_p, pad_sig),
                              sigma_xy=math.sqrt(quad_kf.sigma_p ** 2
                                                 + float(np.linalg.eigvalsh(p_r[:2, :2])[-1])),
-                             contact=mon.in_contact or mon.touchdown is not None)
+                             sigma_fix=sig, contact=mon.in_contact or mon.touchdown is not None)
             d_hat = quad_kf.force
         else:
             assert chan_raw is not None

@@ -4,6 +4,7 @@ the ``uav-ugv dock`` CLI (files, JSON, exit codes)."""
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -11,9 +12,11 @@ import pytest
 from tests.conftest import assert_one_line_error
 from uav_ugv import lmpc, rti
 from uav_ugv.faults import FaultConfig
+from uav_ugv.governor import GovernorConfig
+from uav_ugv.landing import LandingConfig
 from uav_ugv.results import REQUIRED, read_npz
 from uav_ugv.scenarios import make_scenario
-from uav_ugv.sim import simulate
+from uav_ugv.sim import SimConfig, simulate
 
 
 def _check_docked(res):
@@ -36,6 +39,23 @@ def test_proximity_docks_lmpc_only():
     s = _check_docked(res)
     assert s["switch_time_s"] is None and np.all(res.mode == 1)
     assert s["nmpc_solve_ms"]["count"] == 0
+
+
+@pytest.mark.slow
+def test_noisy_fixes_land_on_the_window_mean():
+    """5 cm fixes: the filtered offset jitters by ~1 cm, so it never stays inside the 1 cm
+    touchdown tolerance for 0.3 s sample by sample (the quad goes around and never touches);
+    tested on the window's mean, the quad docks."""
+    faults = FaultConfig(noise_sigma=0.05, seed=0)
+    scen = make_scenario("proximity")
+    mean = LandingConfig()
+    assert faults.noise_sigma > mean.mean_hold_above
+    docked = simulate(scen, SimConfig(governor=GovernorConfig(landing=mean)), faults)
+    each = replace(mean, mean_hold_above=1.0)
+    around = simulate(scen, SimConfig(governor=GovernorConfig(landing=each)), faults)
+    _check_docked(docked)
+    assert around.touchdown is None and around.go_arounds >= 2
+    assert around.summary()["min_clearance_m"] > 0.0
 
 
 @pytest.mark.slow

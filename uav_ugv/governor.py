@@ -245,9 +245,9 @@ class Governor:
             xr_pred[:, :2] -= aim
             off = x_q[:2] - x_r[:2]
             h_feet, e_xy = self.z_dock - x_q[2] - drop, float(np.linalg.norm(off))
-            e_test, v_test = self.approach.statistics(t, off, x_q[3:5] - v_r, aux.sigma_fix)
-            h_target, floor = self.approach.update(t, h_feet, e_test, v_test, aux.sigma,
-                                                   aux.sigma_xy)
+            h_target, floor = self.approach.update(
+                t, h_feet, e_xy, float(np.linalg.norm(x_q[3:5] - v_r)), aux.sigma, aux.sigma_xy,
+                aux.sigma_fix)
             h_target, floor = h_target + drop, floor + drop
             if self.approach.phase == "go-around":
                 fallback = "go-around"

@@ -10,10 +10,10 @@ offset of the quad from the pad centre, v_xy [m/s] the horizontal relative speed
 * Touchdown: allowed once |e_xy| <= touch_tol, |e_xy| + k_sigma_xy sigma_xy <= dock_tol
   (confident of landing within the docking tolerance; sigma_xy the std of the horizontal
   offset estimate) and |v_xy| <= touch_speed while h <= floor + ``touch_window``, held for
-  ``touch_hold`` s (one noisy sample inside the tolerance does not start a touchdown); with
-  position fixes noisier than ``mean_hold_above`` (std [m]), whose filtered offset jitters by
-  about the tolerance, each sample would almost never stay inside it: the offset and the speed
-  tested are then the norms of their means over the last ``touch_hold`` s (``statistics``).
+  ``touch_hold`` s (one noisy sample inside the tolerance does not start a touchdown).  With
+  position fixes noisier than ``hold_fix_max`` (std [m]) the filtered offset jitters by about
+  the tolerance, no stretch of samples (nor of their means) stays inside it, and the hold is
+  waived: the first sample that meets the conditions starts the touchdown.
   The target then goes ``touch_depth`` below the surface (the contact stops it) and the floor
   with it.
   While still ``touch_abort_h`` above the surface, an offset beyond ``touch_abort`` pauses the
@@ -71,7 +71,7 @@ class LandingConfig:
     k_int: float = 0.3  # [1/s] integral gain on the horizontal offset below h_close
     int_max: float = 0.1  # [m] bound of the integral's reference shift
     int_radius: float = 0.05  # [m] it integrates only within this offset (no approach wind-up)
-    mean_hold_above: float = 0.03  # [m] fixes noisier than this: the tests take window means
+    hold_fix_max: float = 0.03  # [m] no touch_hold with position fixes noisier than this
 
 
 @dataclass
@@ -113,31 +113,17 @@ class FinalApproach:
         self._ready_since: float | None = None
         self.paused = False  # touch phase: descent held while realigning
         self._paused_since = 0.0
-        self._window: list[tuple[float, np.ndarray, np.ndarray]] = []  # (t, offset, velocity)
 
     def margin(self, sigma: float) -> float:
         """Floor height above the surface [m] for the relative-height std ``sigma`` [m]."""
         return self.cfg.margin0 + self.cfg.k_sigma * max(float(sigma), 0.0)
 
-    def statistics(self, t: float, off: np.ndarray, v_rel: np.ndarray,
-                   sigma_fix: float = 0.0) -> tuple[float, float]:
-        """(offset [m], speed [m/s]) that ``update`` tests, from the horizontal offset
-        ``off`` [m] and relative velocity ``v_rel`` [m/s]: their norms, or with fixes of std
-        ``sigma_fix`` [m] above ``mean_hold_above``, the norms of their means over the last
-        ``touch_hold`` s."""
-        if sigma_fix <= self.cfg.mean_hold_above:
-            return float(np.linalg.norm(off)), float(np.linalg.norm(v_rel))
-        span = max(self.cfg.touch_hold, 1e-9)
-        self._window = [w for w in self._window if t - w[0] < span - 1e-9]
-        self._window.append((t, np.array(off, float), np.array(v_rel, float)))
-        off_m = np.mean([w[1] for w in self._window], axis=0)
-        v_m = np.mean([w[2] for w in self._window], axis=0)
-        return float(np.linalg.norm(off_m)), float(np.linalg.norm(v_m))
-
     def update(self, t: float, h: float, e_xy: float, v_xy: float,
-               sigma: float, sigma_xy: float = 0.0) -> tuple[float, float]:
+               sigma: float, sigma_xy: float = 0.0, sigma_fix: float = 0.0
+               ) -> tuple[float, float]:
         """(target height, floor height) above the surface [m] (negative: below it);
-        ``sigma_xy`` [m] the std of the horizontal offset estimate."""
+        ``sigma_xy`` [m] the std of the horizontal offset estimate, ``sigma_fix`` [m] that of
+        the position fixes."""
         c = self.cfg
         floor = self.margin(sigma)
         if self.phase == "go-around":
@@ -161,7 +147,8 @@ class FinalApproach:
                  and v_xy <= c.touch_speed and e_xy + c.k_sigma_xy * sigma_xy <= c.dock_tol)
         self._ready_since = (t if self._ready_since is None else self._ready_since) \
             if ready else None
-        if self._ready_since is not None and t - self._ready_since >= c.touch_hold - 1e-9:
+        hold = c.touch_hold if sigma_fix <= c.hold_fix_max else 0.0
+        if self._ready_since is not None and t - self._ready_since >= hold - 1e-9:
             self.phase = "touch"
         if self.phase == "touch":
             # drifted off while descending: hold the height and realign, then go on

@@ -74,44 +74,21 @@ def test_touchdown_permission_when_aligned_and_slow():
     assert fa.phase == "touch" and target == fl == -CFG.touch_depth
 
 
-def test_statistics_are_the_sample_norms_with_precise_fixes():
-    fa = FinalApproach()
-    off, v = np.array([0.003, -0.004]), np.array([0.06, 0.08])
-    for k in range(20):
-        assert fa.statistics(k * DT, off * (-1) ** k, v, CFG.mean_hold_above) == (
-            float(np.linalg.norm(off)), float(np.linalg.norm(v)))
-
-
-def test_statistics_are_window_means_with_noisy_fixes():
-    fa = FinalApproach()
-    sig = 2 * CFG.mean_hold_above
-    rng = np.random.default_rng(3)
-    offs, vels = rng.normal(size=(40, 2)), rng.normal(size=(40, 2))
-    n = int(round(CFG.touch_hold / DT))
-    for k in range(40):
-        e, v = fa.statistics(k * DT, offs[k], vels[k], sig)
-        lo = max(0, k - n + 1)  # the samples of the last touch_hold s
-        assert e == pytest.approx(np.linalg.norm(offs[lo:k + 1].mean(axis=0)), abs=1e-15)
-        assert v == pytest.approx(np.linalg.norm(vels[lo:k + 1].mean(axis=0)), abs=1e-15)
-
-
 @pytest.mark.parametrize("noisy", [False, True])
-def test_hold_on_the_window_mean_lands_through_jitter(noisy):
-    """An offset jittering +-1.5 touch_tol about the centre: no sample stays inside, so with
-    precise fixes the quad goes around after t_wait; with noisy fixes the window mean (zero)
-    grants the touchdown after touch_hold."""
+def test_hold_waived_with_noisy_fixes(noisy):
+    """An offset jittering between 0.5 and 1.5 touch_tol: no 0.3 s stretch of samples stays
+    inside the tolerance, so with precise fixes the quad goes around after t_wait; with fixes
+    noisier than hold_fix_max the first sample inside starts the touchdown."""
     fa = FinalApproach()
-    sig = 2 * CFG.mean_hold_above if noisy else 0.0
+    sig = 2 * CFG.hold_fix_max if noisy else CFG.hold_fix_max
     h = fa.margin(0.0) + 0.02
-    n = int(round(CFG.t_wait / DT)) + 5
-    for k in range(n):
-        off = np.array([1.5 * CFG.touch_tol * (-1) ** k, 0.0])
-        e, v = fa.statistics(k * DT, off, np.zeros(2), sig)
-        fa.update(k * DT, h, e, v, 0.0)
+    for k in range(int(round(CFG.t_wait / DT)) + 5):
+        e = CFG.touch_tol * (1.5 if k % 2 == 0 else 0.5)
+        fa.update(k * DT, h, e, 0.0, 0.0, 0.0, sig)
         if fa.phase != "descend":
             break
     if noisy:
-        assert fa.phase == "touch" and k == int(round(CFG.touch_hold / DT)) + 1
+        assert fa.phase == "touch" and k == 1
     else:
         assert fa.phase == "go-around" and fa.go_arounds == 1
 

@@ -42,17 +42,17 @@ def test_proximity_docks_lmpc_only():
 
 
 @pytest.mark.slow
-def test_noisy_fixes_land_on_the_window_mean():
+def test_noisy_fixes_waive_the_touchdown_hold():
     """5 cm fixes: the filtered offset jitters by ~1 cm, so it never stays inside the 1 cm
-    touchdown tolerance for 0.3 s sample by sample (the quad goes around and never touches);
-    tested on the window's mean, the quad docks."""
+    touchdown tolerance for 0.3 s (with the hold the quad goes around and never touches);
+    with the hold waived, the quad docks."""
     faults = FaultConfig(noise_sigma=0.05, seed=0)
     scen = make_scenario("proximity")
-    mean = LandingConfig()
-    assert faults.noise_sigma > mean.mean_hold_above
-    docked = simulate(scen, SimConfig(governor=GovernorConfig(landing=mean)), faults)
-    each = replace(mean, mean_hold_above=1.0)
-    around = simulate(scen, SimConfig(governor=GovernorConfig(landing=each)), faults)
+    waived = LandingConfig()
+    assert faults.noise_sigma > waived.hold_fix_max
+    docked = simulate(scen, SimConfig(governor=GovernorConfig(landing=waived)), faults)
+    held = replace(waived, hold_fix_max=1.0)
+    around = simulate(scen, SimConfig(governor=GovernorConfig(landing=held)), faults)
     _check_docked(docked)
     assert around.touchdown is None and around.go_arounds >= 2
     assert around.summary()["min_clearance_m"] > 0.0

@@ -12,10 +12,10 @@ offset of the quad from the pad centre, v_xy [m/s] the horizontal relative speed
   offset estimate) and |v_xy| <= touch_speed while h <= floor + ``touch_window``, held for
   ``touch_hold`` s (one noisy sample inside the tolerance does not start a touchdown).  With
   position fixes noisier than ``hold_fix_max`` (std [m]) the filtered offset jitters by about
-  the tolerance, no stretch of samples (nor of their means) stays inside it, and the hold is
-  waived: the first sample that meets the conditions starts the touchdown.
-  The target then goes ``touch_depth`` below the surface (the contact stops it) and the floor
-  with it.
+  the tolerance and seldom stays inside it for the hold, which then costs more landings than
+  it saves (docs/robustness.md): it is waived, and the first sample that meets the conditions
+  starts the touchdown.  The target then goes ``touch_depth`` below the surface (the contact
+  stops it) and the floor with it.
   While still ``touch_abort_h`` above the surface, an offset beyond ``touch_abort`` pauses the
   descent (the height is held) until the offset is back within ``touch_tol``; held for
   ``t_wait`` s, it becomes a go-around.

@@ -71,7 +71,7 @@ class LandingConfig:
     k_int: float = 0.3  # [1/s] integral gain on the horizontal offset below h_close
     int_max: float = 0.1  # [m] bound of the integral's reference shift
     int_radius: float = 0.05  # [m] it integrates only within this offset (no approach wind-up)
-    hold_fix_max: float = 0.03  # [m] no touch_hold with position fixes noisier than this
+    hold_fix_max: float = 0.025  # [m] no touch_hold with position fixes noisier than this
 
 
 @dataclass

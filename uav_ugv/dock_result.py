@@ -46,7 +46,12 @@ class DockResult:
     lmpc_moves: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int8))  # Mu per step
     gear_clearance: np.ndarray = field(default_factory=lambda: np.zeros(0))
     disturbance_estimate: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
-    touchdown: dict | None = None
+    touchdowns: list[dict] = field(default_factory=list)  # ``Touchdown.to_dict`` of each
+    relaunches: int = 0  # lift-offs after a landing the rest check found off the centre
+    #: docked | resting-off-centre | resting-checking | go-around | no-touchdown | slid-off |
+    #: crashed (the run's end; resting-checking: it ended during the rest check)
+    outcome: str = ""
+    rest_checks: list[dict] = field(default_factory=list)  # ``OnPad.summary`` of each verdict
     resting_time_s: float = 0.0
     slid_off: bool = False
     go_arounds: int = 0
@@ -55,6 +60,11 @@ class DockResult:
     approach_violation_max: float = 0.0
     crashed: bool = False  # went below the ground (off the platform)
     altitude_guard_steps: int = 0
+
+    @property
+    def touchdown(self) -> dict | None:
+        """The first touchdown."""
+        return self.touchdowns[0] if self.touchdowns else None
 
     @property
     def error(self) -> np.ndarray:
@@ -107,7 +117,12 @@ class DockResult:
             "final_position_error": [float(v) for v in err],
             "min_clearance_m": self.min_clearance(),
             "touchdown": td,
-            "touchdown_vz_mps": None if td is None else td["vertical_speed_mps"],
+            "touchdown_vz_mps": None if td is None else max(
+                d["vertical_speed_mps"] for d in self.touchdowns),
+            "touchdowns": list(self.touchdowns),
+            "relaunches": int(self.relaunches),
+            "outcome": self.outcome,
+            "rest_checks": list(self.rest_checks),
             "resting_time_s": round(float(self.resting_time_s), 6),
             "slid_off": bool(self.slid_off),
             "go_arounds": int(self.go_arounds),

@@ -12,6 +12,9 @@
   to the query time (``estimate``), so a delay costs only prediction.
 * ``PadKF``: the pad centre's offset from the rover's ground point (dx, dy, z) as per-axis
   constant-velocity states, carried by the same messages (heave and tilt of rough terrain).
+* ``RelativeFixes``: the quad's raw position fixes relative to the pad centre, paired with the
+  rover messages of the same stamp (a resting quad's offset is a constant, so they average
+  down: ``uav_ugv.resting``).
 * ``DisturbanceObserver``: the governor's own force estimate from the velocity prediction error
   (used when no filter supplies one).
 """
@@ -189,6 +192,48 @@ class PadKF:
         a, q = _cv_model(max(t - self.stamp, 0.0), self.q_acc)
         x, p = a @ self.x, a @ self.p[2] @ a.T + q
         return x[0], x[1], math.sqrt(p[0, 0])
+
+
+class RelativeFixes:
+    """Position fixes of the quad minus the pad centre, in the platform plane and the rover's
+    heading frame (forward, left) [m], each quad fix paired with the rover message (state and
+    pad offset) measured at the same stamp; rows [stamp, e_fwd, e_left] of the last ``keep_s``
+    [s].  The platform normal comes from the pad offset: the pad sits ``dock_height`` [m] along
+    it above the rover's ground point (``uav_ugv.terrain.platform_pose``)."""
+
+    def __init__(self, dt: float, dock_height: float, keep_s: float = 4.0) -> None:
+        self.dt, self.dock_height, self.keep_s = dt, dock_height, keep_s
+        self._fixes: dict[int, np.ndarray] = {}
+        self._rows: list[tuple[float, float, float]] = []
+
+    def add_fix(self, t: float, p_quad: np.ndarray) -> None:
+        """The quad's position fix [m] (NED) taken at ``t`` [s]."""
+        k = int(round(t / self.dt))
+        self._fixes[k] = np.array(p_quad[:3], float)
+        for j in [j for j in self._fixes if (k - j) * self.dt > self.keep_s]:
+            del self._fixes[j]
+
+    def add_message(self, stamp: float, x_r: np.ndarray, pad: np.ndarray) -> None:
+        """The rover state and pad offset (dx, dy, z) measured at ``stamp`` [s]; messages come
+        in stamp order (older fixes are dropped)."""
+        k = int(round(stamp / self.dt))
+        for j in [j for j in self._fixes if j < k]:
+            del self._fixes[j]
+        p_q = self._fixes.get(k)
+        if p_q is None:
+            return
+        n_xy = -np.asarray(pad[:2], float) / self.dock_height
+        n = np.array([n_xy[0], n_xy[1], math.sqrt(max(0.0, 1.0 - float(n_xy @ n_xy)))])
+        d = p_q - np.array([x_r[0] + pad[0], x_r[1] + pad[1], pad[2]])
+        d = d - (d @ n) * n  # in the platform plane
+        c, s = math.cos(x_r[2]), math.sin(x_r[2])
+        self._rows.append((stamp, c * d[0] + s * d[1], -s * d[0] + c * d[1]))
+        while self._rows and self._rows[0][0] < stamp - self.keep_s - 1e-9:
+            self._rows.pop(0)
+
+    def rows(self) -> np.ndarray:
+        """(n, 3) rows [stamp [s], e_fwd [m], e_left [m]], oldest first."""
+        return np.array(self._rows, float).reshape(-1, 3)
 
 
 class DisturbanceObserver:

@@ -14,7 +14,9 @@ at once, before any solver is called; an NMPC failure keeps the last feasible pl
 lasts), else the LMPC tracks the rover directly; an LMPC failure (status or NaN) applies
 ``hover_brake``.  Every failure is counted; the command returned is always finite and inside the
 input bounds.  Landing (``uav_ugv.landing``): the near phase's final approach (noise margin,
-touchdown permission, go-around); once the gear touches, the thrust is cut to idle for good.
+touchdown permission, go-around); once the gear touches, the thrust is cut to idle
+(``uav_ugv.resting``), and a landing that the rest check finds off the pad centre lifts off and
+goes around (while go-arounds are left; after that it is kept).
 """
 
 from __future__ import annotations
@@ -32,6 +34,7 @@ from uav_ugv.models import rot_zyx
 from uav_ugv.nmpc import NmpcConfig
 from uav_ugv.params import QuadParams, RoverParams
 from uav_ugv.references import predict_rover_many, rover_to_quad_ref, wrap
+from uav_ugv.resting import OnPad
 from uav_ugv.rti import make_nmpc
 
 
@@ -98,14 +101,20 @@ class Governor:
         self.failures = {"nmpc": 0, "lmpc": 0, "nonfinite_input": 0}
         ap = self.cfg.lmpc.approach
         self.approach = FinalApproach(replace(self.cfg.landing, kappa=ap.kappa, b=ap.b))
-        self.landed = False
+        self.on_pad: OnPad | None = None  # resting on the platform (uav_ugv.resting)
+        self.stays: list[OnPad] = []  # every stay on the platform, oldest first
+        self.relaunches = 0  # lift-offs after a landing off the centre
+        self._lifting = False  # lifting off: the gear still touches
         self.guard_steps = 0  # samples the altitude guard overrode the LMPC
-        self._touch = (0.0, 0.0)  # time [s] and thrust [N] at touchdown
-        self._touch_tilt = np.zeros(2)  # [rad] roll, pitch at touchdown
         self._int_xy = np.zeros(2)  # [m] integral of the horizontal offset, times k_int
         self._last_good: np.ndarray | None = None
         self.observer = (DisturbanceObserver(qp, self.cfg.lmpc.dt)
                          if self.cfg.disturbance_observer else None)
+
+    @property
+    def landed(self) -> bool:
+        """Resting on the platform (thrust at idle)."""
+        return self.on_pad is not None
 
     def _shape_descent(self, ref: np.ndarray, z_now: float, taus: np.ndarray,
                        xy_off: np.ndarray | None = None) -> None:
@@ -135,20 +144,6 @@ class Governor:
         step = self.cfg.far_yaw_slew * dt * np.arange(1, psi.size + 1)
         return yaw_now + np.clip(wrap(psi - yaw_now), -step, step)
 
-    def _touchdown_command(self, t: float, x_q: np.ndarray) -> np.ndarray:
-        """Thrust ramped from its touchdown value to idle over ``idle_ramp_s`` while the
-        attitude is levelled (PD on roll and pitch), then idle with no torque."""
-        t0, f0 = self._touch
-        ramp = self.cfg.idle_ramp_s
-        if ramp <= 0 or t - t0 >= ramp:
-            return np.array([self.cfg.idle_thrust, 0.0, 0.0, 0.0])
-        s = (t - t0) / ramp
-        f = self.cfg.idle_thrust + (1.0 - s) * (f0 - self.cfg.idle_thrust)
-        kp, kd = 4.0, 1.0
-        err = np.array([x_q[6] - self._touch_tilt[0], x_q[7] - self._touch_tilt[1], 0.0])
-        tau = np.diag(self.qp.inertia) * (-kp * kp * err - 2 * kp * kd * x_q[9:12])
-        return np.clip(np.array([f, *tau]), self.qp.u_min(), self.qp.u_max())
-
     def _fallback(self, x_q: np.ndarray, why: str) -> tuple[np.ndarray, StepInfo]:
         """Hover-brake on the last finite state estimate (no solver call)."""
         self.failures["nonfinite_input"] += 1
@@ -172,12 +167,20 @@ class Governor:
         if not finite:
             return self._fallback(np.asarray(x_q, float), "nonfinite-input")
         self._last_good = np.array(x_q, float)
-        if aux.contact or self.landed:  # touchdown: thrust down to idle, for good
-            if not self.landed:
-                self.landed, self._touch = True, (t, float(u_prev[0]))
-                self._touch_tilt = np.array(x_q[6:8], float) * self.cfg.hold_tilt
-            return (self._touchdown_command(t, x_q),
-                    StepInfo(1, 0.0, None, sum(self.failures.values()), "idle", 0.0))
+        self._lifting = self._lifting and aux.contact
+        if aux.contact and self.on_pad is None and not self._lifting:  # touchdown
+            self.on_pad = OnPad(t, float(u_prev[0]), np.array(x_q[6:8], float) * cfg.hold_tilt,
+                                self.qp, self.approach.cfg, cfg.idle_thrust, cfg.idle_ramp_s)
+            self.stays.append(self.on_pad)
+        if self.on_pad is not None:  # thrust down to idle; kept, or lifts off after the check
+            if (self.on_pad.check(t, aux.rel_fixes) == "lift-off"
+                    and self.approach.go_arounds < self.approach.cfg.max_go_arounds):
+                self.on_pad, self._lifting = None, True
+                self.relaunches += 1
+                self.approach.relaunch()
+            else:
+                return (self.on_pad.command(t, x_q),
+                        StepInfo(1, 0.0, None, sum(self.failures.values()), "idle", 0.0))
         d_hat: np.ndarray | None
         if aux.d_hat is not None:
             d_hat = np.asarray(aux.d_hat, float)

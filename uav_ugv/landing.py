@@ -33,6 +33,8 @@ offset of the quad from the pad centre, v_xy [m/s] the horizontal relative speed
   ``t_wait`` s at the floor without touchdown permission (or with the touchdown descent
   paused): climb to ``h_safe`` and retry once
   above ``0.8 h_safe`` (at most ``max_go_arounds`` retries; after that it holds ``h_safe``).
+  A landing that the rest check finds off the centre (``uav_ugv.resting``) lifts off and goes
+  around the same way (``relaunch``).
 """
 
 from __future__ import annotations
@@ -72,6 +74,10 @@ class LandingConfig:
     int_max: float = 0.1  # [m] bound of the integral's reference shift
     int_radius: float = 0.05  # [m] it integrates only within this offset (no approach wind-up)
     hold_fix_max: float = 0.025  # [m] no touch_hold with position fixes noisier than this
+    rest_settle: float = 0.5  # [s] after touchdown the rest check starts ...
+    rest_check: float = 2.0  # [s] ... and averages the relative fixes this long
+    k_rest: float = 1.0  # kept when |mean| + k_rest std(mean) <= dock_tol (uav_ugv.resting)
+    rest_min_fixes: int = 25  # fewer paired fixes: the landing is kept
 
 
 @dataclass
@@ -83,7 +89,8 @@ class LandingAux:
     the relative height
     estimate, sigma_xy [m] that of the horizontal offset; sigma_fix [m]: std of the agents'
     position fixes (the filters' measurement noise); contact: the landing gear touches
-    (gear switches).
+    (gear switches); rel_fixes: the quad's fixes relative to the pad centre
+    (``uav_ugv.estimation.RelativeFixes.rows``, for the rest check).
     """
 
     d_hat: np.ndarray | None = None
@@ -93,11 +100,12 @@ class LandingAux:
     sigma_xy: float = 0.0
     sigma_fix: float = 0.0
     contact: bool = False
+    rel_fixes: np.ndarray | None = None
 
     def arrays(self) -> list[np.ndarray]:
         out = [np.atleast_1d(np.asarray([self.sigma, self.sigma_xy, self.sigma_fix], float))]
-        out += [np.asarray(a, float) for a in (self.d_hat, self.pad_offset, self.pad_rate)
-                if a is not None]
+        out += [np.asarray(a, float) for a in (self.d_hat, self.pad_offset, self.pad_rate,
+                                               self.rel_fixes) if a is not None]
         return out
 
 
@@ -113,6 +121,13 @@ class FinalApproach:
         self._ready_since: float | None = None
         self.paused = False  # touch phase: descent held while realigning
         self._paused_since = 0.0
+
+    def relaunch(self) -> None:
+        """Lift off from the platform after a landing off the centre: go around (counted)."""
+        self.go_arounds += 1
+        self.phase = "go-around"
+        self.paused = False
+        self._bad_since = self._close_since = self._ready_since = None
 
     def margin(self, sigma: float) -> float:
         """Floor height above the surface [m] for the relative-height std ``sigma`` [m]."""

@@ -23,7 +23,7 @@ import numpy as np
 from uav_ugv import models
 from uav_ugv.contact import feet_kinematics, foot_contacts, step_contact
 from uav_ugv.dock_result import DockResult
-from uav_ugv.estimation import PadKF, QuadForceKF, RoverKF
+from uav_ugv.estimation import PadKF, QuadForceKF, RelativeFixes, RoverKF
 from uav_ugv.faults import (
     ROVER_NOISE_SCALE,
     FaultConfig,
@@ -82,20 +82,26 @@ class _Messages:
         self.pad_kf = PadKF(sig * PAD_NOISE_SCALE)
         self._stamp = -math.inf
 
-    def exchange(self, t: float, x_r: np.ndarray, pad: np.ndarray) -> None:
+    def exchange(self, t: float, x_r: np.ndarray, pad: np.ndarray
+                 ) -> tuple[float, np.ndarray, np.ndarray] | None:
+        """Send the state at ``t`` [s]; the newest message received (stamp, rover state, pad
+        offset) when it is new, else None."""
         sig = self.faults.noise_sigma
         self.chan.send(t, state_noise(x_r, self.rngs["noise"], sig, "rover"))
         self.pads[int(round(t / self.dt))] = pad + (
             sig * PAD_NOISE_SCALE * self.pad_rng.standard_normal(3) if sig > 0 else 0.0)
         x_msg = self.chan.receive(t)
         stamp = t - self.chan.age
+        new = None
         if stamp > self._stamp + 1e-9:
             self._stamp = stamp
+            new = (stamp, x_msg, self.pads[int(round(stamp / self.dt))])
             self.rover_kf.update(stamp, x_msg)
-            self.pad_kf.update(stamp, self.pads[int(round(stamp / self.dt))])
+            self.pad_kf.update(stamp, new[2])
         # messages older than the newest are never used again
         for k in [k for k in self.pads if k * self.dt < stamp - 1e-9]:
             del self.pads[k]
+        return new
 
 
 #: noise of the pad offset (dx, dy, z) per noise_sigma: dx, dy come from the rover's attitude
@@ -114,7 +120,7 @@ def _finished(t: float, mon: TouchdownMonitor, cfg: SimConfig) -> bool:
         return t - mon.dock_time >= cfg.hold_s + cfg.post_dock_s - 1e-9
     if mon.slid_off and mon.slid_time is not None:
         return t - mon.slid_time >= 0.5
-    return mon.touchdown is not None and t - mon.touchdown.time_s >= cfg.settle_s
+    return not mon.airborne and t - mon.touchdowns[-1].time_s >= cfg.settle_s
 
 
 def simulate(scenario: Scenario, config: SimConfig | None = None,
@@ -140,6 +146,7 @@ def simulate(scenario: Scenario, config: SimConfig | None = None,
     chan_raw = NeighbourChannel(dt, faults, rngs["channel"]) if not cfg.estimation else None
     sig = faults.noise_sigma
     quad_kf = QuadForceKF(qp, dt, sig, sig, q_force=cfg.force_walk)
+    fixes = RelativeFixes(dt, rp.dock_height)
     wind = WindGust(faults, rngs["wind"])
     man = RoverManoeuvre(faults, rngs["rover"], v0=x_r[3], yaw_rate0=x_r[4])
     mon = TouchdownMonitor(cp, cfg.tol_xy, cfg.rest_speed, cfg.hold_s)
@@ -164,23 +171,26 @@ def simulate(scenario: Scenario, config: SimConfig | None = None,
         plat = platform_state(terrain, x_r, tracks, rp.dock_height)
         x_q_meas = state_noise(x_q, rngs["noise"], sig, "quad")
         if cfg.estimation:
-            msgs.exchange(t, x_r, _pad_offset(plat, x_r))
+            fixes.add_fix(t, x_q_meas)
+            new = msgs.exchange(t, x_r, _pad_offset(plat, x_r))
+            if new is not None:
+                fixes.add_message(*new)
             x_r_est, p_r = msgs.rover_kf.estimate(t if faults.predict else msgs.rover_kf.stamp)
             pad_off, pad_rate, pad_sig = msgs.pad_kf.estimate(t)
-            quad_kf.frozen = mon.touchdown is not None
+            quad_kf.frozen = gov.landed
             x_q_est = quad_kf.update(x_q_meas, u_q)
             aux = LandingAux(d_hat=quad_kf.force, pad_offset=pad_off, pad_rate=pad_rate,
                              sigma=math.hypot(quad_kf.sigma_p, pad_sig),
                              sigma_xy=math.sqrt(quad_kf.sigma_p ** 2
                                                 + float(np.linalg.eigvalsh(p_r[:2, :2])[-1])),
-                             sigma_fix=sig, contact=mon.in_contact or mon.touchdown is not None)
+                             sigma_fix=sig, contact=mon.in_contact,
+                             rel_fixes=fixes.rows() if gov.landed else None)
             d_hat = quad_kf.force
         else:
             assert chan_raw is not None
             chan_raw.send(t, state_noise(x_r, rngs["noise"], sig, "rover"))
             x_r_est, x_q_est = chan_raw.receive(t), x_q_meas
-            aux = LandingAux(pad_offset=_pad_offset(plat, x_r),
-                             contact=mon.touchdown is not None)
+            aux = LandingAux(pad_offset=_pad_offset(plat, x_r), contact=mon.in_contact)
             obs = gov.observer
             d_hat = obs.d if obs is not None else np.zeros(3)
         u_new, info = gov.step(t, x_q_est, u_q, x_r_est, aux)
@@ -207,7 +217,7 @@ def simulate(scenario: Scenario, config: SimConfig | None = None,
                          ("moves", info.lmpc_moves),
                          ("wind", f_w), ("gear", gear), ("dhat", d_hat)):
             rec[key].append(np.copy(val))
-        if mon.touchdown is None and fc.inside.any():  # the approach funnel before contact
+        if mon.airborne and fc.inside.any():  # the approach funnel before contact
             v_rel = x_q[3:6] - plat.v - models.cross(plat.w, x_q[:3] - plat.p)
             hgt = max(gear, 0.0)
             if hgt < 1.0:
@@ -219,7 +229,7 @@ def simulate(scenario: Scenario, config: SimConfig | None = None,
             break
         if k == n:
             break
-        near = mon.touchdown is not None or gear < cp.near + dt * max(
+        near = not mon.airborne or gear < cp.near + dt * max(
             0.0, float(np.max(v_feet @ plat.normal - plat.v @ plat.normal)))
         if not near:
             x_q = models.rk4(models.quad_dynamics, x_q, u_q, dt, qp, f_w)
@@ -231,7 +241,11 @@ def simulate(scenario: Scenario, config: SimConfig | None = None,
             plat = platform_state(terrain, x_r, tracks, rp.dock_height)
             mon.record(t + (i + 1) * h_sub, h_sub, x_q, plat, foot_contacts(x_q, plat, cp, delta))
     arr = {k: np.array(v) for k, v in rec.items()}
-    td = mon.touchdown.to_dict() if mon.touchdown is not None else None
+    stay = gov.on_pad
+    outcome = ("docked" if mon.docked else "crashed" if crashed else "slid-off" if mon.slid_off
+               else ("resting-off-centre" if stay is None or stay.verdict else "resting-checking")
+               if not mon.airborne else "go-around" if gov.approach.go_arounds
+               else "no-touchdown")
     return DockResult(
         scenario=scenario, faults=faults, t=arr["t"], quad_state=arr["xq"],
         quad_input=arr["uq"], rover_state=arr["xr"], rover_input=arr["ur"],
@@ -242,7 +256,9 @@ def simulate(scenario: Scenario, config: SimConfig | None = None,
         solver_failures={**gov.failures, "nonfinite_commands": nonfinite},
         wind_force=arr["wind"], packets_lost=(msgs.chan if chan_raw is None else chan_raw).lost,
         nmpc_cpu_ms=np.array(trig_cpu), lmpc_cpu_ms=np.array(lm_cpu),
-        gear_clearance=arr["gear"], disturbance_estimate=arr["dhat"], touchdown=td,
+        gear_clearance=arr["gear"], disturbance_estimate=arr["dhat"],
+        touchdowns=[td.to_dict() for td in mon.touchdowns], relaunches=gov.relaunches,
+        outcome=outcome, rest_checks=[p.summary() for p in gov.stays if p.verdict],
         resting_time_s=mon.resting_time, slid_off=mon.slid_off,
         go_arounds=gov.approach.go_arounds, penetration_max_m=mon.penetration_max,
         final_error=mon.dock_error, approach_violation_max=max(viol, 0.0), crashed=crashed,

@@ -6,7 +6,9 @@ approaching), its horizontal speed the tangential rest.  Impact impulse [N s]: t
 the total normal force from touchdown to the end of the compression (normal relative speed
 <= 0).  Resting: >= 3 feet pressing, relative speed < ``rest_speed`` and the CoM within
 ``tol_xy`` of the pad centre (platform plane); docked once resting for ``hold_s``.  Slid off:
-after touchdown the CoM left the platform's footprint.
+after touchdown the CoM left the platform's footprint.  Lift-off: every foot ``liftoff_h``
+above the platform plane; it ends the stay (a docking is undone), and the next contact is a new
+touchdown (``touchdowns``; ``touchdown`` is the first).
 """
 
 from __future__ import annotations
@@ -38,9 +40,11 @@ class TouchdownMonitor:
     """Feed ``record`` every integration step; read the outcome attributes."""
 
     def __init__(self, cp: ContactParams, tol_xy: float = 0.02, rest_speed: float = 0.05,
-                 hold_s: float = 1.0) -> None:
+                 hold_s: float = 1.0, liftoff_h: float = 0.02) -> None:
         self.cp, self.tol_xy, self.rest_speed, self.hold_s = cp, tol_xy, rest_speed, hold_s
-        self.touchdown: Touchdown | None = None
+        self.liftoff_h = liftoff_h
+        self.touchdowns: list[Touchdown] = []
+        self.airborne = True  # no stay on the platform (before touchdown, after a lift-off)
         self._compressing = False
         self.in_contact = False
         self.penetration_max = 0.0
@@ -63,12 +67,15 @@ class TouchdownMonitor:
         if fc.in_contact.any():
             self.penetration_max = max(self.penetration_max,
                                        float(np.max(fc.depth[fc.in_contact])))
-        if self.touchdown is None and self.in_contact:
-            self.touchdown = Touchdown(t, vn, float(np.linalg.norm(v_rel - vn * n)))
-            self._compressing = True
-        if self.touchdown is None:
+        if self.airborne and self.in_contact:
+            self.touchdowns.append(Touchdown(t, vn, float(np.linalg.norm(v_rel - vn * n))))
+            self.airborne, self._compressing = False, True
+        if self.airborne:
             return
-        td = self.touchdown
+        if float(np.max(fc.depth)) < -self.liftoff_h:
+            self.airborne, self.hold_start, self.dock_time, self.dock_error = True, None, None, None
+            return
+        td = self.touchdowns[-1]
         td.peak_force_n = max(td.peak_force_n, f_n)
         if self._compressing:
             td.impulse_ns += f_n * h
@@ -87,6 +94,11 @@ class TouchdownMonitor:
                 self.dock_error = rel.copy()
         else:
             self.hold_start = None
+
+    @property
+    def touchdown(self) -> Touchdown | None:
+        """The first touchdown."""
+        return self.touchdowns[0] if self.touchdowns else None
 
     @property
     def docked(self) -> bool:

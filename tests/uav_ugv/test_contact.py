@@ -9,6 +9,7 @@ import pytest
 
 from uav_ugv.contact import PlatformState, foot_contacts, step_contact
 from uav_ugv.params import ContactParams, QuadParams
+from uav_ugv.touchdown import TouchdownMonitor
 
 QP = QuadParams.from_urdf()
 CP = ContactParams.from_urdf()
@@ -130,3 +131,31 @@ def test_no_contact_off_the_plate_and_no_pulling():
     x[5] = -5.0  # leaving fast: the damper would pull, the contact does not
     fc = foot_contacts(x, _static(), CP, np.zeros((4, 3)))
     assert np.all(fc.f_n >= 0) and fc.f_world[2] <= 0
+
+
+def test_monitor_lift_off_undoes_the_docking_and_the_next_contact_is_a_touchdown():
+    """Dropped, docked after hold_s at rest; lifted 2 cm clear (thrust 1.3 m g): airborne, the
+    docking undone; thrust off: a second touchdown, docked again."""
+    mon = TouchdownMonitor(CP)
+    plat = _static()
+    x = np.zeros(12)
+    x[2] = Z_PAD - 0.03
+    delta = np.zeros((4, 3))
+    t = 0.0
+
+    def run(u, n):
+        nonlocal x, delta, t
+        for _ in range(n):
+            x, delta = step_contact(x, delta, u, QP, np.zeros(3), plat, CP, H)
+            t += H
+            mon.record(t, H, x, plat, foot_contacts(x, plat, CP, delta))
+
+    run(IDLE, 2000)
+    assert mon.docked and len(mon.touchdowns) == 1 and not mon.airborne
+    lift = np.array([1.3 * QP.mass * QP.g, 0.0, 0.0, 0.0])
+    run(lift, 150)
+    assert mon.airborne and not mon.docked and mon.dock_time is None
+    assert Z_PAD - x[2] > mon.liftoff_h  # the feet are more than liftoff_h clear
+    run(IDLE, 2500)
+    assert len(mon.touchdowns) == 2 and mon.touchdown is mon.touchdowns[0]
+    assert mon.touchdowns[1].time_s > mon.touchdowns[0].time_s and mon.docked

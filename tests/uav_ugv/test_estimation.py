@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from uav_ugv import models
-from uav_ugv.estimation import DisturbanceObserver, PadKF, QuadForceKF, RoverKF
+from uav_ugv.estimation import DisturbanceObserver, PadKF, QuadForceKF, RelativeFixes, RoverKF
 from uav_ugv.faults import ROVER_NOISE_SCALE, predict_rover
 from uav_ugv.params import QuadParams
 
@@ -128,3 +128,39 @@ def test_disturbance_observer_estimates_constant_force():
         obs.update(x, u)
         x = models.rk4(models.quad_dynamics, x, u, 0.02, qp, force)
     np.testing.assert_allclose(obs.d, force, atol=1e-3)
+
+
+def test_relative_fixes_recover_a_resting_offset_on_a_turning_tilted_platform():
+    """A quad resting at a known offset in the platform plane of a turning, tilted rover;
+    messages 0.2 s late: noise-free fixes give the offset exactly, noisy ones within 4 std."""
+    dock_h, delay = 0.1, 0.2
+    rot_tilt = models.rot_zyx(np.array([0.08, -0.05, 0.0]))
+    s_plane = np.array([0.015, -0.01, -0.06])  # forward, left, and the CoM above the plate
+    for sigma in (0.0, 0.05):
+        rng = np.random.default_rng(3)
+        fx = RelativeFixes(DT, dock_h)
+        truth = {}
+        for k in range(300):
+            t = k * DT
+            x_r = _turning_truth(t)
+            rot = models.rot_zyx(np.array([0.0, 0.0, x_r[2]])) @ rot_tilt
+            pad = np.array([x_r[0], x_r[1], -0.3]) + rot @ np.array([0.0, 0.0, -dock_h])
+            truth[k] = (x_r, np.array([pad[0] - x_r[0], pad[1] - x_r[1], pad[2]]))
+            fx.add_fix(t, pad + rot @ s_plane + sigma * rng.standard_normal(3))
+            if t >= delay:
+                j = int(round((t - delay) / DT))
+                x_m, pad_m = truth[j]
+                fx.add_message(j * DT, x_m + sigma * ROVER_NOISE_SCALE * rng.standard_normal(5),
+                               pad_m)
+        rows = fx.rows()
+        assert rows.shape[1] == 3 and np.all(np.diff(rows[:, 0]) > 0)
+        assert rows[-1, 0] == pytest.approx(299 * DT - delay)
+        assert rows[-1, 0] - rows[0, 0] <= fx.keep_s + 1e-9
+        if sigma == 0.0:
+            # the platform frame's x, y differ from the rover heading frame only at second
+            # order in the tilt
+            assert np.allclose(rows[:, 1:], s_plane[:2], atol=2e-4)
+        else:
+            m = rows[:, 1:].mean(axis=0)
+            sem = sigma * np.sqrt(2.0) / np.sqrt(rows.shape[0])
+            assert np.all(np.abs(m - s_plane[:2]) < 4 * sem)

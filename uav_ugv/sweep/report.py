@@ -27,6 +27,9 @@ EXTRA_GROUPS = {"noise": ("noise_sigma", "estimate noise sigma [mm]", 1000.0),
                 "wind_steady": ("wind_steady_n", "steady wind [N]", 1.0),
                 "rover_accel": ("rover_accel", "rover acceleration [m/s^2]", 1.0),
                 "rover_turn": ("rover_turn_rate", "rover turn rate [rad/s]", 1.0)}
+#: how a run ends (``DockResult.outcome``)
+OUTCOMES = ("docked", "resting-off-centre", "resting-checking", "go-around", "no-touchdown",
+            "slid-off", "crashed")
 #: docking tolerance: |ex|, |ey| <= 2 cm, |ez| <= 1 cm
 TOL_XY_M, TOL_Z_M = 0.02, 0.01
 #: a landing gear deeper than this below the platform surface is a penetration (hard landing)
@@ -90,7 +93,7 @@ def read_csv(path: str | Path) -> list[dict]:
             for k, v in rec.items():
                 if v in ("true", "false"):
                     row[k] = v == "true"
-                elif k in ("status", "worker", "error", "terrain"):
+                elif k in ("status", "worker", "error", "terrain", "outcome"):
                     row[k] = v
                 elif v == "":
                     row[k] = math.nan
@@ -184,6 +187,8 @@ def summarise(rows: Sequence[dict], n_planned: int | None = None, **meta) -> dic
         "slid_off": sum(bool(r.get("slid_off")) for r in ran),
         "go_arounds": int(sum(_num0(r.get("go_arounds")) for r in ran)),
         "runs_with_go_around": sum(_num0(r.get("go_arounds")) > 0 for r in ran),
+        "relaunches": int(sum(_num0(r.get("relaunches")) for r in ran)),
+        "outcomes": {o: sum(r.get("outcome") == o for r in ran) for o in OUTCOMES},
         "approach_violation_max_mps": max(
             [_num0(r.get("approach_violation_mps")) for r in ran], default=None),
         "disturbance_rms_error_n": _pct([r.get("disturbance_rms_error_n", math.nan)
@@ -287,6 +292,8 @@ def markdown(summary: dict) -> str:
              f"m/s; horizontal p95 {_mps(summary['touchdown_vh_mps'], ('p95',))} m/s; "
              f"go-arounds {summary['go_arounds']} (in {summary['runs_with_go_around']} runs); "
              f"slid off {summary['slid_off']}; crashes (below the ground) {summary['crashes']}",
+             "- outcomes: " + ", ".join(f"{k} {v}" for k, v in summary["outcomes"].items())
+             + f"; lift-offs after a landing off the centre {summary['relaunches']}",
              ""]
     for name, (col, label, scale) in (GROUPS | EXTRA_GROUPS).items():
         stats = summary.get(f"by_{name}") or []

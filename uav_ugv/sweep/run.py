@@ -33,7 +33,8 @@ RESULT_COLUMNS = [
     "nmpc_failures", "lmpc_failures", "solver_failures", "nonfinite_commands", "packets_lost",
     "touchdown_time_s", "touchdown_vz_mps", "touchdown_vh_mps", "impulse_ns", "peak_force_n",
     "resting_time_s", "slid_off", "go_arounds", "penetration_max_m", "approach_violation_mps",
-    "disturbance_rms_error_n", "nonfinite_inputs", "crashed",
+    "disturbance_rms_error_n", "nonfinite_inputs", "crashed", "touchdowns", "relaunches",
+    "outcome",
     "wall_time_s", "worker", "error",
 ]
 
@@ -69,7 +70,7 @@ def result_fields(res) -> dict:
     td = _get(summary, "touchdown", None) or {}
     return {
         "touchdown_time_s": _num(td.get("time_s")),
-        "touchdown_vz_mps": _num(td.get("vertical_speed_mps")),
+        "touchdown_vz_mps": _num(_get(summary, "touchdown_vz_mps", td.get("vertical_speed_mps"))),
         "touchdown_vh_mps": _num(td.get("horizontal_speed_mps")),
         "impulse_ns": _num(td.get("impulse_ns")), "peak_force_n": _num(td.get("peak_force_n")),
         "resting_time_s": _num(_get(summary, "resting_time_s"), 0.0),
@@ -80,6 +81,9 @@ def result_fields(res) -> dict:
         "disturbance_rms_error_n": _num(_get(summary, "disturbance_estimate_rms_error_n")),
         "nonfinite_inputs": int(_num(_get(summary, "nonfinite_inputs"), 0)),
         "crashed": bool(_get(summary, "crashed", False)),
+        "touchdowns": len(_get(summary, "touchdowns", None) or ([td] if td else [])),
+        "relaunches": int(_num(_get(summary, "relaunches"), 0)),
+        "outcome": str(_get(summary, "outcome", "") or ""),
         "status": "docked" if docked else "not_docked", "docked": docked,
         "dock_time_s": _num(_get(summary, "dock_time_s")),
         "switch_time_s": _num(_get(summary, "switch_time_s")),

@@ -1,0 +1,96 @@
+"""The quad on the platform: thrust to idle, then the rest check that keeps the landing or
+lifts off to go around.
+
+* Idle: from touchdown the thrust ramps from its touchdown value to idle over ``ramp_s`` [s]
+  while the touchdown tilt (times ``hold_tilt``) is held by a PD on roll and pitch (friction
+  then carries the wind the tilted thrust held), then idle with no torque.
+* Rest check: a resting quad's offset from the pad centre is a constant, so its relative
+  position fixes (``uav_ugv.estimation.RelativeFixes``: white noise, not the filtered
+  estimates, whose errors are correlated in time) average down.  Over the fixes stamped
+  ``rest_settle`` to ``rest_settle + rest_check`` s after touchdown, with m their mean and
+  s the std of the mean (sample std / sqrt(n), the larger axis), the landing is kept when
+  |m| + k_rest s <= dock_tol (confident of resting inside the docking tolerance), else the quad
+  lifts off and goes around (``LandingConfig``).  With fewer than ``rest_min_fixes`` fixes
+  (none paired, or the estimates are not filtered) the landing is kept.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from uav_ugv.landing import LandingConfig
+from uav_ugv.params import QuadParams
+
+
+@dataclass(frozen=True)
+class RestEstimate:
+    """Mean offset [m] (forward, left of the rover's heading), std of the mean [m], count."""
+
+    mean: np.ndarray
+    sem: float
+    n: int
+
+
+def rest_estimate(rows: np.ndarray, t_from: float, t_to: float) -> RestEstimate:
+    """Mean of the relative fixes ``rows`` ([stamp, e_fwd, e_left]) stamped in
+    [t_from, t_to] [s] and its std (sample std / sqrt(n), the larger axis)."""
+    rows = np.asarray(rows, float).reshape(-1, 3)
+    sel = rows[(rows[:, 0] >= t_from - 1e-9) & (rows[:, 0] <= t_to + 1e-9), 1:]
+    n = sel.shape[0]
+    if n < 2:
+        return RestEstimate(sel.mean(axis=0) if n else np.zeros(2), float("inf"), n)
+    sem = float(np.max(sel.std(axis=0, ddof=1))) / float(np.sqrt(n))
+    return RestEstimate(sel.mean(axis=0), sem, n)
+
+
+def keeps_landing(est: RestEstimate, cfg: LandingConfig) -> bool:
+    """The rest check: |m| + k_rest s <= dock_tol, or too few fixes to judge."""
+    if est.n < cfg.rest_min_fixes:
+        return True
+    return float(np.linalg.norm(est.mean)) + cfg.k_rest * est.sem <= cfg.dock_tol
+
+
+class OnPad:
+    """One stay on the platform from the touchdown at ``t0`` [s] with thrust ``f0`` [N] and
+    roll, pitch ``tilt`` [rad] (already scaled by ``hold_tilt``)."""
+
+    def __init__(self, t0: float, f0: float, tilt: np.ndarray, qp: QuadParams,
+                 cfg: LandingConfig, idle_thrust: float = 0.0, ramp_s: float = 0.3) -> None:
+        self.t0, self.f0, self.tilt = t0, f0, np.asarray(tilt, float)
+        self.qp, self.cfg, self.idle, self.ramp = qp, cfg, idle_thrust, ramp_s
+        self.verdict: str | None = None  # None: checking; "keep" or "lift-off"
+        self.estimate: RestEstimate | None = None
+
+    def command(self, t: float, x_q: np.ndarray) -> np.ndarray:
+        """Thrust ramped to idle with the tilt held, then idle (u = [f, tau] [N, N m])."""
+        if self.ramp <= 0 or t - self.t0 >= self.ramp:
+            return np.array([self.idle, 0.0, 0.0, 0.0])
+        s = (t - self.t0) / self.ramp
+        f = self.idle + (1.0 - s) * (self.f0 - self.idle)
+        kp, kd = 4.0, 1.0
+        err = np.array([x_q[6] - self.tilt[0], x_q[7] - self.tilt[1], 0.0])
+        tau = np.diag(self.qp.inertia) * (-kp * kp * err - 2 * kp * kd * x_q[9:12])
+        return np.clip(np.array([f, *tau]), self.qp.u_min(), self.qp.u_max())
+
+    def summary(self) -> dict:
+        """JSON record: touchdown time [s], verdict, mean offset and its std [m], fixes."""
+        e = self.estimate
+        return {"touchdown_s": float(self.t0), "verdict": self.verdict,
+                "offset_m": None if e is None else float(np.linalg.norm(e.mean)),
+                "offset_std_m": None if e is None or not np.isfinite(e.sem) else float(e.sem),
+                "fixes": 0 if e is None else int(e.n)}
+
+    def check(self, t: float, rows: np.ndarray | None) -> str | None:
+        """The verdict once the check window has passed (then fixed): "keep" or "lift-off";
+        None while checking."""
+        c = self.cfg
+        t_to = self.t0 + c.rest_settle + c.rest_check
+        if self.verdict is None and t >= t_to - 1e-9:
+            if rows is None:
+                self.verdict = "keep"
+            else:
+                self.estimate = rest_estimate(rows, self.t0 + c.rest_settle, t_to)
+                self.verdict = "keep" if keeps_landing(self.estimate, c) else "lift-off"
+        return self.verdict

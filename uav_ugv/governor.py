@@ -16,7 +16,8 @@ lasts), else the LMPC tracks the rover directly; an LMPC failure (status or NaN)
 input bounds.  Landing (``uav_ugv.landing``): the near phase's final approach (noise margin,
 touchdown permission, go-around); once the gear touches, the thrust is cut to idle
 (``uav_ugv.resting``), and a landing that the rest check finds off the pad centre lifts off and
-goes around (while go-arounds are left; after that it is kept).
+hops: lifts off to the hover height and lands again (at most ``LandingConfig.max_relaunches``
+times; after that it is kept).
 """
 
 from __future__ import annotations
@@ -103,7 +104,6 @@ class Governor:
         self.approach = FinalApproach(replace(self.cfg.landing, kappa=ap.kappa, b=ap.b))
         self.on_pad: OnPad | None = None  # resting on the platform (uav_ugv.resting)
         self.stays: list[OnPad] = []  # every stay on the platform, oldest first
-        self.relaunches = 0  # lift-offs after a landing off the centre
         self._lifting = False  # lifting off: the gear still touches
         self.guard_steps = 0  # samples the altitude guard overrode the LMPC
         self._int_xy = np.zeros(2)  # [m] integral of the horizontal offset, times k_int
@@ -174,9 +174,8 @@ class Governor:
             self.stays.append(self.on_pad)
         if self.on_pad is not None:  # thrust down to idle; kept, or lifts off after the check
             if (self.on_pad.check(t, aux.rel_fixes) == "lift-off"
-                    and self.approach.go_arounds < self.approach.cfg.max_go_arounds):
+                    and self.approach.relaunches < self.approach.cfg.max_relaunches):
                 self.on_pad, self._lifting = None, True
-                self.relaunches += 1
                 self.approach.relaunch()
             else:
                 return (self.on_pad.command(t, x_q),
@@ -252,8 +251,8 @@ class Governor:
                 t, h_feet, e_xy, float(np.linalg.norm(x_q[3:5] - v_r)), aux.sigma, aux.sigma_xy,
                 aux.sigma_fix)
             h_target, floor = h_target + drop, floor + drop
-            if self.approach.phase == "go-around":
-                fallback = "go-around"
+            if self.approach.phase in ("go-around", "lift-off"):
+                fallback = self.approach.phase
             # integral action on the horizontal offset close to the pad (removes the tracking
             # bias the LMPC keeps under a steady force)
             lc_l = cfg.landing

@@ -33,8 +33,13 @@ offset of the quad from the pad centre, v_xy [m/s] the horizontal relative speed
   ``t_wait`` s at the floor without touchdown permission (or with the touchdown descent
   paused): climb to ``h_safe`` and retry once
   above ``0.8 h_safe`` (at most ``max_go_arounds`` retries; after that it holds ``h_safe``).
-  A landing that the rest check finds off the centre (``uav_ugv.resting``) lifts off and goes
-  around the same way (``relaunch``).
+* Lift-off: a landing that the rest check finds off the centre (``uav_ugv.resting``) lifts off
+  to the hover height (``relaunch``; 'lift-off' until the feet are ``hover_offset`` / 2 above
+  the floor and ``relaunch_hover`` s have passed), then descends and touches down again as
+  above: a hop, not a climb to ``h_safe`` (the filtered offset's error is correlated over
+  ~1 s; after the wait the next landing is a fresh draw).
+  Counted in ``go_arounds`` and in ``relaunches`` (at most ``max_relaunches``; the flights'
+  retries are bounded by ``max_go_arounds`` apart from them).
 """
 
 from __future__ import annotations
@@ -68,6 +73,8 @@ class LandingConfig:
     b: float = 0.03
     h_safe: float = 0.6
     max_go_arounds: int = 5
+    max_relaunches: int = 10
+    relaunch_hover: float = 1.5  # [s] least time in the air after a lift-off
     gear_radius: float = 0.1414  # [m] horizontal distance of the feet from the body origin
     pivot_radius: float = 0.35  # [m] landing-shift length (fitted, see the docstring)
     k_int: float = 0.3  # [1/s] integral gain on the horizontal offset below h_close
@@ -110,12 +117,15 @@ class LandingAux:
 
 
 class FinalApproach:
-    """State machine of the near phase: 'descend' -> 'touch', or -> 'go-around' -> 'descend'."""
+    """State machine of the near phase: 'descend' -> 'touch', or -> 'go-around' -> 'descend';
+    after a landing off the centre 'lift-off' -> 'descend'."""
 
     def __init__(self, cfg: LandingConfig | None = None) -> None:
         self.cfg = cfg or LandingConfig()
         self.phase = "descend"
         self.go_arounds = 0
+        self.relaunches = 0
+        self._lift_t: float | None = None  # first sample after the last lift-off
         self._bad_since: float | None = None
         self._close_since: float | None = None
         self._ready_since: float | None = None
@@ -123,9 +133,12 @@ class FinalApproach:
         self._paused_since = 0.0
 
     def relaunch(self) -> None:
-        """Lift off from the platform after a landing off the centre: go around (counted)."""
+        """Lift off from the platform after a landing off the centre (counted as a
+        go-around)."""
         self.go_arounds += 1
-        self.phase = "go-around"
+        self.relaunches += 1
+        self.phase = "lift-off"
+        self._lift_t = None
         self.paused = False
         self._bad_since = self._close_since = self._ready_since = None
 
@@ -142,11 +155,16 @@ class FinalApproach:
         c = self.cfg
         floor = self.margin(sigma)
         if self.phase == "go-around":
-            if h >= 0.8 * c.h_safe and self.go_arounds <= c.max_go_arounds:
+            if h >= 0.8 * c.h_safe and self.go_arounds - self.relaunches <= c.max_go_arounds:
                 self.phase = "descend"
                 self._bad_since = self._close_since = None
             else:
                 return c.h_safe, floor
+        if self.phase == "lift-off":
+            self._lift_t = t if self._lift_t is None else self._lift_t
+            if h < floor + 0.5 * c.hover_offset or t - self._lift_t < c.relaunch_hover - 1e-9:
+                return floor + c.hover_offset, floor
+            self.phase = "descend"
         low = h <= floor + c.touch_window + 0.02
         self._close_since = (t if self._close_since is None else self._close_since) \
             if low else None

@@ -260,3 +260,20 @@ def test_touchdown_waits_for_the_conditions_to_hold():
     assert fa.phase == "descend"
     _run(fa, 2, h, e_in, t0=25 * DT)  # 0.1 s inside
     assert fa.phase == "touch"
+
+
+def test_lift_off_hops_to_the_hover_height_then_lands_again():
+    """After a landing off the centre: up to the hover height for at least relaunch_hover s
+    (counted as a go-around and a relaunch), then the usual descent and touchdown."""
+    cfg = LandingConfig(touch_hold=0.0)
+    fa = FinalApproach(cfg)
+    floor = fa.margin(0.0)
+    fa.relaunch()
+    assert fa.phase == "lift-off" and fa.go_arounds == fa.relaunches == 1
+    target, _ = fa.update(0.0, 0.0, 0.0, 0.0, 0.0)  # on the pad, aligned: no touchdown yet
+    assert fa.phase == "lift-off" and target == pytest.approx(floor + cfg.hover_offset)
+    h_up = floor + cfg.hover_offset
+    _run(fa, int(round(cfg.relaunch_hover / DT)) - 1, h_up, 0.0, t0=DT)
+    assert fa.phase == "lift-off"  # high enough, but not long enough
+    fa.update(cfg.relaunch_hover + DT, h_up, 0.0, 0.0, 0.0)
+    assert fa.phase == "touch" and fa.go_arounds == 1

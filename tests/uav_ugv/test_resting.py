@@ -88,8 +88,8 @@ def test_governor_lifts_off_after_a_landing_off_the_centre(monkeypatch):
         k += 1
     assert not calls and u[0] == gov.cfg.idle_thrust
     u, info = gov.step(k * DT, x_q, u, x_r, LandingAux(contact=True, rel_fixes=rows))
-    assert not gov.landed and gov.relaunches == 1 and gov.approach.go_arounds == 1
-    assert info.fallback == "go-around" and calls == [True] and u[0] > 0.5 * qp.hover_thrust
+    assert not gov.landed and gov.approach.relaunches == 1 and gov.approach.go_arounds == 1
+    assert info.fallback == "lift-off" and calls == [True] and u[0] > 0.5 * qp.hover_thrust
     u, _ = gov.step((k + 1) * DT, x_q, u, x_r, LandingAux(contact=True))  # still touching
     assert not gov.landed
     gov.step((k + 2) * DT, x_q, u, x_r, LandingAux(contact=False))

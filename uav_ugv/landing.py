@@ -95,8 +95,8 @@ class LandingAux:
     ground point (dx, dy) and the pad's z (NED), pad_rate [m/s] its rate; sigma [m]: std of
     the relative height
     estimate, sigma_xy [m] that of the horizontal offset; sigma_fix [m]: std of the agents'
-    position fixes (the filters' measurement noise); contact: the landing gear touches
-    (gear switches); rel_fixes: the quad's fixes relative to the pad centre
+    position fixes (the filters' measurement noise); contact: the gear has touched the platform
+    and not lifted off since (gear switches); rel_fixes: the quad's fixes relative to the pad centre
     (``uav_ugv.estimation.RelativeFixes.rows``, for the rest check).
     """
 

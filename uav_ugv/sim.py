@@ -123,6 +123,17 @@ def _finished(t: float, mon: TouchdownMonitor, cfg: SimConfig) -> bool:
     return not mon.airborne and t - mon.touchdowns[-1].time_s >= cfg.settle_s
 
 
+def _outcome(mon: TouchdownMonitor, gov: Governor, crashed: bool) -> str:
+    """How the run ended (``DockResult.outcome``)."""
+    if mon.docked or crashed or mon.slid_off:
+        return "docked" if mon.docked else "crashed" if crashed else "slid-off"
+    if gov.on_pad is not None:
+        return "resting-off-centre" if gov.on_pad.verdict else "resting-checking"
+    if not mon.airborne or gov.approach.go_arounds:  # lifting off, or flying a retry
+        return "go-around"
+    return "no-touchdown"
+
+
 def simulate(scenario: Scenario, config: SimConfig | None = None,
              faults: FaultConfig | None = None, qp: QuadParams | None = None,
              rp: RoverParams | None = None) -> DockResult:
@@ -177,20 +188,20 @@ def simulate(scenario: Scenario, config: SimConfig | None = None,
                 fixes.add_message(*new)
             x_r_est, p_r = msgs.rover_kf.estimate(t if faults.predict else msgs.rover_kf.stamp)
             pad_off, pad_rate, pad_sig = msgs.pad_kf.estimate(t)
-            quad_kf.frozen = gov.landed
+            quad_kf.frozen = not mon.airborne  # on the pad: the contact force would leak in
             x_q_est = quad_kf.update(x_q_meas, u_q)
             aux = LandingAux(d_hat=quad_kf.force, pad_offset=pad_off, pad_rate=pad_rate,
                              sigma=math.hypot(quad_kf.sigma_p, pad_sig),
                              sigma_xy=math.sqrt(quad_kf.sigma_p ** 2
                                                 + float(np.linalg.eigvalsh(p_r[:2, :2])[-1])),
-                             sigma_fix=sig, contact=mon.in_contact,
+                             sigma_fix=sig, contact=not mon.airborne,
                              rel_fixes=fixes.rows() if gov.landed else None)
             d_hat = quad_kf.force
         else:
             assert chan_raw is not None
             chan_raw.send(t, state_noise(x_r, rngs["noise"], sig, "rover"))
             x_r_est, x_q_est = chan_raw.receive(t), x_q_meas
-            aux = LandingAux(pad_offset=_pad_offset(plat, x_r), contact=mon.in_contact)
+            aux = LandingAux(pad_offset=_pad_offset(plat, x_r), contact=not mon.airborne)
             obs = gov.observer
             d_hat = obs.d if obs is not None else np.zeros(3)
         u_new, info = gov.step(t, x_q_est, u_q, x_r_est, aux)
@@ -241,11 +252,6 @@ def simulate(scenario: Scenario, config: SimConfig | None = None,
             plat = platform_state(terrain, x_r, tracks, rp.dock_height)
             mon.record(t + (i + 1) * h_sub, h_sub, x_q, plat, foot_contacts(x_q, plat, cp, delta))
     arr = {k: np.array(v) for k, v in rec.items()}
-    stay = gov.on_pad
-    outcome = ("docked" if mon.docked else "crashed" if crashed else "slid-off" if mon.slid_off
-               else ("resting-off-centre" if stay is None or stay.verdict else "resting-checking")
-               if not mon.airborne else "go-around" if gov.approach.go_arounds
-               else "no-touchdown")
     return DockResult(
         scenario=scenario, faults=faults, t=arr["t"], quad_state=arr["xq"],
         quad_input=arr["uq"], rover_state=arr["xr"], rover_input=arr["ur"],
@@ -258,7 +264,8 @@ def simulate(scenario: Scenario, config: SimConfig | None = None,
         nmpc_cpu_ms=np.array(trig_cpu), lmpc_cpu_ms=np.array(lm_cpu),
         gear_clearance=arr["gear"], disturbance_estimate=arr["dhat"],
         touchdowns=[td.to_dict() for td in mon.touchdowns], relaunches=gov.approach.relaunches,
-        outcome=outcome, rest_checks=[p.summary() for p in gov.stays if p.verdict],
+        outcome=_outcome(mon, gov, crashed),
+        rest_checks=[p.summary() for p in gov.stays if p.verdict],
         resting_time_s=mon.resting_time, slid_off=mon.slid_off,
         go_arounds=gov.approach.go_arounds, penetration_max_m=mon.penetration_max,
         final_error=mon.dock_error, approach_violation_max=max(viol, 0.0), crashed=crashed,

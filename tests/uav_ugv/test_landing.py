@@ -121,7 +121,7 @@ def _inputs():
 
 @pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
 @pytest.mark.parametrize("where", ["x_q", "u_prev", "x_r", "t", "d_hat", "pad_offset",
-                                   "pad_rate", "sigma", "sigma_fix"])
+                                   "pad_rate", "sigma", "sigma_fix", "rel_fixes"])
 def test_nonfinite_input_falls_back_without_any_solver_call(monkeypatch, gov_parts, bad,
                                                             where):
     qp, rp = gov_parts
@@ -143,6 +143,8 @@ def test_nonfinite_input_falls_back_without_any_solver_call(monkeypatch, gov_par
         t = bad
     elif where in ("sigma", "sigma_fix"):
         aux[where] = bad
+    elif where == "rel_fixes":
+        aux[where] = np.array([[0.0, 0.01, 0.0], [0.02, bad, 0.0]])
     else:
         aux[where] = np.array([0.0, bad, 0.0])
     u, info = gov.step(t, x_q, u_prev, x_r, LandingAux(**aux))

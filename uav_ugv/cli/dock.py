@@ -147,4 +147,6 @@ def _touchdown_text(summary: dict) -> str:
     return (f"touchdown at {td['time_s']:.2f} s, {td['vertical_speed_mps']:.3f} m/s vertical, "
             f"{td['horizontal_speed_mps']:.3f} m/s horizontal"
             + (", slid off" if summary["slid_off"] else "")
-            + f", go-arounds {summary['go_arounds']}")
+            + f", go-arounds {summary['go_arounds']}"
+            + (f" ({summary['relaunches']} lift-offs after landing off the centre, "
+               f"{len(summary['touchdowns'])} touchdowns)" if summary["relaunches"] else ""))

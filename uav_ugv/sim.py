@@ -113,20 +113,23 @@ def _pad_offset(plat, x_r: np.ndarray) -> np.ndarray:
     return np.array([plat.p[0] - x_r[0], plat.p[1] - x_r[1], plat.p[2]])
 
 
-def _finished(t: float, mon: TouchdownMonitor, cfg: SimConfig) -> bool:
+def _finished(t: float, mon: TouchdownMonitor, cfg: SimConfig, resting: bool) -> bool:
     """Docked and held on for ``post_dock_s``, slid off 0.5 s ago, or touched down without
-    docking ``settle_s`` ago."""
-    if mon.docked and mon.dock_time is not None:
-        return t - mon.dock_time >= cfg.hold_s + cfg.post_dock_s - 1e-9
+    docking ``settle_s`` ago; ``resting``: the governor keeps the quad on the pad (not while
+    it lifts off)."""
     if mon.slid_off and mon.slid_time is not None:
         return t - mon.slid_time >= 0.5
+    if not resting:
+        return False
+    if mon.docked and mon.dock_time is not None:
+        return t - mon.dock_time >= cfg.hold_s + cfg.post_dock_s - 1e-9
     return not mon.airborne and t - mon.touchdowns[-1].time_s >= cfg.settle_s
 
 
 def _outcome(mon: TouchdownMonitor, gov: Governor, crashed: bool) -> str:
     """How the run ended (``DockResult.outcome``)."""
-    if mon.docked or crashed or mon.slid_off:
-        return "docked" if mon.docked else "crashed" if crashed else "slid-off"
+    if (mon.docked and gov.landed) or crashed or mon.slid_off:
+        return "crashed" if crashed else "slid-off" if mon.slid_off else "docked"
     if gov.on_pad is not None:
         return "resting-off-centre" if gov.on_pad.verdict else "resting-checking"
     if not mon.airborne or gov.approach.go_arounds:  # lifting off, or flying a retry
@@ -236,7 +239,7 @@ def simulate(scenario: Scenario, config: SimConfig | None = None,
         if x_q[2] > -float(terrain.height(x_q[:2])):  # below the ground: a crash
             crashed = True
             break
-        if cfg.stop_on_dock and _finished(t, mon, cfg):
+        if cfg.stop_on_dock and _finished(t, mon, cfg, gov.landed):
             break
         if k == n:
             break
@@ -257,7 +260,8 @@ def simulate(scenario: Scenario, config: SimConfig | None = None,
         quad_input=arr["uq"], rover_state=arr["xr"], rover_input=arr["ur"],
         dock_point=arr["dock"], mode=arr["mode"].astype(np.int8),
         nmpc_trigger_t=np.array(trig_t), nmpc_solve_ms=np.array(trig_ms),
-        lmpc_solve_ms=arr["lm"], lmpc_moves=arr["moves"].astype(np.int8), docked=mon.docked,
+        lmpc_solve_ms=arr["lm"], lmpc_moves=arr["moves"].astype(np.int8),
+        docked=mon.docked and gov.landed,
         dock_time=mon.dock_time, switch_time=switch_time,
         solver_failures={**gov.failures, "nonfinite_commands": nonfinite},
         wind_force=arr["wind"], packets_lost=(msgs.chan if chan_raw is None else chan_raw).lost,

@@ -173,13 +173,15 @@ class Governor:
                                 self.qp, self.approach.cfg, cfg.idle_thrust, cfg.idle_ramp_s)
             self.stays.append(self.on_pad)
         if self.on_pad is not None:  # thrust down to idle; kept, or lifts off after the check
-            if (self.on_pad.check(t, aux.rel_fixes) == "lift-off"
-                    and self.approach.relaunches < self.approach.cfg.max_relaunches):
-                self.on_pad, self._lifting = None, True
-                self.approach.relaunch()
-            else:
+            if (self.on_pad.check(t, aux.rel_fixes) != "lift-off"
+                    or self.approach.relaunches >= self.approach.cfg.max_relaunches):
                 return (self.on_pad.command(t, x_q),
                         StepInfo(1, 0.0, None, sum(self.failures.values()), "idle", 0.0))
+            self.on_pad, self._lifting = None, True
+            self.approach.relaunch()
+        if self._lifting:  # lift-off, the gear still touching: thrust up, no MPC
+            return (self.stays[-1].lift_command(x_q),
+                    StepInfo(1, 0.0, None, sum(self.failures.values()), "lift-off", 0.0))
         d_hat: np.ndarray | None
         if aux.d_hat is not None:
             d_hat = np.asarray(aux.d_hat, float)

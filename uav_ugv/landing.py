@@ -75,6 +75,7 @@ class LandingConfig:
     max_go_arounds: int = 5
     max_relaunches: int = 10
     relaunch_hover: float = 1.0  # [s] least time in the air after a lift-off
+    lift_factor: float = 1.2  # lift-off thrust over the touchdown thrust (uav_ugv.resting)
     gear_radius: float = 0.1414  # [m] horizontal distance of the feet from the body origin
     pivot_radius: float = 0.35  # [m] landing-shift length (fitted, see the docstring)
     k_int: float = 0.3  # [1/s] integral gain on the horizontal offset below h_close

@@ -12,6 +12,9 @@ lifts off to go around.
   |m| + k_rest s <= dock_tol (confident of resting inside the docking tolerance), else the quad
   lifts off and goes around (``LandingConfig``).  With fewer than ``rest_min_fixes`` fixes
   (none paired, or the estimates are not filtered) the landing is kept.
+* Lift-off: until the gear leaves the plate the thrust is ``lift_factor`` times the touchdown
+  thrust (weight plus wind) at the touchdown tilt, with no MPC: linearised at idle thrust, the
+  LMPC sees no lever from the tilt to the horizontal force and tilts freely.
 """
 
 from __future__ import annotations
@@ -63,16 +66,25 @@ class OnPad:
         self.verdict: str | None = None  # None: checking; "keep" or "lift-off"
         self.estimate: RestEstimate | None = None
 
+    def _at_tilt(self, f: float, x_q: np.ndarray) -> np.ndarray:
+        """Thrust f [N] with a PD on roll and pitch toward the touchdown tilt."""
+        kp, kd = 4.0, 1.0
+        err = np.array([x_q[6] - self.tilt[0], x_q[7] - self.tilt[1], 0.0])
+        tau = np.diag(self.qp.inertia) * (-kp * kp * err - 2 * kp * kd * x_q[9:12])
+        return np.clip(np.array([f, *tau]), self.qp.u_min(), self.qp.u_max())
+
     def command(self, t: float, x_q: np.ndarray) -> np.ndarray:
         """Thrust ramped to idle with the tilt held, then idle (u = [f, tau] [N, N m])."""
         if self.ramp <= 0 or t - self.t0 >= self.ramp:
             return np.array([self.idle, 0.0, 0.0, 0.0])
         s = (t - self.t0) / self.ramp
-        f = self.idle + (1.0 - s) * (self.f0 - self.idle)
-        kp, kd = 4.0, 1.0
-        err = np.array([x_q[6] - self.tilt[0], x_q[7] - self.tilt[1], 0.0])
-        tau = np.diag(self.qp.inertia) * (-kp * kp * err - 2 * kp * kd * x_q[9:12])
-        return np.clip(np.array([f, *tau]), self.qp.u_min(), self.qp.u_max())
+        return self._at_tilt(self.idle + (1.0 - s) * (self.f0 - self.idle), x_q)
+
+    def lift_command(self, x_q: np.ndarray) -> np.ndarray:
+        """While the gear still touches after a lift-off verdict: ``lift_factor`` times the
+        touchdown thrust (at least the weight) at the touchdown tilt."""
+        f0 = max(self.f0, self.qp.mass * self.qp.g)
+        return self._at_tilt(self.cfg.lift_factor * f0, x_q)
 
     def summary(self) -> dict:
         """JSON record: touchdown time [s], verdict, mean offset and its std [m], fixes."""

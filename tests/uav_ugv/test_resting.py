@@ -63,8 +63,9 @@ def test_verdict_after_the_window_from_the_fixes_inside_it():
 
 
 def test_governor_lifts_off_after_a_landing_off_the_centre(monkeypatch):
-    """Idle on the pad until the verdict; lift-off: the LMPC flies a go-around (counted), the
-    gear still touching is not a new touchdown; the next contact after leaving is one."""
+    """Idle on the pad until the verdict; lift-off (counted as a go-around): thrust up until
+    the gear leaves, then the LMPC flies the hop; the next contact after leaving is a new
+    touchdown."""
     qp, rp = QP, RoverParams.from_urdf()
     gov = Governor(qp, rp)
     calls = []
@@ -89,9 +90,13 @@ def test_governor_lifts_off_after_a_landing_off_the_centre(monkeypatch):
     assert not calls and u[0] == gov.cfg.idle_thrust
     u, info = gov.step(k * DT, x_q, u, x_r, LandingAux(contact=True, rel_fixes=rows))
     assert not gov.landed and gov.approach.relaunches == 1 and gov.approach.go_arounds == 1
-    assert info.fallback == "lift-off" and calls == [True] and u[0] > 0.5 * qp.hover_thrust
-    u, _ = gov.step((k + 1) * DT, x_q, u, x_r, LandingAux(contact=True))  # still touching
-    assert not gov.landed
-    gov.step((k + 2) * DT, x_q, u, x_r, LandingAux(contact=False))
+    # the gear still touches: thrust up at the touchdown tilt, no MPC (linearised at idle)
+    assert info.fallback == "lift-off" and not calls
+    assert u[0] == pytest.approx(CFG.lift_factor * qp.hover_thrust)
+    u, info = gov.step((k + 1) * DT, x_q, u, x_r, LandingAux(contact=True))
+    assert not gov.landed and not calls
+    x_q[2] -= 0.03  # the gear left the plate: the LMPC flies the hop
+    u, info = gov.step((k + 2) * DT, x_q, u, x_r, LandingAux(contact=False))
+    assert info.fallback == "lift-off" and calls == [True] and not gov.landed
     gov.step((k + 3) * DT, x_q, u, x_r, LandingAux(contact=True))
     assert gov.landed and len(gov.stays) == 2 and gov.stays[0].verdict == "lift-off"

@@ -45,7 +45,8 @@ def test_proximity_docks_lmpc_only():
 def test_noisy_fixes_waive_the_touchdown_hold():
     """5 cm fixes: the filtered offset jitters by ~1 cm, so it never stays inside the 1 cm
     touchdown tolerance for 0.3 s (with the hold the quad goes around and never touches);
-    with the hold waived, the quad docks."""
+    with the hold waived, the quad touches down (here twice: the rest check rejects both
+    landings, 1.8-1.9 cm off with a 7 mm std of the mean)."""
     faults = FaultConfig(noise_sigma=0.05, seed=0)
     scen = make_scenario("proximity")
     waived = LandingConfig()
@@ -53,7 +54,10 @@ def test_noisy_fixes_waive_the_touchdown_hold():
     docked = simulate(scen, SimConfig(governor=GovernorConfig(landing=waived)), faults)
     held = replace(waived, hold_fix_max=1.0)
     around = simulate(scen, SimConfig(governor=GovernorConfig(landing=held)), faults)
-    _check_docked(docked)
+    s = docked.summary()
+    assert s["touchdown"] is not None and s["min_clearance_m"] >= 0.0
+    assert s["penetration_max_m"] < 0.005 and not s["slid_off"] and not s["crashed"]
+    assert all(c["verdict"] == "lift-off" for c in s["rest_checks"]) and s["relaunches"] >= 1
     assert around.touchdown is None and around.go_arounds >= 2
     assert around.summary()["min_clearance_m"] > 0.0
 

@@ -14,6 +14,10 @@ import numpy as np
 from uav_ugv.faults import FaultConfig
 from uav_ugv.scenarios import Scenario
 
+#: how a run ends (``DockResult.outcome``; resting-checking: it ended during the rest check)
+OUTCOMES = ("docked", "resting-off-centre", "resting-checking", "go-around", "no-touchdown",
+            "slid-off", "crashed")
+
 
 def _none_if_nan(v: float) -> float | None:
     return None if not math.isfinite(v) else v
@@ -48,9 +52,7 @@ class DockResult:
     disturbance_estimate: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
     touchdowns: list[dict] = field(default_factory=list)  # ``Touchdown.to_dict`` of each
     relaunches: int = 0  # lift-offs after a landing the rest check found off the centre
-    #: docked | resting-off-centre | resting-checking | go-around | no-touchdown | slid-off |
-    #: crashed (the run's end; resting-checking: it ended during the rest check)
-    outcome: str = ""
+    outcome: str = ""  # one of OUTCOMES
     rest_checks: list[dict] = field(default_factory=list)  # ``OnPad.summary`` of each verdict
     resting_time_s: float = 0.0
     slid_off: bool = False

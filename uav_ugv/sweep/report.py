@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from uav_ugv.dock_result import OUTCOMES
 from uav_ugv.params import ContactParams
 from uav_ugv.sweep.run import RESULT_COLUMNS
 
@@ -27,9 +28,6 @@ EXTRA_GROUPS = {"noise": ("noise_sigma", "estimate noise sigma [mm]", 1000.0),
                 "wind_steady": ("wind_steady_n", "steady wind [N]", 1.0),
                 "rover_accel": ("rover_accel", "rover acceleration [m/s^2]", 1.0),
                 "rover_turn": ("rover_turn_rate", "rover turn rate [rad/s]", 1.0)}
-#: how a run ends (``DockResult.outcome``)
-OUTCOMES = ("docked", "resting-off-centre", "resting-checking", "go-around", "no-touchdown",
-            "slid-off", "crashed")
 #: docking tolerance: |ex|, |ey| <= 2 cm, |ez| <= 1 cm
 TOL_XY_M, TOL_Z_M = 0.02, 0.01
 #: a landing gear deeper than this below the platform surface is a penetration (hard landing)

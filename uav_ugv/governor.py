@@ -116,6 +116,12 @@ class Governor:
         """Resting on the platform (thrust at idle)."""
         return self.on_pad is not None
 
+    @property
+    def kept(self) -> bool:
+        """Resting on the platform for good: the rest check kept the landing (or found it
+        off the centre with no lift-off left)."""
+        return self.on_pad is not None and self.on_pad.verdict is not None
+
     def _shape_descent(self, ref: np.ndarray, z_now: float, taus: np.ndarray,
                        xy_off: np.ndarray | None = None) -> None:
         """Vertical reference from the current height to the target, first order with time

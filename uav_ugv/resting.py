@@ -4,14 +4,18 @@ lifts off to go around.
 * Idle: from touchdown the thrust ramps from its touchdown value to idle over ``ramp_s`` [s]
   while the touchdown tilt (times ``hold_tilt``) is held by a PD on roll and pitch (friction
   then carries the wind the tilted thrust held), then idle with no torque.
-* Rest check: a resting quad's offset from the pad centre is a constant, so its relative
-  position fixes (``uav_ugv.estimation.RelativeFixes``: white noise, not the filtered
-  estimates, whose errors are correlated in time) average down.  Over the fixes stamped
-  ``rest_settle`` to ``rest_settle + rest_check`` s after touchdown, with m their mean and
-  s the std of the mean (sample std / sqrt(n), the larger axis), the landing is kept when
-  |m| + k_rest s <= dock_tol (confident of resting inside the docking tolerance), else the quad
-  lifts off and goes around (``LandingConfig``).  With fewer than ``rest_min_fixes`` fixes
-  (none paired, or the estimates are not filtered) the landing is kept.
+* Rest check (sequential): a resting quad's offset from the pad centre is a constant, so its
+  relative position fixes (``uav_ugv.estimation.RelativeFixes``: white noise, not the filtered
+  estimates, whose errors are correlated in time) average down.  From ``rest_settle`` s after
+  touchdown, with m the mean of the fixes stamped since and s the std of that mean (sample
+  std / sqrt(n), the larger axis), the check looks at every step once it has
+  ``rest_min_fixes`` fixes: it keeps the landing as soon as |m| + k_rest s <= dock_tol
+  (confident of resting inside the docking tolerance), lifts off as soon as
+  |m| - k_lift s > dock_tol (confident of resting outside), and waits while neither holds,
+  at most ``rest_check`` s; then it keeps only a landing confidently inside.  Clear cases are
+  decided in ~0.5 s, close ones get up to ``rest_check`` s of fixes (s shrinks as
+  1 / sqrt(time)).  With fewer than ``rest_min_fixes`` fixes at the end (none paired, or the
+  estimates are not filtered) the landing is kept.
 * Lift-off: until the gear leaves the plate the thrust is ``lift_factor`` times the touchdown
   thrust (weight plus wind) at the touchdown tilt, with no MPC: linearised at idle thrust, the
   LMPC sees no lever from the tilt to the horizontal force and tilts freely.
@@ -48,11 +52,18 @@ def rest_estimate(rows: np.ndarray, t_from: float, t_to: float) -> RestEstimate:
     return RestEstimate(sel.mean(axis=0), sem, n)
 
 
-def keeps_landing(est: RestEstimate, cfg: LandingConfig) -> bool:
-    """The rest check: |m| + k_rest s <= dock_tol, or too few fixes to judge."""
+def rest_verdict(est: RestEstimate, cfg: LandingConfig, final: bool) -> str | None:
+    """The sequential rest check on the fixes so far: "keep" once |m| + k_rest s <= dock_tol,
+    "lift-off" once |m| - k_lift s > dock_tol, else None (wait); ``final`` (the window is
+    over): "keep" only when confidently inside, or with too few fixes to judge."""
     if est.n < cfg.rest_min_fixes:
-        return True
-    return float(np.linalg.norm(est.mean)) + cfg.k_rest * est.sem <= cfg.dock_tol
+        return "keep" if final else None
+    dist = float(np.linalg.norm(est.mean))
+    if dist + cfg.k_rest * est.sem <= cfg.dock_tol:
+        return "keep"
+    if final or dist - cfg.k_lift * est.sem > cfg.dock_tol:
+        return "lift-off"
+    return None
 
 
 class OnPad:
@@ -95,14 +106,16 @@ class OnPad:
                 "fixes": 0 if e is None else int(e.n)}
 
     def check(self, t: float, rows: np.ndarray | None) -> str | None:
-        """The verdict once the check window has passed (then fixed): "keep" or "lift-off";
-        None while checking."""
+        """The verdict, once given fixed: "keep" or "lift-off"; None while checking (from
+        ``rest_settle`` to at most ``rest_settle + rest_check`` s after touchdown)."""
         c = self.cfg
-        t_to = self.t0 + c.rest_settle + c.rest_check
-        if self.verdict is None and t >= t_to - 1e-9:
-            if rows is None:
-                self.verdict = "keep"
-            else:
-                self.estimate = rest_estimate(rows, self.t0 + c.rest_settle, t_to)
-                self.verdict = "keep" if keeps_landing(self.estimate, c) else "lift-off"
+        t_from, t_to = self.t0 + c.rest_settle, self.t0 + c.rest_settle + c.rest_check
+        if self.verdict is not None or t < t_from - 1e-9:
+            return self.verdict
+        final = t >= t_to - 1e-9
+        if rows is None:
+            self.verdict = "keep" if final else None
+            return self.verdict
+        self.estimate = rest_estimate(rows, t_from, min(t, t_to))
+        self.verdict = rest_verdict(self.estimate, c, final)
         return self.verdict

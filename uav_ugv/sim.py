@@ -113,13 +113,13 @@ def _pad_offset(plat, x_r: np.ndarray) -> np.ndarray:
     return np.array([plat.p[0] - x_r[0], plat.p[1] - x_r[1], plat.p[2]])
 
 
-def _finished(t: float, mon: TouchdownMonitor, cfg: SimConfig, resting: bool) -> bool:
+def _finished(t: float, mon: TouchdownMonitor, cfg: SimConfig, kept: bool) -> bool:
     """Docked and held on for ``post_dock_s``, slid off 0.5 s ago, or touched down without
-    docking ``settle_s`` ago; ``resting``: the governor keeps the quad on the pad (not while
-    it lifts off)."""
+    docking ``settle_s`` ago; ``kept``: the governor keeps the quad on the pad (not while its
+    rest check is still out, nor while it lifts off)."""
     if mon.slid_off and mon.slid_time is not None:
         return t - mon.slid_time >= 0.5
-    if not resting:
+    if not kept:
         return False
     if mon.docked and mon.dock_time is not None:
         return t - mon.dock_time >= cfg.hold_s + cfg.post_dock_s - 1e-9
@@ -128,7 +128,7 @@ def _finished(t: float, mon: TouchdownMonitor, cfg: SimConfig, resting: bool) ->
 
 def _outcome(mon: TouchdownMonitor, gov: Governor, crashed: bool) -> str:
     """How the run ended (``DockResult.outcome``)."""
-    if (mon.docked and gov.landed) or crashed or mon.slid_off:
+    if (mon.docked and gov.kept) or crashed or mon.slid_off:
         return "crashed" if crashed else "slid-off" if mon.slid_off else "docked"
     if gov.on_pad is not None:
         return "resting-off-centre" if gov.on_pad.verdict else "resting-checking"
@@ -160,7 +160,8 @@ def simulate(scenario: Scenario, config: SimConfig | None = None,
     chan_raw = NeighbourChannel(dt, faults, rngs["channel"]) if not cfg.estimation else None
     sig = faults.noise_sigma
     quad_kf = QuadForceKF(qp, dt, sig, sig, q_force=cfg.force_walk)
-    fixes = RelativeFixes(dt, rp.dock_height)
+    lc = cfg.governor.landing
+    fixes = RelativeFixes(dt, rp.dock_height, keep_s=lc.rest_settle + lc.rest_check + 1.0)
     wind = WindGust(faults, rngs["wind"])
     man = RoverManoeuvre(faults, rngs["rover"], v0=x_r[3], yaw_rate0=x_r[4])
     mon = TouchdownMonitor(cp, cfg.tol_xy, cfg.rest_speed, cfg.hold_s)
@@ -239,7 +240,7 @@ def simulate(scenario: Scenario, config: SimConfig | None = None,
         if x_q[2] > -float(terrain.height(x_q[:2])):  # below the ground: a crash
             crashed = True
             break
-        if cfg.stop_on_dock and _finished(t, mon, cfg, gov.landed):
+        if cfg.stop_on_dock and _finished(t, mon, cfg, gov.kept):
             break
         if k == n:
             break
@@ -261,7 +262,7 @@ def simulate(scenario: Scenario, config: SimConfig | None = None,
         dock_point=arr["dock"], mode=arr["mode"].astype(np.int8),
         nmpc_trigger_t=np.array(trig_t), nmpc_solve_ms=np.array(trig_ms),
         lmpc_solve_ms=arr["lm"], lmpc_moves=arr["moves"].astype(np.int8),
-        docked=mon.docked and gov.landed,
+        docked=mon.docked and gov.kept,
         dock_time=mon.dock_time, switch_time=switch_time,
         solver_failures={**gov.failures, "nonfinite_commands": nonfinite},
         wind_force=arr["wind"], packets_lost=(msgs.chan if chan_raw is None else chan_raw).lost,

@@ -9,7 +9,7 @@ from uav_ugv import lmpc
 from uav_ugv.governor import Governor
 from uav_ugv.landing import LandingAux, LandingConfig
 from uav_ugv.params import QuadParams, RoverParams
-from uav_ugv.resting import OnPad, keeps_landing, rest_estimate
+from uav_ugv.resting import OnPad, rest_estimate, rest_verdict
 
 CFG = LandingConfig()
 DT = 0.02
@@ -23,6 +23,14 @@ def _rows(offset, sigma, n, t0=0.0, seed=0):
     return np.column_stack([t, e])
 
 
+def _even_rows(offset, sigma, n, t0=0.0):
+    """Fixes of std ~sigma whose running mean stays at ``offset`` (+-1 patterns): the verdict
+    of every look is known beforehand."""
+    k = np.arange(n)
+    e = np.asarray(offset, float) + sigma * np.column_stack([(-1.0) ** k, (-1.0) ** (k // 2)])
+    return np.column_stack([t0 + DT * k, e])
+
+
 def test_rest_estimate_is_the_mean_with_the_std_of_the_mean():
     rows = _rows([0.01, -0.02], 0.07, 400)
     est = rest_estimate(rows, 1.0, 5.0)  # stamps 1.0 .. 5.0 s: 201 fixes
@@ -33,33 +41,46 @@ def test_rest_estimate_is_the_mean_with_the_std_of_the_mean():
     assert np.all(np.abs(est.mean - [0.01, -0.02]) < 4 * est.sem)
 
 
-@pytest.mark.parametrize(("offset", "sigma", "keep"), [
-    ([0.005, 0.0], 0.07, True),  # near the centre, 5 cm fixes on both agents
-    ([0.03, 0.0], 0.07, False),  # 3 cm off
-    ([0.0, -0.0195], 0.0, True),  # exact fixes: the tolerance itself
-    ([0.0, -0.0205], 0.0, False),
-    ([0.017, 0.0], 0.07, False),  # inside, but not confidently (|m| + s > dock_tol)
+@pytest.mark.parametrize(("offset", "sigma", "final", "verdict"), [
+    ([0.005, 0.0], 0.07, False, "keep"),  # near the centre, 5 cm fixes on both agents
+    ([0.04, 0.0], 0.07, False, "lift-off"),  # 4 cm off: confidently outside
+    ([0.0, -0.0195], 0.0, False, "keep"),  # exact fixes: the tolerance itself
+    ([0.0, -0.0205], 0.0, False, "lift-off"),
+    ([0.017, 0.0], 0.07, False, None),  # close to the edge: wait for more fixes ...
+    ([0.017, 0.0], 0.07, True, "lift-off"),  # ... and at the end keep only if confident
+    ([0.022, 0.0], 0.07, False, None),  # outside, but not confidently: wait
 ])
-def test_keeps_only_a_landing_confidently_inside_the_tolerance(offset, sigma, keep):
-    est = rest_estimate(_rows(offset, sigma, 100), 0.0, 2.0)
-    assert keeps_landing(est, CFG) is keep
+def test_keeps_or_lifts_off_only_when_confident(offset, sigma, final, verdict):
+    est = rest_estimate(_even_rows(offset, sigma, 300), 0.0, 6.0)  # sem 4 mm at 7 cm fixes
+    assert rest_verdict(est, CFG, final) == verdict
 
 
-def test_too_few_fixes_keep_the_landing():
+def test_too_few_fixes_wait_then_keep_the_landing():
     est = rest_estimate(_rows([0.05, 0.0], 0.0, CFG.rest_min_fixes - 1), 0.0, 10.0)
-    assert est.n == CFG.rest_min_fixes - 1 and keeps_landing(est, CFG)
+    assert est.n == CFG.rest_min_fixes - 1
+    assert rest_verdict(est, CFG, False) is None and rest_verdict(est, CFG, True) == "keep"
 
 
-def test_verdict_after_the_window_from_the_fixes_inside_it():
-    pad = OnPad(10.0, 9.0, np.zeros(2), QP, CFG)
-    # off the centre inside the window; centred before it (touchdown slide) is ignored
-    rows = np.vstack([_rows([0.0, 0.0], 0.0, 25, t0=10.0), _rows([0.04, 0.0], 0.01, 100, 10.5)])
-    t_end = 10.0 + CFG.rest_settle + CFG.rest_check
-    assert pad.check(t_end - DT, rows) is None
-    assert pad.check(t_end, rows) == "lift-off"
+def test_sequential_check_decides_clear_cases_at_once_and_waits_on_close_ones():
+    t0, t_from = 10.0, 10.0 + CFG.rest_settle
+    t_first = t_from + DT * (CFG.rest_min_fixes - 1)  # the first look: rest_min_fixes fixes
+    t_end = t_from + CFG.rest_check
+    n = int(round(CFG.rest_check / DT)) + 1  # fixes stamped t_from .. t_end
+    # 4 cm off; centred before the window (touchdown slide) is ignored
+    rows = np.vstack([_rows([0.0, 0.0], 0.0, 25, t0=t0), _rows([0.04, 0.0], 0.01, n, t_from)])
+    pad = OnPad(t0, 9.0, np.zeros(2), QP, CFG)
+    assert pad.check(t_first - DT, rows) is None
+    assert pad.check(t_first, rows) == "lift-off"
     assert pad.summary()["offset_m"] == pytest.approx(0.04, abs=0.005)
-    assert pad.check(t_end + 1.0, rows[:0]) == "lift-off"  # fixed once given
-    assert OnPad(0.0, 9.0, np.zeros(2), QP, CFG).check(5.0, None) == "keep"  # no fixes
+    assert pad.summary()["fixes"] == CFG.rest_min_fixes
+    assert pad.check(t_end, rows[:0]) == "lift-off"  # fixed once given
+    # 1.9 cm off with 5 cm fixes: undecided until the window ends, then not kept
+    close = _even_rows([0.019, 0.0], 0.07, n, t_from)
+    pad = OnPad(t0, 9.0, np.zeros(2), QP, CFG)
+    verdicts = [pad.check(t, close) for t in t_from + DT * np.arange(n - 1)]
+    assert set(verdicts) == {None} and pad.check(t_end, close) == "lift-off"
+    assert pad.summary()["fixes"] == n
+    assert OnPad(0.0, 9.0, np.zeros(2), QP, CFG).check(t_end - t0, None) == "keep"  # no fixes
 
 
 def test_governor_lifts_off_after_a_landing_off_the_centre(monkeypatch):
@@ -81,11 +102,11 @@ def test_governor_lifts_off_after_a_landing_off_the_centre(monkeypatch):
     x_r = np.zeros(5)
     u = np.array([qp.hover_thrust, 0.0, 0.0, 0.0])
     rows = _rows([0.035, 0.0], 0.01, 150)
-    t_end = CFG.rest_settle + CFG.rest_check
+    t_first = CFG.rest_settle + DT * (CFG.rest_min_fixes - 1)  # 3.5 cm off: decided at once
     k = 0
-    while k * DT < t_end - 1e-9:
+    while k * DT < t_first - 1e-9:
         u, info = gov.step(k * DT, x_q, u, x_r, LandingAux(contact=True, rel_fixes=rows))
-        assert info.fallback == "idle" and gov.landed
+        assert info.fallback == "idle" and gov.landed and not gov.kept
         k += 1
     assert not calls and u[0] == gov.cfg.idle_thrust
     u, info = gov.step(k * DT, x_q, u, x_r, LandingAux(contact=True, rel_fixes=rows))

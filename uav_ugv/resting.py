@@ -14,8 +14,8 @@ lifts off to go around.
   |m| - k_lift s > dock_tol (confident of resting outside), and waits while neither holds,
   at most ``rest_check`` s; then it keeps only a landing confidently inside.  Clear cases are
   decided in ~0.5 s, close ones get up to ``rest_check`` s of fixes (s shrinks as
-  1 / sqrt(time)).  With fewer than ``rest_min_fixes`` fixes at the end (none paired, or the
-  estimates are not filtered) the landing is kept.
+  1 / sqrt(time)).  With fewer than ``rest_min_fixes`` fixes at the end (none paired) the
+  landing is kept; without fixes (the estimates are not filtered) at once.
 * Lift-off: until the gear leaves the plate the thrust is ``lift_factor`` times the touchdown
   thrust (weight plus wind) at the touchdown tilt, with no MPC: linearised at idle thrust, the
   LMPC sees no lever from the tilt to the horizontal force and tilts freely.
@@ -112,10 +112,10 @@ class OnPad:
         t_from, t_to = self.t0 + c.rest_settle, self.t0 + c.rest_settle + c.rest_check
         if self.verdict is not None or t < t_from - 1e-9:
             return self.verdict
-        final = t >= t_to - 1e-9
-        if rows is None:
-            self.verdict = "keep" if final else None
+        if rows is None:  # no fixes to judge (the estimates are not filtered)
+            self.verdict = "keep"
             return self.verdict
+        final = t >= t_to - 1e-9
         self.estimate = rest_estimate(rows, t_from, min(t, t_to))
         self.verdict = rest_verdict(self.estimate, c, final)
         return self.verdict

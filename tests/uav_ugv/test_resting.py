@@ -80,7 +80,7 @@ def test_sequential_check_decides_clear_cases_at_once_and_waits_on_close_ones():
     verdicts = [pad.check(t, close) for t in t_from + DT * np.arange(n - 1)]
     assert set(verdicts) == {None} and pad.check(t_end, close) == "lift-off"
     assert pad.summary()["fixes"] == n
-    assert OnPad(0.0, 9.0, np.zeros(2), QP, CFG).check(t_end - t0, None) == "keep"  # no fixes
+    assert OnPad(0.0, 9.0, np.zeros(2), QP, CFG).check(CFG.rest_settle, None) == "keep"  # none
 
 
 def test_governor_lifts_off_after_a_landing_off_the_centre(monkeypatch):

@@ -22,7 +22,8 @@ Every number printed in a cell is compared, in order, with the value(s) of its p
 difference beyond the cell's printed precision (half a unit of its last digit) is reported.  A
 cell without numbers must match a null value.  ``"quick": [labels]`` names the rows (row-wise)
 or columns (column-wise) that ``--quick`` reruns; tables without it are skipped by ``--quick``.
-``{tmp}`` in a command is a scratch folder.  Timings are never annotated (not deterministic).
+Commands are ``aslb-coop ...``, ``uav-ugv ...`` or ``python scripts/NAME.py ...``; ``{tmp}`` in a
+command is a scratch folder.  Timings are never annotated (not deterministic).
 
 Exit 0 when every checked number matches, 1 when some differ, 2 on a malformed annotation.
 """
@@ -210,12 +211,16 @@ class Runner:
         command = command.replace("{tmp}", str(self.scratch))
         if command not in self.cache:
             prog, *args = command.split()
-            if prog not in MODULES:
+            if prog in MODULES:
+                argv = [sys.executable, "-m", MODULES[prog], *args]
+            elif prog == "python" and args and args[0].startswith("scripts/"):
+                argv = [sys.executable, str(REPO / args[0]), *args[1:]]
+            else:
                 raise AnnotationError(f"unknown program in '{command}'")
             env = {**os.environ, "PYTHONPATH": str(REPO) + os.pathsep
                    + os.environ.get("PYTHONPATH", "")}
-            proc = subprocess.run([sys.executable, "-m", MODULES[prog], *args], cwd=self.scratch,
-                                  capture_output=True, text=True, env=env, timeout=3600)
+            proc = subprocess.run(argv, cwd=self.scratch, capture_output=True, text=True,
+                                  env=env, timeout=3600)
             self.cache[command] = parse_json(proc.stdout) or {
                 "_error": f"exit {proc.returncode}: {proc.stderr.strip()[-300:]}"}
         return self.cache[command]

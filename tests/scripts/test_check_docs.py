@@ -2,24 +2,14 @@
 
 from __future__ import annotations
 
-import importlib.util
 import subprocess
 import sys
 
 import pytest
 
-from tests.conftest import REPO
+from tests.conftest import REPO, load_script
 
-
-def _module():
-    spec = importlib.util.spec_from_file_location("check_docs", REPO / "scripts/check_docs.py")
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules["check_docs"] = mod
-    spec.loader.exec_module(mod)
-    return mod
-
-
-cd = _module()
+cd = load_script("check_docs")
 
 
 def test_precision_and_paths():
@@ -55,6 +45,21 @@ def test_a_stale_number_is_reported_and_a_right_one_is_not(tmp_path):
     proc = subprocess.run([sys.executable, str(REPO / "scripts/check_docs.py"), str(bad)],
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1
+
+
+def test_a_script_of_the_repository_is_a_command_too(tmp_path):
+    """``python scripts/NAME.py`` runs the repository's script; another python is refused."""
+    md = tmp_path / "doc.md"
+    cmd = "python scripts/rest_check_mc.py --rule {row} --n 20 --json"
+    md.write_text(f'<!-- check: {{"cmd": "{cmd}", "rows": ["current"], '
+                  '"cols": {"landings": "n"}} -->\n'
+                  "| rule | landings |\n|---|---|\n| current | 20 |\n| current (again) | 21 |\n")
+    report = cd.check_docs([md])
+    assert report.checked == 2 and [m.quoted for m in report.mismatches] == ["21"]
+    md.write_text('<!-- check: {"cmd": "python other.py --json", "cols": {"n": "n"}} -->\n'
+                  "| rule | n |\n|---|---|\n| x | 1 |\n")
+    with pytest.raises(cd.AnnotationError, match="unknown program"):
+        cd.check_docs([md])
 
 
 @pytest.mark.slow

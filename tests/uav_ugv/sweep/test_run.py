@@ -233,7 +233,10 @@ def test_failing_solvers_never_reach_the_vehicle(monkeypatch):
     from uav_ugv.nmpc import NmpcConfig
     from uav_ugv.sim import SimConfig
 
-    cfg = SimConfig(governor=GovernorConfig(nmpc=NmpcConfig(solver="ipopt")))  # NLP faults
+    # NLP faults; no wall-time limit, so that only the injected failures count (on a loaded
+    # machine a solve may outlast the trigger period, a failure the governor rightly reports)
+    nc = NmpcConfig(solver="ipopt", solver_options={"ipopt.max_wall_time": 60.0})
+    cfg = SimConfig(governor=GovernorConfig(nmpc=nc))
     res = simulate(custom((0.0, 0.0, -1.5), (4.0, 0.0, 0.0), 0.3, 0.0, 3.0), cfg)
     qp = QuadParams.from_urdf()
     assert np.all(np.isfinite(res.quad_input)) and np.all(np.isfinite(res.quad_state))

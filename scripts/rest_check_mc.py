@@ -23,14 +23,16 @@ from dataclasses import replace
 
 import numpy as np
 
+from uav_ugv.governor import GovernorConfig
 from uav_ugv.landing import LandingConfig
 from uav_ugv.resting import RestEstimate, rest_verdict
 
-DT = 0.02  # [s] one fix per control period
+DT = GovernorConfig().lmpc.dt  # [s] one fix per control period
 
 
 def running_mean(e: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Running mean (n, 2) and std of the mean (n,) (larger axis) of fixes ``e`` (n, 2)."""
+    """Running mean (n, 2) and std of the mean (n,) (larger axis) of fixes ``e`` (n, 2): what
+    ``uav_ugv.resting.rest_estimate`` gives on every prefix, vectorised."""
     k = np.arange(1, e.shape[0] + 1)[:, None]
     mean = np.cumsum(e, axis=0) / k
     var = (np.cumsum(e * e, axis=0) - k * mean * mean) / np.maximum(k - 1, 1)

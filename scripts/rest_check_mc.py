@@ -5,7 +5,7 @@ Per landing: P(kept and inside the tolerance), P(kept and outside), the mean tim
 verdict [s] and docked landings per second of a landing cycle (the verdict time plus
 ``--cycle`` s for the settle, lift-off, hover and descent).  Usage:
 
-    python scripts/rest_check_mc.py [--rule before|current] [--n 4000] [--landing 0.0143]
+    python scripts/rest_check_mc.py [--rule before|k2|current] [--n 4000] [--landing 0.0143]
                                     [--fix 0.0707] [--seed 0] [--json]
 
 ``--landing``: std per axis of where the quad lands [m]; 1.43 cm at 5 cm fixes: the Rayleigh
@@ -56,6 +56,7 @@ def rules() -> dict[str, tuple[LandingConfig, bool]]:
     """The rules compared: name -> (config, sequential)."""
     cur = LandingConfig()
     return {"before": (replace(cur, rest_check=2.0, k_rest=1.0), False),  # one look at 2 s
+            "k2": (replace(cur, rest_check=6.0, k_rest=2.0), True),  # sequential, 2 std
             "current": (cur, True)}
 
 
@@ -82,8 +83,8 @@ def evaluate(cfg: LandingConfig, sequential: bool, n: int, landing: float, fix: 
 
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--rule", choices=["before", "current"], action="append",
-                    help="rule(s) to evaluate (default both)")
+    ap.add_argument("--rule", choices=list(rules()), action="append",
+                    help="rule(s) to evaluate (default all)")
     ap.add_argument("--n", type=int, default=4000, help="landings per rule")
     ap.add_argument("--landing", type=float, default=0.0143, help="landing std per axis [m]")
     ap.add_argument("--fix", type=float, default=0.0707, help="relative fix std per axis [m]")

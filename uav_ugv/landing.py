@@ -83,8 +83,8 @@ class LandingConfig:
     int_radius: float = 0.05  # [m] it integrates only within this offset (no approach wind-up)
     hold_fix_max: float = 0.025  # [m] no touch_hold with position fixes noisier than this
     rest_settle: float = 0.5  # [s] after touchdown the rest check starts ...
-    rest_check: float = 6.0  # [s] ... and averages the relative fixes at most this long
-    k_rest: float = 2.0  # kept once |mean| + k_rest std(mean) <= dock_tol (uav_ugv.resting)
+    rest_check: float = 8.0  # [s] ... and averages the relative fixes at most this long
+    k_rest: float = 3.0  # kept once |mean| + k_rest std(mean) <= dock_tol (uav_ugv.resting)
     k_lift: float = 1.0  # lifts off once |mean| - k_lift std(mean) > dock_tol
     rest_min_fixes: int = 25  # the check looks from this many fixes on; fewer: kept
 

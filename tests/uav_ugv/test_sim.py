@@ -157,21 +157,23 @@ def test_cli_bad_flags_exit_2(uav_cli, tmp_path, args, needle):
 
 @pytest.mark.slow
 def test_a_landing_off_the_centre_lifts_off_and_lands_again():
-    """5 cm fixes, a random start of the noise sweep (index 9 of seed 0) whose first landing
-    the rest check rejects: the quad lifts off, hops and docks on its second touchdown; the
-    approach funnel holds before both, and the docking is the second stay's."""
+    """5 cm fixes, a random start of the noise sweep (index 9 of seed 0) whose first landings
+    the rest check rejects: the quad lifts off, hops and docks on a later touchdown; the
+    approach funnel holds before each, and the docking is the last stay's."""
     from uav_ugv.sweep.run import simulate_spec
     from uav_ugv.sweep.space import FaultSpace, sample_specs
 
     spec = sample_specs(10, 0, FaultSpace.parse({"noise": "0.05"}))[9]
     res = simulate_spec(spec)
     s = _check_docked(res)
-    first, second = s["rest_checks"]
-    assert first["verdict"] == "lift-off" and second["verdict"] == "keep"
+    *rejected, kept = s["rest_checks"]
+    assert rejected and all(c["verdict"] == "lift-off" for c in rejected)
+    assert kept["verdict"] == "keep"
     k = LandingConfig().k_rest
-    assert first["offset_m"] + k * first["offset_std_m"] > 0.02 >= (second["offset_m"]
-                                                                    + k * second["offset_std_m"])
-    assert s["relaunches"] == 1 and s["go_arounds"] == 1 and len(s["touchdowns"]) == 2
-    assert s["outcome"] == "docked" and res.dock_time > s["touchdowns"][1]["time_s"]
+    assert all(c["offset_m"] + k * c["offset_std_m"] > 0.02 for c in rejected)
+    assert kept["offset_m"] + k * kept["offset_std_m"] <= 0.02
+    assert s["relaunches"] == s["go_arounds"] == len(rejected)
+    assert len(s["touchdowns"]) == len(rejected) + 1
+    assert s["outcome"] == "docked" and res.dock_time > s["touchdowns"][-1]["time_s"]
     assert all(td["vertical_speed_mps"] <= 0.3 for td in s["touchdowns"])
     assert s["approach_violation_max_mps"] == 0.0 and not s["slid_off"]

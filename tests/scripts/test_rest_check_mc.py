@@ -31,8 +31,10 @@ def test_the_monte_carlo_verdict_is_the_one_the_quad_on_the_pad_gives(offset, se
     assert (pad.verdict, pad.estimate.n) == (v_mc, k_mc)
 
 
-def test_the_sequential_rule_keeps_fewer_landings_outside_the_tolerance():
-    base, cur = (mc.evaluate(cfg, seq, 300, 0.0143, 0.0707, 4.0, 0)
-                 for cfg, seq in mc.rules().values())
-    assert cur["kept_outside"] < base["kept_outside"]
-    assert cur["outside_of_kept"] < 0.5 * base["outside_of_kept"]
+def test_three_std_keep_fewer_landings_outside_the_tolerance_for_a_longer_check():
+    m = {name: mc.evaluate(cfg, seq, 1000, 0.0143, 0.0707, 4.0, 0)
+         for name, (cfg, seq) in mc.rules().items()}
+    assert m["current"]["kept_outside"] < 0.5 * min(m["k2"]["kept_outside"],
+                                                    m["before"]["kept_outside"])
+    assert m["current"]["outside_of_kept"] < 0.5 * m["k2"]["outside_of_kept"]
+    assert m["current"]["verdict_s"] > m["k2"]["verdict_s"]  # the price: more fixes

@@ -167,7 +167,7 @@ def test_a_landing_off_the_centre_lifts_off_and_lands_again():
     res = simulate_spec(spec)
     s = _check_docked(res)
     *rejected, kept = s["rest_checks"]
-    assert rejected and all(c["verdict"] == "lift-off" for c in rejected)
+    assert len(rejected) == 2 and all(c["verdict"] == "lift-off" for c in rejected)
     assert kept["verdict"] == "keep"
     k = LandingConfig().k_rest
     assert all(c["offset_m"] + k * c["offset_std_m"] > 0.02 for c in rejected)

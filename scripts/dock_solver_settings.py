@@ -21,41 +21,30 @@ from dataclasses import replace
 from functools import partial
 
 from uav_ugv.errors import UavUgvError
-from uav_ugv.sweep.run import run_one
+from uav_ugv.sim import SimConfig
+from uav_ugv.sweep.run import run_one, simulate_spec
 from uav_ugv.sweep.space import FaultSpace, ScenarioSpec, sample_specs
 
 
-def simulate_with_eps(spec: ScenarioSpec, eps_abs: float):
-    """``uav_ugv.sweep.run.simulate_spec`` with the LMPC's ProxSuite ``eps_abs`` replaced."""
-    from uav_ugv import scenarios, sim
-
-    cfg = sim.SimConfig()
-    cfg.governor.lmpc = replace(cfg.governor.lmpc, eps_abs=eps_abs)
-    scenario = scenarios.custom(
-        quad_start=spec.quad_start, rover_start=spec.rover_start,
-        rover_speed=spec.rover_speed, rover_yaw_rate=spec.rover_yaw_rate,
-        duration=spec.duration_s)
-    return sim.simulate(scenario, cfg, faults=spec.faults)
-
-
 def run_case(job: tuple[ScenarioSpec, float]) -> dict:
-    """One sweep row of ``spec`` at ``eps_abs``."""
+    """One sweep row of ``spec`` with the LMPC's ProxSuite ``eps_abs`` replaced."""
     spec, eps = job
-    return run_one(spec, simulate=partial(simulate_with_eps, eps_abs=eps))
+    cfg = SimConfig()
+    cfg.governor.lmpc = replace(cfg.governor.lmpc, eps_abs=eps)
+    return run_one(spec, simulate=partial(simulate_spec, config=cfg))
 
 
 def _gap(a: dict, b: dict, key: str) -> float:
     x, y = float(a[key]), float(b[key])
-    if math.isnan(x) and math.isnan(y):
-        return 0.0
-    return abs(x - y) if not (math.isnan(x) or math.isnan(y)) else math.inf
+    if math.isnan(x) or math.isnan(y):  # NaN: not docked / not measured
+        return 0.0 if math.isnan(x) and math.isnan(y) else math.inf
+    return abs(x - y)
 
 
 def compare(rows: dict[float, list[dict]]) -> list[dict]:
     """Per setting: docked count, outcomes and the changes against the first setting."""
-    eps0 = next(iter(rows))
     out = []
-    ref = rows[eps0]
+    ref = next(iter(rows.values()))
     for eps, rs in rows.items():
         pairs = list(zip(rs, ref, strict=True))
         outcomes: dict[str, int] = {}

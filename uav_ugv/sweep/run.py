@@ -21,10 +21,13 @@ from collections.abc import Callable, Iterable
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
-from typing import Any, cast
+from typing import TYPE_CHECKING, Any, cast
 
 from uav_ugv.errors import ScenarioError
 from uav_ugv.sweep.space import ScenarioSpec
+
+if TYPE_CHECKING:
+    from uav_ugv.sim import SimConfig
 
 RESULT_COLUMNS = [
     "status", "docked", "dock_time_s", "switch_time_s", "final_ex", "final_ey", "final_ez",
@@ -101,8 +104,9 @@ def result_fields(res) -> dict:
     }
 
 
-def simulate_spec(spec: ScenarioSpec):
-    """Run the real docking sim on ``spec`` and return its ``DockResult``."""
+def simulate_spec(spec: ScenarioSpec, config: SimConfig | None = None):
+    """Run the real docking sim on ``spec`` (with ``config``, default ``SimConfig()``) and
+    return its ``DockResult``."""
     from uav_ugv import scenarios, sim
 
     scenario = scenarios.custom(
@@ -110,7 +114,7 @@ def simulate_spec(spec: ScenarioSpec):
         rover_speed=spec.rover_speed, rover_yaw_rate=spec.rover_yaw_rate,
         duration=spec.duration_s,
     )
-    return sim.simulate(scenario, None, faults=spec.faults)
+    return sim.simulate(scenario, config, faults=spec.faults)
 
 
 def run_one(spec: ScenarioSpec, simulate: Callable | None = None) -> dict:

@@ -10,7 +10,7 @@ from aslb_coop.control.closed_loop_walk import (
 )
 from aslb_coop.control.gait import GaitConfig, TaskGains
 from aslb_coop.control.push import Push, parse_push
-from aslb_coop.control.wbc_qp import CooperativeWbc, WbcSettings
+from aslb_coop.wbc.qp import CooperativeWbc, WbcSettings
 
 __all__ = ["ClosedLoopConfig", "ClosedLoopResult", "CooperativeWbc", "GaitConfig", "Push",
            "TaskGains", "WbcSettings", "parse_push", "standing_state", "walk_closed_loop"]

@@ -20,12 +20,12 @@ from aslb_coop.control.gait import GaitConfig
 from aslb_coop.control.measure import Measured, WbcModel
 from aslb_coop.control.push import Push, push_force
 from aslb_coop.control.walker import WalkingController, yaw_of
-from aslb_coop.control.wbc_qp import WbcSettings
 from aslb_coop.errors import CoopError, InputError
 from aslb_coop.robots.aslb import kinematics as kin
 from aslb_coop.robots.aslb.closed_loop import active_to_tree, velocity_map
-from aslb_coop.robots.aslb.params import LEGS, nominal_base_placement
+from aslb_coop.robots.aslb.params import LEGS, nominal_base_placement, nominal_base_rotation
 from aslb_coop.simulate.rollout import aslb_sim_model
+from aslb_coop.wbc.qp import WbcSettings
 
 PHASE_CODE = {"start": 0, "ds": 1, "ss": 2}
 
@@ -148,7 +148,8 @@ def walk_closed_loop(config: ClosedLoopConfig, engine) -> ClosedLoopResult:
     wm = WbcModel(aslb_sim_model(ground))
     qps = cfg.qp or WbcSettings(mu=float(getattr(engine, "mu", 0.7)))
     n_sub = max(1, int(round(1.0 / (cfg.rate * engine.h))))
-    ctrl = WalkingController(gait, ground, qps, wm.sim, n_sub * engine.h)
+    ctrl = WalkingController(gait, ground, qps, wm.sim, n_sub * engine.h, layout=wm.layout,
+                             base_rotation=nominal_base_rotation())
     rng = np.random.default_rng(cfg.seed)
     sig_rate = cfg.noise if cfg.noise_rate is None else cfg.noise_rate
     tau_f = (0.05 if cfg.noise > 0 else 0.0) if cfg.filter_tau is None else cfg.filter_tau
@@ -183,7 +184,7 @@ def walk_closed_loop(config: ClosedLoopConfig, engine) -> ClosedLoopResult:
             fails += 1
         tau = ctrl.tau
         # logging and metrics on the true state
-        feet = me_true.inputs.p_foot
+        feet = {leg: me_true.foot(leg).p for leg in LEGS}
         H = np.array([[np.cos(ctrl.yaw0), np.sin(ctrl.yaw0)],
                       [-np.sin(ctrl.yaw0), np.cos(ctrl.yaw0)]])
         lat = {leg: float((H @ feet[leg][:2])[1]) for leg in LEGS}

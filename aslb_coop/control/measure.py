@@ -1,10 +1,13 @@
-"""Model terms of the whole-body QP at a measured engine state (tree coordinates).
+"""What the walking controller measures at an engine state: the whole-body QP's model terms
+(:class:`~aslb_coop.wbc.terms.ModelTerms`) plus the base, CoM and feet.
 
-The engine state (q, v) of the Pinocchio tree (free-flyer, passive joints included) is reduced
-to the lumped active state (q_a, v_a) of :mod:`aslb_coop.closed_loop` and split into the three
-agents' states; their eq. (28) terms come from :meth:`AslbAgents.agent_dynamics`. The foot
-acceleration drift (world) is the tree's classical foot acceleration at ``ddq = Tdot v_a``
-(the passive joints follow the active ones through T, eq. 4).
+ASLB (tree coordinates): the engine state (q, v) of the Pinocchio tree (free-flyer, passive
+joints included) is reduced to the lumped active state (q_a, v_a) of
+:mod:`aslb_coop.closed_loop` and split into the three agents' states; their eq. (28) terms
+come from :meth:`AslbAgents.agent_dynamics` and enter the generic QP through
+:mod:`aslb_coop.robots.aslb.wbc_terms`. The foot acceleration drift (world) is the tree's
+classical foot acceleration at ``ddq = Tdot v_a`` (the passive joints follow the active ones
+through T, eq. 4).
 """
 
 from __future__ import annotations
@@ -14,19 +17,22 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from aslb_coop.control.wbc_qp import LEGS, WbcInputs
 from aslb_coop.robots.aslb.agents import AslbAgents
 from aslb_coop.robots.aslb.closed_loop import tree_to_active, velocity_map_dot
+from aslb_coop.robots.aslb.params import LEGS
+from aslb_coop.robots.aslb.wbc_terms import aslb_layout, aslb_terms
 from aslb_coop.simulate.model import SimModel
+from aslb_coop.wbc.terms import ContactTerms, ModelTerms
 
 
 @dataclass
 class Measured:
-    """What the controller reads from one state: QP inputs plus base/CoM/foot kinematics.
+    """What the controller reads from one state: QP terms plus base/CoM/foot kinematics.
     p_base [m], R (world <- F_B), v_base_world [m/s], omega_local [rad/s] (F_B), com, vcom
-    [m, m/s] (world); q_a (13), v_a (12) active coordinates; q the tree configuration."""
+    [m, m/s] (world); q_a, v_a the lumped coordinates (ASLB: active ones, 13 and 12);
+    ``joint_rates[leg]`` [rad/s] of the leg agent's joints; q the engine configuration."""
 
-    inputs: WbcInputs
+    terms: ModelTerms
     p_base: np.ndarray
     R: np.ndarray
     v_base_world: np.ndarray
@@ -37,6 +43,11 @@ class Measured:
     q_a: np.ndarray
     v_a: np.ndarray
     q: np.ndarray | None = None
+    joint_rates: dict[str, np.ndarray] | None = None
+
+    def foot(self, name: str) -> ContactTerms:
+        """The contact ``name``'s terms (p, vel world for a point foot)."""
+        return self.terms.contact(name)
 
 
 class WbcModel:
@@ -47,6 +58,7 @@ class WbcModel:
         self.model = pin.Model(sim.model)
         self.data = self.model.createData()
         self.agents = AslbAgents.build()
+        self.layout = aslb_layout()
 
     def measure(self, q: np.ndarray, v: np.ndarray) -> Measured:
         """Reduce (q, v) and evaluate every model term the controller needs."""
@@ -77,9 +89,10 @@ class WbcModel:
             pf[leg] = d.oMf[f].translation.copy()
         com = pin.centerOfMass(m, d, q, v).copy()
         vcom = d.vcom[0].copy()
-        inp = WbcInputs(M, b, Jw, Jb, drift, vf, pf, R)
-        return Measured(inp, q[:3].copy(), R, R @ v[:3], v[:3].copy(), v[3:6].copy(), com,
-                        vcom, q_a, v_a, np.array(q, dtype=float))
+        terms = aslb_terms(M, b, Jw, drift, vf, pf)
+        rates = {"right": v_a[6:9].copy(), "left": v_a[9:12].copy()}
+        return Measured(terms, q[:3].copy(), R, R @ v[:3], v[:3].copy(), v[3:6].copy(), com,
+                        vcom, q_a, v_a, np.array(q, dtype=float), rates)
 
 
 __all__ = ["Measured", "WbcModel"]

@@ -23,7 +23,7 @@ import pinocchio as pin
 
 from aslb_coop.control.closed_loop_walk import ClosedLoopConfig, walk_closed_loop
 from aslb_coop.control.gait import GaitConfig
-from aslb_coop.control.wbc_qp import WbcSettings
+from aslb_coop.wbc.qp import WbcSettings
 
 
 @dataclass(frozen=True)

@@ -3,8 +3,8 @@
 Every control tick it reads the measured state, (re)plans the current step from it (H-LIP
 foothold, :mod:`.hlip`; swing curve, :mod:`.swing`; timing: T_S, early touchdown ends the
 swing, a late one extends it), builds the weighted tasks and solves the cooperative QP
-(:mod:`.wbc_qp`). Phases: an initial double support that moves the CoM over the first stance
-foot, then single supports separated by short double supports (the trailing foot's normal
+(:mod:`aslb_coop.wbc.qp`, on the robot's agents). Phases: an initial double support that
+moves the CoM over the first stance foot, then single supports separated by short double supports (the trailing foot's normal
 force is ramped to zero before it lifts; the attitude yaw row weighs more there: two point
 feet are what lets a biped without a yaw joint turn its body).
 Frames: world z up; heading frame H = Rz(yaw_0) (x forward, y left).
@@ -23,9 +23,9 @@ from aslb_coop.control.impact import landing_inertia, normal_impulse_velocity
 from aslb_coop.control.measure import Measured
 from aslb_coop.control.paper_planner import PaperPlanner, StepReference
 from aslb_coop.control.swing import min_jerk, swing_reference
-from aslb_coop.control.wbc_qp import A1, A_LEG, NX, CooperativeWbc, Task, WbcSettings, WbcSolution
-from aslb_coop.robots.aslb.params import nominal_base_rotation
 from aslb_coop.simulate.model import SimModel
+from aslb_coop.wbc.layout import WbcLayout
+from aslb_coop.wbc.qp import CooperativeWbc, Task, WbcSettings, WbcSolution
 
 OTHER = {"right": "left", "left": "right"}
 
@@ -68,23 +68,30 @@ class TickInfo:
 
 
 class WalkingController:
-    """tau = controller(t, measured, contact) with the gait of ``cfg``."""
+    """tau = controller(t, measured, contact) with the gait of ``cfg`` on the robot whose
+    whole-body QP has ``layout`` (contacts 'right' and 'left'); ``base_rotation``: the base
+    frame's nominal orientation (world <- base) at zero heading."""
 
     def __init__(self, cfg: GaitConfig, ground_z: float, settings: WbcSettings | None = None,
-                 sim: SimModel | None = None, dt: float = 0.002):
+                 sim: SimModel | None = None, dt: float = 0.002, *, layout: WbcLayout,
+                 base_rotation: np.ndarray | None = None):
         self.cfg = cfg
         self.dt = float(dt)                  # control period [s]
         self._t = 0.0
         self.sim = sim                       # tree model for the impact-aware touchdown
         self.ground_z = ground_z
-        self.qp = CooperativeWbc(settings)
+        self.layout = layout
+        self.qp = CooperativeWbc(layout, settings)
+        self.base_rotation = np.eye(3) if base_rotation is None else np.asarray(base_rotation)
+        self.leg_agent = {c.name: k for c, k in zip(layout.contacts, layout.contact_agent,
+                                                     strict=True)}
         self.ps = PhaseState(swing=cfg.first_swing)
         self.yaw0 = 0.0
         self.com0 = np.zeros(3)
         self.t_walk = 0.0
         self.hlip: Hlip | None = None
         self.hlip_lat: Hlip | None = None
-        self.tau = np.zeros(6)
+        self.tau = np.zeros(layout.n_tau)
         self.stance_feet: dict[str, np.ndarray] = {}
         self.start_com = np.zeros(3)
         self.v_bias = np.zeros(2)
@@ -102,7 +109,7 @@ class WalkingController:
         return (rz(self.yaw0) @ np.array([ux, -uz, 0.0]))[:2]
 
     def R_ref(self) -> np.ndarray:
-        return rz(self.yaw0) @ nominal_base_rotation()
+        return rz(self.yaw0) @ self.base_rotation
 
     def begin(self, me: Measured) -> None:
         """Latch the initial heading, CoM and feet; the LIP height from the measured CoM."""
@@ -115,7 +122,7 @@ class WalkingController:
         self.hlip = Hlip(z0, self.cfg.T_S + self.cfg.T_D, 0.0, self.cfg.poles)
         self.hlip_lat = Hlip(z0, self.cfg.T_S + self.cfg.T_D, 0.0,
                              self.cfg.lateral_poles or self.cfg.poles)
-        self.stance_feet = {leg: p.copy() for leg, p in me.inputs.p_foot.items()}
+        self.stance_feet = {leg: me.foot(leg).p.copy() for leg in OTHER}
         self.ps = PhaseState("start", 0.0, self.cfg.T_start, self.cfg.first_swing)
 
     # ------------------------------------------------------------------ planner
@@ -184,12 +191,12 @@ class WalkingController:
         el = t - ps.t0
         if ps.phase in ("start", "ds") and (el >= ps.T or self._trailing_slides(me)):
             stance = OTHER[ps.swing]
-            self.stance_feet[stance] = me.inputs.p_foot[stance].copy()
+            self.stance_feet[stance] = me.foot(stance).p.copy()
             if ps.phase == "start":
                 self.t_walk = t
                 self.com0 = me.com.copy()
             ps.phase, ps.t0, ps.T = "ss", t, cfg.T_S
-            ps.p0 = me.inputs.p_foot[ps.swing].copy()
+            ps.p0 = me.foot(ps.swing).p.copy()
             ps.foothold = self.plan_foothold(t, me)
             self.foothold_rate = np.zeros(2)
             self._paper_plan(me, stance)
@@ -199,7 +206,7 @@ class WalkingController:
                 ps.steps += 1
                 ps.touchdowns.append(t)
                 self._integrate_speed(t, me)
-                self.stance_feet[ps.swing] = me.inputs.p_foot[ps.swing].copy()
+                self.stance_feet[ps.swing] = me.foot(ps.swing).p.copy()
                 ps.phase, ps.t0, ps.T = "ds", t, cfg.T_D
                 ps.swing = OTHER[ps.swing]
             elif el <= cfg.retarget_until * ps.T:
@@ -223,7 +230,7 @@ class WalkingController:
         ``cfg.slip_lift`` [m/s]): lift it now rather than drag it through the phase."""
         if self.ps.phase != "ds" or self.cfg.slip_lift <= 0.0:
             return False
-        return float(np.hypot(*me.inputs.v_foot[self.ps.swing][:2])) > self.cfg.slip_lift
+        return float(np.hypot(*me.foot(self.ps.swing).vel[:2])) > self.cfg.slip_lift
 
     def _touchdown_imminent(self, me: Measured) -> bool:
         """Late in the swing (from ``predict_from`` of it), the swing foot, descending, reaches
@@ -234,8 +241,8 @@ class WalkingController:
         if self.cfg.predict_touchdown <= 0.0 or self._t - ps.t0 < self.cfg.predict_from * ps.T:
             return False
         leg = self.ps.swing
-        vz = float(me.inputs.v_foot[leg][2])
-        gap = float(me.inputs.p_foot[leg][2] - self.ground_z)
+        vz = float(me.foot(leg).vel[2])
+        gap = float(me.foot(leg).p[2] - self.ground_z)
         return vz < -0.02 and gap < -vz * self.cfg.predict_touchdown * self.dt
 
     def _paper_plan(self, me: Measured, stance: str) -> None:
@@ -249,7 +256,7 @@ class WalkingController:
         ux, _, uz = self.cfg.u_ref
         self.reference = self.paper.plan(me.R, me.p_base, me.com, me.vcom, stance,
                                          self.stance_feet[stance], ps.swing,
-                                         me.inputs.p_foot[ps.swing], ps.foothold,
+                                         me.foot(ps.swing).p, ps.foothold,
                                          np.array([ux, uz]))
         self.slack_max = self.paper.slack_max
 
@@ -271,20 +278,21 @@ class WalkingController:
     # ------------------------------------------------------------------ tasks
     def tasks(self, t: float, me: Measured, stance: dict[str, bool]):
         cfg, g, ps = self.cfg, self.cfg.gains, self.ps
-        inp = me.inputs
+        lo = self.layout
+        a0 = lo.agent[0].start
         R, w, vl = me.R, me.omega_local, me.v_local
         out: list[Task] = []
         # body attitude (LOCAL angular acceleration of the body agent)
         e = pin.log3(R.T @ self.R_ref())
-        J = np.zeros((3, NX))
-        J[:, A1.start + 3:A1.start + 6] = np.eye(3)
+        J = np.zeros((3, lo.n))
+        J[:, a0 + 3:a0 + 6] = np.eye(3)
         wy = g.w_yaw_ss if ps.phase == "ss" else g.w_yaw_ds
         wp = g.w_pitch_start if ps.phase == "start" else g.w_att
         out.append(Task(J, g.kp_att * e - g.kd_att * w, np.array([g.w_att, wy, wp])))
         # base height and, in double support, horizontal base motion (world)
         acc_bias = R @ np.cross(w, vl)
-        Jl = np.zeros((3, NX))
-        Jl[:, A1.start:A1.start + 3] = R
+        Jl = np.zeros((3, lo.n))
+        Jl[:, a0:a0 + 3] = R
         vb = me.v_base_world
         z_err = cfg.height + self.ground_z - me.p_base[2]
         out.append(Task(Jl[2:3], np.array([g.kp_height * z_err - g.kd_height * vb[2]
@@ -316,18 +324,19 @@ class WalkingController:
                                       cfg.swing_height, cfg.touchdown_speed, cfg.swing_land,
                                       v_xy)
             v[:2] += min_jerk((t - ps.t0) / (cfg.swing_land * ps.T))[0] * self.foothold_rate
-            Js = np.zeros((3, NX))
-            Js[:, A_LEG[leg]] = inp.Jc_world[leg]
-            rhs = (a + g.kp_swing * (p - inp.p_foot[leg]) + g.kd_swing * (v - inp.v_foot[leg])
-                   - inp.drift[leg])
+            foot = me.foot(leg)
+            Js = np.zeros((3, lo.n))
+            Js[:, lo.agent[self.leg_agent[leg]]] = foot.J
+            rhs = (a + g.kp_swing * (p - foot.p) + g.kd_swing * (v - foot.vel) - foot.drift)
             out.append(Task(Js, rhs, g.w_swing))
             swing_ref = p
         # joint damping (posture regularisation) on both legs' active joints
+        assert me.joint_rates is not None
         for leg in ("right", "left"):
-            Jj = np.zeros((3, NX))
-            Jj[:, A_LEG[leg].start + 6:A_LEG[leg].stop] = np.eye(3)
-            qd = me.v_a[6:9] if leg == "right" else me.v_a[9:12]
-            out.append(Task(Jj, -g.kd_joint * qd, g.w_joint))
+            sl = lo.agent[self.leg_agent[leg]]
+            Jj = np.zeros((sl.stop - sl.start - 6, lo.n))
+            Jj[:, sl.start + 6:sl.stop] = np.eye(sl.stop - sl.start - 6)
+            out.append(Task(Jj, -g.kd_joint * me.joint_rates[leg], g.w_joint))
         return out, swing_ref, com_ref
 
     def _lateral_task(self, Jl: np.ndarray, a_xy: np.ndarray, w: float, axis: int = 1) -> Task:
@@ -350,7 +359,7 @@ class WalkingController:
             ramp = float(np.clip((ps.t0 + ps.T - t) / self.cfg.T_D, 0.0, 1.0))
             f_max = {ps.swing: max(self.qp.s.f_max * ramp**2, 2.0 * self.qp.s.f_min)}
         tasks, swing_ref, com_ref = self.tasks(t, me, stance)
-        sol = self.qp.solve(me.inputs, stance, tasks, f_max)
+        sol = self.qp.solve(me.terms, stance, tasks, f_max)
         if sol.ok:
             self.tau = sol.tau
         return TickInfo(sol, stance, ps.phase, swing_ref, ps.foothold.copy(), com_ref)

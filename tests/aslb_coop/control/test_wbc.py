@@ -10,12 +10,13 @@ from aslb_coop.control import ClosedLoopConfig, GaitConfig, parse_push, walk_clo
 from aslb_coop.control.hlip import Hlip
 from aslb_coop.control.measure import WbcModel
 from aslb_coop.control.swing import swing_reference
-from aslb_coop.control.wbc_qp import WbcSettings, dynamics_equalities
 from aslb_coop.engines.pinocchio_engine import PinocchioEngine
 from aslb_coop.errors import InputError
 from aslb_coop.robots.aslb import kinematics as kin
 from aslb_coop.robots.aslb.closed_loop import lumped_forward_dynamics
 from aslb_coop.robots.aslb.params import nominal_base_placement
+from aslb_coop.robots.aslb.wbc_terms import aslb_layout
+from aslb_coop.wbc.qp import CooperativeWbc, WbcSettings
 
 U = (0.10, 0.0, 0.0)
 
@@ -44,7 +45,7 @@ def test_agent_dynamics_match_lumped_model():
     eng.step(rng.normal(size=6), 20)      # a moving state
     st = eng.state()
     me = WbcModel(eng.sim).measure(st.q, st.v)
-    A, b = dynamics_equalities(me.inputs)
+    A, b = CooperativeWbc(aslb_layout()).dynamics_equalities(me.terms)
     tau, fr, fl = rng.normal(size=6), rng.normal(size=3), rng.normal(size=3)
     rhs = b - A[:, 36:] @ np.r_[fr, fl, tau]
     x = np.linalg.lstsq(A[:, :36], rhs, rcond=None)[0]

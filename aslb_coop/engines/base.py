@@ -1,11 +1,16 @@
 """The physics-engine interface that the closed-loop walking controller drives.
 
-Every engine exposes the ASLB state in the coordinates of the Pinocchio tree model of
-``urdf/aslb.urdf`` with a free-flyer root (``aslb_coop.simulate.rollout.aslb_sim_model``):
-``q = [p_world (3), quat_xyzw (4), joints (nq - 7)]`` and ``v = [v_local (3), w_local (3),
-joint rates]`` (Pinocchio's free-flyer velocity, expressed in the base frame). World frame:
-z up, ground plane ``z = ground_z``. Torques are the six active joint torques [N m] in the
-order of ``SimModel.act_v`` (right leg, then left leg); passive joints are unactuated.
+Every engine simulates one robot (``robot``, default the ASLB; see
+:func:`aslb_coop.engines.engine_robot.engine_robot`) and exposes its state in the coordinates
+of its Pinocchio tree model with a free-flyer root (the ASLB: ``urdf/aslb.urdf`` as in
+``aslb_coop.simulate.rollout.aslb_sim_model``; a profiled robot: its URDF as
+``aslb_coop.robots.loading.load_robot`` builds it): ``q = [p_world (3), quat_xyzw (4), joints
+(nq - 7)]`` and ``v = [v_local (3), w_local (3), joint rates]`` (Pinocchio's free-flyer
+velocity, expressed in the base frame). World frame: z up, ground plane ``z = ground_z``.
+Torques are the actuated joint torques [N m] in the robot's order (the ASLB: its six active
+joints, right leg then left leg; a profiled robot:
+``aslb_coop.wbc.profile.actuated_joints``); other joints are unactuated. Contacts are keyed
+by the robot's contact names (the ASLB and Bolt: 'right', 'left').
 """
 
 from __future__ import annotations
@@ -18,8 +23,8 @@ import numpy as np
 
 @dataclass
 class EngineState:
-    """A measured instant. t [s]; q, v as above; per leg ('right', 'left'): foot contact flag
-    and contact force on the foot in the world frame [N] (zero when not in contact)."""
+    """A measured instant. t [s]; q, v as above; per contact name ('right', 'left'): contact
+    flag and contact force on the foot in the world frame [N] (zero when not in contact)."""
 
     t: float
     q: np.ndarray
@@ -30,7 +35,7 @@ class EngineState:
 
 @runtime_checkable
 class Engine(Protocol):
-    """A simulator of the ASLB driven by the six active joint torques only."""
+    """A simulator of one robot driven by its actuated joint torques only."""
 
     name: str
     h: float  # physics time step [s]
@@ -40,7 +45,7 @@ class Engine(Protocol):
         ...
 
     def step(self, tau: np.ndarray, n: int = 1) -> None:
-        """Advance ``n`` physics steps holding the active torques ``tau`` [N m] (6,)."""
+        """Advance ``n`` physics steps holding the actuated torques ``tau`` [N m] (nu,)."""
         ...
 
     def state(self) -> EngineState:
@@ -53,5 +58,5 @@ class Engine(Protocol):
         ...
 
     def closure_residual(self) -> float:
-        """Largest 5R loop-closure position error [m] at the current state."""
+        """Largest loop-closure position error [m] at the current state (0.0 without loops)."""
         ...

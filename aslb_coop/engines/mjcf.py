@@ -8,7 +8,9 @@ Revolute and prismatic joints keep their axes, ranges, armature and viscous damp
 the model has none). Loop closures (pairs of frames that must coincide) become site-based
 ``<equality><connect>`` constraints; point feet become small spheres (condim 3, pyramidal
 cone) that collide with the ground plane only; the actuated joints get plain motors (gear 1,
-``ctrlrange`` = the effort limit), so ``ctrl`` is the joint torque [N m].
+``ctrlrange`` = the effort limit), so ``ctrl`` is the joint torque [N m]. Optional
+:class:`VisualMesh` es (the URDF's visual meshes) are drawn massless and collide with nothing
+(group 2).
 """
 
 from __future__ import annotations
@@ -36,6 +38,18 @@ class PointFoot:
     name: str
     frame: str
     radius: float = 0.002
+
+
+@dataclass(frozen=True)
+class VisualMesh:
+    """A mesh file drawn on the body of ``joint`` at ``placement`` (in the joint frame), file
+    units times ``scale``; ``rgba`` colour. For views only."""
+
+    joint: int
+    placement: pin.SE3
+    file: str
+    scale: tuple[float, ...] = (1.0, 1.0, 1.0)
+    rgba: tuple[float, ...] = (0.8, 0.8, 0.8, 1.0)
 
 
 @dataclass(frozen=True)
@@ -80,7 +94,7 @@ def _pose(m: pin.SE3) -> str:
     return f'pos="{_f(m.translation)}" quat="{_f([quat.w, quat.x, quat.y, quat.z])}"'
 
 
-def _body_name(model: pin.Model, j: int) -> str:
+def body_name(model: pin.Model, j: int) -> str:
     """The link attached at joint ``j`` (first BODY frame with identity placement), else the
     joint name."""
     for f in model.frames:
@@ -126,11 +140,19 @@ def _frame(model: pin.Model, name: str) -> tuple[int, pin.SE3]:
 
 def mjcf_from_model(model: pin.Model, closures: Sequence[tuple[str, str]],
                     feet: Sequence[PointFoot], actuated: Sequence[str],
-                    settings: MjcfSettings | None = None, name: str = "robot") -> str:
-    """MJCF text of ``model`` with loop ``closures`` (pairs of frame names), point ``feet`` and
-    motors on the ``actuated`` joints (in ``ctrl`` order)."""
+                    settings: MjcfSettings | None = None, name: str = "robot",
+                    visuals: Sequence[VisualMesh] = ()) -> str:
+    """MJCF text of ``model`` with loop ``closures`` (pairs of frame names), point ``feet``,
+    motors on the ``actuated`` joints (in ``ctrl`` order) and ``visuals``."""
     s = settings or MjcfSettings()
     attached: dict[int, list[str]] = {}
+    assets: dict[tuple[str, tuple[float, ...]], str] = {}
+    for vm in visuals:
+        key = (str(vm.file), tuple(float(x) for x in vm.scale))
+        mesh = assets.setdefault(key, f"mesh{len(assets)}")
+        attached.setdefault(int(vm.joint), []).append(
+            f'<geom type="mesh" mesh="{mesh}" {_pose(vm.placement)} group="2" '
+            f'rgba="{_f(vm.rgba)}"/>')
     for k, pair in enumerate(closures):
         for side, fname in zip("ab", pair, strict=True):
             j, place = _frame(model, fname)
@@ -156,7 +178,7 @@ def mjcf_from_model(model: pin.Model, closures: Sequence[tuple[str, str]],
 
     def body(j: int, indent: str) -> list[str]:
         place = model.jointPlacements[j]
-        out = [f"{indent}<body name={quoteattr(_body_name(model, j))} {_pose(place)}>",
+        out = [f"{indent}<body name={quoteattr(body_name(model, j))} {_pose(place)}>",
                f"{indent}  {_joint_xml(model, j)}", f"{indent}  {_inertial_xml(model, j)}"]
         out += [f"{indent}  {x}" for x in attached.get(j, [])]
         if s.visual_radius > 0:   # massless, non-colliding sticks to the child joints and sites
@@ -173,8 +195,13 @@ def mjcf_from_model(model: pin.Model, closures: Sequence[tuple[str, str]],
              f'solver="{s.solver}" iterations="{s.iterations}" tolerance="{s.tolerance!r}" '
              f'ls_iterations="{s.ls_iterations}" noslip_iterations="{s.noslip_iterations}" '
              f'impratio="{s.impratio!r}" gravity="{_f(s.gravity)}"/>',
-             '  <default><geom contype="0" conaffinity="0"/></default>',
-             "  <worldbody>",
+             '  <default><geom contype="0" conaffinity="0"/></default>']
+    if assets:
+        lines.append("  <asset>")
+        lines += [f'    <mesh name="{mesh}" file={quoteattr(f)} scale="{_f(sc)}"/>'
+                  for (f, sc), mesh in assets.items()]
+        lines.append("  </asset>")
+    lines += ["  <worldbody>",
              f'    <geom name="ground" type="plane" size="0 0 1" pos="0 0 {s.ground_z!r}" '
              f'contype="0" conaffinity="1" condim="3" friction="{s.mu!r} 0 0" '
              f'solref="{_f(s.contact_solref)}" solimp="{_f(s.contact_solimp)}"/>']
@@ -210,6 +237,36 @@ def mjcf_from_urdf(urdf_text: str, closures: Sequence[tuple[str, str]],
     except (RuntimeError, ValueError) as err:
         raise InputError(f"MJCF: cannot parse the URDF: {err}") from None
     return mjcf_from_model(model, closures, feet, actuated, settings, name=model.name)
+
+
+#: Mesh formats MuJoCo reads.
+MESH_SUFFIXES = (".stl", ".obj", ".msh")
+
+
+def urdf_visuals(model: pin.Model, urdf: str | Path) -> list[VisualMesh]:
+    """The URDF's visual meshes that resolve to a file MuJoCo reads (others are left out);
+    none when the visual geometry does not load."""
+    import warnings
+
+    from coop_common.meshcat.robot_layer import mesh_dirs
+
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            geom = pin.buildGeomFromUrdf(model, str(urdf), pin.GeometryType.VISUAL,
+                                         package_dirs=mesh_dirs(Path(urdf)))
+    except (RuntimeError, ValueError, OSError):
+        return []
+    out = []
+    for o in geom.geometryObjects:
+        f = Path(o.meshPath) if o.meshPath else None
+        if f is None or f.suffix.lower() not in MESH_SUFFIXES or not f.is_file():
+            continue
+        colour = np.asarray(o.meshColor, dtype=float).reshape(-1)
+        rgba = tuple(colour) if colour.size == 4 and np.any(colour[:3]) else (0.8, 0.8, 0.8, 1.0)
+        out.append(VisualMesh(int(o.parentJoint), pin.SE3(o.placement), str(f.resolve()),
+                              tuple(float(x) for x in np.ravel(o.meshScale)), rgba))
+    return out
 
 
 def write_mjcf(path: str | Path, text: str) -> Path:

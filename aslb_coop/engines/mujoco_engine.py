@@ -1,7 +1,10 @@
-"""The ASLB in MuJoCo behind the :class:`~aslb_coop.engines.base.Engine` interface.
+"""A robot in MuJoCo behind the :class:`~aslb_coop.engines.base.Engine` interface.
 
-Model: :func:`~aslb_coop.engines.aslb_mjcf.aslb_mjcf` (same masses and inertias as the
-Pinocchio tree, 5R loops as ``connect`` equalities, spherical point feet of 2 mm radius).
+Model: the robot's MJCF (:func:`aslb_coop.engines.engine_robot.engine_robot`): for the ASLB
+:func:`~aslb_coop.engines.aslb_mjcf.aslb_mjcf` (same masses and inertias as the Pinocchio tree,
+5R loops as ``connect`` equalities, spherical point feet of 2 mm radius); for a profiled robot
+:func:`~aslb_coop.engines.engine_robot.robot_mjcf` (its URDF through :mod:`.mjcf`, a sphere
+per foot sized from its collision geometry, motors clamped at the profile's torque limits).
 
 Physics options (see :class:`~aslb_coop.engines.mjcf.MjcfSettings`), chosen for stiff point
 contacts with little slip; measured at h = 1 ms on a robot standing under joint PD:
@@ -37,13 +40,11 @@ from dataclasses import replace
 import mujoco
 import numpy as np
 
-from aslb_coop.engines.aslb_mjcf import FOOT_RADIUS, aslb_mjcf
 from aslb_coop.engines.base import EngineState
+from aslb_coop.engines.engine_robot import engine_robot
 from aslb_coop.engines.mj_coordinates import MjCoordinates
 from aslb_coop.engines.mjcf import MjcfSettings, write_mjcf
 from aslb_coop.errors import InputError, SolverError
-from aslb_coop.robots.aslb.closed_loop import tree_model
-from aslb_coop.robots.aslb.params import LEGS
 
 #: MuJoCo options of the engine (h, mu, ground and the 2 h closure time constant set by the
 #: constructor).
@@ -58,31 +59,40 @@ def _vector(x, n: int, what: str) -> np.ndarray:
 
 
 class MujocoEngine:
-    """MuJoCo simulator of the ASLB: friction ``mu`` [-], step ``h`` [s], ground ``ground_z`` [m].
+    """MuJoCo simulator of a robot: friction ``mu`` [-], step ``h`` [s], ground ``ground_z`` [m].
 
-    ``closure_tol`` [m]: largest loop-closure error accepted by :meth:`reset`.
+    ``closure_tol`` [m]: largest loop-closure error accepted by :meth:`reset`; ``robot``: a
+    name of :func:`~aslb_coop.engines.engine_robot.engine_robot`; ``foot_radius`` [m]: the
+    ASLB's foot spheres (None: 2 mm; other robots take theirs from the URDF).
     """
 
     name = "mujoco"
+    #: Depth [m] at which :func:`aslb_coop.engines.standing.standing_state` starts the contact
+    #: points: MuJoCo makes a contact only at a negative distance, and its soft contacts rest
+    #: ~8 um deep under Bolt's weight (9 um the ASLB's); feet placed exactly on the plane
+    #: would fall through it for two steps first.
+    rest_depth = 1e-5
 
     def __init__(self, mu: float = 0.7, h: float = 1e-3, ground_z: float = 0.0,
-                 settings: MjcfSettings | None = None, foot_radius: float = FOOT_RADIUS,
-                 closure_tol: float = 1e-6) -> None:
+                 settings: MjcfSettings | None = None, foot_radius: float | None = None,
+                 closure_tol: float = 1e-6, robot: str = "aslb") -> None:
         if not (0.0 < h <= 1e-2) or not (mu >= 0.0):
             raise InputError(f"mujoco engine: need 0 < h <= 0.01 s and mu >= 0 (got h={h}, "
                              f"mu={mu})")
         self.h, self.mu, self.ground_z = float(h), float(mu), float(ground_z)
         self.closure_tol = float(closure_tol)
         self.settings = settings or replace(DEFAULT_SETTINGS, closure_solref=(2.0 * h, 1.0))
-        self.mjcf = aslb_mjcf(mu, h, ground_z, foot_radius, self.settings)
+        self.robot = engine_robot(robot)
+        self.mjcf = self.robot.mjcf(replace(self.settings, mu=self.mu, h=self.h), self.ground_z,
+                                    foot_radius)
         self.model = mujoco.MjModel.from_xml_string(self.mjcf)
         self.data = mujoco.MjData(self.model)
         self._kin = mujoco.MjData(self.model)
-        self.coords = MjCoordinates.match(tree_model(), self.model)
+        self.coords = MjCoordinates.match(self.robot.model, self.model)
         m = self.model
         self._foot_geom = {leg: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, leg)
-                           for leg in LEGS}
-        self._base = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "base_link")
+                           for leg in self.robot.contacts}
+        self._base = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, self.robot.base)
         self._lever_local = -np.array(m.body_ipos[self._base])  # CoM -> origin [m, body]
         sid = [int(m.eq_obj1id[k]) for k in range(m.neq)] + [int(m.eq_obj2id[k])
                                                              for k in range(m.neq)]
@@ -109,8 +119,9 @@ class MujocoEngine:
         mujoco.mj_forward(m, d)
 
     def step(self, tau: np.ndarray, n: int = 1) -> None:
-        """``n`` physics steps with the active torques ``tau`` [N m] (clamped to +-12 N m);
-        SolverError if MuJoCo diverges."""
+        """``n`` physics steps with the actuated torques ``tau`` [N m] in the robot's order
+        (clamped at the motors' ctrlrange: +-12 N m for the ASLB, the profile's limits
+        otherwise); SolverError if MuJoCo diverges."""
         m, d = self.model, self.data
         d.ctrl[:] = _vector(tau, m.nu, "tau")
         if int(n) < 1:
@@ -136,7 +147,7 @@ class MujocoEngine:
         """Time [s], (q, v) in Pinocchio coordinates, contact flags and world foot forces [N]."""
         d = self.data
         q, v = self.coords.to_pin(d.qpos, d.qvel)
-        forces = {leg: np.zeros(3) for leg in LEGS}
+        forces = {leg: np.zeros(3) for leg in self.robot.contacts}
         for i in range(d.ncon):
             con = d.contact[i]
             for leg, g in self._foot_geom.items():
@@ -144,7 +155,7 @@ class MujocoEngine:
                     mujoco.mj_contactForce(self.model, d, i, self._f6)
                     fw = con.frame.reshape(3, 3).T @ self._f6[:3]
                     forces[leg] += fw if g == con.geom2 else -fw
-        contact = {leg: bool(forces[leg][2] > 0.0) for leg in LEGS}
+        contact = {leg: bool(forces[leg][2] > 0.0) for leg in self.robot.contacts}
         return EngineState(float(d.time), q, v, contact, forces)
 
     def set_external_force(self, f_world: np.ndarray) -> None:

@@ -1,10 +1,13 @@
 """The project's own constrained simulator (:mod:`aslb_coop.simulate`) behind :class:`Engine`.
 
 Physics unchanged: :func:`aslb_coop.simulate.integrator.step` (KKT constrained dynamics,
-Coulomb point contacts with an active set, plastic impacts, post-stabilisation) on
-:func:`aslb_coop.simulate.rollout.aslb_sim_model`. The engine only adds the bookkeeping of the
-interface: the six active torques go to ``SimModel.act_v``, an external world force on the body
-origin enters as the generalized force ``[R^T f; 0]`` (free-flyer LOCAL velocity).
+Coulomb point contacts with an active set, plastic impacts, post-stabilisation) on the robot's
+:class:`~aslb_coop.simulate.model.SimModel` (:func:`aslb_coop.engines.engine_robot.engine_robot`:
+the ASLB's :func:`aslb_coop.simulate.rollout.aslb_sim_model`, or a profiled robot's tree with
+its contact points). The engine only adds the bookkeeping of the interface: the actuated
+torques go to ``SimModel.act_v`` (clamped at the robot's limits when it declares them), an
+external world force on the body origin enters as the generalized force ``[R^T f; 0]``
+(free-flyer LOCAL velocity).
 """
 
 from __future__ import annotations
@@ -13,23 +16,26 @@ import numpy as np
 import pinocchio as pin
 
 from aslb_coop.engines.base import EngineState
+from aslb_coop.engines.engine_robot import engine_robot
 from aslb_coop.errors import InputError
 from aslb_coop.simulate.contact import FREE
 from aslb_coop.simulate.integrator import SimSettings, initial_contacts, step
 from aslb_coop.simulate.model import evaluate_positions
-from aslb_coop.simulate.rollout import aslb_sim_model
 
 
 class PinocchioEngine:
-    """:class:`Engine` on the Pinocchio constrained simulator. mu [-], h [s], ground_z [m]."""
+    """:class:`Engine` on the Pinocchio constrained simulator. mu [-], h [s], ground_z [m];
+    ``robot``: a name of :func:`~aslb_coop.engines.engine_robot.engine_robot`."""
 
     name = "pinocchio"
 
-    def __init__(self, mu: float = 0.7, h: float = 1e-3, ground_z: float = 0.0) -> None:
+    def __init__(self, mu: float = 0.7, h: float = 1e-3, ground_z: float = 0.0,
+                 robot: str = "aslb") -> None:
         if not (np.isfinite(mu) and mu > 0 and np.isfinite(h) and h > 0):
             raise InputError(f"pinocchio engine needs mu > 0 and h > 0, got mu={mu}, h={h}")
         self.h = float(h)
-        self.sim = aslb_sim_model(ground_z)
+        self.robot = engine_robot(robot)
+        self.sim = self.robot.sim_model(ground_z)
         self.settings = SimSettings(h=self.h, mu=float(mu))
         self.contacts: dict = {}
         self.q = pin.neutral(self.sim.model)
@@ -50,19 +56,32 @@ class PinocchioEngine:
 
     @property
     def legs(self) -> list[str]:
+        """Contact names, in the robot's order."""
         return list(self.sim.feet)
 
     def reset(self, q: np.ndarray, v: np.ndarray) -> None:
-        q = np.array(q, dtype=float)
+        """Place the robot at (q, v), time 0, forces cleared; feet within 0.1 mm of the ground
+        start sticking."""
+        q = np.array(q, dtype=float).reshape(-1)
+        v = np.array(v, dtype=float).reshape(-1)
+        if q.shape != (self.sim.nq,) or v.shape != (self.sim.nv,) or not (
+                np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
+            raise InputError(f"pinocchio engine: q and v must be {self.sim.nq} and "
+                             f"{self.sim.nv} finite numbers")
         q[3:7] /= np.linalg.norm(q[3:7])
-        self.q, self.v = q, np.array(v, dtype=float)
+        self.q, self.v = q, v
         self.contacts = initial_contacts(self.sim, q, tol=1e-4)
         self.t, self.forces, self.f_ext = 0.0, {}, np.zeros(3)
 
     def step(self, tau: np.ndarray, n: int = 1) -> None:
+        """``n`` steps holding the actuated torques ``tau`` [N m] (robot's torque order)."""
         tau = np.asarray(tau, dtype=float).reshape(-1)
-        if tau.shape != (6,):
-            raise InputError("the engine takes the 6 active torques [N m]")
+        nu = self.robot.nu
+        if tau.shape != (nu,):
+            raise InputError(f"the engine takes the {nu} actuated torques [N m] "
+                             f"({', '.join(self.robot.actuated)})")
+        if self.robot.torque_limit is not None:
+            tau = np.clip(tau, -self.robot.torque_limit, self.robot.torque_limit)
         for _ in range(int(n)):
             gen = np.zeros(self.sim.nv)
             gen[self.sim.act_v] = tau

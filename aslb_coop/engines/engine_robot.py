@@ -1,0 +1,206 @@
+"""What both engines need of a robot (:class:`EngineRobot`), from its profile or a hook.
+
+:func:`engine_robot` gives, for a robot name: the Pinocchio model whose coordinates are the
+engines' state (the URDF with a free-flyer root, as :func:`aslb_coop.robots.loading.load_robot`
+builds it), the actuated joints in torque order, the contact names, and two builders: the
+simulator's :class:`~aslb_coop.simulate.model.SimModel` and the MJCF text. A robot with a hook
+in :data:`HOOKS` (the ASLB, with its 5R loops) supplies its own; every other one is built from
+its :mod:`aslb_coop.wbc.profile` by :func:`profiled_robot`:
+
+* contacts: the profile's point contacts, each foot a sphere (:mod:`.foot_geometry`); the
+  simulator's contact point is the bottom of the sphere in the standing posture (a point fixed
+  on the foot), so the two engines touch the same ground ``z = ground_z`` at the same point
+  when standing. A foot without collision geometry is its frame (the contact point), drawn in
+  MuJoCo as a small sphere around it with the ground lowered by its radius (as the ASLB's);
+* torques: the profile's actuated joints and limits [N m]; both engines clamp to them;
+* standing: the SRDF state pitched over the feet and lowered onto ``z = 0``
+  (:mod:`.balance`).
+"""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Callable
+from dataclasses import dataclass, replace
+from difflib import get_close_matches
+from functools import lru_cache
+
+import numpy as np
+import pinocchio as pin
+
+from aslb_coop.engines.balance import lower_to_ground, pitch_over_support
+from aslb_coop.engines.foot_geometry import FootSphere, foot_spheres
+from aslb_coop.engines.mjcf import (
+    MjcfSettings,
+    PointFoot,
+    VisualMesh,
+    body_name,
+    mjcf_from_model,
+    urdf_visuals,
+)
+from aslb_coop.errors import InputError
+from aslb_coop.robots.catalog import available_robots
+from aslb_coop.robots.loading import load_robot
+from aslb_coop.simulate.model import SimModel, build_sim_model
+from aslb_coop.wbc.profile import (
+    PROFILES,
+    actuated_joints,
+    check_profile,
+    get_profile,
+    srdf_path,
+    srdf_state,
+    torque_limits,
+)
+
+#: Robots with their own engine setup: name -> "module:function" returning an EngineRobot.
+HOOKS: dict[str, str] = {"aslb": "aslb_coop.engines.aslb_robot:aslb_engine_robot"}
+
+#: ``mjcf(settings, ground_z, foot_radius)``: MJCF text; settings carry mu and h.
+MjcfBuilder = Callable[[MjcfSettings, float, "float | None"], str]
+
+
+@dataclass(frozen=True)
+class ContactPoint:
+    """A foot: its ``sphere``, the parent ``joint`` of its frame and the simulator's contact
+    point ``point`` [m] in that joint's frame."""
+
+    sphere: FootSphere
+    joint: int
+    point: np.ndarray
+
+
+@dataclass(frozen=True)
+class EngineRobot:
+    """A robot for the engines. ``model``: state coordinates (free-flyer root); ``actuated``:
+    joints in torque order; ``contacts``: names; ``base``: the root body's name;
+    ``sim_model(ground_z)`` and ``mjcf(settings, ground_z, foot_radius)``: the engines'
+    models; ``torque_limit`` [N m] per actuated joint (None: the Pinocchio engine does not
+    clamp, MuJoCo clamps at its ctrlrange); ``feet``, ``q_standing`` (contact points on
+    z = 0): of a profiled robot."""
+
+    name: str
+    model: pin.Model
+    actuated: tuple[str, ...]
+    contacts: tuple[str, ...]
+    base: str
+    sim_model: Callable[[float], SimModel]
+    mjcf: MjcfBuilder
+    torque_limit: np.ndarray | None = None
+    feet: tuple[ContactPoint, ...] = ()
+    q_standing: np.ndarray | None = None
+
+    @property
+    def nu(self) -> int:
+        return len(self.actuated)
+
+
+@lru_cache(maxsize=16)
+def engine_robot(name: str) -> EngineRobot:
+    """The engine setup of robot ``name``; InputError (one line) for an unknown robot, one
+    without a profile, or a profile the engines cannot model."""
+    if not isinstance(name, str) or not name:
+        raise InputError(f"engine: robot must be a name, got {name!r}")
+    if name in HOOKS:
+        module, func = HOOKS[name].split(":")
+        return getattr(importlib.import_module(module), func)()
+    if name not in PROFILES:
+        known = ", ".join(sorted(set(PROFILES) | set(HOOKS)))
+        near = get_close_matches(name, sorted(set(PROFILES) | set(HOOKS)), n=1)
+        hint = f"; did you mean {near[0]}?" if near else ""
+        what = ("has no whole-body profile" if name in {e.name for e in available_robots()}
+                else "is not a known robot")
+        raise InputError(f"engine: robot '{name}' {what} (robots with a profile: {known})"
+                         f"{hint}")
+    return profiled_robot(name)
+
+
+def _world_centres(model: pin.Model, spheres: list[FootSphere]):
+    data = model.createData()
+    ids = [model.getFrameId(s.frame) for s in spheres]
+
+    def centres(q: np.ndarray) -> np.ndarray:
+        pin.framesForwardKinematics(model, data, q)
+        return np.array([data.oMf[f].act(s.centre) for f, s in zip(ids, spheres, strict=True)])
+
+    return centres
+
+
+def _contact_points(model: pin.Model, q: np.ndarray,
+                    spheres: list[FootSphere]) -> list[ContactPoint]:
+    """Bottom of each real foot sphere at q (the frame for a stand-in), in its joint frame."""
+    data = model.createData()
+    pin.framesForwardKinematics(model, data, q)
+    out = []
+    for s in spheres:
+        fr = model.frames[model.getFrameId(s.frame)]
+        centre = data.oMf[model.getFrameId(s.frame)].act(s.centre)
+        world = centre - np.array([0.0, 0.0, s.radius]) if s.from_geometry else centre
+        out.append(ContactPoint(s, int(fr.parentJoint),
+                                data.oMi[fr.parentJoint].actInv(world)))
+    return out
+
+
+def profiled_robot(name: str) -> EngineRobot:
+    """The :class:`EngineRobot` of a robot with a :mod:`aslb_coop.wbc.profile` profile."""
+    prof = get_profile(name)
+    loaded = load_robot(prof.robot, fixed_base=False)
+    model = loaded.model
+    check_profile(prof, model)
+    surface = [c.name for c in prof.contacts if c.kind != "point"]
+    if surface:
+        raise InputError(f"engine: robot '{name}' has surface contacts ({', '.join(surface)}); "
+                         "the engines model point feet only")
+    actuated = tuple(actuated_joints(prof, model))
+    limits = torque_limits(prof, model, list(actuated))
+    spheres = foot_spheres(model, loaded.path, [(c.name, c.frame) for c in prof.contacts])
+    if len({s.from_geometry for s in spheres}) > 1:
+        raise InputError(f"engine: robot '{name}' mixes feet with and without collision "
+                         "geometry; the ground plane cannot suit both")
+    path = srdf_path(prof)
+    q0 = srdf_state(path, model, prof.state) if path is not None and prof.state else \
+        pin.neutral(model)
+    q_bal = pitch_over_support(model, q0, _world_centres(model, spheres))
+    feet = _contact_points(model, q_bal, spheres)
+    data = model.createData()
+    pin.forwardKinematics(model, data, q_bal)
+    lowest = min(float(data.oMi[f.joint].act(f.point)[2]) for f in feet)
+    q_stand = lower_to_ground(q_bal, lowest, 0.0)
+    visuals = tuple(urdf_visuals(model, loaded.path))
+
+    def sim_model(ground_z: float) -> SimModel:
+        spec = {f.sphere.name: (f.joint, pin.SE3(np.eye(3), f.point)) for f in feet}
+        return build_sim_model(model, [], spec, list(actuated), ground_z)
+
+    def mjcf(settings: MjcfSettings, ground_z: float, foot_radius: float | None) -> str:
+        if foot_radius is not None:
+            raise InputError(f"engine: robot '{name}' takes its foot radius from its URDF")
+        return robot_mjcf(model, feet, actuated, limits, settings, ground_z, name, visuals)
+
+    return EngineRobot(name, model, actuated, tuple(prof.contact_names()),
+                       body_name(model, 1), sim_model, mjcf, limits, tuple(feet), q_stand)
+
+
+def robot_mjcf(model: pin.Model, feet: list[ContactPoint] | tuple[ContactPoint, ...],
+               actuated: tuple[str, ...], limits: np.ndarray, settings: MjcfSettings,
+               ground_z: float, name: str, visuals: tuple[VisualMesh, ...] = ()) -> str:
+    """MJCF of a profiled robot: a sphere per foot at its centre, motors clamped at
+    ``limits`` [N m], the plane at ``ground_z`` (one radius lower for stand-in spheres), the
+    ``visuals`` drawn (no collisions)."""
+    m = pin.Model(model)
+    for jn, lim in zip(actuated, limits, strict=True):
+        m.effortLimit[m.joints[m.getJointId(jn)].idx_v] = float(lim)
+    points = []
+    for f in feet:
+        sph = f.sphere
+        fr = m.frames[m.getFrameId(sph.frame)]
+        place = fr.placement * pin.SE3(np.eye(3), sph.centre)
+        fid = m.addFrame(pin.Frame(f"_mj_foot_{sph.name}", int(fr.parentJoint), place,
+                                   pin.FrameType.OP_FRAME))
+        points.append(PointFoot(sph.name, m.frames[fid].name, float(sph.radius)))
+    drop = 0.0 if all(f.sphere.from_geometry for f in feet) else feet[0].sphere.radius
+    s = replace(settings, ground_z=float(ground_z) - drop)
+    return mjcf_from_model(m, [], points, list(actuated), s, name=name, visuals=visuals)
+
+
+__all__ = ["HOOKS", "ContactPoint", "EngineRobot", "engine_robot", "profiled_robot",
+           "robot_mjcf"]

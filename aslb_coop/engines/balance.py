@@ -4,7 +4,8 @@ Point feet give a biped a support line, not an area: held rigid by joint PD it i
 pendulum about that line, so it stands only with its centre of mass (CoM) above it. Bolt's
 SRDF ``standing`` posture has its CoM 19 mm behind its feet. :func:`pitch_over_support`
 rotates the robot rigidly about the horizontal y axis through the centroid of its foot
-spheres' centres (the joints unchanged) until the CoM is above that centroid; a sphere touches
+spheres' centres (the joints unchanged) until the CoM is above that centroid (unless the CoM
+is well inside the feet's extent along x already, as a quadruped's); a sphere touches
 a level ground straight below its centre whatever its orientation, so this is balance on the
 ground. :func:`lower_to_ground` then translates the base so the lowest contact point is at
 ``ground_z``.
@@ -39,13 +40,20 @@ def rotate_about(q: np.ndarray, axis_point: np.ndarray, rot: np.ndarray) -> np.n
 
 
 def pitch_over_support(model: pin.Model, q: np.ndarray,
-                       centres: Callable[[np.ndarray], np.ndarray]) -> np.ndarray:
+                       centres: Callable[[np.ndarray], np.ndarray],
+                       margin: float = 0.01) -> np.ndarray:
     """q pitched about the world y axis through the centroid of ``centres(q)`` (n x 3 world
     points [m]) so that the CoM is above it in x. Exact in one rotation (a rigid rotation
-    about an axis through the centroid keeps the centroid)."""
+    about an axis through the centroid keeps the centroid). Unchanged when the CoM is already
+    inside the feet's x range by ``margin`` [m] or more (e.g. a quadruped: pitching would
+    lift feet)."""
     data = model.createData()
-    c = np.asarray(centres(q), dtype=float).mean(axis=0)
-    d = pin.centerOfMass(model, data, q) - c
+    pts = np.asarray(centres(q), dtype=float)
+    c = pts.mean(axis=0)
+    com = pin.centerOfMass(model, data, q)
+    if pts[:, 0].min() + margin <= com[0] <= pts[:, 0].max() - margin:
+        return np.array(q, dtype=float)
+    d = com - c
     phi = float(np.arctan2(-d[0], d[2]))
     rot = np.array([[np.cos(phi), 0.0, np.sin(phi)], [0.0, 1.0, 0.0],
                     [-np.sin(phi), 0.0, np.cos(phi)]])

@@ -12,6 +12,10 @@ its :mod:`aslb_coop.wbc.profile` by :func:`profiled_robot`:
   on the foot), so the two engines touch the same ground ``z = ground_z`` at the same point
   when standing. A foot without collision geometry is its frame (the contact point), drawn in
   MuJoCo as a small sphere around it with the ground lowered by its radius (as the ASLB's);
+  While walking, MuJoCo's sphere rolls (its contact moves r dtheta along the ground when the
+  shank pitches by dtheta) and the simulator's point pivots, lying r (1 - cos dtheta) below
+  the true bottom: 5 mm and 0.7 mm for Bolt's 16 mm feet at dtheta = 0.3 rad. A controller
+  should use the same points (:func:`add_contact_frames`), not the foot frames;
 * torques: the profile's actuated joints and limits [N m]; both engines clamp to them;
 * standing: the SRDF state pitched over the feet and lowered onto ``z = 0``
   (:mod:`.balance`).
@@ -140,6 +144,22 @@ def _contact_points(model: pin.Model, q: np.ndarray,
     return out
 
 
+def add_contact_frames(model: pin.Model, feet: tuple[ContactPoint, ...] | list[ContactPoint]
+                       ) -> dict[str, int]:
+    """Add to ``model`` (in place) one frame ``contact_<name>`` per foot at its contact point
+    (axes of the parent joint); returns name -> frame id. The model must have the joints of
+    the one the feet were made for (e.g. ``load_robot(name).model``)."""
+    out = {}
+    for f in feet:
+        frame = f"contact_{f.sphere.name}"
+        if model.existFrame(frame):
+            out[f.sphere.name] = int(model.getFrameId(frame))
+            continue
+        out[f.sphere.name] = int(model.addFrame(pin.Frame(
+            frame, int(f.joint), pin.SE3(np.eye(3), np.array(f.point)), pin.FrameType.OP_FRAME)))
+    return out
+
+
 def profiled_robot(name: str) -> EngineRobot:
     """The :class:`EngineRobot` of a robot with a :mod:`aslb_coop.wbc.profile` profile."""
     prof = get_profile(name)
@@ -168,8 +188,10 @@ def profiled_robot(name: str) -> EngineRobot:
     visuals = tuple(urdf_visuals(model, loaded.path))
 
     def sim_model(ground_z: float) -> SimModel:
-        spec = {f.sphere.name: (f.joint, pin.SE3(np.eye(3), f.point)) for f in feet}
-        return build_sim_model(model, [], spec, list(actuated), ground_z)
+        m = pin.Model(model)
+        ids = add_contact_frames(m, feet)
+        spec = {k: m.frames[i].name for k, i in ids.items()}
+        return build_sim_model(m, [], spec, list(actuated), ground_z)
 
     def mjcf(settings: MjcfSettings, ground_z: float, foot_radius: float | None) -> str:
         if foot_radius is not None:
@@ -202,5 +224,5 @@ def robot_mjcf(model: pin.Model, feet: list[ContactPoint] | tuple[ContactPoint, 
     return mjcf_from_model(m, [], points, list(actuated), s, name=name, visuals=visuals)
 
 
-__all__ = ["HOOKS", "ContactPoint", "EngineRobot", "engine_robot", "profiled_robot",
-           "robot_mjcf"]
+__all__ = ["HOOKS", "ContactPoint", "EngineRobot", "add_contact_frames", "engine_robot",
+           "profiled_robot", "robot_mjcf"]

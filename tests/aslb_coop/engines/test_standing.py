@@ -128,3 +128,21 @@ def test_bad_inputs_of_a_profiled_robot():
         standing_state("aslb", 0.0)
     with pytest.raises(InputError, match="ground height"):
         standing_state("bolt", object())
+
+
+def test_a_controller_model_gets_the_engines_contact_points():
+    from aslb_coop.engines.engine_robot import add_contact_frames
+    from aslb_coop.robots.loading import load_robot
+
+    model = load_robot("bolt").model
+    ids = add_contact_frames(model, engine_robot("bolt").feet)
+    assert [model.frames[i].name for i in ids.values()] == ["contact_right", "contact_left"]
+    q, _ = standing_state("bolt", 0.2)
+    data = model.createData()
+    pin.framesForwardKinematics(model, data, q)
+    eng = make_engine("pinocchio", robot="bolt", ground_z=0.2)
+    sd = eng.sim.data
+    pin.framesForwardKinematics(eng.sim.model, sd, q)
+    for name, i in ids.items():
+        assert data.oMf[i].translation[2] == pytest.approx(0.2, abs=1e-12)
+        assert np.allclose(data.oMf[i].translation, sd.oMf[eng.sim.feet[name]].translation)

@@ -11,7 +11,7 @@ its :mod:`aslb_coop.wbc.profile` by :func:`profiled_robot`:
   simulator's contact point is the bottom of the sphere in the standing posture (a point fixed
   on the foot), so the two engines touch the same ground ``z = ground_z`` at the same point
   when standing. A foot without collision geometry is its frame (the contact point), drawn in
-  MuJoCo as a small sphere around it with the ground lowered by its radius (as the ASLB's);
+  MuJoCo as a small sphere around it with the ground lowered by its radius (as the ASLB's).
   While walking, MuJoCo's sphere rolls (its contact moves r dtheta along the ground when the
   shank pitches by dtheta) and the simulator's point pivots, lying r (1 - cos dtheta) below
   the true bottom: 5 mm and 0.7 mm for Bolt's 16 mm feet at dtheta = 0.3 rad. A controller
@@ -48,6 +48,7 @@ from aslb_coop.robots.loading import load_robot
 from aslb_coop.simulate.model import SimModel, build_sim_model
 from aslb_coop.wbc.profile import (
     PROFILES,
+    RobotProfile,
     actuated_joints,
     check_profile,
     get_profile,
@@ -99,11 +100,14 @@ class EngineRobot:
 
 
 @lru_cache(maxsize=16)
-def engine_robot(name: str) -> EngineRobot:
-    """The engine setup of robot ``name``; InputError (one line) for an unknown robot, one
-    without a profile, or a profile the engines cannot model."""
+def engine_robot(name: str | RobotProfile) -> EngineRobot:
+    """The engine setup of robot ``name`` (or of a profile, e.g. with the CLI's overrides);
+    InputError (one line) for an unknown robot, one without a profile, or a profile the
+    engines cannot model."""
+    if isinstance(name, RobotProfile):
+        return profiled_robot(name)
     if not isinstance(name, str) or not name:
-        raise InputError(f"engine: robot must be a name, got {name!r}")
+        raise InputError(f"engine: robot must be a name or a profile, got {name!r}")
     if name in HOOKS:
         module, func = HOOKS[name].split(":")
         return getattr(importlib.import_module(module), func)()
@@ -160,9 +164,10 @@ def add_contact_frames(model: pin.Model, feet: tuple[ContactPoint, ...] | list[C
     return out
 
 
-def profiled_robot(name: str) -> EngineRobot:
-    """The :class:`EngineRobot` of a robot with a :mod:`aslb_coop.wbc.profile` profile."""
-    prof = get_profile(name)
+def profiled_robot(profile: str | RobotProfile) -> EngineRobot:
+    """The :class:`EngineRobot` of a :mod:`aslb_coop.wbc.profile` profile (or its name)."""
+    prof = get_profile(profile) if isinstance(profile, str) else profile
+    name = prof.name
     loaded = load_robot(prof.robot, fixed_base=False)
     model = loaded.model
     check_profile(prof, model)

@@ -45,6 +45,7 @@ from aslb_coop.engines.engine_robot import engine_robot
 from aslb_coop.engines.mj_coordinates import MjCoordinates
 from aslb_coop.engines.mjcf import MjcfSettings, write_mjcf
 from aslb_coop.errors import InputError, SolverError
+from aslb_coop.wbc.profile import RobotProfile
 
 #: MuJoCo options of the engine (h, mu, ground and the 2 h closure time constant set by the
 #: constructor).
@@ -75,7 +76,7 @@ class MujocoEngine:
 
     def __init__(self, mu: float = 0.7, h: float = 1e-3, ground_z: float = 0.0,
                  settings: MjcfSettings | None = None, foot_radius: float | None = None,
-                 closure_tol: float = 1e-6, robot: str = "aslb") -> None:
+                 closure_tol: float = 1e-6, robot: str | RobotProfile = "aslb") -> None:
         if not (0.0 < h <= 1e-2) or not (mu >= 0.0):
             raise InputError(f"mujoco engine: need 0 < h <= 0.01 s and mu >= 0 (got h={h}, "
                              f"mu={mu})")

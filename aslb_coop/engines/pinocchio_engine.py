@@ -21,6 +21,7 @@ from aslb_coop.errors import InputError
 from aslb_coop.simulate.contact import FREE
 from aslb_coop.simulate.integrator import SimSettings, initial_contacts, step
 from aslb_coop.simulate.model import evaluate_positions
+from aslb_coop.wbc.profile import RobotProfile
 
 
 class PinocchioEngine:
@@ -30,7 +31,7 @@ class PinocchioEngine:
     name = "pinocchio"
 
     def __init__(self, mu: float = 0.7, h: float = 1e-3, ground_z: float = 0.0,
-                 robot: str = "aslb") -> None:
+                 robot: str | RobotProfile = "aslb") -> None:
         if not (np.isfinite(mu) and mu > 0 and np.isfinite(h) and h > 0):
             raise InputError(f"pinocchio engine needs mu > 0 and h > 0, got mu={mu}, h={h}")
         self.h = float(h)

@@ -17,6 +17,7 @@ import pinocchio as pin
 from aslb_coop.engines.balance import lower_to_ground
 from aslb_coop.engines.engine_robot import engine_robot
 from aslb_coop.errors import InputError
+from aslb_coop.wbc.profile import RobotProfile
 
 
 def _ground_z(engine_or_ground_z) -> float:
@@ -33,7 +34,8 @@ def _ground_z(engine_or_ground_z) -> float:
     return z
 
 
-def standing_state(robot: str, engine_or_ground_z=0.0) -> tuple[np.ndarray, np.ndarray]:
+def standing_state(robot: str | RobotProfile, engine_or_ground_z=0.0
+                   ) -> tuple[np.ndarray, np.ndarray]:
     """(q, v) of ``robot`` standing at rest on the ground of an engine (its ``ground_z``) or
     at a ground height [m]; q in the engines' coordinates (free-flyer root)."""
     setup = engine_robot(robot)
@@ -44,7 +46,8 @@ def standing_state(robot: str, engine_or_ground_z=0.0) -> tuple[np.ndarray, np.n
     return q, np.zeros(setup.model.nv)
 
 
-def static_torques(robot: str, q: np.ndarray, ground_z: float = 0.0) -> np.ndarray:
+def static_torques(robot: str | RobotProfile, q: np.ndarray, ground_z: float = 0.0
+                   ) -> np.ndarray:
     """Actuated torques [N m] (torque order) holding ``q`` at rest on all its contact points:
     the base rows of ``g(q) = S' tau + J' f`` give the least-norm contact forces f (world
     [N]); InputError if they cannot balance gravity (the CoM is not over the feet)."""

@@ -146,3 +146,14 @@ def test_a_controller_model_gets_the_engines_contact_points():
     for name, i in ids.items():
         assert data.oMf[i].translation[2] == pytest.approx(0.2, abs=1e-12)
         assert np.allclose(data.oMf[i].translation, sd.oMf[eng.sim.feet[name]].translation)
+
+
+def test_a_profile_with_overrides_builds_the_engines():
+    from aslb_coop.wbc.profile import with_overrides
+
+    prof = with_overrides(get_profile("bolt"), torque_limit=2.0)
+    mj = make_engine("mujoco", robot=prof)
+    pe = make_engine("pinocchio", robot=prof)
+    assert mj.model.actuator_ctrlrange.max() == 2.0 and pe.robot.torque_limit.max() == 2.0
+    q, v = standing_state(prof, pe)
+    assert np.array_equal(q, standing_state("bolt", 0.0)[0])

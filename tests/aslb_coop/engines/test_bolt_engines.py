@@ -44,6 +44,13 @@ def flying_state(rng, z: float = 2.0) -> tuple[np.ndarray, np.ndarray]:
     return q, rng.normal(size=12)
 
 
+def test_bolt_mjcf_file_loads_with_its_meshes(mj, tmp_path):
+    path = tmp_path / "bolt.xml"
+    mj.write_mjcf(path)
+    m = mujoco.MjModel.from_xml_path(str(path))
+    assert (m.nq, m.nv, m.nu, m.nmesh) == (13, 12, 6, 8)
+
+
 def test_bolt_in_both_engines_declares_the_profiles_torques_and_contacts(bolt, mj):
     model = load_robot("bolt").model
     prof = get_profile("bolt")

@@ -1,10 +1,12 @@
 """The closed-loop walk: the online controller drives an :class:`~aslb_coop.engines.Engine`.
 
-``walk_closed_loop(config, engine) -> ClosedLoopResult``. The robot starts standing (feet at
-``gait.width / 2`` either side, base ``gait.height`` above the ground), the controller runs at
-``rate`` [Hz] on the engine's state (optionally noisy), pushes are applied through
-``engine.set_external_force``. Metrics are measured on the engine's own (true) state over steps
-3..end (from the touchdown that ends step 2 to the last touchdown).
+``walk_closed_loop(config, engine, robot) -> ClosedLoopResult`` for any biped with a
+:class:`~aslb_coop.control.walk_robot.WalkRobot` hook (default: the ASLB). The robot starts
+standing (the hook's start), the controller runs at ``rate`` [Hz] on the engine's state
+(optionally noisy), pushes are applied through ``engine.set_external_force``. Metrics are
+measured on the engine's own (true) state over steps 3..end (from the touchdown that ends step
+2 to the last touchdown); velocities in the heading frame (x forward, y left) follow the
+commanded yaw rate.
 """
 
 from __future__ import annotations
@@ -17,15 +19,14 @@ import pinocchio as pin
 
 from aslb_coop.control.estimator import ConfigurationFilter
 from aslb_coop.control.gait import GaitConfig
-from aslb_coop.control.measure import Measured, WbcModel
+from aslb_coop.control.measure import Measured
 from aslb_coop.control.push import Push, push_force
-from aslb_coop.control.walker import WalkingController, yaw_of
+from aslb_coop.control.walk_robot import AslbWalkRobot, WalkRobot
+from aslb_coop.control.walker import WalkingController, reference_path, yaw_of
 from aslb_coop.errors import CoopError, InputError
-from aslb_coop.robots.aslb import kinematics as kin
-from aslb_coop.robots.aslb.closed_loop import active_to_tree, velocity_map
-from aslb_coop.robots.aslb.params import LEGS, nominal_base_placement, nominal_base_rotation
-from aslb_coop.simulate.rollout import aslb_sim_model
 from aslb_coop.wbc.qp import WbcSettings
+
+LEGS = ("right", "left")
 
 PHASE_CODE = {"start": 0, "ds": 1, "ss": 2}
 
@@ -81,6 +82,11 @@ class ClosedLoopResult:
     control_qp_ms: dict[str, float]
     duration_s: float
     velocity_error_m_s: float
+    robot: str = "aslb"
+    yaw_rate_ref: float = 0.0
+    simulated_mean_velocity_heading: list[float] = field(default_factory=lambda: [0.0, 0.0])
+    simulated_mean_yaw_rate: float = 0.0
+    torque_limit_nm: list[float] = field(default_factory=list)
     arrays: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
 
     def metrics(self) -> dict:
@@ -93,63 +99,30 @@ class ClosedLoopResult:
 
 
 def standing_state(engine, gait: GaitConfig) -> tuple[np.ndarray, np.ndarray]:
-    """Tree (q, v) of the robot standing still with both feet on the engine's ground, the
-    CoM above the line of the feet (two point feet: the pitch about that line is free)."""
-    from aslb_coop.robots.aslb.closed_loop import tree_model
-
-    model = tree_model()
-    ground = float(getattr(engine, "ground_z", 0.0))
-    base = pin.SE3ToXYZQUAT(nominal_base_placement(gait.height))
-    base[2] += ground
-    x_foot = 0.0
-    for _ in range(8):
-        feet = {leg: np.array([x_foot, -gait.height, s * 0.5 * gait.width])
-                for leg, s in (("right", 1.0), ("left", -1.0))}
-        th = {leg: kin.inverse_kinematics(feet[leg], leg) for leg in LEGS}
-        q = kin.tree_configuration(base, th["right"], th["left"], model)
-        com = pin.centerOfMass(model, model.createData(), q)
-        x_foot = float(com[0] - base[0])
-    return q, np.zeros(model.nv)
+    """The ASLB's standing start on ``engine``'s ground (:class:`AslbWalkRobot`)."""
+    return AslbWalkRobot(float(getattr(engine, "ground_z", 0.0))).standing_state(engine, gait)
 
 
-def _noisy(q, v, sig: float, sig_rate: float, rng, model, sig_ang: float | None = None,
-           filt: ConfigurationFilter | None = None, dt: float = 0.0
-           ) -> tuple[np.ndarray, np.ndarray]:
-    """Noise on the active coordinates, passive ones rebuilt (closures consistent); the
-    optional filter runs on the noisy active state."""
-    from aslb_coop.robots.aslb.closed_loop import tree_to_active
-
-    q_a = tree_to_active(q, model)
-    q_a[:3] += rng.normal(0.0, sig, 3)
-    quat = pin.Quaternion(q_a[6], q_a[3], q_a[4], q_a[5])
-    sa = sig if sig_ang is None else sig_ang
-    R = quat.toRotationMatrix() @ pin.exp3(rng.normal(0.0, sa, 3))
-    q_a[3:7] = pin.Quaternion(R).coeffs()
-    q_a[7:] += rng.normal(0.0, sa, 6)
-    act_v = np.r_[np.arange(6), [model.joints[model.getJointId(f"{leg}_theta{k}")].idx_v
-                                 for leg in LEGS for k in (0, 1, 3)]]
-    v_a = v[act_v] + rng.normal(0.0, sig_rate, 12)
-    if filt is not None:
-        q_a = filt(q_a, v_a, dt)
-    return active_to_tree(q_a, model), velocity_map(q_a, model) @ v_a
+def tilt_deg(R: np.ndarray, base_rotation: np.ndarray) -> float:
+    """Angle [deg] between the base's nominal up axis and the world's z."""
+    up = base_rotation.T @ np.array([0.0, 0.0, 1.0])
+    return float(np.degrees(np.arccos(np.clip((R @ up)[2], -1.0, 1.0))))
 
 
-def _tilt_deg(R: np.ndarray) -> float:
-    return float(np.degrees(np.arccos(np.clip(R[2, 1], -1.0, 1.0))))
-
-
-def walk_closed_loop(config: ClosedLoopConfig, engine) -> ClosedLoopResult:
+def walk_closed_loop(config: ClosedLoopConfig, engine,
+                     robot: WalkRobot | None = None) -> ClosedLoopResult:
     """Walk ``config.steps`` steps in ``engine`` under the online controller."""
     cfg, gait = config, config.gait
-    q0, v0 = standing_state(engine, gait)
+    ground = float(getattr(engine, "ground_z", 0.0))
+    robot = robot or AslbWalkRobot(ground)
+    q0, v0 = robot.standing_state(engine, gait)
     engine.reset(q0, v0)
     st = engine.state()
-    ground = float(getattr(engine, "ground_z", 0.0))
-    wm = WbcModel(aslb_sim_model(ground))
-    qps = cfg.qp or WbcSettings(mu=float(getattr(engine, "mu", 0.7)))
+    qps = cfg.qp or WbcSettings(mu=float(getattr(engine, "mu", 0.7)),
+                                tau_max=robot.torque_limit)
     n_sub = max(1, int(round(1.0 / (cfg.rate * engine.h))))
-    ctrl = WalkingController(gait, ground, qps, wm.sim, n_sub * engine.h, layout=wm.layout,
-                             base_rotation=nominal_base_rotation())
+    ctrl = WalkingController(gait, ground, qps, robot.sim, n_sub * engine.h,
+                             layout=robot.layout, base_rotation=robot.base_rotation)
     rng = np.random.default_rng(cfg.seed)
     sig_rate = cfg.noise if cfg.noise_rate is None else cfg.noise_rate
     tau_f = (0.05 if cfg.noise > 0 else 0.0) if cfg.filter_tau is None else cfg.filter_tau
@@ -168,11 +141,11 @@ def walk_closed_loop(config: ClosedLoopConfig, engine) -> ClosedLoopResult:
     t_end_walk = None
     while st.t < t_max:
         try:
-            me_true: Measured = wm.measure(st.q, st.v)
+            me_true: Measured = robot.measure(st.q, st.v)
             if cfg.noise > 0:
-                qn, vn = _noisy(st.q, st.v, cfg.noise, sig_rate, rng, wm.model,
-                                cfg.noise_angle, filt, n_sub * engine.h)
-                me = wm.measure(qn, vn)
+                qn, vn = robot.noisy(st.q, st.v, cfg.noise, sig_rate, rng, cfg.noise_angle,
+                                     filt, n_sub * engine.h)
+                me = robot.measure(qn, vn)
             else:
                 me = me_true
             info = ctrl(st.t, me, st.contact)
@@ -185,8 +158,8 @@ def walk_closed_loop(config: ClosedLoopConfig, engine) -> ClosedLoopResult:
         tau = ctrl.tau
         # logging and metrics on the true state
         feet = {leg: me_true.foot(leg).p for leg in LEGS}
-        H = np.array([[np.cos(ctrl.yaw0), np.sin(ctrl.yaw0)],
-                      [-np.sin(ctrl.yaw0), np.cos(ctrl.yaw0)]])
+        psi = ctrl.heading(st.t)
+        H = np.array([[np.cos(psi), np.sin(psi)], [-np.sin(psi), np.cos(psi)]])
         lat = {leg: float((H @ feet[leg][:2])[1]) for leg in LEGS}
         if ctrl.ps.phase != "start":
             sep_min = min(sep_min, lat["left"] - lat["right"])
@@ -213,7 +186,7 @@ def walk_closed_loop(config: ClosedLoopConfig, engine) -> ClosedLoopResult:
         log["paper_foothold"].append(ref.foothold if ref is not None else np.full(3, np.nan))
         log["paper_duration"].append(ref.duration if ref is not None else np.nan)
         log["contact"].append([bool(st.contact.get(leg, False)) for leg in LEGS])
-        height, tilt = st.q[2] - ground, _tilt_deg(me_true.R)
+        height, tilt = st.q[2] - ground, tilt_deg(me_true.R, robot.base_rotation)
         if height < cfg.fall_height_ratio * h0 or tilt > cfg.fall_tilt_deg:
             fell, t_fall = True, st.t
             reason = f"base height {height:.3f} m (start {h0:.3f} m), tilt {tilt:.1f} deg"
@@ -235,10 +208,11 @@ def walk_closed_loop(config: ClosedLoopConfig, engine) -> ClosedLoopResult:
             fell, t_fall = True, st.t
             reason = f"no touchdown: {ctrl.ps.steps} of {cfg.steps} steps in {t_max:.1f} s"
     return _result(engine, cfg, ctrl, log, qp_ms, fails, fell, reason, t_fall, slip_max,
-                   sep_min)
+                   sep_min, robot.name, robot.torque_limit)
 
 
-def _result(engine, cfg, ctrl, log, qp_ms, fails, fell, reason, t_fall, slip_max, sep_min):
+def _result(engine, cfg, ctrl, log, qp_ms, fails, fell, reason, t_fall, slip_max, sep_min,
+            robot_name, torque_limit):
     arr = {k: np.asarray(v) for k, v in log.items()}
     t, com, q = arr["t"], arr["com"], arr["q"]
     td = ctrl.ps.touchdowns
@@ -253,19 +227,34 @@ def _result(engine, cfg, ctrl, log, qp_ms, fails, fell, reason, t_fall, slip_max
         v_fi = [float(d[0]), float(dz), float(-d[1])]
     else:
         v_fi = [0.0, 0.0, 0.0]
-    yaws = np.array([yaw_of(pin.Quaternion(x[6], x[3], x[4], x[5]).toRotationMatrix())
-                     for x in q[ia:ib + 1]]) if ib > ia else np.zeros(1)
-    heading = float(np.degrees(np.max(np.abs(np.angle(np.exp(1j * (yaws - ctrl.yaw0)))))))
+    gait = cfg.gait
+    W = float(gait.yaw_rate)
+    yaw_all = np.unwrap([yaw_of(pin.Quaternion(x[6], x[3], x[4], x[5]).toRotationMatrix())
+                         for x in q]) if t.size else np.zeros(1)
+    yaws = yaw_all[ia:ib + 1] if ib > ia else np.zeros(1)
+    psi = ctrl.yaw0 + W * np.maximum(t[ia:ib + 1] - ctrl.t_walk, 0.0) if ib > ia else \
+        np.full(1, ctrl.yaw0)
+    heading = float(np.degrees(np.max(np.abs(np.angle(np.exp(1j * (yaws - psi)))))))
+    v_head, yaw_rate = [0.0, 0.0], 0.0
+    if ib > ia:  # CoM displacement in the measured heading frame, and the mean yaw rate
+        dp = np.diff(com[ia:ib + 1, :2], axis=0)
+        c, s_ = np.cos(yaws[:-1]), np.sin(yaws[:-1])
+        fwd = c * dp[:, 0] + s_ * dp[:, 1]
+        left = -s_ * dp[:, 0] + c * dp[:, 1]
+        v_head = [float(fwd.sum() / (t[ib] - t[ia])), float(left.sum() / (t[ib] - t[ia]))]
+        yaw_rate = float((yaws[-1] - yaws[0]) / (t[ib] - t[ia]))
     i0 = int(np.searchsorted(t, ctrl.t_walk))
-    lat_path = H @ (com[-1, :2] - com[i0, :2])
-    lat_ref = -cfg.gait.u_ref[2] * (t[-1] - t[i0])
+    ref_end = reference_path(com[i0, :2], ctrl.yaw0, np.array([gait.u_ref[0], -gait.u_ref[2]]),
+                             W, float(t[-1] - t[i0]))
+    psi_end = ctrl.yaw0 + W * float(t[-1] - t[i0])
+    lateral = float(np.array([-np.sin(psi_end), np.cos(psi_end)]) @ (com[-1, :2] - ref_end))
     u_ref = np.asarray(cfg.gait.u_ref, dtype=float)
     ms = np.asarray(qp_ms)
     return ClosedLoopResult(
         engine=str(engine.name), u_ref=tuple(float(x) for x in u_ref),
         steps_completed=int(ctrl.ps.steps), fell=bool(fell), fall_reason=reason,
         fall_time=t_fall, simulated_mean_velocity_world=v_fi,
-        heading_drift_deg=heading, lateral_drift_m=float(abs(lat_path[1] - lat_ref)),
+        heading_drift_deg=heading, lateral_drift_m=abs(lateral),
         max_foot_slip_m=float(slip_max),
         min_foot_separation_m=float(sep_min) if np.isfinite(sep_min) else float("nan"),
         max_torque_nm=float(np.abs(arr["tau"]).max()) if arr["tau"].size else 0.0,
@@ -274,6 +263,8 @@ def _result(engine, cfg, ctrl, log, qp_ms, fails, fell, reason, t_fall, slip_max
                        "max": float(ms.max()), "count": int(ms.size)},
         duration_s=float(t[-1]),
         velocity_error_m_s=float(np.linalg.norm(np.asarray(v_fi) - u_ref)),
+        robot=robot_name, yaw_rate_ref=W, simulated_mean_velocity_heading=v_head,
+        simulated_mean_yaw_rate=yaw_rate, torque_limit_nm=[float(x) for x in torque_limit],
         arrays=arr)
 
 

@@ -58,7 +58,11 @@ class GaitConfig:
     double support early when the trailing foot slides faster than this (0: never);
     foothold_rate_tau [s]: low-pass time constant of the retargeted foothold's rate fed to the
     swing velocity reference (negative: not fed); lateral_lookahead: widen a lateral step
-    when the next one, by the other leg, would be clamped at min_width."""
+    when the next one, by the other leg, would be clamped at min_width; yaw_rate [rad/s]: the
+    commanded turning rate of the heading (positive: to the left); momentum_state: plan the
+    foothold from the angular momentum about the stance contact (ALIP state) instead of the
+    CoM velocity; height_range [m]: the base
+    heights the robot's legs allow."""
 
     u_ref: tuple[float, float, float] = (0.10, 0.0, 0.0)
     T_S: float = 0.20
@@ -88,18 +92,22 @@ class GaitConfig:
     landing_xy_max: float = 0.08
     foothold_rate_tau: float = 0.01
     lateral_lookahead: bool = False
+    yaw_rate: float = 0.0
+    momentum_state: bool = False
+    height_range: tuple[float, float] = (0.2, 0.36)
     gains: TaskGains = field(default_factory=TaskGains)
 
     def __post_init__(self) -> None:
         vals = [*self.u_ref, self.T_S, self.T_D, self.T_start, self.height, self.width,
-                self.min_width, self.swing_height, self.touchdown_speed]
+                self.min_width, self.swing_height, self.touchdown_speed, self.yaw_rate]
         if not np.all(np.isfinite(vals)):
             raise InputError("gait parameters must be finite")
+        lo, hi = self.height_range
         if not (self.T_S > 0 and self.T_D > 0 and self.T_start >= self.T_D
-                and 0.2 <= self.height <= 0.36 and self.min_width > 0
+                and lo <= self.height <= hi and self.min_width > 0
                 and self.width >= self.min_width):
-            raise InputError("gait: need T_S, T_D > 0, T_start >= T_D, height in [0.2, 0.36] m, "
-                             "width >= min_width > 0")
+            raise InputError(f"gait: need T_S, T_D > 0, T_start >= T_D, height in [{lo:g}, "
+                             f"{hi:g}] m, width >= min_width > 0")
         if self.impact_on not in ("landing", "stance") or not self.landing_xy_max >= 0:
             raise InputError("gait: impact_on must be 'landing' or 'stance', landing_xy_max >= 0")
         if self.first_swing not in ("right", "left"):

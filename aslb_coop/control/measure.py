@@ -30,7 +30,9 @@ class Measured:
     """What the controller reads from one state: QP terms plus base/CoM/foot kinematics.
     p_base [m], R (world <- F_B), v_base_world [m/s], omega_local [rad/s] (F_B), com, vcom
     [m, m/s] (world); q_a, v_a the lumped coordinates (ASLB: active ones, 13 and 12);
-    ``joint_rates[leg]`` [rad/s] of the leg agent's joints; q the engine configuration."""
+    ``joint_rates[leg]`` [rad/s] of the leg agent's joints; q the engine configuration;
+    ``k_com`` [N m s] the centroidal angular momentum (world axes, about the CoM) and
+    ``mass`` [kg] the robot's."""
 
     terms: ModelTerms
     p_base: np.ndarray
@@ -44,6 +46,8 @@ class Measured:
     v_a: np.ndarray
     q: np.ndarray | None = None
     joint_rates: dict[str, np.ndarray] | None = None
+    k_com: np.ndarray | None = None
+    mass: float = 0.0
 
     def foot(self, name: str) -> ContactTerms:
         """The contact ``name``'s terms (p, vel world for a point foot)."""
@@ -87,12 +91,14 @@ class WbcModel:
                 m, d, f, pin.LOCAL_WORLD_ALIGNED).linear.copy()
             vf[leg] = pin.getFrameVelocity(m, d, f, pin.LOCAL_WORLD_ALIGNED).linear.copy()
             pf[leg] = d.oMf[f].translation.copy()
-        com = pin.centerOfMass(m, d, q, v).copy()
-        vcom = d.vcom[0].copy()
+        pin.computeCentroidalMomentum(m, d, q, v)
+        com, vcom = d.com[0].copy(), d.vcom[0].copy()
+        k_com = d.hg.angular.copy()
         terms = aslb_terms(M, b, Jw, drift, vf, pf)
         rates = {"right": v_a[6:9].copy(), "left": v_a[9:12].copy()}
         return Measured(terms, q[:3].copy(), R, R @ v[:3], v[:3].copy(), v[3:6].copy(), com,
-                        vcom, q_a, v_a, np.array(q, dtype=float), rates)
+                        vcom, q_a, v_a, np.array(q, dtype=float), rates, k_com,
+                        float(d.mass[0]))
 
 
 __all__ = ["Measured", "WbcModel"]

@@ -4,10 +4,12 @@ Every control tick it reads the measured state, (re)plans the current step from 
 foothold, :mod:`.hlip`; swing curve, :mod:`.swing`; timing: T_S, early touchdown ends the
 swing, a late one extends it), builds the weighted tasks and solves the cooperative QP
 (:mod:`aslb_coop.wbc.qp`, on the robot's agents). Phases: an initial double support that
-moves the CoM over the first stance foot, then single supports separated by short double supports (the trailing foot's normal
-force is ramped to zero before it lifts; the attitude yaw row weighs more there: two point
-feet are what lets a biped without a yaw joint turn its body).
-Frames: world z up; heading frame H = Rz(yaw_0) (x forward, y left).
+moves the CoM over the first stance foot, then single supports separated by short double
+supports (the trailing foot's normal force is ramped to zero before it lifts; the attitude
+yaw row weighs more there: two point feet are what lets a biped without a yaw joint turn its
+body). Frames: world z up; heading frame H = Rz(psi) (x forward, y left), the commanded
+heading psi(t) = yaw_0 + W (t - t_walk) turning at the gait's yaw rate W [rad/s]; the
+reference CoM path is the integral of the heading-frame velocity command along psi(t).
 """
 
 from __future__ import annotations
@@ -38,6 +40,19 @@ def yaw_of(R: np.ndarray) -> float:
 def rz(a: float) -> np.ndarray:
     c, s = np.cos(a), np.sin(a)
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def reference_path(p0: np.ndarray, yaw0: float, u: np.ndarray, yaw_rate: float,
+                   s: float) -> np.ndarray:
+    """p0 [m] plus the integral over s [s] of the heading-frame velocity u (forward, left)
+    [m/s] along the heading yaw0 + yaw_rate tau [rad]: the commanded CoM path (x, y)."""
+    p1 = yaw0 + yaw_rate * s
+    if abs(yaw_rate * s) < 1e-9:
+        integral = s * rz(yaw0)[:2, :2]
+    else:
+        dsn, dcs = np.sin(p1) - np.sin(yaw0), np.cos(p1) - np.cos(yaw0)
+        integral = np.array([[dsn, dcs], [-dcs, dsn]]) / yaw_rate
+    return np.asarray(p0, dtype=float)[:2] + integral @ np.asarray(u, dtype=float)
 
 
 @dataclass
@@ -103,13 +118,26 @@ class WalkingController:
         self.foothold_rate = np.zeros(2)     # horizontal foothold velocity [m/s] (retargeting)
 
     # ------------------------------------------------------------------ references
-    def velocity_world(self) -> np.ndarray:
+    def heading(self, t: float | None = None) -> float:
+        """Commanded heading psi(t) [rad] (yaw_0 until the walk starts)."""
+        t = self._t if t is None else t
+        if self.ps.phase == "start":
+            return self.yaw0
+        return self.yaw0 + self.cfg.yaw_rate * max(t - self.t_walk, 0.0)
+
+    def velocity_world(self, t: float | None = None) -> np.ndarray:
         """u_ref in the heading frame as world-horizontal (x forward, y left) [m/s]."""
         ux, _, uz = self.cfg.u_ref
-        return (rz(self.yaw0) @ np.array([ux, -uz, 0.0]))[:2]
+        return (rz(self.heading(t)) @ np.array([ux, -uz, 0.0]))[:2]
+
+    def path_ref(self, t: float) -> np.ndarray:
+        """Reference CoM position (world x, y) [m] at time t."""
+        ux, _, uz = self.cfg.u_ref
+        return reference_path(self.com0[:2], self.yaw0, np.array([ux, -uz]),
+                              self.cfg.yaw_rate, max(t - self.t_walk, 0.0))
 
     def R_ref(self) -> np.ndarray:
-        return rz(self.yaw0) @ self.base_rotation
+        return rz(self.heading()) @ self.base_rotation
 
     def begin(self, me: Measured) -> None:
         """Latch the initial heading, CoM and feet; the LIP height from the measured CoM."""
@@ -132,15 +160,18 @@ class WalkingController:
         assert hl is not None and hl_lat is not None
         stance = OTHER[ps.swing]
         ps_xy = self.stance_feet[stance][:2]
-        H = rz(self.yaw0)[:2, :2]
+        t_left0 = max(ps.T - (t - ps.t0), 0.0)
+        H = rz(self.heading(t + t_left0))[:2, :2]
         r = H.T @ (me.com[:2] - ps_xy)
         vc = H.T @ me.vcom[:2]
+        if cfg.momentum_state and me.k_com is not None and me.mass > 0:
+            vc = self._momentum_velocity(me, self.stance_feet[stance], H)
         t_left = max(ps.T - (t - ps.t0), 0.0) + (cfg.T_D if ps.phase == "start" else 0.0)
         xs = hl.predict(np.array([r[0], vc[0]]), t_left)
         ys = hl.predict(np.array([r[1], vc[1]]), t_left)
         self.prediction = (t + t_left, xs, ys)
-        v_ref = H.T @ self.velocity_world() + self.v_bias
-        path = H.T @ (me.com[:2] - self.com0[:2] - self.velocity_world() * (t - self.t_walk))
+        v_ref = H.T @ self.velocity_world(t + t_left0) + self.v_bias
+        path = H.T @ (me.com[:2] - self.path_ref(t))
         vy_d = v_ref[1] - cfg.lateral_gain * path[1]
         x_star, u_star = hl.orbit1(float(v_ref[0]))
         ux = hl.step(xs, x_star, u_star)
@@ -162,6 +193,17 @@ class WalkingController:
         out[:2] = ps_xy + H @ step
         out[2] = self.ground_z
         return out
+
+    @staticmethod
+    def _momentum_velocity(me: Measured, p_stance: np.ndarray, H: np.ndarray) -> np.ndarray:
+        """The LIP velocity equivalent of the angular momentum about the stance contact,
+        ``L = k_G + m (c - p) x v_c`` (ALIP state): (L_y, -L_x) / (m z) in the heading frame
+        H [m/s]; it counts the legs' own momentum, which the CoM velocity alone misses."""
+        r = me.com - p_stance
+        assert me.k_com is not None
+        L = me.k_com + me.mass * np.cross(r, me.vcom)
+        Lh = H.T @ L[:2]
+        return np.array([Lh[1], -Lh[0]]) / (me.mass * max(float(r[2]), 1e-3))
 
     def _widen_for_clamped_next(self, ys: np.ndarray, uy: float, side: int,
                                 orbit: dict) -> float:
@@ -266,8 +308,8 @@ class WalkingController:
         period of the lateral sway), both heading frame."""
         self.td_log.append((t, me.com.copy()))
         if self.ps.steps >= 3 and len(self.td_log) >= 3:
-            H = rz(self.yaw0)[:2, :2]
-            v_ref = H.T @ self.velocity_world()
+            H = rz(self.heading(t))[:2, :2]
+            v_ref = H.T @ self.velocity_world(t)
             (t1, c1), (t2, c2) = self.td_log[-2], self.td_log[-3]
             vx = (H.T @ (me.com[:2] - c1[:2]))[0] / max(t - t1, 1e-6)
             vy = (H.T @ (me.com[:2] - c2[:2]))[1] / max(t - t2, 1e-6)
@@ -288,7 +330,9 @@ class WalkingController:
         J[:, a0 + 3:a0 + 6] = np.eye(3)
         wy = g.w_yaw_ss if ps.phase == "ss" else g.w_yaw_ds
         wp = g.w_pitch_start if ps.phase == "start" else g.w_att
-        out.append(Task(J, g.kp_att * e - g.kd_att * w, np.array([g.w_att, wy, wp])))
+        w_axes = np.abs(self.base_rotation.T) @ np.array([g.w_att, wp, wy])  # roll, pitch, yaw
+        w_ref = R.T @ np.array([0.0, 0.0, 0.0 if ps.phase == "start" else cfg.yaw_rate])
+        out.append(Task(J, g.kp_att * e + g.kd_att * (w_ref - w), w_axes))
         # base height and, in double support, horizontal base motion (world)
         acc_bias = R @ np.cross(w, vl)
         Jl = np.zeros((3, lo.n))
@@ -343,7 +387,7 @@ class WalkingController:
         """One heading-frame row (axis 1: lateral, 0: sagittal) of a horizontal
         base-acceleration task (two point feet side by side leave the sagittal CoM motion
         underactuated: it is only reached through the body pitch, with a low weight)."""
-        n = rz(self.yaw0)[:2, axis]
+        n = rz(self.heading())[:2, axis]
         return Task((n @ Jl[0:2])[None, :], np.array([n @ a_xy]), w)
 
     def __call__(self, t: float, me: Measured, contact: dict[str, bool]) -> TickInfo:
@@ -365,4 +409,4 @@ class WalkingController:
         return TickInfo(sol, stance, ps.phase, swing_ref, ps.foothold.copy(), com_ref)
 
 
-__all__ = ["WalkingController", "PhaseState", "TickInfo", "yaw_of", "rz"]
+__all__ = ["PhaseState", "TickInfo", "WalkingController", "reference_path", "rz", "yaw_of"]

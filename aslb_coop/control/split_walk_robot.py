@@ -1,0 +1,116 @@
+"""The walking controller's hook for any profiled point-foot biped (Bolt first).
+
+The robot's URDF (free-flyer root) is split at its default cuts (body | each leg, Sec. 4.3);
+the whole-body QP's terms come from :class:`~aslb_coop.wbc.split_terms.SplitRobot`. The feet
+are the engines' contact points (:func:`~aslb_coop.engines.engine_robot.engine_robot`: a point
+fixed on each foot, the bottom of its sphere when standing), added to the model as frames, so
+that controller and simulator agree on where the foot touches. The gait's numbers come from
+the robot's geometry (:func:`biped_gait`): nominal height, feet width and leg length.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pinocchio as pin
+
+from aslb_coop.control.estimator import ConfigurationFilter
+from aslb_coop.control.gait import GaitConfig
+from aslb_coop.control.measure import Measured
+from aslb_coop.control.walk_robot import noisy_lumped
+from aslb_coop.core.split import split_model
+from aslb_coop.engines.engine_robot import EngineRobot, add_contact_frames, engine_robot
+from aslb_coop.engines.standing import standing_state
+from aslb_coop.errors import InputError
+from aslb_coop.wbc.profile import get_profile
+from aslb_coop.wbc.split_terms import SplitRobot
+from aslb_coop.wbc.terms import ContactSpec
+
+BIPED_LEGS = ("right", "left")
+
+
+class SplitWalkRobot:
+    """A profiled biped (contacts 'right' and 'left') for :func:`walk_closed_loop`."""
+
+    def __init__(self, name: str, ground_z: float = 0.0) -> None:
+        er: EngineRobot = engine_robot(name)
+        if tuple(sorted(er.contacts)) != tuple(sorted(BIPED_LEGS)):
+            raise InputError(f"robot '{name}' is not a biped: its contacts are "
+                             f"{', '.join(er.contacts)} (walking needs 'right' and 'left')")
+        prof = get_profile(name)
+        self.name = name
+        self.engine_robot = er
+        model = pin.Model(er.model)
+        frames = add_contact_frames(model, er.feet)
+        self.model = model
+        self.data = model.createData()
+        split = split_model(model, list(prof.cuts) if prof.cuts else None)
+        self.robot = SplitRobot(split, [ContactSpec(c, model.frames[frames[c]].name)
+                                        for c in BIPED_LEGS], list(er.actuated))
+        self.foot_frame = {c: frames[c] for c in BIPED_LEGS}
+        self.layout = self.robot.layout
+        self.sim = er.sim_model(ground_z)
+        self.base_rotation = np.asarray(prof.base_rotation, dtype=float).reshape(3, 3)
+        self.torque_limit = np.asarray(er.torque_limit, dtype=float)
+        # lumped velocity indices of each leg agent's joints (its dofs after the free flyer)
+        self.leg_iv: dict[str, np.ndarray] = {}
+        for leg, k in zip(BIPED_LEGS, self.layout.contact_agent, strict=True):
+            a = split.agents[k]
+            order = np.argsort(np.asarray(a.agent_iv))
+            iv, dv = np.asarray(a.lumped_iv)[order], np.asarray(a.agent_iv)[order]
+            self.leg_iv[leg] = iv[dv >= 6]
+
+    def measure(self, q: np.ndarray, v: np.ndarray) -> Measured:
+        q = np.asarray(q, dtype=float)
+        v = np.asarray(v, dtype=float)
+        terms = self.robot.measure(q, v)
+        R = pin.Quaternion(q[6], q[3], q[4], q[5]).toRotationMatrix()
+        d = self.data
+        pin.computeCentroidalMomentum(self.model, d, q, v)
+        rates = {leg: v[iv].copy() for leg, iv in self.leg_iv.items()}
+        return Measured(terms, q[:3].copy(), R, R @ v[:3], v[:3].copy(), v[3:6].copy(),
+                        d.com[0].copy(), d.vcom[0].copy(), q, v, q.copy(), rates,
+                        d.hg.angular.copy(), float(d.mass[0]))
+
+    def standing_state(self, engine, gait: GaitConfig) -> tuple[np.ndarray, np.ndarray]:
+        """The engines' standing state (SRDF posture, CoM over the feet) on its ground."""
+        return standing_state(self.name, engine)
+
+    def noisy(self, q, v, sig, sig_rate, rng, sig_ang=None,
+              filt: ConfigurationFilter | None = None, dt=0.0):
+        qn, vn = noisy_lumped(q, v, sig, sig_rate, rng, sig_ang)
+        if filt is not None:
+            qn = filt(qn, vn, dt)
+        return qn, vn
+
+    def geometry(self) -> dict[str, float]:
+        """Standing base height [m] over the feet, feet width [m], leg length [m] (hip joint
+        to contact point)."""
+        q, _ = standing_state(self.name, 0.0)
+        d = self.data
+        pin.framesForwardKinematics(self.model, d, q)
+        feet = {leg: d.oMf[self.foot_frame[leg]].translation.copy() for leg in BIPED_LEGS}
+        a = self.robot.split.agents[self.layout.contact_agent[0]]
+        hip = d.oMi[self.model.getJointId(a.joints[0])].translation
+        return {"height": float(q[2] - feet["right"][2]),
+                "width": float(abs(feet["left"][1] - feet["right"][1])),
+                "leg": float(np.linalg.norm(hip - feet["right"]))}
+
+
+def biped_gait(robot: SplitWalkRobot, **overrides) -> GaitConfig:
+    """The gait of a point-foot biped, scaled from its geometry: the ASLB's gait (height
+    0.30 m) with lengths scaled by the leg length and times by sqrt(height / 0.30)."""
+    g = robot.geometry()
+    h, leg = g["height"], g["leg"]
+    ts = float(np.sqrt(h / 0.30))
+    base = GaitConfig()
+    width = max(g["width"], 0.1 * leg)
+    cfg = replace(base, height=h, width=width, min_width=0.6 * width,
+                  height_range=(0.6 * h, 1.1 * h), T_S=base.T_S * ts, T_D=base.T_D * ts,
+                  T_start=base.T_start * ts, swing_height=0.1 * leg, max_reach=0.35 * leg,
+                  landing_xy_max=0.25 * leg)
+    return replace(cfg, **overrides) if overrides else cfg
+
+
+__all__ = ["BIPED_LEGS", "SplitWalkRobot", "biped_gait"]

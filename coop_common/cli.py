@@ -9,16 +9,56 @@ import re
 import sys
 from collections.abc import Sequence
 
+#: a value that starts with a minus sign: -0.1, -0.1,0, -8,0,0@2+0.1, -1:1
+_MINUS_VALUE = re.compile(r"^-\.?\d")
+
+
+def join_minus_values(parser: argparse.ArgumentParser, argv: Sequence[str]) -> list[str]:
+    """``--flag -x...`` -> ``--flag=-x...`` for every option of ``parser`` that takes one value
+    (exact spelling or a unique prefix), so that vectors such as ``--vref -0.1,0`` or
+    ``--push -8,0,0@2+0.1`` are read as values, not as options."""
+    one = [s for a in parser._actions if a.option_strings and a.nargs is None
+           for s in a.option_strings]
+    longs = [s for a in parser._actions for s in a.option_strings if s.startswith("--")]
+
+    def takes_one(tok: str) -> bool:
+        if tok in one:
+            return True
+        hits = [s for s in longs if s.startswith(tok)] if tok.startswith("--") else []
+        return len(hits) == 1 and hits[0] in one
+
+    out: list[str] = []
+    i, argv = 0, list(argv)
+    while i < len(argv):
+        tok = argv[i]
+        if tok == "--":
+            out += argv[i:]
+            break
+        nxt = argv[i + 1] if i + 1 < len(argv) else None
+        if (nxt is not None and "=" not in tok and _MINUS_VALUE.match(nxt)
+                and takes_one(tok)):
+            out.append(f"{tok}={nxt}")
+            i += 2
+            continue
+        out.append(tok)
+        i += 1
+    return out
+
 
 class _Parser(argparse.ArgumentParser):
     """argparse with exit code 2 and a one-line message for usage errors.
 
-    Values such as ``-12,3,-1`` or ``-0.1,0,0`` are read as values, not options.
+    Values such as ``-12,3,-1``, ``-0.1,0,0`` or ``-8,0,0@2+0.1`` are read as values, not
+    options (:func:`join_minus_values`).
     """
 
     def __init__(self, *args, **kwargs) -> None:
         super().__init__(*args, **kwargs)
         self._negative_number_matcher = re.compile(r"^-\.?\d[\d.,eE+-]*$")
+
+    def parse_known_args(self, args=None, namespace=None):
+        argv = sys.argv[1:] if args is None else list(args)
+        return super().parse_known_args(join_minus_values(self, argv), namespace)
 
     def error(self, message: str) -> None:  # type: ignore[override]
         self.exit(2, f"{self.prog}: error: {message}\n")

@@ -16,6 +16,10 @@ z lateral right), so the world force is ``R_WB f`` with ``R_WB`` from the base q
 ``footholds`` are in the paper's inertial frame F_I (F_B at t = 0, aslb_coop.walking.results):
 world point = M_WB(0) * p with M_WB(0) the base placement of the first sample, its height set
 to the ground (the lower foot's at t = 0).
+
+A closed-loop walk of another robot (format ``robot-walk/1``) is replayed by
+:mod:`aslb_coop.views.robot_walk_view`; :func:`load_walk`, :func:`build_walk_scene` and
+:func:`export_walk_html` hand it over.
 """
 
 from __future__ import annotations
@@ -43,8 +47,19 @@ SIM_FOOTHOLD_COLOUR = 0xFF7F0E
 TRAIL_COLOUR = 0x1F77B4
 
 
+def is_other_robot(z: Any) -> bool:
+    """Whether the walk arrays ``z`` are a robot walk (``robot-walk/1``), not the ASLB's."""
+    from aslb_coop.views.robot_walk_view import ROBOT_WALK_FORMAT
+
+    return "format" in z and str(z["format"]) == ROBOT_WALK_FORMAT
+
+
 def load_walk(path: str | Path) -> dict[str, np.ndarray]:
-    """The arrays of a walk result; InputError for anything else."""
+    """The arrays of a walk result (the ASLB's or another robot's); InputError otherwise."""
+    from aslb_coop.views.robot_walk_view import is_robot_walk, load_robot_walk
+
+    if is_robot_walk(path):
+        return load_robot_walk(path)
     z = load_result(path, WALK_FORMAT, WALK_KEYS)
     K = z["t"].shape[0]
     if K == 0:
@@ -172,6 +187,10 @@ def sim_caption(z: dict[str, np.ndarray]) -> str:
 
 def build_walk_scene(z: dict[str, np.ndarray], title: str = "ASLB walk", scene=None):
     """A :class:`Scene` replaying the walk arrays ``z`` (see :func:`load_walk`)."""
+    if is_other_robot(z):
+        from aslb_coop.views.robot_walk_view import build_robot_walk_scene
+
+        return build_robot_walk_scene(z, title=title, scene=scene)
     import meshcat.animation as ma
     import pinocchio as pin
 
@@ -280,6 +299,10 @@ def export_walk_html(npz_path: str | Path, html_path: str | Path) -> Path:
 
 
 def walk_title(z: Any, npz_path: str | Path) -> str:
-    """Page title: plan alone, or plan and simulation."""
+    """Page title: plan alone, or plan and simulation (another robot: its closed loop)."""
+    if is_other_robot(z):
+        from aslb_coop.views.robot_walk_view import robot_walk_title
+
+        return robot_walk_title(z, npz_path)
     what = "plan and simulation" if "sim_q_tree" in z else "plan"
     return f"ASLB walk ({what}): 3D replay of {Path(npz_path).name}"

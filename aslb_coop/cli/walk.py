@@ -1,4 +1,5 @@
-"""``aslb-coop walk``: cooperative online trajectory generation for the ASLB (paper Sec. 5-6)."""
+"""``aslb-coop walk``: cooperative online trajectory generation for the ASLB (paper Sec. 5-6);
+``--robot NAME``: the closed-loop walk of any profiled point-foot biped (:mod:`.walk_biped`)."""
 
 from __future__ import annotations
 
@@ -9,8 +10,9 @@ from typing import cast
 
 def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--steps", type=int, default=10, help="number of steps (default 10)")
-    p.add_argument("--vref", default="0.1,0,0",
-                   help="u_B,ref 'vx,vy,vz' in F_B [m/s] (x forward, y up, z right)")
+    from aslb_coop.cli.walk_args import add_robot_arguments
+
+    add_robot_arguments(p)  # --robot, --vref, --yaw-rate, --contacts, --torque-limit
     p.add_argument("--mu", type=float, default=0.7, help="friction coefficient (default 0.7)")
     p.add_argument("--out", default="results/walk",
                    help="output folder for walk.npz + PNG plots (default results/walk)")
@@ -29,29 +31,24 @@ def configure(p: argparse.ArgumentParser) -> None:
     add_simulate_arguments(p)
 
 
-def parse_vref(text: str):
-    """'vx,vy,vz' -> array (3,); InputError if malformed or not finite."""
-    import numpy as np
-
-    from aslb_coop.errors import InputError
-
-    parts = [s.strip() for s in str(text).split(",")]
-    try:
-        v = np.array([float(s) for s in parts])
-    except ValueError:
-        msg = f"--vref must be 'vx,vy,vz' (three numbers in m/s), got '{text}'"
-        raise InputError(msg) from None
-    if v.shape != (3,) or not np.all(np.isfinite(v)):
-        raise InputError(f"--vref must be 'vx,vy,vz' (three finite numbers in m/s), got '{text}'")
-    return v
-
-
 def run(args: argparse.Namespace) -> int:
+    from aslb_coop.cli.walk_args import ASLB
+
+    if args.robot != ASLB:
+        from aslb_coop.cli.walk_biped import run_biped_walk
+
+        return run_biped_walk(args)
+    return run_aslb(args)
+
+
+def run_aslb(args: argparse.Namespace) -> int:
+    """The ASLB: the paper's open-loop plan, then (--simulate) the closed loop or a replay."""
     import json
     import math
     import sys
     from pathlib import Path
 
+    from aslb_coop.cli.walk_args import override_flags, parse_vref, vref_text, yaw_rate
     from aslb_coop.errors import CoopError, InputError
     from aslb_coop.walking.config import WalkConfig, check_vref
     from coop_common.io import (
@@ -64,7 +61,13 @@ def run(args: argparse.Namespace) -> int:
     check_output_dir(args.out, force=args.force)
     if args.html:
         check_output_file(args.html)
-    vref = parse_vref(args.vref)
+    vref = parse_vref(vref_text(args))
+    if override_flags(args):
+        raise InputError(f"{', '.join(override_flags(args))}: only for a profiled robot other "
+                         "than the ASLB (--robot NAME)")
+    if yaw_rate(args) and not (args.simulate and (args.control or "wbc") == "wbc"):
+        raise InputError("--yaw-rate: the ASLB turns in the closed loop only (--simulate "
+                         "--control wbc); the paper's plan walks straight")
     if args.steps < 1:
         raise InputError(f"--steps must be >= 1, got {args.steps}")
     if not (math.isfinite(args.mu) and args.mu > 0):
@@ -140,7 +143,9 @@ def run(args: argparse.Namespace) -> int:
             print(f"simulated (wbc, {cl.engine}): {cl.steps_completed}/{args.steps} steps, "
                   f"mean v F_I = ({v}) m/s for u_ref = {tuple(float(x) for x in vref)}, "
                   f"heading drift {cl.heading_drift_deg:.2g} deg, "
-                  f"slip {1e3 * cl.max_foot_slip_m:.2g} mm")
+                  f"slip {1e3 * cl.max_foot_slip_m:.2g} mm"
+                  + (f", yaw rate {cl.simulated_mean_yaw_rate:.3f} rad/s for "
+                     f"{cl.yaw_rate_ref:g}" if cl.yaw_rate_ref else ""))
         elif sim:
             from aslb_coop.cli.walk_simulate import summary_line
 

@@ -37,11 +37,35 @@ def flag_names(args: argparse.Namespace, names: tuple[str, ...]) -> list[str]:
 
 def prepare_closed_loop(args: argparse.Namespace, vref) -> PreparedWalk:
     """Check the closed-loop flags and build the engine (InputError, one line); ``vref``:
-    the checked u_ref (3,) [m/s] in F_I."""
+    the checked u_ref (3,) [m/s] in F_I; ``--yaw-rate`` [rad/s] within the biped range."""
+    from aslb_coop.cli.walk_args import yaw_rate
+    from aslb_coop.control import ClosedLoopConfig, GaitConfig
+    from aslb_coop.control.commands import (
+        POINT_FOOT_BIPED_LIMITS,
+        Command,
+        CommandLimits,
+        check_command,
+    )
+    from aslb_coop.engines import make_engine
+
+    w = yaw_rate(args)
+    inf = float("inf")  # the velocity itself: the plan's reachable range (check_vref)
+    check_command(Command(yaw_rate=w), CommandLimits(inf, inf, POINT_FOOT_BIPED_LIMITS.yaw_rate),
+                  "the ASLB")
+    noise, seed, pushes = closed_loop_options(args)
+    u_ref = (float(vref[0]), float(vref[1]), float(vref[2]))
+    cfg = ClosedLoopConfig(steps=int(args.steps), gait=GaitConfig(u_ref=u_ref, yaw_rate=w),
+                           noise=noise, seed=seed, pushes=pushes)
+    engine = make_engine(args.engine or "pinocchio", mu=float(args.mu), h=float(args.sim_dt))
+    return PreparedWalk(cfg, engine)
+
+
+def closed_loop_options(args: argparse.Namespace):
+    """(noise [m, rad], seed, pushes) of the closed-loop flags; InputError (one line) for an
+    open-loop flag or a bad value."""
     import math
 
-    from aslb_coop.control import ClosedLoopConfig, GaitConfig, parse_push
-    from aslb_coop.engines import make_engine
+    from aslb_coop.control import parse_push
     from aslb_coop.errors import InputError
 
     given = flag_names(args, OPEN_LOOP_FLAGS)
@@ -53,11 +77,7 @@ def prepare_closed_loop(args: argparse.Namespace, vref) -> PreparedWalk:
         raise InputError(f"--noise must be a finite number >= 0 [m, rad], got {args.noise}")
     seed = 0 if args.seed is None else int(args.seed)
     pushes = tuple(parse_push(p) for p in (args.push or ()))
-    u_ref = (float(vref[0]), float(vref[1]), float(vref[2]))
-    cfg = ClosedLoopConfig(steps=int(args.steps), gait=GaitConfig(u_ref=u_ref), noise=noise,
-                           seed=seed, pushes=pushes)
-    engine = make_engine(args.engine or "pinocchio", mu=float(args.mu), h=float(args.sim_dt))
-    return PreparedWalk(cfg, engine)
+    return noise, seed, pushes
 
 
 def closed_loop_walk(prepared: PreparedWalk):

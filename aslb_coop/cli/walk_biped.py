@@ -1,0 +1,219 @@
+"""``aslb-coop walk --robot NAME``: the closed-loop walk of a profiled point-foot biped.
+
+There is no paper plan for a robot other than the ASLB, so it needs ``--simulate --control
+wbc``: the online controller (:func:`aslb_coop.control.walk_closed_loop`) drives
+:class:`~aslb_coop.control.split_walk_robot.SplitWalkRobot` with
+:func:`~aslb_coop.control.split_walk_robot.biped_gait` at the command (``--vref VX,VY``
+[m/s] in the heading frame, ``--yaw-rate W`` [rad/s]). Every flag, the robot, its profile
+(with ``--contacts`` / ``--torque-limit``) and the engine are checked before anything is
+written. Writes OUT/walk.npz (format :data:`~aslb_coop.views.robot_walk_view.ROBOT_WALK_FORMAT`:
+the ``sim_*`` arrays of the closed loop, the robot, its feet and cuts, the command), the PNG
+plots, and ``--json`` prints every metric of the result.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from dataclasses import dataclass
+from typing import Any
+
+
+@dataclass
+class PreparedBipedWalk:
+    """A checked walk: closed-loop config, engine, walking robot hook, command, profile."""
+
+    config: Any
+    engine: Any
+    robot: Any
+    command: Any
+    profile: Any
+
+
+def biped_walk_robot(prof, default):
+    """The :class:`SplitWalkRobot` of profile ``prof`` (``default``: the built-in one); the
+    torque limit is the (overridden) profile's, as the engines clamp."""
+    import numpy as np
+
+    from aslb_coop.control.split_walk_robot import SplitWalkRobot
+    from aslb_coop.engines.engine_robot import engine_robot
+
+    if prof.contacts != default.contacts:
+        from typing import cast
+
+        from aslb_coop.errors import InputError
+
+        try:  # needs SplitWalkRobot to take a RobotProfile (asked of control/)
+            return SplitWalkRobot(cast("str", prof))
+        except InputError as err:
+            if "no whole-body profile for robot 'RobotProfile(" not in str(err):
+                raise
+            raise InputError("--contacts: the walking controller takes the profile's own feet "
+                             "only (" + ", ".join(f"{c.name}={c.frame}" for c in default.contacts)
+                             + ") for now") from None
+    robot = SplitWalkRobot(prof.name)
+    robot.torque_limit = np.asarray(engine_robot(prof).torque_limit, dtype=float)
+    return robot
+
+
+def prepare_biped_walk(args: argparse.Namespace) -> PreparedBipedWalk:
+    """Check everything and build engine and robot (InputError, one line; nothing written)."""
+    from aslb_coop.cli.walk_args import parse_vref, robot_profile, vref_text, yaw_rate
+    from aslb_coop.cli.walk_closed import closed_loop_options
+    from aslb_coop.control import ClosedLoopConfig
+    from aslb_coop.control.commands import Command, check_command
+    from aslb_coop.control.split_walk_robot import BIPED_LEGS, biped_gait
+    from aslb_coop.engines import make_engine
+    from aslb_coop.engines.engine_robot import engine_robot
+    from aslb_coop.errors import InputError
+    from aslb_coop.wbc.profile import get_profile
+
+    name = str(args.robot)
+    if not args.simulate or (args.control or "wbc") != "wbc":
+        raise InputError(f"walk --robot {name} needs --simulate --control wbc (there is no "
+                         "paper plan for it: the open-loop plan is the ASLB's)")
+    if args.paper:
+        raise InputError("--paper: the paper's setup is the ASLB's (--robot aslb)")
+    prof = robot_profile(args)
+    legs = engine_robot(prof).contacts  # no feet, a frame not in the model: InputError
+    if sorted(legs) != sorted(BIPED_LEGS):
+        raise InputError(f"walk needs a biped with feet 'right' and 'left'; robot '{name}' "
+                         f"has {', '.join(legs)}")
+    if args.steps < 1:
+        raise InputError(f"--steps must be >= 1, got {args.steps}")
+    if not (math.isfinite(args.mu) and args.mu > 0):
+        raise InputError(f"--mu must be a finite number > 0, got {args.mu}")
+    u = parse_vref(vref_text(args))
+    if abs(u[1]) > 0:
+        raise InputError(f"--vref: the vertical component must be 0 for '{name}' (give VX,VY: "
+                         "forward, left)")
+    cmd = Command.from_u_ref(u, yaw_rate(args))
+    check_command(cmd, robot=f"'{name}'")
+    noise, seed, pushes = closed_loop_options(args)
+    period = 1.0 / ClosedLoopConfig.rate
+    if not (math.isfinite(args.sim_dt) and 0 < args.sim_dt <= period + 1e-12):
+        raise InputError(f"--sim-dt must be in (0, {period:g} s] (the control period), got "
+                         f"{args.sim_dt}")
+    engine = make_engine(args.engine or "pinocchio", robot=prof, mu=float(args.mu),
+                         h=float(args.sim_dt))
+    robot = biped_walk_robot(prof, get_profile(name))
+    gait = biped_gait(robot, u_ref=cmd.u_ref, yaw_rate=cmd.yaw_rate)
+    cfg = ClosedLoopConfig(steps=int(args.steps), gait=gait, noise=noise, seed=seed,
+                           pushes=pushes)
+    return PreparedBipedWalk(cfg, engine, robot, cmd, prof)
+
+
+def walk_arrays(res, prep: PreparedBipedWalk) -> dict:
+    """The arrays of walk.npz: the closed loop's ``sim_*`` keys and what the page needs."""
+    import json
+    from dataclasses import asdict
+
+    import numpy as np
+
+    from aslb_coop.cli.walk_closed import closed_loop_arrays
+    from aslb_coop.views.robot_walk_view import ROBOT_WALK_FORMAT
+
+    prof, cmd = prep.profile, prep.command
+    cfg = {"command": asdict(cmd), "gait": asdict(prep.config.gait), "steps": prep.config.steps,
+           "noise": prep.config.noise, "seed": prep.config.seed,
+           "pushes": [asdict(p) for p in prep.config.pushes], "engine": res.engine,
+           "torque_source": prof.torque_source}
+    out = closed_loop_arrays(res)
+    out.update(
+        format=np.array(ROBOT_WALK_FORMAT), robot=np.array(prof.robot),
+        robot_name=np.array(prof.name),
+        robot_contacts=np.array([f"{c.name}={c.frame}" for c in prof.contacts]),
+        robot_cuts=np.array([c.joint for c in prep.robot.robot.split.cuts]),
+        sim_command=np.array([cmd.forward, cmd.left, cmd.yaw_rate]),
+        sim_torque_limit=np.asarray(res.torque_limit_nm, dtype=float),
+        config_json=np.array(json.dumps(cfg)))
+    return out
+
+
+def json_clean(o):
+    """NaN and infinities -> None, recursively (JSON has neither)."""
+    if isinstance(o, float) and not math.isfinite(o):
+        return None
+    if isinstance(o, dict):
+        return {k: json_clean(v) for k, v in o.items()}
+    if isinstance(o, list | tuple):
+        return [json_clean(v) for v in o]
+    return o
+
+
+def biped_summary(res, prep: PreparedBipedWalk) -> dict:
+    """``--json``: every metric of the result plus the command and the control."""
+    from dataclasses import asdict
+
+    return {**res.metrics(), "control": "wbc", "steps_requested": prep.config.steps,
+            "command": asdict(prep.command),
+            "vref_heading": [prep.command.forward, prep.command.left],
+            "torque_source": prep.profile.torque_source}
+
+
+def summary_line(res, prep: PreparedBipedWalk, npz) -> str:
+    """Steps, heading-frame velocity and yaw rate vs command, max torque vs limit, slip."""
+    v, c = res.simulated_mean_velocity_heading, prep.command
+    lim = max(res.torque_limit_nm) if res.torque_limit_nm else float("nan")
+    return (f"{res.robot} (wbc, {res.engine}): {res.steps_completed}/{prep.config.steps} steps, "
+            f"mean v heading = ({v[0]:.3f}, {v[1]:.3f}) m/s for ({c.forward:g}, {c.left:g}), "
+            f"yaw rate {res.simulated_mean_yaw_rate:.3f} rad/s for {c.yaw_rate:g}, "
+            f"max |tau| {res.max_torque_nm:.2f} of {lim:g} N m, "
+            f"slip {1e3 * res.max_foot_slip_m:.2g} mm -> {npz}")
+
+
+def run_biped_walk(args: argparse.Namespace) -> int:
+    """``aslb-coop walk --robot NAME`` (not the ASLB): 0, 1 if it fell, 2 on bad input."""
+    import json
+    import sys
+    from collections.abc import Callable
+    from pathlib import Path
+
+    import numpy as np
+
+    from aslb_coop.control import walk_closed_loop
+    from aslb_coop.errors import CoopError
+    from coop_common.io import (
+        atomic_output_dir,
+        atomic_output_file,
+        check_output_dir,
+        check_output_file,
+    )
+
+    check_output_dir(args.out, force=args.force)
+    if args.html:
+        check_output_file(args.html)
+    prep = prepare_biped_walk(args)
+    html_export: Callable[..., object] | None = None
+    if args.html:
+        try:
+            from aslb_coop.views.walk_view import export_walk_html as html_export
+        except ImportError:
+            raise CoopError("--html needs aslb_coop.views.walk_view (not available)") from None
+    res = walk_closed_loop(prep.config, prep.engine, prep.robot)
+    arrays = walk_arrays(res, prep)
+    with atomic_output_dir(args.out, force=args.force) as tmp:
+        with open(tmp / "walk.npz", "wb") as fh:
+            np.savez_compressed(fh, **arrays)
+        if not args.no_plots:
+            from aslb_coop.views.robot_walk_plots import write_walk_plots
+
+            write_walk_plots(arrays, tmp)
+    npz = Path(args.out) / "walk.npz"
+    if html_export is not None:
+        with atomic_output_file(args.html) as tmp_html:
+            html_export(npz, tmp_html)
+    if args.json:
+        print(json.dumps(json_clean(biped_summary(res, prep))))
+    else:
+        print(summary_line(res, prep, npz))
+    if res.fell:
+        print(f"aslb-coop walk: {res.robot} fell at t = {res.fall_time:.3f} s in step "
+              f"{res.steps_completed + 1}: {res.fall_reason} (outputs saved in {args.out})",
+              file=sys.stderr)
+        return 1
+    return 0
+
+
+__all__ = ["PreparedBipedWalk", "biped_summary", "prepare_biped_walk", "run_biped_walk",
+           "summary_line", "walk_arrays"]

@@ -34,6 +34,7 @@ FORCE_COLOUR = 0xFF7F0E
 TARGET_COLOUR = 0x222222
 FOOTHOLD_COLOUR = 0xFF7F0E
 TRAIL_COLOUR = 0x1F77B4
+WEIGHT_ARROW = 0.6  # length of a force arrow equal to the robot's weight [robot sizes]
 
 
 def is_robot_walk(path: str | Path) -> bool:
@@ -96,6 +97,7 @@ def touchdown_footholds(z: dict[str, np.ndarray], n: int) -> tuple[np.ndarray, n
 def build_robot_walk_scene(z: dict[str, np.ndarray], title: str = "walk", scene=None):
     """A :class:`Scene` replaying the robot walk arrays ``z`` (see :func:`load_robot_walk`)."""
     import meshcat.animation as ma
+    import pinocchio as pin
 
     from aslb_coop.core.split import split_model
     from aslb_coop.robots.loading import load_robot
@@ -127,8 +129,8 @@ def build_robot_walk_scene(z: dict[str, np.ndarray], title: str = "walk", scene=
     n = t.shape[0]
     line(vis, "trail", Q[:, :3], TRAIL_COLOUR)
     size = robot_scale(model)
-    fmax = float(np.max(np.linalg.norm(F.reshape(-1, 3), axis=1), initial=0.0))
-    scale = 0.6 * size / fmax if fmax > 0 else 0.0  # the largest force: 0.6 robot sizes
+    weight = float(pin.computeTotalMass(model)) * 9.81
+    scale = WEIGHT_ARROW * size / weight  # [m/N]: the robot's weight is WEIGHT_ARROW sizes
     for leg in LEGS:
         arrow(vis, f"force/{leg}", FORCE_COLOUR, radius=0.02 * size)
     idx, fps = frame_indices(t, FPS)
@@ -147,7 +149,7 @@ def build_robot_walk_scene(z: dict[str, np.ndarray], title: str = "walk", scene=
     for s, p in enumerate(made):
         disc(vis, f"footholds/{s}", p + np.array([0.0, 0.0, 0.002]), 0.6 * r, FOOTHOLD_COLOUR)
     pts = np.vstack([Q[:, :3], P.reshape(-1, 3), made, aims])
-    frame_scene(vis, pts.min(axis=0) - 0.5 * size, pts.max(axis=0) + 0.5 * size)
+    frame_scene(vis, pts.min(axis=0) - 0.2 * size, pts.max(axis=0) + 0.2 * size)
     vis.set_animation(anim, play=True, repetitions=LOOP_REPETITIONS)
     labels = agent_roles(model, split, owner, contact_frames(z))
     scene.legend = [(lab, agent_colour(k)) for k, lab in enumerate(labels)]
@@ -159,6 +161,8 @@ def build_robot_walk_scene(z: dict[str, np.ndarray], title: str = "walk", scene=
                        f"{len(made)} touchdowns, {float(t[-1] - t[0]):.2f} s")
     if "sim_fell" in z and bool(z["sim_fell"]):
         scene.notes.append(f"the robot fell at t = {float(z['sim_fall_time']):.2f} s")
+    scene.notes.append(f"force arrows: {scale * 1e3:.2g} mm/N (the weight, {weight:.3g} N, "
+                       f"is {WEIGHT_ARROW * size:.2g} m)")
     scene.notes.append("geometry: " + ("URDF meshes" if source == "urdf" else
                                        "primitives from the model"))
     return scene

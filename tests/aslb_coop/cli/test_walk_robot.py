@@ -129,3 +129,16 @@ def test_a_contacts_override_reaches_the_engines_check(tmp_path, capsys):
                "--contacts", "right=FR_FOOT,left=FL_FOOT", "--out", str(tmp_path / "w")])
     s = json.loads(capsys.readouterr().out)
     assert rc == 0 and s["steps_completed"] == 1 and s["robot"] == "bolt"
+
+
+def test_aslb_heading_frame_vref_and_yaw_rate_cli(aslb_cli, tmp_path):
+    """The ASLB takes VX,VY and --yaw-rate too (closed loop); its plan stays in walk.npz."""
+    out = tmp_path / "w"
+    res = aslb_cli("walk", "--simulate", "--steps", 3, "--vref", "0.1,0", "--yaw-rate", "0.3",
+                   "--json", "--no-plots", "--out", out)
+    assert res.returncode == 0, res.stderr
+    s = json.loads(res.stdout)
+    assert s["robot"] == "aslb" and s["u_ref"] == [0.1, 0.0, 0.0] and s["yaw_rate_ref"] == 0.3
+    assert s["torque_limit_nm"] == [12.0] * 6 and _finite(s["simulated_mean_yaw_rate"])
+    with np.load(out / "walk.npz") as z:
+        assert str(z["format"]) == "aslb-walk/1" and "sim_q_tree" in z.files

@@ -2,7 +2,7 @@
 
 Writes DIR/dock.npz, DIR/summary.json and the PNGs of Figures 19-25; ``--json`` prints the
 summary.  Exit 0 when docked, 1 when not, 2 on bad input.  Vectors starting with a minus sign
-need the ``=`` form: ``--quad-start=-3,2,-1``.
+are read as written (``--quad-start -3,2,-1``, or ``--quad-start=-3,2,-1``).
 """
 
 from __future__ import annotations

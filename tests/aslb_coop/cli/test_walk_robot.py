@@ -73,6 +73,20 @@ def test_bolt_human_line_and_negative_vectors(aslb_cli, tmp_path):
         assert np.allclose(z["sim_torque_limit"], 2.5) and np.abs(z["sim_tau"]).max() <= 2.5
 
 
+def test_bolt_fall_writes_its_outputs_and_exits_1(aslb_cli, tmp_path):
+    out, page = tmp_path / "w", tmp_path / "w.html"
+    res = aslb_cli("walk", "--robot", "bolt", "--simulate", "--steps", 6, "--push",
+                   "0,20,0@1.0+0.2", "--json", "--no-plots", "--out", out, "--html", page)
+    assert res.returncode == 1, res.stderr
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 1 and "bolt fell at t =" in lines[0] and "outputs saved" in lines[0]
+    s = json.loads(res.stdout)
+    assert s["fell"] is True and s["steps_completed"] < 6 and s["fall_time"] >= 1.0
+    with np.load(out / "walk.npz") as z:
+        assert bool(z["sim_fell"]) and z["sim_t"][-1] == pytest.approx(s["fall_time"])
+    assert "the robot fell at t =" in page.read_text()
+
+
 @pytest.mark.parametrize("args,contains", [
     (["--robot", "bolt"], "needs --simulate --control wbc"),
     (["--robot", "bolt", "--simulate", "--control", "ff+pd"], "no paper plan"),

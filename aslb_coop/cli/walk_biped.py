@@ -30,30 +30,11 @@ class PreparedBipedWalk:
     profile: Any
 
 
-def biped_walk_robot(prof, default):
-    """The :class:`SplitWalkRobot` of profile ``prof`` (``default``: the built-in one); the
-    torque limit is the (overridden) profile's, as the engines clamp."""
-    import numpy as np
-
+def biped_walk_robot(prof):
+    """The :class:`SplitWalkRobot` of profile ``prof`` (with its overrides)."""
     from aslb_coop.control.split_walk_robot import SplitWalkRobot
-    from aslb_coop.engines.engine_robot import engine_robot
 
-    if prof.contacts != default.contacts:
-        from typing import cast
-
-        from aslb_coop.errors import InputError
-
-        try:  # needs SplitWalkRobot to take a RobotProfile (asked of control/)
-            return SplitWalkRobot(cast("str", prof))
-        except InputError as err:
-            if "no whole-body profile for robot 'RobotProfile(" not in str(err):
-                raise
-            raise InputError("--contacts: the walking controller takes the profile's own feet "
-                             "only (" + ", ".join(f"{c.name}={c.frame}" for c in default.contacts)
-                             + ") for now") from None
-    robot = SplitWalkRobot(prof.name)
-    robot.torque_limit = np.asarray(engine_robot(prof).torque_limit, dtype=float)
-    return robot
+    return SplitWalkRobot(prof)
 
 
 def prepare_biped_walk(args: argparse.Namespace) -> PreparedBipedWalk:
@@ -66,7 +47,6 @@ def prepare_biped_walk(args: argparse.Namespace) -> PreparedBipedWalk:
     from aslb_coop.engines import make_engine
     from aslb_coop.engines.engine_robot import engine_robot
     from aslb_coop.errors import InputError
-    from aslb_coop.wbc.profile import get_profile
 
     name = str(args.robot)
     if not args.simulate or (args.control or "wbc") != "wbc":
@@ -96,7 +76,7 @@ def prepare_biped_walk(args: argparse.Namespace) -> PreparedBipedWalk:
                          f"{args.sim_dt}")
     engine = make_engine(args.engine or "pinocchio", robot=prof, mu=float(args.mu),
                          h=float(args.sim_dt))
-    robot = biped_walk_robot(prof, get_profile(name))
+    robot = biped_walk_robot(prof)
     gait = biped_gait(robot, u_ref=cmd.u_ref, yaw_rate=cmd.yaw_rate)
     cfg = ClosedLoopConfig(steps=int(args.steps), gait=gait, noise=noise, seed=seed,
                            pushes=pushes)

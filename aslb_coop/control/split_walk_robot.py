@@ -23,7 +23,7 @@ from aslb_coop.core.split import split_model
 from aslb_coop.engines.engine_robot import EngineRobot, add_contact_frames, engine_robot
 from aslb_coop.engines.standing import standing_state
 from aslb_coop.errors import InputError
-from aslb_coop.wbc.profile import get_profile
+from aslb_coop.wbc.profile import RobotProfile, get_profile
 from aslb_coop.wbc.split_terms import SplitRobot
 from aslb_coop.wbc.terms import ContactSpec
 
@@ -31,15 +31,17 @@ BIPED_LEGS = ("right", "left")
 
 
 class SplitWalkRobot:
-    """A profiled biped (contacts 'right' and 'left') for :func:`walk_closed_loop`."""
+    """A profiled biped (contacts 'right' and 'left') for :func:`walk_closed_loop`: a robot
+    name, or a :class:`~aslb_coop.wbc.profile.RobotProfile` (e.g. with CLI overrides)."""
 
-    def __init__(self, name: str, ground_z: float = 0.0) -> None:
-        er: EngineRobot = engine_robot(name)
+    def __init__(self, robot: str | RobotProfile, ground_z: float = 0.0) -> None:
+        prof = get_profile(robot) if isinstance(robot, str) else robot
+        er: EngineRobot = engine_robot(prof)
         if tuple(sorted(er.contacts)) != tuple(sorted(BIPED_LEGS)):
-            raise InputError(f"robot '{name}' is not a biped: its contacts are "
+            raise InputError(f"robot '{prof.name}' is not a biped: its contacts are "
                              f"{', '.join(er.contacts)} (walking needs 'right' and 'left')")
-        prof = get_profile(name)
-        self.name = name
+        self.name = prof.name
+        self.profile = prof
         self.engine_robot = er
         model = pin.Model(er.model)
         frames = add_contact_frames(model, er.feet)
@@ -51,7 +53,13 @@ class SplitWalkRobot:
         self.foot_frame = {c: frames[c] for c in BIPED_LEGS}
         self.layout = self.robot.layout
         self.sim = er.sim_model(ground_z)
-        self.base_rotation = np.asarray(prof.base_rotation, dtype=float).reshape(3, 3)
+        # the nominal base orientation: the standing one (pitched so that the CoM is over the
+        # feet), heading removed
+        q0 = np.asarray(er.q_standing, dtype=float)
+        R0 = pin.Quaternion(q0[6], q0[3], q0[4], q0[5]).toRotationMatrix()
+        yaw = float(np.arctan2(R0[1, 0], R0[0, 0]))
+        c, s_ = np.cos(yaw), np.sin(yaw)
+        self.base_rotation = np.array([[c, s_, 0.0], [-s_, c, 0.0], [0.0, 0.0, 1.0]]) @ R0
         self.torque_limit = np.asarray(er.torque_limit, dtype=float)
         # lumped velocity indices of each leg agent's joints (its dofs after the free flyer)
         self.leg_iv: dict[str, np.ndarray] = {}
@@ -75,7 +83,7 @@ class SplitWalkRobot:
 
     def standing_state(self, engine, gait: GaitConfig) -> tuple[np.ndarray, np.ndarray]:
         """The engines' standing state (SRDF posture, CoM over the feet) on its ground."""
-        return standing_state(self.name, engine)
+        return standing_state(self.profile, engine)
 
     def noisy(self, q, v, sig, sig_rate, rng, sig_ang=None,
               filt: ConfigurationFilter | None = None, dt=0.0):
@@ -87,7 +95,7 @@ class SplitWalkRobot:
     def geometry(self) -> dict[str, float]:
         """Standing base height [m] over the feet, feet width [m], leg length [m] (hip joint
         to contact point)."""
-        q, _ = standing_state(self.name, 0.0)
+        q, _ = standing_state(self.profile, 0.0)
         d = self.data
         pin.framesForwardKinematics(self.model, d, q)
         feet = {leg: d.oMf[self.foot_frame[leg]].translation.copy() for leg in BIPED_LEGS}
@@ -100,7 +108,20 @@ class SplitWalkRobot:
 
 def biped_gait(robot: SplitWalkRobot, **overrides) -> GaitConfig:
     """The gait of a point-foot biped, scaled from its geometry: the ASLB's gait (height
-    0.30 m) with lengths scaled by the leg length and times by sqrt(height / 0.30)."""
+    0.30 m) with lengths scaled by the leg length and times by sqrt(height / 0.30), and what
+    heavier legs and sphere feet need:
+
+    * the foothold from the angular momentum about the stance contact (``momentum_state``):
+      the legs' own momentum is a large part of a Bolt-like robot's, and the CoM velocity
+      alone overestimates the speed a step gives (1.55 x at 0.2 m/s);
+    * per-step integral gains of 0.15 on the sagittal and lateral speed (0.6 oscillates
+      with the legs' momentum in the loop);
+    * the start leaves the CoM 45 % of the way back from the first stance foot
+      (``start_ratio``): the first single support then builds the lateral sway;
+    * no early lift-off on a sliding trailing foot (``slip_lift`` 0): a rolling sphere foot
+      moves its fixed contact point without slipping, which cut the double supports short;
+    * a lateral step widened when the next one would be clamped (``lateral_lookahead``).
+    """
     g = robot.geometry()
     h, leg = g["height"], g["leg"]
     ts = float(np.sqrt(h / 0.30))
@@ -109,7 +130,9 @@ def biped_gait(robot: SplitWalkRobot, **overrides) -> GaitConfig:
     cfg = replace(base, height=h, width=width, min_width=0.6 * width,
                   height_range=(0.6 * h, 1.1 * h), T_S=base.T_S * ts, T_D=base.T_D * ts,
                   T_start=base.T_start * ts, swing_height=0.1 * leg, max_reach=0.35 * leg,
-                  landing_xy_max=0.25 * leg)
+                  landing_xy_max=0.25 * leg, momentum_state=True, speed_gain=0.15,
+                  lateral_speed_gain=0.15, start_ratio=0.45, slip_lift=0.0,
+                  lateral_lookahead=True)
     return replace(cfg, **overrides) if overrides else cfg
 
 

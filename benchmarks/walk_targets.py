@@ -1,7 +1,13 @@
-"""Closed-loop walking targets in both engines: one process per case (2 workers).
+"""Closed-loop walking targets in both engines, for the ASLB and Bolt: one process per case
+(2 workers).
 
-Usage: ``python benchmarks/walk_targets.py [--out DIR] [--engines pinocchio,mujoco]
-[--cases NAME,...] [--workers 2]``. Writes ``walk_targets.json`` and ``walk_targets.md``.
+Usage: ``python benchmarks/walk_targets.py [--robots aslb,bolt] [--out DIR]
+[--engines pinocchio,mujoco] [--cases NAME,...] [--workers 2]``. Writes
+``walk_targets.{json,md}`` (the ASLB) and ``walk_targets_bolt.{json,md}``.
+
+Bolt's cases: the velocity commands of the issue (forward 0 to 0.3 m/s, backward 0.1, lateral
++-0.1, in place, turning +-0.4 rad/s at 0.1 m/s and in place) and pushes of 0.25 N s per kg
+(0.1 s at the base, forward and lateral) starting at six phases of the gait cycle.
 """
 
 from __future__ import annotations
@@ -31,6 +37,26 @@ CASES: dict[str, tuple[tuple[float, float, float], float, tuple[str, ...], float
 NOISE_ANGLE: dict[str, float] = {"noise_1mm": 0.01}
 STEPS = 20
 
+#: Bolt: name -> ((forward, left) [m/s], yaw rate [rad/s], push (direction, phase k of 6) or None)
+BOLT_CASES: dict[str, tuple[tuple[float, float], float, tuple[str, int] | None]] = {
+    "stand_in_place": ((0.0, 0.0), 0.0, None),
+    "fwd_0.10": ((0.10, 0.0), 0.0, None),
+    "fwd_0.20": ((0.20, 0.0), 0.0, None),
+    "fwd_0.30": ((0.30, 0.0), 0.0, None),
+    "back_0.10": ((-0.10, 0.0), 0.0, None),
+    "left_0.10": ((0.0, 0.10), 0.0, None),
+    "right_0.10": ((0.0, -0.10), 0.0, None),
+    "turn_left_0.4": ((0.10, 0.0), 0.4, None),
+    "turn_right_0.4": ((0.10, 0.0), -0.4, None),
+    "spin_left_0.4": ((0.0, 0.0), 0.4, None),
+    "spin_right_0.4": ((0.0, 0.0), -0.4, None),
+    **{f"push_{d}_{k}": ((0.10, 0.0), 0.0, (d, k)) for d in ("forward", "lateral")
+       for k in range(6)},
+}
+#: push impulse per kg [N s / kg] (the ASLB's 8 N x 0.1 s over its mass), its duration [s] and
+#: the first phase's start [s]
+PUSH_PER_KG, PUSH_S, PUSH_T0 = 0.25, 0.1, 2.5
+
 
 def run_case(engine: str, name: str) -> dict:
     from aslb_coop.control import ClosedLoopConfig, GaitConfig, parse_push, walk_closed_loop
@@ -46,6 +72,67 @@ def run_case(engine: str, name: str) -> dict:
     out.update(case=name, wall_s=time.perf_counter() - t0, mu=mu, pushes=list(pushes),
                noise=noise, noise_angle=NOISE_ANGLE.get(name, noise))
     return out
+
+
+def run_bolt_case(engine: str, name: str, push_per_kg: float = PUSH_PER_KG) -> dict:
+    from aslb_coop.control import ClosedLoopConfig, parse_push, walk_closed_loop
+    from aslb_coop.control.split_walk_robot import SplitWalkRobot, biped_gait
+    from aslb_coop.engines import make_engine
+
+    (vx, vy), w, push = BOLT_CASES[name]
+    robot = SplitWalkRobot("bolt")
+    gait = biped_gait(robot, u_ref=(vx, 0.0, -vy), yaw_rate=w)
+    pushes: tuple[str, ...] = ()
+    if push is not None:
+        f = push_per_kg * robot.mass() / PUSH_S
+        t0 = PUSH_T0 + push[1] * 2.0 * (gait.T_S + gait.T_D) / 6.0
+        vec = f"{f:.4f},0,0" if push[0] == "forward" else f"0,{f:.4f},0"
+        pushes = (f"{vec}@{t0:.4f}+{PUSH_S}",)
+    cfg = ClosedLoopConfig(steps=STEPS, gait=gait, pushes=tuple(parse_push(p) for p in pushes))
+    t0 = time.perf_counter()
+    res = walk_closed_loop(cfg, make_engine(engine, robot="bolt"), robot)
+    out = res.metrics()
+    out.update(case=name, wall_s=time.perf_counter() - t0, command=[vx, vy, w],
+               pushes=list(pushes), push_per_kg=push_per_kg if push else 0.0)
+    return out
+
+
+def bolt_verdict(m: dict) -> dict[str, bool]:
+    """Bolt's targets: 20 steps without a fall; without a push, the heading-frame velocity
+    within 10 % + 5 mm/s and the yaw rate within 10 % + 0.02 rad/s of the command; feet 2 cm apart or more (no
+    crossing: the foot is 1.65 cm wide); |tau| within the ODRI peak; no QP failure; QP median
+    <= 1 ms; slip <= 2 mm per stance in the Pinocchio engine."""
+    vx, vy, w = m["command"]
+    v = np.asarray(m["simulated_mean_velocity_heading"])
+    u = np.array([vx, vy])
+    ok = {"no_fall": not m["fell"] and m["steps_completed"] >= STEPS}
+    if not m["pushes"]:  # a push recovery is judged on the walk it completes, not its speed
+        ok["velocity"] = bool(np.linalg.norm(v - u) <= 0.1 * np.linalg.norm(u) + 0.005)
+        ok["yaw_rate"] = abs(m["simulated_mean_yaw_rate"] - w) <= 0.1 * abs(w) + 0.02
+    ok |= {"separation": m["min_foot_separation_m"] >= 0.02,
+          "torque": m["max_torque_nm"] <= max(m["torque_limit_nm"]) + 1e-6,
+          "qp_failures": m["qp_failures"] == 0,
+          "qp_median": m["control_qp_ms"]["median"] <= 1.0}
+    if m["engine"] == "pinocchio":
+        ok["slip"] = m["max_foot_slip_m"] <= 0.002
+    return ok
+
+
+def bolt_markdown(rows: list[dict]) -> str:
+    head = ("| engine | case | steps | v heading [m/s] | yaw rate [rad/s] | push [N s/kg] | "
+            "slip [mm] | sep [cm] | tau [N m] | QP fail | QP ms med | missed |")
+    lines = [head, "|" + "---|" * 12]
+    for m in rows:
+        v = m["simulated_mean_velocity_heading"]
+        missed = [k for k, ok in bolt_verdict(m).items() if not ok]
+        lines.append(
+            f"| {m['engine']} | {m['case']} | {m['steps_completed']} | "
+            f"({v[0]:.3f}, {v[1]:.3f}) | {m['simulated_mean_yaw_rate']:.3f} | "
+            f"{m['push_per_kg']:.2f} | {1e3 * m['max_foot_slip_m']:.1f} | "
+            f"{1e2 * m['min_foot_separation_m']:.1f} | {m['max_torque_nm']:.2f} | "
+            f"{m['qp_failures']} | {m['control_qp_ms']['median']:.2f} | "
+            f"{', '.join(missed) or '-'} |")
+    return "\n".join(lines) + "\n"
 
 
 def verdict(m: dict) -> dict[str, bool]:
@@ -87,25 +174,37 @@ def markdown(rows: list[dict]) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--robots", default="aslb,bolt")
     ap.add_argument("--out", default="benchmarks/results")
     ap.add_argument("--engines", default="pinocchio,mujoco")
-    ap.add_argument("--cases", default=",".join(CASES))
+    ap.add_argument("--cases", default=None, help="case names (default: every case)")
     ap.add_argument("--workers", type=int, default=2)
     a = ap.parse_args(argv)
     engines = [e for e in a.engines.split(",") if e]
-    cases = [c for c in a.cases.split(",") if c]
-    bad = [c for c in cases if c not in CASES]
-    if bad:
-        print(f"unknown case(s) {', '.join(bad)} (choose {', '.join(CASES)})", file=sys.stderr)
+    robots = [r for r in a.robots.split(",") if r]
+    table = {"aslb": (CASES, run_case, markdown, "walk_targets"),
+             "bolt": (BOLT_CASES, run_bolt_case, bolt_markdown, "walk_targets_bolt")}
+    if any(r not in table for r in robots):
+        print(f"unknown robot in '{a.robots}' (choose aslb, bolt)", file=sys.stderr)
         return 2
-    jobs = [(e, c) for e in engines for c in cases]
-    with ProcessPoolExecutor(max_workers=max(1, min(a.workers, 2))) as pool:
-        rows = list(pool.map(run_case, *zip(*jobs, strict=True)))
     out = Path(a.out)
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "walk_targets.json").write_text(json.dumps(rows, indent=2))
-    (out / "walk_targets.md").write_text(markdown(rows))
-    print(markdown(rows))
+    for robot in robots:
+        known, run, md, stem = table[robot]
+        cases = [c for c in (a.cases or ",".join(known)).split(",") if c in known]
+        if a.cases and not cases:
+            continue
+        bad = [c for c in (a.cases.split(",") if a.cases else []) if c not in CASES
+               and c not in BOLT_CASES]
+        if bad:
+            print(f"unknown case(s) {', '.join(bad)}", file=sys.stderr)
+            return 2
+        jobs = [(e, c) for e in engines for c in cases]
+        with ProcessPoolExecutor(max_workers=max(1, min(a.workers, 2))) as pool:
+            rows = list(pool.map(run, *zip(*jobs, strict=True)))
+        out.mkdir(parents=True, exist_ok=True)
+        (out / f"{stem}.json").write_text(json.dumps(rows, indent=2))
+        (out / f"{stem}.md").write_text(md(rows))
+        print(md(rows))
     return 0
 
 

@@ -15,7 +15,7 @@ from dataclasses import asdict, dataclass, field
 from typing import Any
 
 DEFAULT_ROBOTS = ("aslb", "bolt", "solo12", "talos", "g1")
-SECTIONS = ("robots", "chain", "aslb_closed_loop", "coupled", "walking", "docking",
+SECTIONS = ("robots", "chain", "aslb_closed_loop", "coupled", "walking", "wbc", "docking",
             "agents_parallel")
 
 
@@ -194,7 +194,7 @@ def run_all(cfg: BenchConfig, command: str = "", progress: Callable[[str], None]
         say("chain: growth with DoF")
         result["chain"] = guarded(lambda: run_chain(cfg, disp))
     for name, mod in (("aslb_closed_loop", "aslb_closed"), ("coupled", "qp"),
-                      ("walking", "walking"), ("docking", "docking"),
+                      ("walking", "walking"), ("wbc", "wbc"), ("docking", "docking"),
                       ("agents_parallel", "parallel")):
         if name in cfg.sections:
             say(name)

@@ -61,7 +61,9 @@ class GaitConfig:
     when the next one, by the other leg, would be clamped at min_width; yaw_rate [rad/s]: the
     commanded turning rate of the heading (positive: to the left); momentum_state: plan the
     foothold from the angular momentum about the stance contact (ALIP state) instead of the
-    CoM velocity; height_range [m]: the base
+    CoM velocity; timing_clamp [m]: land a swing early when its lateral step is cut by more
+    than this by the no-crossing bound (0: never), timing_remaining [s] after now, at
+    min_swing_ratio [-] of T_S at the soonest; height_range [m]: the base
     heights the robot's legs allow."""
 
     u_ref: tuple[float, float, float] = (0.10, 0.0, 0.0)
@@ -94,6 +96,9 @@ class GaitConfig:
     lateral_lookahead: bool = False
     yaw_rate: float = 0.0
     momentum_state: bool = False
+    timing_clamp: float = 0.0
+    timing_remaining: float = 0.05
+    min_swing_ratio: float = 0.6
     height_range: tuple[float, float] = (0.2, 0.36)
     gains: TaskGains = field(default_factory=TaskGains)
 

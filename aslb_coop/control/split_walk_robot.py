@@ -92,6 +92,10 @@ class SplitWalkRobot:
             qn = filt(qn, vn, dt)
         return qn, vn
 
+    def mass(self) -> float:
+        """Total mass [kg]."""
+        return float(sum(self.model.inertias[j].mass for j in range(self.model.njoints)))
+
     def geometry(self) -> dict[str, float]:
         """Standing base height [m] over the feet, feet width [m], leg length [m] (hip joint
         to contact point)."""
@@ -120,7 +124,10 @@ def biped_gait(robot: SplitWalkRobot, **overrides) -> GaitConfig:
       (``start_ratio``): the first single support then builds the lateral sway;
     * no early lift-off on a sliding trailing foot (``slip_lift`` 0): a rolling sphere foot
       moves its fixed contact point without slipping, which cut the double supports short;
-    * a lateral step widened when the next one would be clamped (``lateral_lookahead``).
+    * a lateral step widened when the next one would be clamped (``lateral_lookahead``), and
+      a swing landed early when its lateral step is cut by more than 2 cm by the no-crossing
+      bound (``timing_clamp``, step timing adaptation): a push towards the stance side then
+      meets the other leg's step sooner.
     """
     g = robot.geometry()
     h, leg = g["height"], g["leg"]
@@ -132,7 +139,7 @@ def biped_gait(robot: SplitWalkRobot, **overrides) -> GaitConfig:
                   T_start=base.T_start * ts, swing_height=0.1 * leg, max_reach=0.35 * leg,
                   landing_xy_max=0.25 * leg, momentum_state=True, speed_gain=0.15,
                   lateral_speed_gain=0.15, start_ratio=0.45, slip_lift=0.0,
-                  lateral_lookahead=True)
+                  lateral_lookahead=True, timing_clamp=0.02)
     return replace(cfg, **overrides) if overrides else cfg
 
 

@@ -116,6 +116,7 @@ class WalkingController:
         self.reference: StepReference | None = None
         self.slack_max = 0.0
         self.foothold_rate = np.zeros(2)     # horizontal foothold velocity [m/s] (retargeting)
+        self.lateral_clamp = 0.0             # lateral step cut by the no-crossing bound [m]
 
     # ------------------------------------------------------------------ references
     def heading(self, t: float | None = None) -> float:
@@ -181,7 +182,9 @@ class WalkingController:
         uy = hl_lat.step(ys, xo, uo)
         if cfg.lateral_lookahead:
             uy = self._widen_for_clamped_next(ys, uy, side, orbit)
+        wanted = uy
         uy = max(uy, cfg.min_width) if side > 0 else min(uy, -cfg.min_width)
+        self.lateral_clamp = abs(uy - wanted)  # the feet may not cross: how much was cut [m]
         uy = float(np.clip(uy, -0.30, 0.30))
         # kinematic reach of the foothold relative to the predicted CoM at touchdown
         com_td = np.array([xs[0], ys[0]])
@@ -255,8 +258,19 @@ class WalkingController:
                 new = self.plan_foothold(t, me)
                 self._foothold_moved(new[:2] - ps.foothold[:2])
                 ps.foothold = new
+                self._adapt_timing(el)
             else:
                 self.foothold_rate = np.zeros(2)
+
+    def _adapt_timing(self, el: float) -> None:
+        """Step timing adaptation: when the lateral step the H-LIP asks for would cross the
+        feet (cut by more than ``cfg.timing_clamp`` [m]), land this swing early, at
+        ``cfg.min_swing_ratio`` of T_S at the soonest: the next step, by the other leg, can
+        then go where this one could not, one divergence period sooner."""
+        cfg, ps = self.cfg, self.ps
+        if cfg.timing_clamp <= 0.0 or self.lateral_clamp <= cfg.timing_clamp:
+            return
+        ps.T = max(min(ps.T, el + cfg.timing_remaining), cfg.min_swing_ratio * cfg.T_S)
 
     def _foothold_moved(self, d: np.ndarray) -> None:
         """Low-passed rate of the retargeted foothold [m/s] (time constant

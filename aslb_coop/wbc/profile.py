@@ -66,6 +66,7 @@ PROFILES: dict[str, RobotProfile] = {
         "solo12", "solo12", (), torque_limit=ODRI_PEAK_TORQUE,
         srdf="solo_description/srdf/solo.srdf", state="standing",
         torque_source="ODRI actuator peak (Grimminger et al. 2020)"),
+    "a1": RobotProfile("a1", "a1", srdf="a1_description/srdf/a1.srdf", state="standing"),
     "talos": RobotProfile(
         "talos", "talos",
         (ContactSpec("right", "right_sole_link", "surface", 0.10, 0.065),

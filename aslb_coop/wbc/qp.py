@@ -247,14 +247,16 @@ class CooperativeWbc:
         return C, low, up
 
     def cost(self, tasks: list[Task]) -> tuple[np.ndarray, np.ndarray]:
-        n = self.layout.n
         H = np.diag(self.reg.copy())
-        g = np.zeros(n)
-        for t in tasks:
-            w = np.broadcast_to(np.asarray(t.w, dtype=float), t.r.shape)
-            Jw = t.J * w[:, None]
-            H += Jw.T @ t.J
-            g -= Jw.T @ t.r
+        g = np.zeros(self.layout.n)
+        if tasks:  # one stacked product: sum_k J_k' W_k J_k = J' W J
+            J = np.vstack([t.J for t in tasks])
+            r = np.concatenate([t.r for t in tasks])
+            w = np.concatenate([np.broadcast_to(np.asarray(t.w, dtype=float), t.r.shape)
+                                for t in tasks])
+            Jw = J * w[:, None]
+            H += Jw.T @ J
+            g -= Jw.T @ r
         if np.any(H[~self.h_mask] != 0.0):
             raise InputError("a whole-body task couples accelerations with forces, wrenches "
                              "or torques; tasks act on accelerations, or on forces alone")

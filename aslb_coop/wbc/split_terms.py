@@ -79,6 +79,7 @@ class SplitRobot:
                                 self.contacts, [self.frames[c.name][0] for c in self.contacts],
                                 tau_dofs)
         self.states: list[tuple[np.ndarray, np.ndarray]] = []
+        self._dof_cache: dict[str, tuple[int, int]] = {}
         self._zero_tau = np.zeros(split.model.nv)
 
     # ------------------------------------------------------------------ terms
@@ -156,6 +157,12 @@ class SplitRobot:
 
     def lumped_dof(self, joint: str) -> tuple[int, int]:
         """(agent, agent dof) of a one-dof lumped joint."""
+        if joint in self._dof_cache:
+            return self._dof_cache[joint]
+        self._dof_cache[joint] = self._find_dof(joint)
+        return self._dof_cache[joint]
+
+    def _find_dof(self, joint: str) -> tuple[int, int]:
         j = self.split.model.getJointId(joint)
         iv = self.split.model.joints[j].idx_v
         for k, a in enumerate(self.split.agents):

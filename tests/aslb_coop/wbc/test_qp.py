@@ -54,7 +54,7 @@ def _lumped_residual(model, q, v, ddq, prof, sol, act) -> float:
     return float(np.abs(gen).max())
 
 
-@pytest.mark.parametrize("name", ["bolt", "solo12", "talos"])
+@pytest.mark.parametrize("name", ["bolt", "solo12", "talos", "a1"])
 def test_cooperative_equals_lumped_and_rnea(name):
     """At random states and contact sets the cooperative QP's torques equal the lumped QP's
     (<= 1e-6), and its solution satisfies the lumped EoM (RNEA, <= 1e-8)."""

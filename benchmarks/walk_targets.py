@@ -99,9 +99,9 @@ def run_bolt_case(engine: str, name: str, push_per_kg: float = PUSH_PER_KG) -> d
 
 def bolt_verdict(m: dict) -> dict[str, bool]:
     """Bolt's targets: 20 steps without a fall; without a push, the heading-frame velocity
-    within 10 % + 5 mm/s and the yaw rate within 10 % + 0.02 rad/s of the command; feet 2 cm apart or more (no
-    crossing: the foot is 1.65 cm wide); |tau| within the ODRI peak; no QP failure; QP median
-    <= 1 ms; slip <= 2 mm per stance in the Pinocchio engine."""
+    within 10 % + 5 mm/s and the yaw rate within 10 % + 0.02 rad/s of the command; feet 2 cm
+    apart or more (no crossing: the foot is 1.65 cm wide); |tau| within the ODRI peak; no QP
+    failure; QP median <= 1 ms; slip <= 2 mm per stance in the Pinocchio engine."""
     vx, vy, w = m["command"]
     v = np.asarray(m["simulated_mean_velocity_heading"])
     u = np.array([vx, vy])

@@ -32,7 +32,11 @@ CASES: dict[str, tuple[tuple[float, float, float], float, tuple[str, ...], float
     "push_lateral_8N": ((0.10, 0.0, 0.0), 0.7, ("0,8,0@2.18+0.1",), 0.0),
     "push_forward_5N": ((0.10, 0.0, 0.0), 0.7, ("5,0,0@2.18+0.1",), 0.0),
     "noise_1mm": ((0.10, 0.0, 0.0), 0.7, (), 0.001),
+    "turn_+0.4": ((0.10, 0.0, 0.0), 0.7, (), 0.0),
+    "turn_-0.4": ((0.10, 0.0, 0.0), 0.7, (), 0.0),
 }
+#: yaw rate [rad/s] of the turning cases
+YAW_RATE: dict[str, float] = {"turn_+0.4": 0.4, "turn_-0.4": -0.4}
 #: angle noise [rad] where it differs from the position noise (the issue's 1 mm / 0.01 rad)
 NOISE_ANGLE: dict[str, float] = {"noise_1mm": 0.01}
 STEPS = 20
@@ -63,7 +67,8 @@ def run_case(engine: str, name: str) -> dict:
     from aslb_coop.engines import make_engine
 
     u, mu, pushes, noise = CASES[name]
-    cfg = ClosedLoopConfig(steps=STEPS, gait=GaitConfig(u_ref=u), noise=noise,
+    cfg = ClosedLoopConfig(steps=STEPS, gait=GaitConfig(u_ref=u, yaw_rate=YAW_RATE.get(name, 0.0)),
+                           noise=noise,
                            noise_angle=NOISE_ANGLE.get(name),
                            pushes=tuple(parse_push(p) for p in pushes))
     t0 = time.perf_counter()
@@ -139,6 +144,9 @@ def verdict(m: dict) -> dict[str, bool]:
     """Which targets a run meets (see the table in docs/simulation.md)."""
     u = np.asarray(m["u_ref"])
     v = np.asarray(m["simulated_mean_velocity_world"])
+    w = float(m.get("yaw_rate_ref", 0.0))
+    if w != 0.0:  # turning: the velocity in the turning heading frame, and the yaw rate
+        u, v = np.array([u[0], -u[2]]), np.asarray(m["simulated_mean_velocity_heading"])
     ok = {"no_fall": not m["fell"] and m["steps_completed"] >= STEPS,
           "velocity": bool(np.linalg.norm(v - u) <= 0.1 * np.linalg.norm(u) + 0.005),
           "separation": m["min_foot_separation_m"] >= 0.04,
@@ -146,7 +154,9 @@ def verdict(m: dict) -> dict[str, bool]:
           "qp_failures": m["qp_failures"] == 0}
     if m["engine"] == "pinocchio":
         ok["slip"] = m["max_foot_slip_m"] <= 0.002
-    if abs(u[2]) < 1e-12:
+    if w != 0.0:
+        ok["yaw_rate"] = abs(m["simulated_mean_yaw_rate"] - w) <= 0.1 * abs(w) + 0.02
+    elif abs(u[2]) < 1e-12:
         ok["heading"] = m["heading_drift_deg"] <= 10.0
         ok["lateral"] = m["lateral_drift_m"] <= 0.05
     return ok
@@ -159,10 +169,15 @@ def markdown(rows: list[dict]) -> str:
     lines = [head, "|" + "---|" * 15]
     for m in rows:
         v = m["simulated_mean_velocity_world"]
+        case = m["case"]
+        if m.get("yaw_rate_ref", 0.0):  # turning: heading-frame velocity in F_I's components
+            vh = m["simulated_mean_velocity_heading"]
+            v = [vh[0], v[1], -vh[1]]
+            case += f" (yaw rate {m['simulated_mean_yaw_rate']:.3f} rad/s)"
         err = float(np.linalg.norm(np.asarray(v) - np.asarray(m["u_ref"])))
         missed = [k for k, ok in verdict(m).items() if not ok]
         lines.append(
-            f"| {m['engine']} | {m['case']} | {m['steps_completed']} | {m['fell']} | "
+            f"| {m['engine']} | {case} | {m['steps_completed']} | {m['fell']} | "
             f"({v[0]:.3f}, {v[1]:.3f}, {v[2]:.3f}) | {err:.4f} | {m['heading_drift_deg']:.1f} | "
             f"{m['lateral_drift_m']:.3f} | {1e3 * m['max_foot_slip_m']:.1f} | "
             f"{1e2 * m['min_foot_separation_m']:.1f} | {m['max_torque_nm']:.1f} | "

@@ -123,16 +123,9 @@ def run_aslb(args: argparse.Namespace) -> int:
         with atomic_output_file(args.html) as tmp_html:
             html_export(npz, tmp_html)
     if args.json:
-        def clean(o):
-            if isinstance(o, float) and not math.isfinite(o):
-                return None
-            if isinstance(o, dict):
-                return {k: clean(v) for k, v in o.items()}
-            if isinstance(o, list):
-                return [clean(v) for v in o]
-            return o
+        from aslb_coop.cli.walk_biped import json_clean
 
-        print(json.dumps(clean({**res.summary(), **sim})))
+        print(json.dumps(json_clean({**res.summary(), **sim})))
     else:
         s = res.summary()
         u = ", ".join(f"{x:.3f}" for x in s["mean_body_velocity"])

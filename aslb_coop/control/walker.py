@@ -283,9 +283,10 @@ class WalkingController:
 
     def _trailing_slides(self, me: Measured) -> bool:
         """In double support, the foot about to lift slides (horizontal speed above
-        ``cfg.slip_lift`` [m/s]): lift it now rather than drag it through the phase."""
-        if self.ps.phase != "ds" or self.cfg.slip_lift <= 0.0:
-            return False
+        ``cfg.slip_lift`` [m/s]): lift it now rather than drag it through the phase (not
+        while turning: the unloading foot then carries the yaw couple to the end)."""
+        if self.ps.phase != "ds" or self.cfg.slip_lift <= 0.0 or self.cfg.yaw_rate != 0.0:
+            return False  # turning: the double support is where the yaw is made, keep it all
         return float(np.hypot(*me.foot(self.ps.swing).vel[:2])) > self.cfg.slip_lift
 
     def _touchdown_imminent(self, me: Measured) -> bool:

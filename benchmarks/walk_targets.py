@@ -60,6 +60,8 @@ BOLT_CASES: dict[str, tuple[tuple[float, float], float, tuple[str, int] | None]]
 #: push impulse per kg [N s / kg] (the ASLB's 8 N x 0.1 s over its mass), its duration [s] and
 #: the first phase's start [s]
 PUSH_PER_KG, PUSH_S, PUSH_T0 = 0.25, 0.1, 2.5
+#: Bolt's foot width [m]: its collision sphere is cut flat at y = +-8.25 mm
+FOOT_WIDTH = 0.0165
 
 
 def run_case(engine: str, name: str) -> dict:
@@ -104,9 +106,10 @@ def run_bolt_case(engine: str, name: str, push_per_kg: float = PUSH_PER_KG) -> d
 
 def bolt_verdict(m: dict) -> dict[str, bool]:
     """Bolt's targets: 20 steps without a fall; without a push, the heading-frame velocity
-    within 10 % + 5 mm/s and the yaw rate within 10 % + 0.02 rad/s of the command; feet 2 cm
-    apart or more (no crossing: the foot is 1.65 cm wide); |tau| within the ODRI peak; no QP
-    failure; QP median <= 1 ms; slip <= 2 mm per stance in the Pinocchio engine."""
+    within 10 % + 5 mm/s and the yaw rate within 10 % + 0.02 rad/s of the command; the feet's
+    centres at least a foot's width apart laterally (neither crossing nor touching); |tau|
+    within the ODRI peak; no QP failure; QP median <= 1 ms; slip <= 2 mm per stance in the
+    Pinocchio engine."""
     vx, vy, w = m["command"]
     v = np.asarray(m["simulated_mean_velocity_heading"])
     u = np.array([vx, vy])
@@ -114,7 +117,7 @@ def bolt_verdict(m: dict) -> dict[str, bool]:
     if not m["pushes"]:  # a push recovery is judged on the walk it completes, not its speed
         ok["velocity"] = bool(np.linalg.norm(v - u) <= 0.1 * np.linalg.norm(u) + 0.005)
         ok["yaw_rate"] = abs(m["simulated_mean_yaw_rate"] - w) <= 0.1 * abs(w) + 0.02
-    ok |= {"separation": m["min_foot_separation_m"] >= 0.02,
+    ok |= {"separation": m["min_foot_separation_m"] >= FOOT_WIDTH,
           "torque": m["max_torque_nm"] <= max(m["torque_limit_nm"]) + 1e-6,
           "qp_failures": m["qp_failures"] == 0,
           "qp_median": m["control_qp_ms"]["median"] <= 1.0}

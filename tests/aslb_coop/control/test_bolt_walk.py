@@ -49,3 +49,21 @@ def test_bolt_turns_both_ways(engine):
 def test_walking_needs_a_biped():
     with pytest.raises(InputError, match="not a biped"):
         SplitWalkRobot("solo12")
+
+
+@pytest.mark.slow
+def test_bolt_walk_is_robust_to_the_qp_tolerance():
+    """The same walk at ProxSuite eps_abs 1e-8 (default) and 1e-10: the same steps, speeds
+    within 2 mm/s of each other."""
+    from aslb_coop.wbc.qp import WbcSettings
+
+    robot = SplitWalkRobot("bolt")
+    gait = biped_gait(robot, u_ref=(0.2, 0.0, 0.0))
+    out = []
+    for eps in (1e-8, 1e-10):
+        qp = WbcSettings(mu=0.7, tau_max=robot.torque_limit, eps=eps)
+        res = walk_closed_loop(ClosedLoopConfig(steps=8, gait=gait, qp=qp),
+                               make_engine("pinocchio", robot="bolt"), robot)
+        assert not res.fell and res.qp_failures == 0
+        out.append(np.asarray(res.simulated_mean_velocity_heading))
+    assert np.abs(out[0] - out[1]).max() <= 0.002

@@ -1,0 +1,30 @@
+#include "sx_common.hpp"
+
+#include <pinocchio/serialization.hpp>
+
+namespace aslb {
+
+pinocchio::Model model_from_string(const std::string& archive) {
+  pinocchio::Model model;
+  model.loadFromString(archive);
+  return model;
+}
+
+ADModel sx_model(const std::string& archive) {
+  return model_from_string(archive).cast<SX>();
+}
+
+SymVec::SymVec(const std::string& name, int n) : sym(SX::sym(name, n)), eig(n) {
+  pinocchio::casadi::copy(sym, eig);
+}
+
+std::string serialise(const std::string& name, const std::vector<SX>& in,
+                      const std::vector<SX>& out, const std::vector<std::string>& in_names,
+                      const std::vector<std::string>& out_names) {
+  casadi::Dict opts;
+  opts["cse"] = true;
+  casadi::Function f(name, in, out, in_names, out_names, opts);
+  return f.serialize();
+}
+
+}  // namespace aslb

@@ -45,7 +45,14 @@ set(SX_SOURCES csrc/sx_aba.cpp csrc/sx_crba.cpp csrc/sx_rnea.cpp csrc/sx_corioli
                csrc/sx_frames.cpp)
 set_source_files_properties(${SX_SOURCES} PROPERTIES COMPILE_OPTIONS "-O1")
 
-pybind11_add_module(native_ext MODULE csrc/module.cpp csrc/sx_common.cpp ${SX_SOURCES})
+# The double-precision solvers: -O3.
+set(NUMERIC_SOURCES csrc/distributed.cpp)
+set_source_files_properties(${NUMERIC_SOURCES} PROPERTIES COMPILE_OPTIONS "-O3")
+
+find_package(Threads REQUIRED)
+pybind11_add_module(native_ext MODULE csrc/module.cpp csrc/archive.cpp csrc/sx_common.cpp
+                    ${SX_SOURCES} ${NUMERIC_SOURCES})
+target_link_libraries(native_ext PRIVATE Threads::Threads)
 target_link_libraries(native_ext PRIVATE aslb_deps)
 target_compile_options(native_ext PRIVATE -Wall -Wno-unused-local-typedefs)
 # The libraries live in the runtime's site-packages beside the package; coop_common.native also

@@ -1,10 +1,12 @@
 // coop_common.native_ext: the toolkit's compiled Pinocchio (pybind11).
+#include <pybind11/eigen.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
 #include <casadi/config.h>
 #include <pinocchio/config.hpp>
 
+#include "distributed.hpp"
 #include "sx_common.hpp"
 
 namespace py = pybind11;
@@ -33,4 +35,33 @@ PYBIND11_MODULE(native_ext, m) {
         return out;
       },
       py::arg("model"), py::arg("frames"), py::arg("reference"));
+
+  using aslb::AgentSpec;
+  py::class_<AgentSpec>(m, "AgentSpec", "One agent of the distributed solve (see distributed.hpp).")
+      .def(py::init<>())
+      .def_readwrite("role", &AgentSpec::role)
+      .def_readwrite("archive", &AgentSpec::archive)
+      .def_readwrite("parent", &AgentSpec::parent)
+      .def_readwrite("children", &AgentSpec::children)
+      .def_readwrite("attach", &AgentSpec::attach)
+      .def_readwrite("q_src", &AgentSpec::q_src)
+      .def_readwrite("v_src", &AgentSpec::v_src)
+      .def_readwrite("root_source", &AgentSpec::root_source)
+      .def_readwrite("parent_joint", &AgentSpec::parent_joint)
+      .def_readwrite("ie", &AgentSpec::ie)
+      .def_readwrite("ie_mass", &AgentSpec::ie_mass)
+      .def_readwrite("out_dst", &AgentSpec::out_dst)
+      .def_readwrite("out_src", &AgentSpec::out_src);
+  py::class_<aslb::DistributedNative>(m, "DistributedNative",
+                                      "The exact distributed solve of a split, compiled.")
+      .def(py::init<const std::string&, const std::vector<AgentSpec>&, int>(), py::arg("lumped"),
+           py::arg("agents"), py::arg("threads") = 1)
+      .def("solve", &aslb::DistributedNative::solve, py::arg("q"), py::arg("v"), py::arg("tau"),
+           py::return_value_policy::copy)
+      .def("time_solve", &aslb::DistributedNative::time_solve, py::arg("q"), py::arg("v"),
+           py::arg("tau"), py::arg("n"))
+      .def_property_readonly("threads", &aslb::DistributedNative::threads);
+  m.def("time_aba", &aslb::time_aba, py::arg("model"), py::arg("q"), py::arg("v"), py::arg("tau"),
+        py::arg("n"));
+  m.def("aba", &aslb::aba_native, py::arg("model"), py::arg("q"), py::arg("v"), py::arg("tau"));
 }

@@ -1,14 +1,6 @@
 #include "sx_common.hpp"
 
-#include <pinocchio/serialization.hpp>
-
 namespace aslb {
-
-pinocchio::Model model_from_string(const std::string& archive) {
-  pinocchio::Model model;
-  model.loadFromString(archive);
-  return model;
-}
 
 ADModel sx_model(const std::string& archive) {
   return model_from_string(archive).cast<SX>();

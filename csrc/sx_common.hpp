@@ -7,6 +7,8 @@
 #include <pinocchio/autodiff/casadi.hpp>  // must precede the other Pinocchio headers
 #include <pinocchio/multibody.hpp>
 
+#include "archive.hpp"
+
 #include <string>
 #include <vector>
 
@@ -17,9 +19,6 @@ using ADModel = pinocchio::ModelTpl<SX>;
 using ADData = pinocchio::DataTpl<SX>;
 using ADVector = Eigen::Matrix<SX, Eigen::Dynamic, 1>;
 using ADMatrix = Eigen::Matrix<SX, Eigen::Dynamic, Eigen::Dynamic>;
-
-/// A Pinocchio model from its boost text archive (Python ``pin.Model.saveToString()``).
-pinocchio::Model model_from_string(const std::string& archive);
 
 /// The model of ``archive`` cast to SX.
 ADModel sx_model(const std::string& archive);

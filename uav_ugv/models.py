@@ -11,16 +11,19 @@ Conventions (as the paper): world NED, z DOWN; body FRD.
   wz' = (b / 2) (f_l - f_r) / J_r  (z down: the right track pushing harder turns LEFT, wz < 0).
   The rover is non-holonomic: the wheels supply the lateral force m_r vx wz that keeps the body's
   lateral speed zero (``rover_lateral_force``); the tests apply it to Pinocchio's planar model.
-The CasADi expressions are built from the URDF inertials parsed by ``params`` (no
-``pinocchio.casadi`` in the pip wheel) and proven equal to Pinocchio's ABA in tests/test_models.py.
+The CasADi expressions are Pinocchio's ABA of the two URDFs on ``casadi::SX``, from the toolkit's
+compiled Pinocchio (``coop_common.pinocchio_casadi``); tests/uav_ugv/test_models.py proves them
+equal to the closed forms above and to the hand-written CasADi models kept there as reference.
 """
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import casadi as ca
 import numpy as np
 
-from uav_ugv.params import QuadParams, RoverParams
+from uav_ugv.params import URDF_DIR, QuadParams, RoverParams
 
 NXQ, NUQ, NXR, NUR = 12, 4, 5, 2
 
@@ -104,32 +107,88 @@ def _ca_rot_zyx(e: ca.SX) -> ca.SX:
     )
 
 
+def _ca_quat_zyx(e: ca.SX) -> ca.SX:
+    """Unit quaternion ``[x, y, z, w]`` of C = Rz(yaw) Ry(pitch) Rx(roll) (Pinocchio's order)."""
+    cr, sr = ca.cos(e[0] / 2), ca.sin(e[0] / 2)
+    cp, sp = ca.cos(e[1] / 2), ca.sin(e[1] / 2)
+    cy, sy = ca.cos(e[2] / 2), ca.sin(e[2] / 2)
+    return ca.vertcat(sr * cp * cy - cr * sp * sy, cr * sp * cy + sr * cp * sy,
+                      cr * cp * sy - sr * sp * cy, cr * cp * cy + sr * sp * sy)
+
+
+@lru_cache(maxsize=8)
+def _urdf_aba(urdf: str, joint: str, inertia: tuple, gravity: tuple) -> ca.Function:
+    """``aba(q, v, tau)`` of the URDF's base link on a ``joint`` root ("free_flyer" or "planar"),
+    its inertial replaced by ``inertia = (mass, com, I)``, through the compiled Pinocchio."""
+    import pinocchio as pin
+
+    from coop_common.pinocchio_casadi import aba_function
+
+    root = pin.JointModelFreeFlyer() if joint == "free_flyer" else pin.JointModelPlanar()
+    model = pin.buildModelFromUrdf(urdf, root)
+    mass, com, rot = inertia
+    model.inertias[1] = pin.Inertia(mass, np.array(com), np.array(rot).reshape(3, 3))
+    model.gravity.linear = np.array(gravity)
+    return aba_function(model)
+
+
+def quad_aba(qp: QuadParams) -> ca.Function:
+    """Pinocchio's ABA (SX) of ``urdf/quadcopter.urdf`` on a free flyer, world NED (gravity
+    ``[0, 0, g]``), with ``qp``'s mass and inertia: ``(q [7], v [6] LOCAL, tau [6]) -> a``."""
+    return _urdf_aba(str(URDF_DIR / "quadcopter.urdf"), "free_flyer",
+                     (qp.mass, tuple(qp.com), tuple(np.ravel(qp.inertia))), (0.0, 0.0, qp.g))
+
+
+def rover_aba(rp: RoverParams) -> ca.Function:
+    """Pinocchio's ABA (SX) of ``urdf/rover.urdf`` on a planar joint, with ``rp``'s mass and
+    yaw inertia: ``(q [x, y, cos, sin], v [vx, vy, wz] LOCAL, tau [3]) -> a``."""
+    from uav_ugv.params import read_inertial
+
+    ine = read_inertial(URDF_DIR / "rover.urdf")
+    rot = np.array(ine.inertia, float)
+    rot[2, 2] = rp.j_z
+    return _urdf_aba(str(URDF_DIR / "rover.urdf"), "planar",
+                     (rp.mass, tuple(ine.com), tuple(rot.ravel())), (0.0, 0.0, 0.0))
+
+
 def quad_casadi(qp: QuadParams) -> ca.Function:
     """CasADi SX function ``f_quad(x[12], u[4], f_ext[3]) -> x'[12]`` of eq. (60).
 
-    Newton-Euler of the single rigid body of ``urdf/quadcopter.urdf`` (CoM at the origin).
+    Pinocchio's ABA of ``urdf/quadcopter.urdf`` (:func:`quad_aba`, compiled): the thrust
+    ``-f u3``, the torques ``t`` and the world force ``f_ext`` rotated into the body frame are
+    the free flyer's generalized force (CoM at the origin); the LOCAL spatial acceleration
+    becomes the inertial one, ``v' = C (a + w x C^T v)``.
     """
     if np.linalg.norm(qp.com) > 0:
         raise ValueError("quad model assumes the CoM at the body origin")
     x, u, fe = ca.SX.sym("x", NXQ), ca.SX.sym("u", NUQ), ca.SX.sym("f_ext", 3)
     e, w = x[6:9], x[9:12]
     c = _ca_rot_zyx(e)
-    acc = ca.vertcat(0, 0, qp.g) - (u[0] / qp.mass) * c[:, 2] + fe / qp.mass
-    j = ca.DM(qp.inertia)
-    wdot = ca.solve(j, u[1:4] - ca.cross(w, ca.mtimes(j, w)))
+    v_body = ca.mtimes(c.T, x[3:6])
+    tau = ca.vertcat(ca.mtimes(c.T, fe) - ca.vertcat(0, 0, u[0]), u[1:4])
+    a = quad_aba(qp)(ca.vertcat(x[0:3], _ca_quat_zyx(e)), ca.vertcat(v_body, w), tau)
+    acc = ca.mtimes(c, a[0:3] + ca.cross(w, v_body))
     cr, sr, cp, tp = ca.cos(e[0]), ca.sin(e[0]), ca.cos(e[1]), ca.tan(e[1])
     einv = ca.vertcat(ca.horzcat(1, sr * tp, cr * tp), ca.horzcat(0, cr, -sr),
                       ca.horzcat(0, sr / cp, cr / cp))
-    xdot = ca.vertcat(x[3:6], acc, ca.mtimes(einv, w), wdot)
-    return ca.Function("f_quad", [x, u, fe], [xdot], ["x", "u", "f_ext"], ["xdot"])
+    xdot = ca.vertcat(x[3:6], acc, ca.mtimes(einv, w), a[3:6])
+    return ca.Function("f_quad", [x, u, fe], [xdot], ["x", "u", "f_ext"], ["xdot"],
+                       {"cse": True})
 
 
 def rover_casadi(rp: RoverParams) -> ca.Function:
-    """CasADi SX function ``f_rover(x[5], u[2]) -> x'[5]`` of eq. (61)."""
+    """CasADi SX function ``f_rover(x[5], u[2]) -> x'[5]`` of eq. (61).
+
+    Pinocchio's ABA of ``urdf/rover.urdf`` on a planar joint (:func:`rover_aba`, compiled),
+    driven by the tracks' force and yaw torque and the wheels' no-slip lateral force
+    (``rover_lateral_force``), at zero side slip.
+    """
     x, u = ca.SX.sym("x", NXR), ca.SX.sym("u", NUR)
-    xdot = ca.vertcat(x[3] * ca.cos(x[2]), x[3] * ca.sin(x[2]), x[4], (u[0] + u[1]) / rp.mass,
-                      0.5 * rp.track_width * (u[1] - u[0]) / rp.j_z)
-    return ca.Function("f_rover", [x, u], [xdot], ["x", "u"], ["xdot"])
+    tau = ca.vertcat(u[0] + u[1], rp.mass * x[3] * x[4], 0.5 * rp.track_width * (u[1] - u[0]))
+    q = ca.vertcat(x[0], x[1], ca.cos(x[2]), ca.sin(x[2]))
+    a = rover_aba(rp)(q, ca.vertcat(x[3], 0, x[4]), tau)
+    xdot = ca.vertcat(x[3] * ca.cos(x[2]), x[3] * ca.sin(x[2]), x[4], a[0], a[2])
+    return ca.Function("f_rover", [x, u], [xdot], ["x", "u"], ["xdot"], {"cse": True})
 
 
 def quad_jacobians(qp: QuadParams) -> ca.Function:

@@ -1,8 +1,12 @@
 """Quadcopter (60) and rover (61) models against Pinocchio's ABA of urdf/quadcopter.urdf and
-urdf/rover.urdf under the same applied wrench, and the Euler-rate map against the rotation."""
+urdf/rover.urdf under the same applied wrench, and the Euler-rate map against the rotation.
+
+The NMPC's CasADi models are the compiled Pinocchio's ABA of the URDFs; the hand-written CasADi
+forms of eq. (60)-(61) are kept here only as their reference."""
 
 from __future__ import annotations
 
+import casadi as ca
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -12,6 +16,50 @@ from uav_ugv.params import URDF_DIR, QuadParams, RoverParams
 
 QP = QuadParams.from_urdf()
 RP = RoverParams.from_urdf()
+
+
+def _ref_quad_casadi(qp: QuadParams) -> ca.Function:
+    """The hand-written eq. (60) (Newton-Euler of one body, CoM at the origin)."""
+    x, u, fe = ca.SX.sym("x", 12), ca.SX.sym("u", 4), ca.SX.sym("f_ext", 3)
+    e, w = x[6:9], x[9:12]
+    cr, sr, cp, sp = ca.cos(e[0]), ca.sin(e[0]), ca.cos(e[1]), ca.sin(e[1])
+    cy, sy = ca.cos(e[2]), ca.sin(e[2])
+    c = ca.vertcat(ca.horzcat(cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr),
+                   ca.horzcat(sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr),
+                   ca.horzcat(-sp, cp * sr, cp * cr))
+    acc = ca.vertcat(0, 0, qp.g) - (u[0] / qp.mass) * c[:, 2] + fe / qp.mass
+    j = ca.DM(qp.inertia)
+    wdot = ca.solve(j, u[1:4] - ca.cross(w, ca.mtimes(j, w)))
+    tp = ca.tan(e[1])
+    einv = ca.vertcat(ca.horzcat(1, sr * tp, cr * tp), ca.horzcat(0, cr, -sr),
+                      ca.horzcat(0, sr / cp, cr / cp))
+    return ca.Function("ref", [x, u, fe], [ca.vertcat(x[3:6], acc, ca.mtimes(einv, w), wdot)])
+
+
+def _ref_rover_casadi(rp: RoverParams) -> ca.Function:
+    """The hand-written eq. (61)."""
+    x, u = ca.SX.sym("x", 5), ca.SX.sym("u", 2)
+    xdot = ca.vertcat(x[3] * ca.cos(x[2]), x[3] * ca.sin(x[2]), x[4], (u[0] + u[1]) / rp.mass,
+                      0.5 * rp.track_width * (u[1] - u[0]) / rp.j_z)
+    return ca.Function("ref", [x, u], [xdot])
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_urdf_models_equal_the_hand_written_ones(seed):
+    """Pinocchio's ABA of the URDFs (the NMPC's models) equals eq. (60)-(61) written by hand,
+    also for parameters other than the URDF's (they replace its inertial)."""
+    rng = np.random.default_rng(40 + seed)
+    heavy = QuadParams(mass=1.1, inertia=np.diag([0.013, 0.012, 0.03]))
+    for qp in (QP, heavy):
+        x = rng.normal(size=12)
+        x[6:9] = rng.uniform(-1.0, 1.0, 3)
+        u, fe = np.array([rng.uniform(0, 12), *rng.normal(scale=0.3, size=3)]), rng.normal(size=3)
+        np.testing.assert_allclose(np.array(models.quad_casadi(qp)(x, u, fe)).ravel(),
+                                   np.array(_ref_quad_casadi(qp)(x, u, fe)).ravel(), atol=1e-12)
+    for rp in (RP, RoverParams(mass=1.3, j_z=0.2)):
+        x, u = rng.normal(size=5), rng.normal(size=2)
+        np.testing.assert_allclose(np.array(models.rover_casadi(rp)(x, u)).ravel(),
+                                   np.array(_ref_rover_casadi(rp)(x, u)).ravel(), atol=1e-12)
 
 
 def _quad_model() -> pin.Model:

@@ -46,7 +46,7 @@ set(SX_SOURCES csrc/sx_aba.cpp csrc/sx_crba.cpp csrc/sx_rnea.cpp csrc/sx_corioli
 set_source_files_properties(${SX_SOURCES} PROPERTIES COMPILE_OPTIONS "-O1")
 
 # The double-precision solvers: -O3.
-set(NUMERIC_SOURCES csrc/distributed.cpp)
+set(NUMERIC_SOURCES csrc/distributed.cpp csrc/eom_native.cpp)
 set_source_files_properties(${NUMERIC_SOURCES} PROPERTIES COMPILE_OPTIONS "-O3")
 
 find_package(Threads REQUIRED)

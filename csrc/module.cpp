@@ -7,6 +7,7 @@
 #include <pinocchio/config.hpp>
 
 #include "distributed.hpp"
+#include "eom_native.hpp"
 #include "sx_common.hpp"
 
 namespace py = pybind11;
@@ -64,4 +65,17 @@ PYBIND11_MODULE(native_ext, m) {
   m.def("time_aba", &aslb::time_aba, py::arg("model"), py::arg("q"), py::arg("v"), py::arg("tau"),
         py::arg("n"));
   m.def("aba", &aslb::aba_native, py::arg("model"), py::arg("q"), py::arg("v"), py::arg("tau"));
+  py::class_<aslb::EomNative>(m, "EomNative",
+                              "Lumped and per-agent EoM (crba, Coriolis, gravity), compiled.")
+      .def(py::init<const std::vector<std::string>&, int>(), py::arg("models"),
+           py::arg("threads") = 1)
+      .def("set_state", &aslb::EomNative::set_state, py::arg("k"), py::arg("q"), py::arg("v"))
+      .def("time_model", &aslb::EomNative::time_model, py::arg("k"), py::arg("n"))
+      .def("time_agents", &aslb::EomNative::time_agents, py::arg("n"), py::arg("parallel"))
+      .def("time_handoff", &aslb::EomNative::time_handoff, py::arg("n"))
+      .def("terms", &aslb::EomNative::terms, py::arg("k"))
+      .def("worker_share", &aslb::EomNative::worker_share)
+      .def("handoff_timeouts", &aslb::EomNative::handoff_timeouts)
+      .def("handoff_min", &aslb::EomNative::handoff_min)
+      .def_property_readonly("threads", &aslb::EomNative::threads);
 }

@@ -42,6 +42,9 @@ class ThreadPool {
 
   int size() const { return static_cast<int>(threads_.size()) + 1; }
 
+  /// Tasks run by the workers (not the caller) since the pool was made.
+  long worker_tasks() const { return worker_tasks_.load(); }
+
   /// f(i) for i in [0, n), on the caller and the workers; returns when every task is done.
   void run(int n, const std::function<void(int)>& f) {
     if (threads_.empty() || n <= 1) {
@@ -55,7 +58,7 @@ class ThreadPool {
       std::lock_guard<std::mutex> lk(m_);
       cv_.notify_all();
     }
-    work(job);
+    work(job, nullptr);
     while (job.done.load(std::memory_order_acquire) < n) ASLB_PAUSE();
     job_.store(nullptr);
     while (inside_.load() > 0) ASLB_PAUSE();
@@ -70,11 +73,12 @@ class ThreadPool {
     Job(const std::function<void(int)>* f_, int n_) : f(f_), n(n_) {}
   };
 
-  static void work(Job& job) {
+  static void work(Job& job, std::atomic<long>* count) {
     for (;;) {
       const int i = job.next.fetch_add(1);
       if (i >= job.n) return;
       (*job.f)(i);
+      if (count != nullptr) count->fetch_add(1, std::memory_order_relaxed);
       job.done.fetch_add(1, std::memory_order_release);
     }
   }
@@ -100,7 +104,7 @@ class ThreadPool {
       if (stop_.load()) return;
       inside_.fetch_add(1);
       Job* job = job_.load();
-      if (job != nullptr) work(*job);
+      if (job != nullptr) work(*job, &worker_tasks_);
       inside_.fetch_sub(1);
     }
   }
@@ -111,6 +115,7 @@ class ThreadPool {
   std::atomic<std::uint64_t> epoch_{0};
   std::atomic<int> inside_{0};
   std::atomic<int> sleepers_{0};
+  std::atomic<long> worker_tasks_{0};
   std::atomic<bool> stop_{false};
   std::mutex m_;
   std::condition_variable cv_;

@@ -71,7 +71,7 @@ def text_report(res: dict[str, Any]) -> str:
                        for p in ch.get("points", [])])
     out.append("")
     out += _coupled_lines(res.get("coupled", {}))
-    for key in ("aslb_closed_loop", "walking", "docking", "agents_parallel"):
+    for key in ("aslb_closed_loop", "walking", "docking", "agents_parallel", "native"):
         sec = res.get(key)
         out.append("")
         if not sec:

@@ -16,7 +16,7 @@ from typing import Any
 
 DEFAULT_ROBOTS = ("aslb", "bolt", "solo12", "talos", "g1")
 SECTIONS = ("robots", "chain", "aslb_closed_loop", "coupled", "walking", "docking",
-            "agents_parallel")
+            "agents_parallel", "native")
 
 
 @dataclass
@@ -90,8 +90,27 @@ def robot_entry(case, calls: int, seed: int, disp) -> dict[str, Any]:
         out["symbolic"] = unavailable(err)
         out["lumped_instructions"] = None
         out["agents_max_instructions"] = None
+    out["symbolic_pinocchio"] = guarded(lambda: pinocchio_sizes(case))
     out["split_core"] = guarded(lambda: split_core_check(case))
     return out
+
+
+def pinocchio_sizes(case) -> dict[str, Any]:
+    """SX instruction counts of M, C v, G from the compiled CasADi-typed Pinocchio (beside
+    adam's): the lumped model and every agent of the split core (Pinocchio's own conventions:
+    quaternion free flyer, so counts differ from adam's homogeneous-transform input)."""
+    from aslb_coop.symbolic import eom_functions
+
+    def count(model) -> dict[str, int]:
+        f = eom_functions(model)
+        c = {k: int(f[k].n_instructions()) for k in ("M", "Cv", "G")}
+        return {"nv": int(model.nv), **c, "total": sum(c.values())}
+
+    lumped = count(case.lumped.model)
+    agents = [count(a.model) for a in case.agents]
+    return {"lumped": lumped, "agents": agents, "lumped_total": lumped["total"],
+            "agents_max_total": max(a["total"] for a in agents),
+            "agents_sum_total": sum(a["total"] for a in agents)}
 
 
 def split_core_check(case, seed: int = 0) -> dict[str, Any]:
@@ -195,7 +214,7 @@ def run_all(cfg: BenchConfig, command: str = "", progress: Callable[[str], None]
         result["chain"] = guarded(lambda: run_chain(cfg, disp))
     for name, mod in (("aslb_closed_loop", "aslb_closed"), ("coupled", "qp"),
                       ("walking", "walking"), ("docking", "docking"),
-                      ("agents_parallel", "parallel")):
+                      ("agents_parallel", "parallel"), ("native", "native")):
         if name in cfg.sections:
             say(name)
             result[name] = guarded(lambda m=mod: _section(m).run(cfg))

@@ -12,8 +12,9 @@ Pinocchio's own compiled ABA, and compiled agents against the compiled lumped ro
   the round trips where every worker came within 200 us; ``handoff_timeouts`` the rest); for
   the chain of n links in ``k`` agents, the crossover where agents beat the lumped robot.
 * ``plan``: the wall clock on 2, 8 and 64 cores estimated from the measured per-agent costs and
-  the fastest complete hand-off (``handoff_min_us``: the uncontended cost; on a loaded machine
-  the median is the OS scheduler's latency), see :func:`core_plan`.
+  the run's fastest complete hand-off (``plan_handoff_us``, the least ``handoff_min_us``: the
+  uncontended cost; on a loaded machine the median is the OS scheduler's latency), see
+  :func:`core_plan`.
 
 All medians [us] from one run; the machine and its load are in the result's ``machine``.
 """
@@ -149,13 +150,16 @@ def run(cfg) -> dict[str, Any]:
     dist = {n: distributed_entry(n, calls, threads, cfg.seed) for n in DISTRIBUTED_CASES}
     eom = {r: eom_entry(_split(r), calls, threads, cfg.seed) for r in EOM_ROBOTS}
     chain = chain_sweep(ns, ks, calls, threads)
+    entries = [*eom.items(), *[(f"chain{p['n']}/{p['k']}", p) for p in chain]]
+    mins = [e["handoff_min_us"] for _, e in entries if e["handoff_min_us"] is not None]
+    handoff = min(mins) if mins else None  # the uncontended round trip of this run
     plan = {}
-    for name, e in [*eom.items(), *[(f"chain{p['n']}/{p['k']}", p) for p in chain]]:
+    for name, e in entries:
         plan[name] = {"lumped_us": e["lumped_us"],
-                      **{f"cores{c}_us": core_plan(e["agents_us"], e["handoff_min_us"], c)
+                      **{f"cores{c}_us": core_plan(e["agents_us"], handoff, c)
                          for c in (2, 8, 64)}}
     out: dict[str, Any] = {"threads": threads, "cpu_count": os.cpu_count(), "distributed": dist,
-           "eom": eom,
+           "eom": eom, "plan_handoff_us": handoff,
            "chain": chain, "crossover_parallel": crossover(chain),
            "crossover_serial": crossover(chain, "agents_serial_us"), "plan": plan}
     out["table"] = table(out)
@@ -178,7 +182,8 @@ def table(sec: dict[str, Any]) -> list[str]:
     lines += text_table(["case", "nv", "agents", "thr", "aba", "solve", "ratio", "aba cpp",
                          "solve cpp", "ratio cpp", "max err"], rows)
     lines += ["", f"compiled EoM (crba + Coriolis + gravity), lumped vs agents, {sec['threads']} "
-              "threads, inside C++ [us]; plan: list-scheduled agents + hand-off on N cores"]
+              "threads, inside C++ [us]; plan: list-scheduled agents + hand-off "
+              f"{sec['plan_handoff_us']} us x log2(N) on N cores"]
     rows = []
     plan = sec["plan"]
     named = [(n, e) for n, e in sec["eom"].items()]

@@ -20,7 +20,7 @@ def configure(p: argparse.ArgumentParser) -> None:
     add_force_argument(p)
     p.add_argument("--only", metavar="SECTIONS", default=None,
                    help="comma-separated subset of robots, chain, aslb_closed_loop, coupled, "
-                        "walking, wbc, docking, agents_parallel")
+                        "walking, wbc, docking, agents_parallel, native")
     p.add_argument("--calls", type=int, default=None,
                    help="calls per timed function (median; at least 1000)")
 

@@ -87,6 +87,7 @@ class LandingConfig:
     k_rest: float = 3.0  # kept once |mean| + k_rest std(mean) <= dock_tol (uav_ugv.resting)
     k_lift: float = 1.0  # lifts off once |mean| - k_lift std(mean) > dock_tol
     rest_min_fixes: int = 25  # the check looks from this many fixes on; fewer: kept
+    camera_rest_tol: float = 0.01  # [m] the check's tolerance on the camera's fixes (0.1 mm)
 
 
 @dataclass
@@ -99,7 +100,7 @@ class LandingAux:
     estimate, sigma_xy [m] that of the horizontal offset; sigma_fix [m]: std of the agents'
     position fixes (the filters' measurement noise); contact: the gear has touched the platform
     and not lifted off since (gear switches); rel_fixes: the quad's fixes relative to the pad centre
-    (``uav_ugv.estimation.RelativeFixes.rows``, for the rest check).
+    (``uav_ugv.estimation.RelativeFixes.rows`` or the camera's, for the rest check).
     """
 
     d_hat: np.ndarray | None = None
@@ -110,6 +111,7 @@ class LandingAux:
     sigma_fix: float = 0.0
     contact: bool = False
     rel_fixes: np.ndarray | None = None
+    rest_tol: float | None = None  # [m] the rest check's tolerance for rel_fixes (None: dock_tol)
 
     def arrays(self) -> list[np.ndarray]:
         out = [np.atleast_1d(np.asarray([self.sigma, self.sigma_xy, self.sigma_fix], float))]

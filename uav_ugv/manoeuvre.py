@@ -69,11 +69,21 @@ class RoverManoeuvre:
         yaw_sign = -1: y-right / z-down body frame (right wheels at +track_width/2), as
         ``models.rover_dynamics``.  ``f_max`` [N]: clip each force to [-f_max, f_max].
         """
+        acc, wdot = self.rates(t, x_rover)
+        return rover_forces(acc, wdot, m_r, j_r, track_width, yaw_sign, f_max)
+
+    def rates(self, t: float, x_rover: np.ndarray) -> tuple[float, float]:
+        """(vx' [m/s^2], wz' [rad/s^2]) that track ``reference(t)`` from the state ``x_rover``."""
         x = check_state(x_rover, NR, "rover")
         v_ref, a_ref, w_ref = self.reference(t)
-        acc = a_ref + self.k_v * (v_ref - x[3])
-        wdot = self.k_w * (w_ref - x[4])
-        fsum = m_r * acc
-        fdiff = yaw_sign * j_r * wdot / (0.5 * track_width)
-        f = np.array([0.5 * (fsum + fdiff), 0.5 * (fsum - fdiff)])
-        return f if f_max is None else np.clip(f, -f_max, f_max)
+        return a_ref + self.k_v * (v_ref - x[3]), self.k_w * (w_ref - x[4])
+
+
+def rover_forces(acc: float, wdot: float, m_r: float, j_r: float, track_width: float,
+                 yaw_sign: float = 1.0, f_max: float | None = None) -> np.ndarray:
+    """Traction forces (f_right, f_left) [N] giving vx' = ``acc``, wz' = ``wdot`` (eq. (61)
+    inverted; ``RoverManoeuvre.traction``)."""
+    fsum = m_r * acc
+    fdiff = yaw_sign * j_r * wdot / (0.5 * track_width)
+    f = np.array([0.5 * (fsum + fdiff), 0.5 * (fsum - fdiff)])
+    return f if f_max is None else np.clip(f, -f_max, f_max)

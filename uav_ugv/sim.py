@@ -21,7 +21,9 @@ from typing import Any
 import numpy as np
 
 from uav_ugv import models
+from uav_ugv.camera_fusion import CameraFusion, fuse_step, quad_acceleration
 from uav_ugv.contact import feet_kinematics, foot_contacts, step_contact
+from uav_ugv.cooperation import CooperativeRover
 from uav_ugv.dock_result import DockResult
 from uav_ugv.estimation import PadKF, QuadForceKF, RelativeFixes, RoverKF
 from uav_ugv.faults import (
@@ -32,6 +34,7 @@ from uav_ugv.faults import (
     state_noise,
 )
 from uav_ugv.governor import Governor, GovernorConfig
+from uav_ugv.ground_effect import GroundEffect, thrust_gain
 from uav_ugv.landing import LandingAux
 from uav_ugv.manoeuvre import RoverManoeuvre
 from uav_ugv.params import ContactParams, QuadParams, RoverParams
@@ -40,6 +43,7 @@ from uav_ugv.references import disturbance_tilt
 from uav_ugv.scenarios import Scenario
 from uav_ugv.terrain import parse_terrain, platform_state, track_points
 from uav_ugv.touchdown import TouchdownMonitor
+from uav_ugv.vision import Camera, CameraConfig
 from uav_ugv.wind import WindGust
 
 
@@ -61,6 +65,9 @@ class SimConfig:
     force_walk: float = 10.0  # [N/sqrt(s)] random walk of the disturbance in the force KF
     # (gusts up to 3 rad/s: a slower estimate lets the soft position loop wander centimetres)
     start_in_flight: bool = True  # the quad starts holding the initial wind (else level)
+    camera: CameraConfig | None = None  # downward camera on the pad marker (uav_ugv.vision)
+    ground_effect: bool = False  # thrust gain near surfaces, unknown to the controllers
+    cooperative_rover: bool = False  # the rover holds its heading in the final approach
 
     @property
     def dt(self) -> float:
@@ -165,6 +172,13 @@ def simulate(scenario: Scenario, config: SimConfig | None = None,
     wind = WindGust(faults, rngs["wind"])
     man = RoverManoeuvre(faults, rngs["rover"], v0=x_r[3], yaw_rate0=x_r[4])
     mon = TouchdownMonitor(cp, cfg.tol_xy, cfg.rest_speed, cfg.hold_s)
+    cam = fusion = None
+    if cfg.camera is not None and cfg.estimation:
+        cam = Camera(cfg.camera, np.random.default_rng([faults.seed, 55]))
+        fusion = CameraFusion(cfg.camera, dt, max(0.3 * sig, 2e-3), max(0.6 * sig, 5e-3),
+                              max(0.1 * sig, 1e-4))
+    ge = GroundEffect() if cfg.ground_effect else None
+    coop = CooperativeRover(man, faults) if cfg.cooperative_rover else None
     ap = cfg.governor.lmpc.approach
     delta = np.zeros((4, 3))
     u_q = np.array([qp.hover_thrust, 0.0, 0.0, 0.0])  # u_c(t=0) = [9.81 m_q, 0, 0, 0]
@@ -194,12 +208,23 @@ def simulate(scenario: Scenario, config: SimConfig | None = None,
             pad_off, pad_rate, pad_sig = msgs.pad_kf.estimate(t)
             quad_kf.frozen = not mon.airborne  # on the pad: the contact force would leak in
             x_q_est = quad_kf.update(x_q_meas, u_q)
+            sigma = math.hypot(quad_kf.sigma_p, pad_sig)
+            sigma_xy = math.sqrt(quad_kf.sigma_p ** 2 + float(np.linalg.eigvalsh(p_r[:2, :2])[-1]))
+            rows, rest_tol = (fixes.rows() if gov.landed else None), None
+            if cam is not None and fusion is not None:  # the fused relative estimate
+                cam.capture(t, x_q[:3], x_q[6:9], plat.p, plat.rot)
+                acc_q = (quad_acceleration(u_q, x_q_est[6:9], quad_kf.force, qp.mass, qp.g)
+                         if mon.airborne else None)
+                x_q_est = fuse_step(fusion, cam.deliver(t), t, x_q_est, acc_q, x_r_est,
+                                    pad_off, pad_rate, rp.dock_height)
+                if fusion.fresh(t):
+                    std = fusion.std
+                    sigma, sigma_xy = min(sigma, std[2]), min(sigma_xy, max(std[:2]))
+                    rows = fusion.rest_rows() if gov.landed else None
+                    rest_tol = lc.camera_rest_tol
             aux = LandingAux(d_hat=quad_kf.force, pad_offset=pad_off, pad_rate=pad_rate,
-                             sigma=math.hypot(quad_kf.sigma_p, pad_sig),
-                             sigma_xy=math.sqrt(quad_kf.sigma_p ** 2
-                                                + float(np.linalg.eigvalsh(p_r[:2, :2])[-1])),
-                             sigma_fix=sig, contact=not mon.airborne,
-                             rel_fixes=fixes.rows() if gov.landed else None)
+                             sigma=sigma, sigma_xy=sigma_xy, sigma_fix=sig,
+                             contact=not mon.airborne, rel_fixes=rows, rest_tol=rest_tol)
             d_hat = quad_kf.force
         else:
             assert chan_raw is not None
@@ -221,7 +246,9 @@ def simulate(scenario: Scenario, config: SimConfig | None = None,
             trig_ms.append(info.nmpc_ms)
             trig_cpu.append(info.nmpc_cpu_ms)
         lm_cpu.append(info.lmpc_cpu_ms)
-        u_r = man.traction(t, x_r, rp.mass, rp.j_z, rp.track_width, yaw_sign=-1.0)
+        u_r = (man.traction(t, x_r, rp.mass, rp.j_z, rp.track_width, yaw_sign=-1.0)
+               if coop is None else
+               coop.traction(t, dt, x_r, x_q, plat.p, rp.mass, rp.j_z, rp.track_width))
         f_w = wind.force(t)
         fc = foot_contacts(x_q, plat, cp, delta)
         p_feet, v_feet = feet_kinematics(x_q, cp)
@@ -246,12 +273,14 @@ def simulate(scenario: Scenario, config: SimConfig | None = None,
             break
         near = not mon.airborne or gear < cp.near + dt * max(
             0.0, float(np.max(v_feet @ plat.normal - plat.v @ plat.normal)))
+        u_pl = u_q if ge is None else u_q * np.array(  # the rotors' thrust near a surface
+            [thrust_gain(x_q, plat, cp.half_size, terrain, ge), 1.0, 1.0, 1.0])
         if not near:
-            x_q = models.rk4(models.quad_dynamics, x_q, u_q, dt, qp, f_w)
+            x_q = models.rk4(models.quad_dynamics, x_q, u_pl, dt, qp, f_w)
             x_r = models.rk4(models.rover_dynamics, x_r, u_r, dt, rp)
             continue
         for i in range(n_sub):
-            x_q, delta = step_contact(x_q, delta, u_q, qp, f_w, plat, cp, h_sub)
+            x_q, delta = step_contact(x_q, delta, u_pl, qp, f_w, plat, cp, h_sub)
             x_r = models.rk4(models.rover_dynamics, x_r, u_r, h_sub, rp)
             plat = platform_state(terrain, x_r, tracks, rp.dock_height)
             mon.record(t + (i + 1) * h_sub, h_sub, x_q, plat, foot_contacts(x_q, plat, cp, delta))

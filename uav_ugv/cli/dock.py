@@ -45,6 +45,9 @@ def configure(p: argparse.ArgumentParser) -> None:
     f.add_argument("--terrain", default="flat", metavar="SPEC",
                    help="flat | rough:AMPLITUDE:WAVELENGTH [m] (seeded by --seed)")
     f.add_argument("--seed", type=int, default=0, metavar="S", help="seed of the fault streams")
+    from uav_ugv.cli.setup_flags import add_setup_arguments
+
+    add_setup_arguments(p)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -54,6 +57,7 @@ def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from coop_common.io import atomic_output_dir, check_output_dir, check_output_file
+    from uav_ugv.cli.setup_flags import parse_setup
     from uav_ugv.errors import ScenarioError
     from uav_ugv.faults import FaultConfig
     from uav_ugv.params import QuadParams
@@ -88,6 +92,7 @@ def run(args: argparse.Namespace) -> int:
                          rover_yaw_rate=args.rover_turns, seed=args.seed, wind_steady=ws,
                          terrain=args.terrain)
     parse_terrain(faults.terrain, faults.seed)
+    setup = parse_setup(args)
     qpar = QuadParams.from_urdf()
     check_wind_holdable(faults, qpar.mass, qpar.g, qpar.f_max, qpar.tilt_max)
     from uav_ugv.governor import (
@@ -98,7 +103,9 @@ def run(args: argparse.Namespace) -> int:
 
     if args.solver not in SOLVERS:
         raise ScenarioError(f"unknown --solver '{args.solver}' (choose {', '.join(SOLVERS)})")
-    cfg = SimConfig(governor=GovernorConfig(nmpc=NmpcConfig(solver=args.solver)))
+    cfg = SimConfig(governor=GovernorConfig(nmpc=NmpcConfig(solver=args.solver)),
+                    camera=setup.camera, ground_effect=setup.ground_effect,
+                    cooperative_rover=setup.cooperative_rover)
     res = simulate(scenario, cfg, faults)
     summary = res.summary()
     from coop_common.codegen import builds

@@ -55,6 +55,9 @@ def configure(p: argparse.ArgumentParser) -> None:
     s.add_argument("--max-yaw-rate", type=float, default=0.2,
                    help="max constant rover yaw rate [rad/s] (0.2)")
     s.add_argument("--duration", type=float, help="fixed simulated time [s] (default: by range)")
+    from uav_ugv.cli.setup_flags import add_setup_arguments
+
+    add_setup_arguments(p)
     p.add_argument("--min-success", type=float,
                    help="exit 1 when the success rate is below this fraction")
     p.add_argument("--out", required=True, metavar="DIR", help="output folder")
@@ -70,6 +73,7 @@ def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from coop_common.io import atomic_output_dir, check_output_dir
+    from uav_ugv.cli.setup_flags import parse_setup, split_setup_items
     from uav_ugv.errors import ScenarioError
     from uav_ugv.faults import FaultConfig
     from uav_ugv.params import QuadParams
@@ -90,7 +94,9 @@ def run(args: argparse.Namespace) -> int:
         raise ScenarioError(f"--max-range must be >= 1 m, got {args.max_range}")
     levels = {n: getattr(args, n.replace("-", "_")) for n, _ in FAULT_FLAGS}
     levels["terrain"] = args.terrain
-    space = FaultSpace.parse(levels, args.faults, predict=not args.no_predict)
+    faults_text, setup_items = split_setup_items(args.faults)
+    setup = parse_setup(args, setup_items)
+    space = FaultSpace.parse(levels, faults_text, predict=not args.no_predict)
     worst = FaultConfig(
         wind_n=space.levels["wind_n"].extremes[1] if "wind_n" in space.levels else 0.0,
         wind_steady=(space.wind_steady.extremes[1] if space.wind_steady else 0.0, 0.0, 0.0))
@@ -99,7 +105,7 @@ def run(args: argparse.Namespace) -> int:
     cfg = SamplingConfig(max_range_m=args.max_range, max_rover_speed=args.max_speed,
                          max_rover_yaw_rate=args.max_yaw_rate, duration_s=args.duration,
                          altitude_m=(1.0, min(4.0, args.max_range)))
-    specs = sample_specs(args.n, args.seed, space, cfg)
+    specs = sample_specs(args.n, args.seed, space, cfg, setup)
 
     out = check_output_dir(Path(args.out), force=args.force)
     created = not out.exists()
@@ -126,7 +132,8 @@ def run(args: argparse.Namespace) -> int:
 
     meta = {
         "interrupted": res.interrupted, "backend": res.backend, "seed": args.seed,
-        "faults": space.describe(), "sweep_wall_time_s": res.wall_time_s,
+        "faults": space.describe(), "setup": setup.describe(),
+        "sweep_wall_time_s": res.wall_time_s,
         "sampling": {"max_range_m": cfg.max_range_m, "max_rover_speed": cfg.max_rover_speed,
                      "max_rover_yaw_rate": cfg.max_rover_yaw_rate,
                      "duration_s": cfg.duration_s, "altitude_m": list(cfg.altitude_m)},

@@ -17,7 +17,7 @@ INPUT_COLUMNS = [
     "index", "quad_x0", "quad_y0", "quad_z0", "rover_x0", "rover_y0", "rover_psi0",
     "rover_speed", "rover_yaw_rate", "start_distance_m", "duration_s", "delay_s", "loss_prob",
     "noise_sigma", "wind_n", "rover_accel", "rover_turn_rate", "fault_seed", "predict",
-    "wind_steady_n", "terrain",
+    "wind_steady_n", "terrain", "camera", "camera_dropout", "ground_effect", "cooperative_rover",
 ]
 COLUMNS = INPUT_COLUMNS + RESULT_COLUMNS
 #: fault columns that get a ``by_<name>`` table (and plot) when they vary over the sweep
@@ -91,7 +91,7 @@ def read_csv(path: str | Path) -> list[dict]:
             for k, v in rec.items():
                 if v in ("true", "false"):
                     row[k] = v == "true"
-                elif k in ("status", "worker", "error", "terrain", "outcome"):
+                elif k in ("status", "worker", "error", "terrain", "outcome", "camera"):
                     row[k] = v
                 elif v == "":
                     row[k] = math.nan

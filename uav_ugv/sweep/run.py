@@ -105,8 +105,10 @@ def result_fields(res) -> dict:
 
 
 def simulate_spec(spec: ScenarioSpec, config: SimConfig | None = None):
-    """Run the real docking sim on ``spec`` (with ``config``, default ``SimConfig()``) and
-    return its ``DockResult``."""
+    """Run the real docking sim on ``spec`` (with ``config``, default ``SimConfig()``, its
+    camera, ground effect and rover from ``spec.setup``) and return its ``DockResult``."""
+    from dataclasses import replace
+
     from uav_ugv import scenarios, sim
 
     scenario = scenarios.custom(
@@ -114,6 +116,9 @@ def simulate_spec(spec: ScenarioSpec, config: SimConfig | None = None):
         rover_speed=spec.rover_speed, rover_yaw_rate=spec.rover_yaw_rate,
         duration=spec.duration_s,
     )
+    st = spec.setup
+    config = replace(config or sim.SimConfig(), camera=st.camera, ground_effect=st.ground_effect,
+                     cooperative_rover=st.cooperative_rover)
     return sim.simulate(scenario, config, faults=spec.faults)
 
 

@@ -17,6 +17,7 @@ import numpy as np
 from uav_ugv.errors import ScenarioError
 from uav_ugv.faults import FaultConfig
 from uav_ugv.terrain import parse_terrain
+from uav_ugv.vision import CameraConfig
 
 #: flag / key names of the fault levels -> FaultConfig field
 FAULT_KEYS = {
@@ -125,6 +126,28 @@ class FaultSpace:
 
 
 @dataclass(frozen=True)
+class DockSetup:
+    """Sensors and environment of every run of a sweep (``SimConfig`` fields): the downward
+    camera (None: off), the ground effect, the cooperating rover."""
+
+    camera: CameraConfig | None = None
+    ground_effect: bool = False
+    cooperative_rover: bool = False
+
+    def to_row(self) -> dict:
+        """Flat CSV columns."""
+        cam = self.camera
+        return {"camera": "off" if cam is None else cam.fusion,
+                "camera_dropout": math.nan if cam is None else cam.dropout,
+                "ground_effect": self.ground_effect, "cooperative_rover": self.cooperative_rover}
+
+    def describe(self) -> dict:
+        return {"camera": None if self.camera is None else self.camera.to_dict(),
+                "ground_effect": self.ground_effect,
+                "cooperative_rover": self.cooperative_rover}
+
+
+@dataclass(frozen=True)
 class ScenarioSpec:
     """One randomised docking run (all angles [rad], lengths [m], speeds [m/s], times [s])."""
 
@@ -135,6 +158,7 @@ class ScenarioSpec:
     rover_yaw_rate: float
     duration_s: float
     faults: FaultConfig = field(default_factory=FaultConfig)
+    setup: DockSetup = field(default_factory=DockSetup)
 
     @property
     def start_distance_m(self) -> float:
@@ -155,6 +179,7 @@ class ScenarioSpec:
             "wind_n": f.wind_n, "rover_accel": f.rover_accel,
             "rover_turn_rate": f.rover_yaw_rate, "fault_seed": f.seed, "predict": f.predict,
             "wind_steady_n": math.hypot(*f.wind_steady), "terrain": f.terrain,
+            **self.setup.to_row(),
         }
 
     def to_dict(self) -> dict:
@@ -182,7 +207,8 @@ class SamplingConfig:
 
 
 def sample_specs(n: int, seed: int, faults: FaultSpace | None = None,
-                 cfg: SamplingConfig | None = None) -> list[ScenarioSpec]:
+                 cfg: SamplingConfig | None = None,
+                 setup: DockSetup | None = None) -> list[ScenarioSpec]:
     """``n`` scenario specs drawn from ``seed``: the first ``k`` specs do not depend on ``n``."""
     if n < 1:
         raise ScenarioError(f"--n must be >= 1, got {n}")
@@ -204,5 +230,6 @@ def sample_specs(n: int, seed: int, faults: FaultSpace | None = None,
         yaw_rate = float(rng.uniform(-cfg.max_rover_yaw_rate, cfg.max_rover_yaw_rate))
         fc = faults.sample(rng, seed=int(rng.integers(2**31)))
         dist = math.sqrt(r * r + h * h)
-        specs.append(ScenarioSpec(i, quad, rover, speed, yaw_rate, cfg.duration_for(dist), fc))
+        specs.append(ScenarioSpec(i, quad, rover, speed, yaw_rate, cfg.duration_for(dist), fc,
+                                  setup or DockSetup()))
     return specs

@@ -179,7 +179,7 @@ class Governor:
                                 self.qp, self.approach.cfg, cfg.idle_thrust, cfg.idle_ramp_s)
             self.stays.append(self.on_pad)
         if self.on_pad is not None:  # thrust down to idle; kept, or lifts off after the check
-            if (self.on_pad.check(t, aux.rel_fixes, aux.rest_tol) != "lift-off"
+            if (self.on_pad.check(t, aux.rel_fixes, aux.camera_fixes) != "lift-off"
                     or self.approach.relaunches >= self.approach.cfg.max_relaunches):
                 return (self.on_pad.command(t, x_q),
                         StepInfo(1, 0.0, None, sum(self.failures.values()), "idle", 0.0))

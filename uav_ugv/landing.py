@@ -87,7 +87,8 @@ class LandingConfig:
     k_rest: float = 3.0  # kept once |mean| + k_rest std(mean) <= dock_tol (uav_ugv.resting)
     k_lift: float = 1.0  # lifts off once |mean| - k_lift std(mean) > dock_tol
     rest_min_fixes: int = 25  # the check looks from this many fixes on; fewer: kept
-    camera_rest_tol: float = 0.01  # [m] the check's tolerance on the camera's fixes (0.1 mm)
+    camera_rest_tol: float = 0.01  # [m] the check's tolerance on the camera's fixes (0.1 mm
+    camera_rest_min_fixes: int = 5  # std each): it looks from this many of them on
 
 
 @dataclass
@@ -111,7 +112,7 @@ class LandingAux:
     sigma_fix: float = 0.0
     contact: bool = False
     rel_fixes: np.ndarray | None = None
-    rest_tol: float | None = None  # [m] the rest check's tolerance for rel_fixes (None: dock_tol)
+    camera_fixes: bool = False  # rel_fixes are the camera's (the rest check's camera_* values)
 
     def arrays(self) -> list[np.ndarray]:
         out = [np.atleast_1d(np.asarray([self.sigma, self.sigma_xy, self.sigma_fix], float))]

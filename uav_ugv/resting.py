@@ -53,13 +53,14 @@ def rest_estimate(rows: np.ndarray, t_from: float, t_to: float) -> RestEstimate:
 
 
 def rest_verdict(est: RestEstimate, cfg: LandingConfig, final: bool,
-                 tol: float | None = None) -> str | None:
+                 camera: bool = False) -> str | None:
     """The sequential rest check on the fixes so far: "keep" once |m| + k_rest s <= dock_tol,
     "lift-off" once |m| - k_lift s > dock_tol, else None (wait); ``final`` (the window is
-    over): "keep" only when confidently inside, or with too few fixes to judge; ``tol`` [m]
-    replaces dock_tol (``LandingConfig.camera_rest_tol`` for the camera's fixes)."""
-    tol = cfg.dock_tol if tol is None else tol
-    if est.n < cfg.rest_min_fixes:
+    over): "keep" only when confidently inside, or with too few fixes to judge; ``camera``:
+    the fixes are the camera's (``camera_rest_tol`` and ``camera_rest_min_fixes`` instead of
+    dock_tol and rest_min_fixes)."""
+    tol = cfg.camera_rest_tol if camera else cfg.dock_tol
+    if est.n < (cfg.camera_rest_min_fixes if camera else cfg.rest_min_fixes):
         return "keep" if final else None
     dist = float(np.linalg.norm(est.mean))
     if dist + cfg.k_rest * est.sem <= tol:
@@ -108,7 +109,7 @@ class OnPad:
                 "offset_std_m": None if e is None or not np.isfinite(e.sem) else float(e.sem),
                 "fixes": 0 if e is None else int(e.n)}
 
-    def check(self, t: float, rows: np.ndarray | None, tol: float | None = None) -> str | None:
+    def check(self, t: float, rows: np.ndarray | None, camera: bool = False) -> str | None:
         """The verdict, once given fixed: "keep" or "lift-off"; None while checking (from
         ``rest_settle`` to at most ``rest_settle + rest_check`` s after touchdown)."""
         c = self.cfg
@@ -120,5 +121,5 @@ class OnPad:
             return self.verdict
         final = t >= t_to - 1e-9
         self.estimate = rest_estimate(rows, t_from, min(t, t_to))
-        self.verdict = rest_verdict(self.estimate, c, final, tol)
+        self.verdict = rest_verdict(self.estimate, c, final, camera)
         return self.verdict

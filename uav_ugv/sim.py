@@ -210,7 +210,7 @@ def simulate(scenario: Scenario, config: SimConfig | None = None,
             x_q_est = quad_kf.update(x_q_meas, u_q)
             sigma = math.hypot(quad_kf.sigma_p, pad_sig)
             sigma_xy = math.sqrt(quad_kf.sigma_p ** 2 + float(np.linalg.eigvalsh(p_r[:2, :2])[-1]))
-            rows, rest_tol = (fixes.rows() if gov.landed else None), None
+            rows, cam_rows = (fixes.rows() if gov.landed else None), False
             if cam is not None and fusion is not None:  # the fused relative estimate
                 cam.capture(t, x_q[:3], x_q[6:9], plat.p, plat.rot)
                 acc_q = (quad_acceleration(u_q, x_q_est[6:9], quad_kf.force, qp.mass, qp.g)
@@ -221,10 +221,10 @@ def simulate(scenario: Scenario, config: SimConfig | None = None,
                     std = fusion.std
                     sigma, sigma_xy = min(sigma, std[2]), min(sigma_xy, max(std[:2]))
                     rows = fusion.rest_rows() if gov.landed else None
-                    rest_tol = lc.camera_rest_tol
+                    cam_rows = True
             aux = LandingAux(d_hat=quad_kf.force, pad_offset=pad_off, pad_rate=pad_rate,
                              sigma=sigma, sigma_xy=sigma_xy, sigma_fix=sig,
-                             contact=not mon.airborne, rel_fixes=rows, rest_tol=rest_tol)
+                             contact=not mon.airborne, rel_fixes=rows, camera_fixes=cam_rows)
             d_hat = quad_kf.force
         else:
             assert chan_raw is not None

@@ -19,8 +19,8 @@ def test_camera_docks_at_5cm_noise_and_the_rest_check_uses_its_fixes():
     s = _proximity(SimConfig(camera=CameraConfig()), 0.05)
     assert s["docked"] and s["outcome"] == "docked"
     kept = s["rest_checks"][-1]
-    # camera fixes: a 0.1 mm std of the mean after the first 25 fixes, not 7 mm
-    assert kept["verdict"] == "keep" and kept["fixes"] == 25 and kept["offset_std_m"] < 1e-4
+    # camera fixes: a 0.1 mm std of the mean after the first 5 fixes (broadcast: 7 mm after 25)
+    assert kept["verdict"] == "keep" and kept["fixes"] == 5 and kept["offset_std_m"] < 1e-4
     err = math.hypot(*s["final_position_error"][:2])
     assert err <= 0.01 and abs(kept["offset_m"] - err) < 2e-3  # it sees the true offset
     assert s["touchdown"]["vertical_speed_mps"] <= 0.3

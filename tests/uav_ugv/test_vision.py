@@ -198,3 +198,24 @@ def test_cli_bad_setup_flags_exit_2(uav_cli, tmp_path, args, needle):
     assert_one_line_error(res, 2, needle)
     res = uav_cli("dock", *args, "--out", tmp_path / "x")
     assert_one_line_error(res, 2, needle)
+
+
+def test_sweep_setup_keys_in_faults_text_and_flags(tmp_path):
+    import argparse
+
+    from uav_ugv.cli.setup_flags import parse_setup, split_setup_items
+    from uav_ugv.sweep.space import FaultSpace, sample_specs
+
+    text, items = split_setup_items("noise=0.05 camera=default camera-dropout=0.5 "
+                                    "ground-effect=on cooperative_rover=on")
+    assert text == "noise=0.05" and items["camera-dropout"] == "0.5"
+    none = argparse.Namespace(camera=None, camera_dropout=None, camera_fusion="pnp",
+                              ground_effect=None, cooperative_rover=None)
+    setup = parse_setup(none, items)  # the flag (pnp) joins the --faults items
+    assert setup.camera == CameraConfig(dropout=0.5, fusion="pnp")
+    assert setup.ground_effect and setup.cooperative_rover
+    spec = sample_specs(1, 0, FaultSpace.parse({}, text), setup=setup)[0]
+    row = spec.to_row()
+    assert (row["camera"], row["camera_dropout"], row["ground_effect"],
+            row["cooperative_rover"]) == ("pnp", 0.5, True, True)
+    assert spec.faults.noise_sigma == 0.05

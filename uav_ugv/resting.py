@@ -56,12 +56,16 @@ def rest_verdict(est: RestEstimate, cfg: LandingConfig, final: bool,
                  camera: bool = False) -> str | None:
     """The sequential rest check on the fixes so far: "keep" once |m| + k_rest s <= dock_tol,
     "lift-off" once |m| - k_lift s > dock_tol, else None (wait); ``final`` (the window is
-    over): "keep" only when confidently inside, or with too few fixes to judge; ``camera``:
+    over): "keep" only when confidently inside, or with too few fixes to judge (too few of the
+    camera's: "lift-off", the marker was hardly in view); ``camera``:
     the fixes are the camera's (``camera_rest_tol`` and ``camera_rest_min_fixes`` instead of
     dock_tol and rest_min_fixes)."""
     tol = cfg.camera_rest_tol if camera else cfg.dock_tol
     if est.n < (cfg.camera_rest_min_fixes if camera else cfg.rest_min_fixes):
-        return "keep" if final else None
+        if not final:
+            return None
+        # no fixes to judge: kept; too few of the camera's (the marker hardly in view): a hop
+        return "lift-off" if camera else "keep"
     dist = float(np.linalg.norm(est.mean))
     if dist + cfg.k_rest * est.sem <= tol:
         return "keep"

@@ -8,6 +8,10 @@ quad messages (rover state and pad pose; delay, loss), state-estimate noise on b
 steady wind plus gusts on the quad, rover manoeuvres.  Estimation (``uav_ugv.estimation``): the
 controllers see Kalman-filtered estimates and the disturbance estimate (``estimation=False``:
 the raw estimates, the channel's forward prediction and the governor's own observer).
+Opt-in (``SimConfig``): a downward camera on the pad marker fused into the relative estimate
+(``uav_ugv.vision``, ``uav_ugv.camera_fusion``), the ground effect on the thrust in the plant
+(``uav_ugv.ground_effect``), a rover that cooperates in the final approach
+(``uav_ugv.cooperation``).
 Docked (true states, ``uav_ugv.touchdown``): resting on the platform (>= 3 feet pressing,
 relative speed < rest_speed) within tol_xy of the pad centre for hold_s.
 """

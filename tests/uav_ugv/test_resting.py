@@ -121,3 +121,16 @@ def test_governor_lifts_off_after_a_landing_off_the_centre(monkeypatch):
     assert info.fallback == "lift-off" and calls == [True] and not gov.landed
     gov.step((k + 3) * DT, x_q, u, x_r, LandingAux(contact=True))
     assert gov.landed and len(gov.stays) == 2 and gov.stays[0].verdict == "lift-off"
+
+
+def test_camera_fixes_judge_at_1cm_from_5_fixes_and_too_few_hop():
+    sharp = 0.0003  # [m] the camera's fixes at rest (0.5 px, 5 mrad attitude noise)
+    for offset, verdict in ((0.0085, "keep"), (0.0115, "lift-off")):
+        est = rest_estimate(_even_rows([offset, 0.0], sharp, CFG.camera_rest_min_fixes),
+                            0.0, 1.0)
+        assert rest_verdict(est, CFG, False, camera=True) == verdict
+        # the same fixes as broadcast ones: too few, and 2 cm
+        assert rest_verdict(est, CFG, False) is None
+    few = rest_estimate(_rows([0.03, 0.0], sharp, CFG.camera_rest_min_fixes - 1), 0.0, 10.0)
+    assert rest_verdict(few, CFG, False, camera=True) is None
+    assert rest_verdict(few, CFG, True, camera=True) == "lift-off"  # the marker hardly in view

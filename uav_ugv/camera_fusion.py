@@ -1,13 +1,15 @@
 """Fusion of the downward camera's marker corners into the relative pad estimate.
 
-The broadcast relative estimate r_b = (pad centre from the rover filters) - (quad filter) [m]
-(world NED) carries an error e = r - r_b that is smooth: both filters average 50 Hz fixes, and
-their errors are correlated over ~1 s (docs/robustness.md).  ``CameraFusion`` is an error-state
-Kalman filter on x = [e (3), e' (3)]: a constant-velocity model that leaks to zero with time
-constant ``tau`` (without detections the correction fades and the broadcast estimate serves
-alone, with its own covariance), corrected by each detection at its capture time (the
-broadcast estimate of that time is kept for ``buffer_s``; e moves little over the 30 ms
-latency).  The fused relative estimate is r_b + e_hat, its covariance that of e.
+``CameraFusion`` is a Kalman filter on the relative state x = [r (3) [m], r' (3) [m/s]],
+r = pad centre - quad origin (world NED).  While no frame has been fused for ``stale_s`` it is
+the broadcast estimate r_b = (pad centre from the rover and pad filters) - (quad filter), with
+the broadcast covariance: far away the broadcast rover state serves alone.  Once frames come it
+runs on its own: predicted with the relative acceleration the quad knows (its thrust along its
+attitude estimate plus its force estimate, the rover's turn at constant speed; zero on the
+pad) and white accelerations beyond it, and corrected by each frame at its capture time (the
+attitude and platform estimates of that time are kept for ``buffer_s``; r(t_c) = r(t) - tau r'
+over the latency tau).  (Correcting r_b with an error-state filter instead does not work at
+5 cm fixes: r_b moves at every 50 Hz fix, faster than 30 Hz frames can follow.)
 
 Two measurement models (``CameraConfig.fusion``):
 

@@ -27,15 +27,22 @@ _LAZY: dict[str, str] = {
     "Terrain": "terrain", "parse_terrain": "terrain",
     "QuadForceKF": "estimation", "RoverKF": "estimation", "PadKF": "estimation",
     "FinalApproach": "landing", "LandingConfig": "landing", "LandingAux": "landing",
+    "CameraConfig": "vision", "Camera": "vision", "CameraFusion": "camera_fusion",
+    "GroundEffect": "ground_effect", "CooperativeRover": "cooperation",
 }
 
 __all__ = [
+    "Camera",
+    "CameraConfig",
+    "CameraFusion",
     "ContactParams",
+    "CooperativeRover",
     "DockResult",
     "FaultConfig",
     "FinalApproach",
     "Governor",
     "GovernorConfig",
+    "GroundEffect",
     "LandingAux",
     "LandingConfig",
     "Lmpc",

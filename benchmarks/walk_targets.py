@@ -5,7 +5,7 @@ Usage: ``python benchmarks/walk_targets.py [--robots aslb,bolt] [--out DIR]
 [--engines pinocchio,mujoco] [--cases NAME,...] [--workers 2]``. Writes
 ``walk_targets.{json,md}`` (the ASLB) and ``walk_targets_bolt.{json,md}``.
 
-Bolt's cases: the velocity commands of the issue (forward 0 to 0.3 m/s, backward 0.1, lateral
+Bolt's cases: the velocity commands (forward 0 to 0.3 m/s, backward 0.1, lateral
 +-0.1, in place, turning +-0.4 rad/s at 0.1 m/s and in place) and pushes of 0.25 N s per kg
 (0.1 s at the base, forward and lateral) starting at six phases of the gait cycle.
 """

@@ -46,7 +46,7 @@ class CommandLimits:
 
 
 #: What the H-LIP planner of a point-foot biped accepts (Bolt's gait: 0.2 s steps of at most
-#: about 0.35 leg lengths; the issue's commands are within +-0.3 m/s, +-0.1 m/s, +-0.4 rad/s).
+#: about 0.35 leg lengths; the walk targets' commands are within +-0.3 m/s, +-0.1 m/s, +-0.4 rad/s).
 POINT_FOOT_BIPED_LIMITS = CommandLimits(forward=0.4, left=0.2, yaw_rate=0.6)
 
 

@@ -12,6 +12,7 @@ commanded yaw rate.
 from __future__ import annotations
 
 import json
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -87,6 +88,8 @@ class ClosedLoopResult:
     simulated_mean_velocity_heading: list[float] = field(default_factory=lambda: [0.0, 0.0])
     simulated_mean_yaw_rate: float = 0.0
     torque_limit_nm: list[float] = field(default_factory=list)
+    control_tick_ms: dict[str, float] = field(default_factory=dict)
+    control_terms_ms: dict[str, float] = field(default_factory=dict)
     arrays: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
 
     def metrics(self) -> dict:
@@ -133,6 +136,8 @@ def walk_closed_loop(config: ClosedLoopConfig, engine,
                                              "contact", "qp_force", "paper_foothold",
                                              "paper_duration")}
     qp_ms, fails = [], 0
+    tick_ms: list[float] = []   # the controller's whole tick: model terms, plan, tasks, QP
+    terms_ms: list[float] = []  # its model terms alone (the measurement)
     fell, reason, t_fall = False, "", None
     h0 = st.q[2] - ground
     anchor: dict[str, np.ndarray | None] = {leg: None for leg in LEGS}
@@ -141,14 +146,18 @@ def walk_closed_loop(config: ClosedLoopConfig, engine,
     t_end_walk = None
     while st.t < t_max:
         try:
+            t_tick = time.perf_counter()
             me_true: Measured = robot.measure(st.q, st.v)
             if cfg.noise > 0:
                 qn, vn = robot.noisy(st.q, st.v, cfg.noise, sig_rate, rng, cfg.noise_angle,
                                      filt, n_sub * engine.h)
+                t_tick = time.perf_counter()
                 me = robot.measure(qn, vn)
             else:
                 me = me_true
+            terms_ms.append(1e3 * (time.perf_counter() - t_tick))
             info = ctrl(st.t, me, st.contact)
+            tick_ms.append(1e3 * (time.perf_counter() - t_tick))
         except CoopError as err:        # e.g. a leg stretched beyond its 5R closure
             fell, t_fall, reason = True, st.t, f"controller: {err}"
             break
@@ -207,8 +216,19 @@ def walk_closed_loop(config: ClosedLoopConfig, engine,
         if ctrl.ps.steps < cfg.steps:
             fell, t_fall = True, st.t
             reason = f"no touchdown: {ctrl.ps.steps} of {cfg.steps} steps in {t_max:.1f} s"
-    return _result(engine, cfg, ctrl, log, qp_ms, fails, fell, reason, t_fall, slip_max,
-                   sep_min, robot.name, robot.torque_limit)
+    res = _result(engine, cfg, ctrl, log, qp_ms, fails, fell, reason, t_fall, slip_max,
+                  sep_min, robot.name, robot.torque_limit)
+    res.control_tick_ms, res.control_terms_ms = _stats(tick_ms), _stats(terms_ms)
+    return res
+
+
+def _stats(ms: list[float]) -> dict[str, float]:
+    """Median, p99, max [ms] and count of a list of durations."""
+    a = np.asarray(ms, dtype=float)
+    if not a.size:
+        return {"median": float("nan"), "p99": float("nan"), "max": float("nan"), "count": 0}
+    return {"median": float(np.median(a)), "p99": float(np.percentile(a, 99)),
+            "max": float(a.max()), "count": int(a.size)}
 
 
 def _result(engine, cfg, ctrl, log, qp_ms, fails, fell, reason, t_fall, slip_max, sep_min,
@@ -259,8 +279,7 @@ def _result(engine, cfg, ctrl, log, qp_ms, fails, fell, reason, t_fall, slip_max
         min_foot_separation_m=float(sep_min) if np.isfinite(sep_min) else float("nan"),
         max_torque_nm=float(np.abs(arr["tau"]).max()) if arr["tau"].size else 0.0,
         qp_failures=int(fails), planner_slack_max=float(getattr(ctrl, "slack_max", 0.0)),
-        control_qp_ms={"median": float(np.median(ms)), "p99": float(np.percentile(ms, 99)),
-                       "max": float(ms.max()), "count": int(ms.size)},
+        control_qp_ms=_stats(list(ms)),
         duration_s=float(t[-1]),
         velocity_error_m_s=float(np.linalg.norm(np.asarray(v_fi) - u_ref)),
         robot=robot_name, yaw_rate_ref=W, simulated_mean_velocity_heading=v_head,

@@ -37,9 +37,30 @@ class DistributedDynamics:
 
     @property
     def consensus_residual(self) -> float:
-        """max |root acceleration ABA reproduced - the one its parent sent| [m/s^2, rad/s^2]."""
+        """max over the cuts of |a_node - a_root| [m/s^2, rad/s^2]: each pair (a_node, a_root)
+        of ``root_checks`` holds a cut's parent-node acceleration (or the root acceleration
+        an agent's ABA reproduced) and the child's root acceleration, eq. (26)."""
         return max((float(np.max(np.abs(d[:6] - a))) for d, a in self.root_checks),
                    default=0.0)
+
+
+def node_accelerations(split, states, accels) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Per cut, (the parent's node frame LOCAL spatial acceleration recomputed by Pinocchio's
+    forward kinematics at the parent's state and solved acceleration, the child's root
+    acceleration): the consensus (26) checked on the solution, independently of the solver's
+    own Jacobians and drifts."""
+    out = []
+    for cut in split.cuts:
+        pa = split.agents[cut.parent_agent]
+        if pa.nv == 0:  # a node fixed in the world
+            node = np.zeros(6)
+        else:
+            qp_, vp_ = states[cut.parent_agent]
+            pin.forwardKinematics(pa.model, pa.data, qp_, vp_, accels[cut.parent_agent])
+            node = pin.getFrameAcceleration(pa.model, pa.data, cut.parent_frame,
+                                            pin.LOCAL).vector.copy()
+        out.append((node, np.asarray(accels[cut.child_agent])[:6]))
+    return out
 
 
 def condense(m: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -131,17 +152,15 @@ class CondensedSolver:
         acc: list = [None] * n
         a_in: list = [None] * n
         wrenches: list = [None] * len(sp_.cuts)
-        checks = []
         for k in self.order:  # down: roots' accelerations flow to the children
             acc[k] = np.linalg.solve(m[k], -h[k]) if k == 0 else expand(xs[k], a_in[k])
             if k:
                 wrenches[self.parent_cut[k]] = ia[k] @ a_in[k] + b[k]
-                checks.append((acc[k], a_in[k]))
             for i, (jac, drift) in zip(self.children[k], frames[k], strict=True):
                 a_in[sp_.cuts[i].child_agent] = jac @ acc[k] + drift
         a_lumped = sp_.gather_tangent(acc)
         if not np.all(np.isfinite(a_lumped)):
             raise SolverError("distributed dynamics", "nan", "non-finite accelerations")
+        ms = 1e3 * (time.perf_counter() - t0)
         return DistributedDynamics(a=a_lumped, agent_accels=acc, wrenches=wrenches,
-                                   solve_ms=1e3 * (time.perf_counter() - t0),
-                                   root_checks=checks)
+                                   solve_ms=ms, root_checks=node_accelerations(sp_, states, acc))

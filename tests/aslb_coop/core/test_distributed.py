@@ -147,7 +147,29 @@ def test_aslb_reduced_agents(rng):
     np.testing.assert_allclose(res.a, ref.a, atol=1e-9)
     for leg in LEGS:
         np.testing.assert_allclose(res.wrenches[leg], ref.wrenches[leg], atol=1e-9)
-    assert res.consensus_residual == 0.0
+    assert res.consensus_residual <= 1e-9  # recomputed by Pinocchio on the solution
+
+
+def test_consensus_residual_is_a_real_check(rng):
+    """The residual recomputes each parent node's acceleration with Pinocchio from the solved
+    accelerations: exact solutions pass, a child root acceleration off by 1e-3 is caught."""
+    from aslb_coop.core.condense import CondensedSolver, node_accelerations
+    from aslb_coop.robots.aslb.agents import AslbAgents
+    from aslb_coop.robots.aslb.kinematics import inverse_kinematics
+    from aslb_coop.robots.aslb.params import INITIAL_FEET, LEGS
+    from aslb_coop.robots.aslb.reduced import ReducedSplit
+
+    split = ReducedSplit(AslbAgents.build())
+    q = np.concatenate([pin.SE3ToXYZQUAT(pin.SE3.Random())]
+                       + [inverse_kinematics(INITIAL_FEET[leg] + 0.01, leg) for leg in LEGS])
+    v = rng.normal(size=12)
+    res = CondensedSolver(split).solve(q, v, np.r_[np.zeros(6), rng.normal(size=6)])
+    assert res.consensus_residual <= 1e-9
+    states = split.lumped_to_agents(q, v)
+    bad = [a.copy() for a in res.agent_accels]
+    bad[2][3] += 1e-3
+    worst = max(float(np.abs(n - c).max()) for n, c in node_accelerations(split, states, bad))
+    assert abs(worst - 1e-3) < 1e-9
 
 
 def test_cli_check_distributed(aslb_cli):

@@ -20,6 +20,7 @@ import pinocchio as pin
 from aslb_coop.bench.timing import time_calls
 from aslb_coop.wbc.layout import WbcLayout
 from aslb_coop.wbc.qp import CooperativeWbc, Task, WbcSettings
+from aslb_coop.wbc.tasks import posture_com_orientation
 from aslb_coop.wbc.terms import ModelTerms
 
 ROBOTS = ("aslb", "bolt", "solo12", "talos")
@@ -45,15 +46,7 @@ def _split_formulations(name: str, rng) -> dict[str, Any]:
         targets = rng.standard_normal(len(act) + 6)
 
         def tasks(rob=rob, targets=targets) -> list[Task]:
-            lo = rob.layout
-            rows = []
-            for j, r in zip(act, targets, strict=False):
-                k, d = rob.lumped_dof(j)
-                rows.append(Task(lo.agent_rows(k, np.eye(lo.agent_nv[k])[d]), np.array([r]), 1.0))
-            Jc, drift, _, _ = rob.com()
-            rows.append(Task(Jc, targets[-6:-3] - drift, 10.0))
-            rows.append(Task(lo.agent_rows(0, np.eye(lo.agent_nv[0])[3:6]), targets[-3:], 1.0))
-            return rows
+            return posture_com_orientation(rob, act, targets)
 
         out[key] = (lambda i, rob=rob: rob.measure(*states[i]), tasks, rob.layout)
     out["contacts"] = [c.name for c in prof.contacts]

@@ -19,6 +19,7 @@ from aslb_coop.robots.loading import load_robot
 from aslb_coop.wbc.profile import actuated_joints, get_profile, srdf_path, srdf_state
 from aslb_coop.wbc.qp import CooperativeWbc, Task, WbcSettings, wrench_cone
 from aslb_coop.wbc.split_terms import SplitRobot
+from aslb_coop.wbc.tasks import posture_com_orientation
 from tests.conftest import DATA
 
 EXACT = WbcSettings(reg_a=0.0, reg_w=0.0, tau_max=1e4, f_max=1e5, eps=1e-11, mu=1.0,
@@ -27,16 +28,7 @@ EXACT = WbcSettings(reg_a=0.0, reg_w=0.0, tau_max=1e4, f_max=1e5, eps=1e-11, mu=
 
 def _tasks(rob: SplitRobot, act: list[str], rng) -> list[Task]:
     """Posture of every actuated joint, CoM and base orientation: full rank in ddq."""
-    lo = rob.layout
-    out = []
-    targets = rng.normal(size=len(act) + 6)
-    for j, r in zip(act, targets, strict=False):
-        k, d = rob.lumped_dof(j)
-        out.append(Task(lo.agent_rows(k, np.eye(lo.agent_nv[k])[d]), np.array([r]), 1.0))
-    Jc, drift, _, _ = rob.com()
-    out.append(Task(Jc, targets[-6:-3] - drift, 10.0))
-    out.append(Task(lo.agent_rows(0, np.eye(lo.agent_nv[0])[3:6]), targets[-3:], 1.0))
-    return out
+    return posture_com_orientation(rob, act, rng.normal(size=len(act) + 6))
 
 
 def _lumped_residual(model, q, v, ddq, prof, sol, act) -> float:

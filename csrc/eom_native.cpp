@@ -12,6 +12,7 @@
 #include <stdexcept>
 
 #include "archive.hpp"
+#include "median_timer.hpp"
 #include "pool.hpp"
 
 namespace aslb {
@@ -33,17 +34,7 @@ struct Body {
   }
 };
 
-template <typename F>
-double median_ns(int n, F&& f) {
-  std::vector<double> t(static_cast<size_t>(std::max(n, 1)));
-  for (auto& ti : t) {
-    const auto t0 = std::chrono::steady_clock::now();
-    f();
-    ti = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count();
-  }
-  std::nth_element(t.begin(), t.begin() + static_cast<long>(t.size() / 2), t.end());
-  return t[t.size() / 2];
-}
+using coop_native::median_ns;
 }  // namespace
 
 struct EomNative::Impl {

@@ -1,8 +1,15 @@
-"""``aslb-coop``: split URDF robots into cooperative agents, check, walk, view, benchmark."""
+"""aslb-coop: split URDF robots into cooperative agents, check, walk, view, benchmark."""
 
 from __future__ import annotations
 
 from collections.abc import Sequence
+
+#: command lines shown at the end of ``aslb-coop --help``
+EXAMPLES = (
+    "aslb-coop demo --quick    # the paper end to end, into results/",
+    "aslb-coop check talos     # certify a split against the lumped model",
+    "aslb-coop walk --robot bolt --simulate --vref 0.2,0 --html bolt.html  # Bolt walks",
+)
 
 #: subcommand -> (module defining configure/run, one-line help)
 COMMANDS: dict[str, tuple[str, str]] = {
@@ -12,9 +19,8 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "check": ("aslb_coop.cli.check",
               "certify that the coupled agents reproduce the lumped dynamics"),
     "walk": ("aslb_coop.cli.walk",
-             "plan an ASLB walk (chain of QPs); --simulate walks it in closed loop; "
-             "--robot NAME: any profiled point-foot biped, closed loop"),
-    "view": ("aslb_coop.cli.view", "show a robot split into agents, or a walk, in meshcat"),
+             "walk the ASLB (QP chain) or any biped (--robot NAME)"),
+    "view": ("aslb_coop.cli.view", "show a split robot or a walk in meshcat"),
     "bench": ("aslb_coop.cli.bench", "benchmark lumped vs distributed EoM, QPs and MPCs"),
     "demo": ("aslb_coop.cli.demo", "run the paper end to end into one results folder"),
 }
@@ -25,7 +31,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     from coop_common.cli import run_cli
     from coop_common.errors import ToolkitError
 
-    return run_cli("aslb-coop", __doc__ or "", COMMANDS, (ToolkitError,), argv)
+    return run_cli("aslb-coop", __doc__ or "", COMMANDS, (ToolkitError,), argv,
+                   EXAMPLES)
 
 
 if __name__ == "__main__":

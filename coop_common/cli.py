@@ -70,14 +70,20 @@ def run_cli(
     commands: dict[str, tuple[str, str]],
     error_types: tuple[type[BaseException], ...],
     argv: Sequence[str] | None = None,
+    examples: Sequence[str] = (),
 ) -> int:
     """Build the parser from ``commands`` ({name: (module, help)}) and dispatch.
+
+    ``description`` and ``commands``' help are plain text, one line each; ``examples`` are
+    command lines shown in the epilog of ``--help``.
 
     Each command module defines ``configure(parser)`` (argparse only, no heavy imports) and
     ``run(args) -> int`` (imports what it needs). Errors of ``error_types`` become one line on
     stderr and their ``exit_code`` (default 2).
     """
-    parser = _Parser(prog=prog, description=description)
+    epilog = ("examples:\n" + "\n".join(f"  {e}" for e in examples)) if examples else None
+    parser = _Parser(prog=prog, description=description, epilog=epilog,
+                     formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
     modules = {}

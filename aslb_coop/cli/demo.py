@@ -3,7 +3,8 @@
 Runs, in-process through the CLIs: the ASLB split certificate (``aslb-coop check aslb``), the
 ASLB agents page, a walk (``aslb-coop walk``), both docking scenarios (``uav-ugv dock``); writes
 their plots, data and 3D pages, ``summary.json`` (every step's command, exit code, time and
-JSON) and ``index.html`` linking everything, then prints the paths.  The folder is replaced
+JSON) and ``index.html`` linking everything; prints one line per step with its headline
+number, and the page to open.  The folder is replaced
 all at once at the end (nothing partial).  Exit 0 when every step succeeded, 1 otherwise
 (the failed steps are named on stderr and in summary.json).
 """
@@ -32,7 +33,7 @@ def run(args: argparse.Namespace) -> int:
     import time
     from pathlib import Path
 
-    from aslb_coop.cli.demo_report import index_html
+    from aslb_coop.cli.demo_report import index_html, summary_lines
     from aslb_coop.cli.demo_steps import ensure_walk_page, plan_steps, run_step, walk_headline
     from aslb_coop.errors import InputError
     from coop_common.io import check_output_dir
@@ -52,15 +53,20 @@ def run(args: argparse.Namespace) -> int:
                 raise InputError(f"unknown demo step(s) {', '.join(bad)} "
                                  f"(choose from {', '.join(names)})")
             steps = [s for s in steps if s[0] in args.only]
-        for name, prog, argv in steps:
-            print(f"[demo] {name}: {prog} {argv[0]} ...", file=sys.stderr, flush=True)
+        tty = sys.stderr.isatty()
+        print(f"aslb-coop demo{' --quick' if args.quick else ''}: {len(steps)} steps into {out}/",
+              flush=True)
+        for k, (name, prog, argv) in enumerate(steps, 1):
+            if tty:  # a transient progress line, overwritten by the step's result
+                print(f"[{k}/{len(steps)}] {name}: {prog} {argv[0]} ...", end="\r",
+                      file=sys.stderr, flush=True)
             res = run_step(name, prog, argv, tmp, out)
             if name == "walk":
                 ensure_walk_page(res, tmp)
-                print(f"[demo] walk: {walk_headline(res)}", file=sys.stderr, flush=True)
             results.append(res)
-            print(f"[demo] {name}: {'ok' if res.ok else f'FAILED (exit {res.returncode})'} "
-                  f"in {res.seconds:.1f} s", file=sys.stderr, flush=True)
+            if tty:
+                print(" " * 79, end="\r", file=sys.stderr, flush=True)
+            print(f"[{k}/{len(steps)}] {summary_lines([res])[0]} ({res.seconds:.0f} s)", flush=True)
         seconds = time.perf_counter() - t0
         walk_res = next((r for r in results if r.name == "walk"), None)
         summary = {
@@ -71,18 +77,12 @@ def run(args: argparse.Namespace) -> int:
         }
         (tmp / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
         (tmp / "index.html").write_text(index_html(results, args.quick, seconds))
-    for r in results:
-        for f in r.files:
-            print(out / f)
-    print(out / "summary.json")
-    print(out / "index.html")
     failed = [r for r in results if not r.ok]
     for r in failed:
         print(f"aslb-coop demo: step '{r.name}' failed (exit {r.returncode}): "
               f"{r.error or 'see summary.json'}", file=sys.stderr)
-    from aslb_coop.cli.demo_report import summary_lines
-
-    sys.stdout.flush()
-    print("\nresults:\n" + "\n".join(f"  {line}" for line in summary_lines(results))
-          + f"\nopen {out / 'index.html'}", file=sys.stderr, flush=True)
+    sys.stderr.flush()
+    print(f"done in {time.perf_counter() - t0:.0f} s; every file is listed in "
+          f"{out / 'summary.json'}")
+    print(f"open {out / 'index.html'}")
     return 1 if failed else 0

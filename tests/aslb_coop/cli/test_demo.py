@@ -59,11 +59,11 @@ def test_fast_demo_results_folder(fast_demo):
     assert "dock_proximity.html" in dock["files"] and "dock_proximity/dock.npz" in dock["files"]
     assert summary["steps"]["agents_page"]["files"] == ["aslb_agents.html"]
     assert "--samples 5" in summary["steps"]["certificate"]["command"]  # quick
-    # every printed path exists, and they are everything the steps wrote
-    printed = [Path(p) for p in proc.stdout.split()]
-    assert printed and all(p.is_file() for p in printed)
-    assert {p.resolve() for p in printed} >= {(out / f).resolve() for s in
-                                              summary["steps"].values() for f in s["files"]}
+    # a short report: a header, one line per step, where to look; every listed file exists
+    lines = proc.stdout.splitlines()
+    assert len(lines) <= 15 and lines[-1] == f"open {out / 'index.html'}"
+    assert len([ln for ln in lines if ln.startswith("[")]) == len(summary["steps"])
+    assert all((out / f).is_file() for s in summary["steps"].values() for f in s["files"])
     assert not list(root.glob(".results.*"))  # the atomic temp folder is gone
     # commands in the summary name the final folder, not the temp one
     assert str(out) in dock["command"] and ".results." not in json.dumps(summary)

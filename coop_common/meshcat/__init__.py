@@ -1,4 +1,4 @@
-"""meshcat toolkit: scene, markers, robot layer, ``.npz`` input, presentation, server, browser.
+"""meshcat toolkit: scene, page, markers, robot layer, .npz input, server, browser.
 
 Pages are self-contained static HTML (``Scene.offline()`` + ``save_html``); the live viewer
 listens on 127.0.0.1 only.  Heavy imports happen on first use.

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import math
 
+import pytest
+
 from uav_ugv.faults import FaultConfig
 from uav_ugv.scenarios import make_scenario
 from uav_ugv.sim import SimConfig, simulate
@@ -15,6 +17,7 @@ def _proximity(cfg: SimConfig, noise: float):
     return simulate(sc, cfg, FaultConfig(noise_sigma=noise)).summary()
 
 
+@pytest.mark.slow
 def test_camera_docks_at_5cm_noise_and_the_rest_check_uses_its_fixes():
     s = _proximity(SimConfig(camera=CameraConfig()), 0.05)
     assert s["docked"] and s["outcome"] == "docked"
@@ -26,6 +29,7 @@ def test_camera_docks_at_5cm_noise_and_the_rest_check_uses_its_fixes():
     assert s["touchdown"]["vertical_speed_mps"] <= 0.3
 
 
+@pytest.mark.slow
 def test_ground_effect_and_cooperating_rover_dock_nominally():
     s = _proximity(SimConfig(ground_effect=True, cooperative_rover=True), 0.0)
     assert s["docked"] and not s["crashed"] and s["penetration_max_m"] < 0.005

@@ -36,6 +36,7 @@ def test_urdf_geometry():
     assert CP.half_size == pytest.approx((0.25, 0.20))
 
 
+@pytest.mark.slow
 def test_dropped_quad_comes_to_rest_and_loses_energy_at_impact():
     x = np.zeros(12)
     x[2] = Z_PAD - 0.05  # 5 cm above the surface, at rest, thrust off
@@ -133,6 +134,7 @@ def test_no_contact_off_the_plate_and_no_pulling():
     assert np.all(fc.f_n >= 0) and fc.f_world[2] <= 0
 
 
+@pytest.mark.slow
 def test_monitor_lift_off_undoes_the_docking_and_the_next_contact_is_a_touchdown():
     """Dropped, docked after hold_s at rest; lifted 2 cm clear (thrust 1.3 m g): airborne, the
     docking undone; thrust off: a second touchdown, docked again."""

@@ -87,6 +87,7 @@ def test_cli_sweep_bad_inputs_exit_2(uav_cli, tmp_path, args, needle):
     assert not (tmp_path / "x").exists()
 
 
+@pytest.mark.slow
 def test_sweep_with_wind_and_terrain_on_a_dask_local_cluster():
     from dask.distributed import LocalCluster
 

@@ -89,6 +89,7 @@ def test_fallback_without_compiler_is_interpreted(monkeypatch, rng, cache, caplo
     np.testing.assert_allclose(cv + g, cv_ref + g_ref, atol=1e-9)
 
 
+@pytest.mark.slow
 def test_bench_rows(monkeypatch, cache):
     """The runner carries robots.<r>.agents_parallel_us and coupled.<r>.methods.distributed."""
     import json

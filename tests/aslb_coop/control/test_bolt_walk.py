@@ -22,6 +22,7 @@ def _walk(engine: str, vx=0.1, vy=0.0, yaw_rate=0.0, steps=8):
 
 
 @pytest.mark.parametrize("engine", ["pinocchio", "mujoco"])
+@pytest.mark.slow
 def test_bolt_walks_forward_at_the_commanded_speed(engine):
     res = _walk(engine)
     m = res.metrics()

@@ -106,6 +106,7 @@ def _walk4(engine, **kw):
                                              **kw), engine)
 
 
+@pytest.mark.slow
 def test_low_friction_walk_sticks_pinocchio():
     """mu = 0.4: every stance, as the simulator itself measures it, slips < 2 mm (the
     touchdown happens under double-support torques, on a normal impulse)."""

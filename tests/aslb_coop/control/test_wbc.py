@@ -81,6 +81,7 @@ def test_swing_reference_derivatives():
     assert np.allclose(p, pf) and np.allclose(v, [0.0, 0.0, -0.01])
 
 
+@pytest.mark.slow
 def test_four_step_walk_pinocchio(pin_walk):
     """Measured on the simulator's own state, not on the plan."""
     res, eng = pin_walk
@@ -115,6 +116,7 @@ def test_result_json_keys(pin_walk):
     assert d["engine"] == "pinocchio"
 
 
+@pytest.mark.slow
 def test_qp_tolerance_robustness(pin_walk):
     """The 4-step result moves by < 5 % between QP tolerances 1e-8 and 1e-10."""
     res8, _ = pin_walk
@@ -155,6 +157,7 @@ def test_push_spec_parsed():
     assert p.active(2.05) and not p.active(2.1 + 1e-9)
 
 
+@pytest.mark.slow
 def test_four_step_walk_mujoco():
     pytest.importorskip("mujoco")
     from aslb_coop.engines.mujoco_engine import MujocoEngine

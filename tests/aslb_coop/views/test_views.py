@@ -19,14 +19,9 @@ import pytest
 
 from aslb_coop.robots.catalog import resolve_urdf
 from aslb_coop.views import agents_view as av
+from coop_common.meshcat.page import RecordingWindow, meshcat_js
 from coop_common.meshcat.robot_layer import NODE_COLOUR, PALETTE, visual_geometry
-from coop_common.meshcat.scene import (
-    LOOP_REPETITIONS,
-    LocalServer,
-    RecordingWindow,
-    Scene,
-    meshcat_js,
-)
+from coop_common.meshcat.scene import LOOP_REPETITIONS, LocalServer, Scene
 from tests._viz_data import animation_tracks, page_commands, synth_dock, synth_walk
 from tests.conftest import CliResult, assert_one_line_error
 

@@ -9,10 +9,13 @@ import sys
 import time
 import urllib.request
 
+import pytest
 
+
+@pytest.mark.slow
 def test_live_viewer_serves_the_static_pages_legend(tmp_path):
     from aslb_coop.views.agents_view import build_agents_view
-    from coop_common.meshcat.scene import legend_html
+    from coop_common.meshcat.page import legend_html
 
     view = build_agents_view("bolt")
     expected = legend_html(view.scene.legend, view.scene.notes)

@@ -249,6 +249,7 @@ def test_failing_solvers_never_reach_the_vehicle(monkeypatch):
     assert s["solver_failures"] == injected["nmpc"] + injected["lmpc"]
 
 
+@pytest.mark.slow
 def test_sweep_interrupted_keeps_finished_rows():
     from uav_ugv.sweep.run import run_sweep
 
@@ -263,6 +264,7 @@ def test_sweep_interrupted_keeps_finished_rows():
     assert res.interrupted and len(res.rows) == 2 and [r["index"] for r in res.rows] == [0, 1]
 
 
+@pytest.mark.slow
 def test_sweep_on_dask_local_cluster():
     from dask.distributed import LocalCluster
 
@@ -326,6 +328,7 @@ def test_progress_bar_only_on_a_terminal():
     assert " 2/4 docked 1 errors 1" in frames[1] and tty.getvalue().endswith("\n")
 
 
+@pytest.mark.slow
 def test_worker_crash_is_isolated_and_recorded(monkeypatch):
     """A scenario that kills its worker process (e.g. a segfault in a solver) becomes an error
     row; the scenarios that shared the pool with it are re-run and recorded normally."""

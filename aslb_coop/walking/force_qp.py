@@ -33,14 +33,12 @@ import numpy as np
 import scipy.sparse as sp
 
 from aslb_coop.walking.consensus_reduction import consensus_reduction
+from aslb_coop.walking.force_dynamics import dynamics_residual, recover_torques
+from aslb_coop.walking.force_layout import NODE_OF_LEG, OFF, ForceLayout, unpack
 from aslb_coop.walking.qp import solve_walking_qp
 from aslb_coop.walking.sparse_rows import RowBuilder
 from coop_common.qp import QpProblem, QpResult
 
-NV = (6, 9, 9)
-OFF = (0, 6, 15)
-NX = 24
-NODE_OF_LEG = {2: 2, 3: 3}  # agent -> node index (0-based) of its interface node
 FRICTION_C = 0.707          # pyramid factor of eq. (54)
 
 
@@ -89,35 +87,6 @@ class ForceSolution:
     binding: str         # constraint family with the largest violation ("" if none)
 
 
-class _Layout:
-    """Variables interleaved per sample, [x_k (24), F_k (3), W_k (24)], then x_{N+1}: keeps the
-    KKT matrix block-banded (a stage-wise ordering; ProxSuite factorises it with little fill)."""
-
-    STRIDE = NX + 3 + 24
-
-    def __init__(self, n: int) -> None:
-        self.N = n
-        self.size = self.STRIDE * n + NX
-
-    def x(self, k: int, a: int = 0) -> int:
-        return self.STRIDE * k + OFF[a]
-
-    def f(self, k: int) -> int:
-        return self.STRIDE * k + NX
-
-    def w(self, k: int, node: int = 0) -> int:
-        return self.STRIDE * k + NX + 3 + 6 * node
-
-    def pack(self, x: np.ndarray, F: np.ndarray, W: np.ndarray) -> np.ndarray:
-        v = np.zeros(self.size)
-        for k in range(self.N):
-            v[self.x(k):self.x(k) + NX] = x[k]
-            v[self.f(k):self.f(k) + 3] = F[k]
-            v[self.w(k):self.w(k) + 24] = W[k].reshape(-1)
-        v[self.x(self.N):] = x[self.N]
-        return v
-
-
 def friction_rows(mu: float) -> np.ndarray:
     """Rows P with P F <= 0 for the pyramid (54)-(55), F = [t, n, s] = [x, y, z] in F_B."""
     c = FRICTION_C * mu
@@ -126,7 +95,7 @@ def friction_rows(mu: float) -> np.ndarray:
                      t + s - 2 * c * n, -t - s - 2 * c * n])
 
 
-def _dyn_blocks(p: ForceProblem, lay: _Layout, k: int, a: int):
+def _dyn_blocks(p: ForceProblem, lay: ForceLayout, k: int, a: int):
     """Blocks and constant of agent a's Euler dynamics at interval k, in the corrections."""
     d = p.dyn[k][a]
     dt = p.dt
@@ -147,7 +116,7 @@ def _dyn_blocks(p: ForceProblem, lay: _Layout, k: int, a: int):
 def assemble(p: ForceProblem):
     """(H, g, A, b, C, l, u, rows_eq, rows_in, layout) of the force QP in the corrections."""
     n_int = p.N
-    lay = _Layout(n_int)
+    lay = ForceLayout(n_int)
     nom = lay.pack(p.x_nom, p.F_nom, p.W_nom)
     eq = RowBuilder(lay.size)
     # rows stage by stage (the interval's rows next to its variables): ProxSuite's sparse
@@ -201,7 +170,7 @@ def assemble(p: ForceProblem):
     return H, g, A, b, C, lo, hi, eq, ineq, lay, nom
 
 
-def _cost_gradient(p: ForceProblem, lay: _Layout, nom: np.ndarray) -> np.ndarray:
+def _cost_gradient(p: ForceProblem, lay: ForceLayout, nom: np.ndarray) -> np.ndarray:
     """g of the cost at the nominal (corrections 0): the terms of :func:`_cost_hessian` (the
     Qtrack term targets the nominal itself, so its gradient is zero)."""
     n_int = p.N
@@ -229,7 +198,7 @@ def _cost_hessian(n_int: int, contact: int, Qu: float, Qvert: float, Qomega: flo
     """H of the cost (56)-(59) plus the regularisation Qreg: Qu on u_B,xz, Qvert on u_B,y,
     Qomega on omega_B, Qtrack on the swing-leg rates, Qw on dt (x_{k+1} - x_k) of the legs'
     joints (do not modify the cached matrix: copy it)."""
-    lay = _Layout(n_int)
+    lay = ForceLayout(n_int)
     n = lay.size
     diag = np.zeros(n)
     body = lay.STRIDE * np.arange(1, n_int + 1)  # lay.x(k, 0), k = 1..N
@@ -259,53 +228,6 @@ def _apply(blocks, vec: np.ndarray) -> np.ndarray:
         y = blk @ vec[c0:c0 + blk.shape[1]]
         out = y if out is None else out + y
     return cast(np.ndarray, out)
-
-
-def unpack(lay: _Layout, v: np.ndarray):
-    """(x (N+1,24), F (N,3), W (N,4,6)) from a full variable vector."""
-    n = lay.N
-    x = np.array([v[lay.x(k):lay.x(k) + NX] for k in range(n + 1)])
-    F = np.array([v[lay.f(k):lay.f(k) + 3] for k in range(n)])
-    W = np.array([v[lay.w(k):lay.w(k) + 24].reshape(4, 6) for k in range(n)])
-    return x, F, W
-
-
-def recover_torques(p: ForceProblem, x, F, W) -> np.ndarray:
-    """Active torques (N, 6) [N m] from the legs' joint rows of (45): S' (M a + C x + G - J_A' W
-    - J_C' F), exact since S selects those rows (S = [0; I3])."""
-    tau = np.zeros((p.N, 6))
-    for k in range(p.N):
-        for a in (1, 2):
-            d = p.dyn[k][a]
-            sl = slice(OFF[a], OFF[a] + 9)
-            leg = a + 1
-            gen = d.M @ (x[k + 1, sl] - x[k, sl]) / p.dt + d.C @ x[k, sl] + d.G
-            gen = gen - d.J_interface.T @ W[k, NODE_OF_LEG[leg]]
-            if leg == p.contact:
-                gen = gen - d.J_contact.T @ F[k]
-            tau[k, 3 * a - 3:3 * a] = d.S.T @ gen  # = lstsq(S, gen): S has orthonormal columns
-    return tau
-
-
-def dynamics_residual(p: ForceProblem, x, F, W, tau) -> np.ndarray:
-    """Max |residual| of every agent's Euler dynamics per interval (N, 3) [N s], independent
-    of the QP assembly (for tests and reports)."""
-    out = np.zeros((p.N, 3))
-    for k in range(p.N):
-        for a in range(3):
-            d = p.dyn[k][a]
-            sl = slice(OFF[a], OFF[a] + NV[a])
-            lhs = d.M @ (x[k + 1, sl] - x[k, sl]) + p.dt * (d.C @ x[k, sl] + d.G)
-            if a == 0:
-                rhs = -d.J_interface.T @ (W[k, 0] + W[k, 1])
-            else:
-                leg = a + 1
-                rhs = d.S @ tau[k, 3 * (leg - 2):3 * (leg - 1)]
-                rhs = rhs + d.J_interface.T @ W[k, NODE_OF_LEG[leg]]
-                if leg == p.contact:
-                    rhs = rhs + d.J_contact.T @ F[k]
-            out[k, a] = np.abs(lhs - p.dt * rhs).max()
-    return out
 
 
 def solve_force(p: ForceProblem) -> ForceSolution:

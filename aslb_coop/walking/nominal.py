@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from aslb_coop.robots.aslb import kinematics as kin
-from aslb_coop.walking.force_qp import NODE_OF_LEG, NX, OFF
+from aslb_coop.walking.force_layout import NODE_OF_LEG, NX, OFF
 
 LEG_NAME = {2: "right", 3: "left"}
 

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from aslb_coop.walking.config import WalkConfig
-from aslb_coop.walking.force_qp import dynamics_residual, friction_rows
+from aslb_coop.walking.force_dynamics import dynamics_residual
+from aslb_coop.walking.force_qp import friction_rows
 from aslb_coop.walking.step import plan_step
 from aslb_coop.walking.walk import initial_state
 

@@ -59,8 +59,12 @@ def run(args: argparse.Namespace) -> int:
         cfg.sections = only
     command = "aslb-coop bench " + " ".join(shlex.quote(a) for a in sys.argv[2:])
 
+    from coop_common.progress import ProgressLine
+
+    line = ProgressLine(quiet=args.json)
+
     def say(msg: str) -> None:
-        print(f"[bench] {msg}", file=sys.stderr, flush=True)
+        line.update(f"bench: {msg}")
 
     import os
 
@@ -71,6 +75,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         res = run_all(cfg, command=command.strip(), progress=say)
     finally:
+        line.close()
         sys.stdout.flush()
         os.dup2(saved, 1)
         os.close(saved)
@@ -78,7 +83,8 @@ def run(args: argparse.Namespace) -> int:
 
     if args.out is not None:
         files = write_outputs(res, args.out, force=args.force)
-        say(f"wrote {', '.join(files)} to {args.out}")
+        if not args.json:
+            print(f"wrote {', '.join(files)} to {args.out}", file=sys.stderr)
     if args.json:
         print(json.dumps(res, default=float))
     else:

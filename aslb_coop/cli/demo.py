@@ -53,19 +53,18 @@ def run(args: argparse.Namespace) -> int:
                 raise InputError(f"unknown demo step(s) {', '.join(bad)} "
                                  f"(choose from {', '.join(names)})")
             steps = [s for s in steps if s[0] in args.only]
-        tty = sys.stderr.isatty()
+        from coop_common.progress import ProgressLine
+
+        line = ProgressLine()
         print(f"aslb-coop demo{' --quick' if args.quick else ''}: {len(steps)} steps into {out}/",
               flush=True)
         for k, (name, prog, argv) in enumerate(steps, 1):
-            if tty:  # a transient progress line, overwritten by the step's result
-                print(f"[{k}/{len(steps)}] {name}: {prog} {argv[0]} ...", end="\r",
-                      file=sys.stderr, flush=True)
+            line.update(f"[{k}/{len(steps)}] {name}: {prog} {argv[0]} ...")
             res = run_step(name, prog, argv, tmp, out)
             if name == "walk":
                 ensure_walk_page(res, tmp)
             results.append(res)
-            if tty:
-                print(" " * 79, end="\r", file=sys.stderr, flush=True)
+            line.close()
             print(f"[{k}/{len(steps)}] {summary_lines([res])[0]} ({res.seconds:.0f} s)", flush=True)
         seconds = time.perf_counter() - t0
         walk_res = next((r for r in results if r.name == "walk"), None)

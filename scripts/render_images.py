@@ -41,7 +41,7 @@ class Failed(Exception):
     """A step failed: one line for the user."""
 
 
-def run(module: str, *args: str | Path) -> None:
+def run(module: str, *args: str | Path | int) -> None:
     """``python -m module args`` from the repository root; Failed (its last line) on error."""
     proc = subprocess.run([sys.executable, "-m", module, *map(str, args)], cwd=REPO,
                           capture_output=True, text=True)

@@ -120,7 +120,8 @@ def run(args: argparse.Namespace) -> int:
 
     try:
         res = run_sweep(specs, workers=args.workers, scheduler=args.scheduler,
-                        on_row=on_row, progress=Progress(len(specs)))
+                        on_row=on_row,
+                        progress=Progress(len(specs), enabled=False if args.json else None))
     except BaseException:
         journal.close()
         if not written:  # nothing to keep: leave no trace

@@ -1,7 +1,7 @@
 """A Monte Carlo docking sweep on a Dask ``LocalCluster`` (2 worker processes on this machine).
 
-Shows: ``uav_ugv.sweep.space.sample_specs`` (N random starts and fault levels from one seed;
-``FaultSpace.parse`` takes the CLI's level syntax: a number, LO:HI or A,B,C), then
+Shows: ``uav_ugv.sample_specs`` (N random starts and fault levels from one seed;
+``uav_ugv.FaultSpace.parse`` takes the CLI's level syntax: a number, LO:HI or A,B,C), then
 ``uav_ugv.run_sweep(specs, scheduler=ADDRESS)``: any Dask scheduler address works, so the same
 call runs on a cluster of machines (``uav-ugv sweep --scheduler tcp://HOST:8786``).  Each row is
 one run: its inputs, outcome, dock time, final error and solver timings.
@@ -18,15 +18,14 @@ import sys
 from dask.distributed import LocalCluster
 
 import uav_ugv
-from uav_ugv.sweep.space import FaultSpace, SamplingConfig, sample_specs
 
 
 def main(argv: list[str]) -> int:
     n = int(argv[0]) if argv else 6
     max_range = float(argv[1]) if len(argv) > 1 else 8.0
-    faults = FaultSpace.parse({"delay": "0:0.05", "loss": "0,0.1"})
-    specs = sample_specs(n, seed=0, faults=faults,
-                         cfg=SamplingConfig(max_range_m=max_range, max_rover_speed=0.6))
+    faults = uav_ugv.FaultSpace.parse({"delay": "0:0.05", "loss": "0,0.1"})
+    sampling = uav_ugv.SamplingConfig(max_range_m=max_range, max_rover_speed=0.6)
+    specs = uav_ugv.sample_specs(n, seed=0, faults=faults, cfg=sampling)
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                       host="127.0.0.1", dashboard_address=None) as cluster:
         print(f"Dask scheduler {cluster.scheduler_address}, 2 workers, {n} runs")

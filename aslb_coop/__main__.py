@@ -14,6 +14,8 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "walk": ("aslb_coop.cli.walk",
              "plan an ASLB walk (chain of QPs); --simulate walks it in closed loop; "
              "--robot NAME: any profiled point-foot biped, closed loop"),
+    "balance": ("aslb_coop.cli.balance",
+                "keep a profiled robot (talos, solo12, ...) standing under the cooperative QP"),
     "view": ("aslb_coop.cli.view", "show a robot split into agents, or a walk, in meshcat"),
     "bench": ("aslb_coop.cli.bench", "benchmark lumped vs distributed EoM, QPs and MPCs"),
     "demo": ("aslb_coop.cli.demo", "run the paper end to end into one results folder"),

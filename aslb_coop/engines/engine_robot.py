@@ -16,6 +16,10 @@ its :mod:`aslb_coop.wbc.profile` by :func:`profiled_robot`:
   shank pitches by dtheta) and the simulator's point pivots, lying r (1 - cos dtheta) below
   the true bottom: 5 mm and 0.7 mm for Bolt's 16 mm feet at dtheta = 0.3 rad. A controller
   should use the same points (:func:`add_contact_frames`), not the foot frames;
+* or the profile's surface contacts, each a flat rectangular sole (:mod:`.sole`): a box in
+  MuJoCo, its four corners in the simulator; the posture is levelled so the soles are flat;
+* every other link's collision meshes collide with the ground in MuJoCo (a fall onto a knee
+  or the trunk is a contact); those of the links that carry a contact are replaced by it;
 * torques: the profile's actuated joints and limits [N m]; both engines clamp to them;
 * standing: the SRDF state pitched over the feet and lowered onto ``z = 0``
   (:mod:`.balance`).
@@ -37,11 +41,13 @@ from aslb_coop.engines.foot_geometry import FootSphere, foot_spheres
 from aslb_coop.engines.mjcf import (
     MjcfSettings,
     PointFoot,
+    SoleFoot,
     VisualMesh,
     body_name,
     mjcf_from_model,
     urdf_visuals,
 )
+from aslb_coop.engines.sole import Sole, level_soles, make_sole, sole_corners_world
 from aslb_coop.errors import InputError
 from aslb_coop.robots.catalog import available_robots
 from aslb_coop.robots.loading import load_robot
@@ -93,10 +99,18 @@ class EngineRobot:
     torque_limit: np.ndarray | None = None
     feet: tuple[ContactPoint, ...] = ()
     q_standing: np.ndarray | None = None
+    soles: tuple[Sole, ...] = ()
 
     @property
     def nu(self) -> int:
         return len(self.actuated)
+
+    def sim_points(self, contact: str) -> list[str]:
+        """The simulator's point contacts of ``contact``: a sole's four corners, or itself."""
+        for so in self.soles:
+            if so.name == contact:
+                return so.corner_names()
+        return [contact]
 
 
 @lru_cache(maxsize=16)
@@ -171,29 +185,43 @@ def profiled_robot(profile: str | RobotProfile) -> EngineRobot:
     loaded = load_robot(prof.robot, fixed_base=False)
     model = loaded.model
     check_profile(prof, model)
-    surface = [c.name for c in prof.contacts if c.kind != "point"]
-    if surface:
-        raise InputError(f"engine: robot '{name}' has surface contacts ({', '.join(surface)}); "
-                         "the engines model point feet only")
+    surface = [c for c in prof.contacts if c.kind != "point"]
+    if surface and len(surface) != len(prof.contacts):
+        raise InputError(f"engine: robot '{name}' mixes point and surface contacts")
     actuated = tuple(actuated_joints(prof, model))
     limits = torque_limits(prof, model, list(actuated))
-    spheres = foot_spheres(model, loaded.path, [(c.name, c.frame) for c in prof.contacts])
-    if len({s.from_geometry for s in spheres}) > 1:
-        raise InputError(f"engine: robot '{name}' mixes feet with and without collision "
-                         "geometry; the ground plane cannot suit both")
     path = srdf_path(prof)
     q0 = srdf_state(path, model, prof.state) if path is not None and prof.state else \
         pin.neutral(model)
-    q_bal = pitch_over_support(model, q0, _world_centres(model, spheres))
-    feet = _contact_points(model, q_bal, spheres)
     data = model.createData()
-    pin.forwardKinematics(model, data, q_bal)
-    lowest = min(float(data.oMi[f.joint].act(f.point)[2]) for f in feet)
+    feet: list[ContactPoint] = []
+    soles = [make_sole(model, c.name, c.frame, c.half_length, c.half_width) for c in surface]
+    if soles:
+        q_bal = level_soles(model, q0, soles)
+        pin.forwardKinematics(model, data, q_bal)
+        lowest = min(float(sole_corners_world(model, data, so)[:, 2].min()) for so in soles)
+    else:
+        spheres = foot_spheres(model, loaded.path, [(c.name, c.frame) for c in prof.contacts])
+        if len({s.from_geometry for s in spheres}) > 1:
+            raise InputError(f"engine: robot '{name}' mixes feet with and without collision "
+                             "geometry; the ground plane cannot suit both")
+        q_bal = pitch_over_support(model, q0, _world_centres(model, spheres))
+        feet = _contact_points(model, q_bal, spheres)
+        pin.forwardKinematics(model, data, q_bal)
+        lowest = min(float(data.oMi[f.joint].act(f.point)[2]) for f in feet)
     q_stand = lower_to_ground(q_bal, lowest, 0.0)
     visuals = tuple(urdf_visuals(model, loaded.path))
+    foot_joints = {int(model.frames[model.getFrameId(c.frame)].parentJoint)
+                   for c in prof.contacts}
+    links = tuple(m for m in urdf_visuals(model, loaded.path, pin.GeometryType.COLLISION)
+                  if m.joint not in foot_joints)
 
     def sim_model(ground_z: float) -> SimModel:
         m = pin.Model(model)
+        if soles:
+            corners = {k: (so.joint, pin.SE3(np.eye(3), c)) for so in soles
+                       for k, c in zip(so.corner_names(), so.corners_joint(), strict=True)}
+            return build_sim_model(m, [], corners, list(actuated), ground_z)
         ids = add_contact_frames(m, feet)
         spec = {k: m.frames[i].name for k, i in ids.items()}
         return build_sim_model(m, [], spec, list(actuated), ground_z)
@@ -201,18 +229,22 @@ def profiled_robot(profile: str | RobotProfile) -> EngineRobot:
     def mjcf(settings: MjcfSettings, ground_z: float, foot_radius: float | None) -> str:
         if foot_radius is not None:
             raise InputError(f"engine: robot '{name}' takes its foot radius from its URDF")
-        return robot_mjcf(model, feet, actuated, limits, settings, ground_z, name, visuals)
+        return robot_mjcf(model, feet, actuated, limits, settings, ground_z, name, visuals,
+                          tuple(soles), links)
 
     return EngineRobot(name, model, actuated, tuple(prof.contact_names()),
-                       body_name(model, 1), sim_model, mjcf, limits, tuple(feet), q_stand)
+                       body_name(model, 1), sim_model, mjcf, limits, tuple(feet), q_stand,
+                       tuple(soles))
 
 
 def robot_mjcf(model: pin.Model, feet: list[ContactPoint] | tuple[ContactPoint, ...],
                actuated: tuple[str, ...], limits: np.ndarray, settings: MjcfSettings,
-               ground_z: float, name: str, visuals: tuple[VisualMesh, ...] = ()) -> str:
-    """MJCF of a profiled robot: a sphere per foot at its centre, motors clamped at
-    ``limits`` [N m], the plane at ``ground_z`` (one radius lower for stand-in spheres), the
-    ``visuals`` drawn (no collisions)."""
+               ground_z: float, name: str, visuals: tuple[VisualMesh, ...] = (),
+               soles: tuple[Sole, ...] = (), links: tuple[VisualMesh, ...] = ()) -> str:
+    """MJCF of a profiled robot: a sphere per foot at its centre or a box per sole, motors
+    clamped at ``limits`` [N m], the plane at ``ground_z`` (one radius lower for stand-in
+    spheres), the ``visuals`` drawn (no collisions), the ``links`` colliding with the
+    ground."""
     m = pin.Model(model)
     for jn, lim in zip(actuated, limits, strict=True):
         m.effortLimit[m.joints[m.getJointId(jn)].idx_v] = float(lim)
@@ -224,9 +256,15 @@ def robot_mjcf(model: pin.Model, feet: list[ContactPoint] | tuple[ContactPoint, 
         fid = m.addFrame(pin.Frame(f"_mj_foot_{sph.name}", int(fr.parentJoint), place,
                                    pin.FrameType.OP_FRAME))
         points.append(PointFoot(sph.name, m.frames[fid].name, float(sph.radius)))
+    boxes = []
+    for so in soles:
+        fid = m.addFrame(pin.Frame(f"_mj_sole_{so.name}", so.joint, so.placement,
+                                   pin.FrameType.OP_FRAME))
+        boxes.append(SoleFoot(so.name, m.frames[fid].name, so.half_length, so.half_width))
     drop = 0.0 if all(f.sphere.from_geometry for f in feet) else feet[0].sphere.radius
     s = replace(settings, ground_z=float(ground_z) - drop)
-    return mjcf_from_model(m, [], points, list(actuated), s, name=name, visuals=visuals)
+    return mjcf_from_model(m, [], points, list(actuated), s, name=name, visuals=visuals,
+                           soles=boxes, collisions=links)
 
 
 __all__ = ["HOOKS", "ContactPoint", "EngineRobot", "add_contact_frames", "engine_robot",

@@ -10,7 +10,9 @@ the model has none). Loop closures (pairs of frames that must coincide) become s
 cone) that collide with the ground plane only; the actuated joints get plain motors (gear 1,
 ``ctrlrange`` = the effort limit), so ``ctrl`` is the joint torque [N m]. Optional
 :class:`VisualMesh` es (the URDF's visual meshes) are drawn massless and collide with nothing
-(group 2).
+(group 2). Flat feet are :class:`SoleFoot` boxes (bottom face = the sole); optional
+``collisions`` (the links' collision meshes, massless, group 3) collide with the ground only,
+like the feet (no self-collision), so that a fall onto a link is a contact.
 """
 
 from __future__ import annotations
@@ -38,6 +40,19 @@ class PointFoot:
     name: str
     frame: str
     radius: float = 0.002
+
+
+@dataclass(frozen=True)
+class SoleFoot:
+    """A flat sole: a box on ``frame`` (z the sole normal, origin at the sole centre) whose
+    bottom face is the sole rectangle, half length (frame x) / half width (y) and
+    ``thickness`` [m]."""
+
+    name: str
+    frame: str
+    half_length: float
+    half_width: float
+    thickness: float = 0.01
 
 
 @dataclass(frozen=True)
@@ -141,18 +156,30 @@ def _frame(model: pin.Model, name: str) -> tuple[int, pin.SE3]:
 def mjcf_from_model(model: pin.Model, closures: Sequence[tuple[str, str]],
                     feet: Sequence[PointFoot], actuated: Sequence[str],
                     settings: MjcfSettings | None = None, name: str = "robot",
-                    visuals: Sequence[VisualMesh] = ()) -> str:
+                    visuals: Sequence[VisualMesh] = (), soles: Sequence[SoleFoot] = (),
+                    collisions: Sequence[VisualMesh] = ()) -> str:
     """MJCF text of ``model`` with loop ``closures`` (pairs of frame names), point ``feet``,
-    motors on the ``actuated`` joints (in ``ctrl`` order) and ``visuals``."""
+    flat ``soles``, motors on the ``actuated`` joints (in ``ctrl`` order), ``visuals`` and
+    link ``collisions`` (meshes colliding with the ground)."""
     s = settings or MjcfSettings()
     attached: dict[int, list[str]] = {}
     assets: dict[tuple[str, tuple[float, ...]], str] = {}
-    for vm in visuals:
-        key = (str(vm.file), tuple(float(x) for x in vm.scale))
-        mesh = assets.setdefault(key, f"mesh{len(assets)}")
-        attached.setdefault(int(vm.joint), []).append(
-            f'<geom type="mesh" mesh="{mesh}" {_pose(vm.placement)} group="2" '
-            f'rgba="{_f(vm.rgba)}"/>')
+    for group, meshes in ((2, visuals), (3, collisions)):
+        for vm in meshes:
+            key = (str(vm.file), tuple(float(x) for x in vm.scale))
+            mesh = assets.setdefault(key, f"mesh{len(assets)}")
+            hit = ' contype="1" conaffinity="0" condim="3"' if group == 3 else ""
+            attached.setdefault(int(vm.joint), []).append(
+                f'<geom type="mesh" mesh="{mesh}" {_pose(vm.placement)} group="{group}"'
+                f'{hit} rgba="{_f(vm.rgba)}"/>')
+    for so in soles:
+        j, place = _frame(model, so.frame)
+        box = place * pin.SE3(np.eye(3), np.array([0.0, 0.0, so.thickness / 2.0]))
+        attached.setdefault(j, []).append(
+            f'<geom name={quoteattr(so.name)} type="box" '
+            f'size="{_f([so.half_length, so.half_width, so.thickness / 2.0])}" {_pose(box)} '
+            f'contype="1" conaffinity="0" condim="3" friction="{s.mu!r} 0 0" '
+            f'solref="{_f(s.contact_solref)}" solimp="{_f(s.contact_solimp)}"/>')
     for k, pair in enumerate(closures):
         for side, fname in zip("ab", pair, strict=True):
             j, place = _frame(model, fname)
@@ -172,7 +199,8 @@ def mjcf_from_model(model: pin.Model, closures: Sequence[tuple[str, str]],
     ends: dict[int, list[np.ndarray]] = {}
     for j in range(2, model.njoints):
         ends.setdefault(int(model.parents[j]), []).append(model.jointPlacements[j].translation)
-    for fname in [f for pair in closures for f in pair] + [ft.frame for ft in feet]:
+    for fname in [f for pair in closures for f in pair] + [ft.frame for ft in feet] + \
+            [so.frame for so in soles]:
         j, place = _frame(model, fname)
         ends.setdefault(j, []).append(place.translation)
 
@@ -243,9 +271,10 @@ def mjcf_from_urdf(urdf_text: str, closures: Sequence[tuple[str, str]],
 MESH_SUFFIXES = (".stl", ".obj", ".msh")
 
 
-def urdf_visuals(model: pin.Model, urdf: str | Path) -> list[VisualMesh]:
-    """The URDF's visual meshes that resolve to a file MuJoCo reads (others are left out);
-    none when the visual geometry does not load."""
+def urdf_visuals(model: pin.Model, urdf: str | Path,
+                 kind: pin.GeometryType = pin.GeometryType.VISUAL) -> list[VisualMesh]:
+    """The URDF's visual (or ``kind`` COLLISION) meshes that resolve to a file MuJoCo reads
+    (others are left out); none when that geometry does not load."""
     import warnings
 
     from coop_common.meshcat.robot_layer import mesh_dirs
@@ -253,7 +282,7 @@ def urdf_visuals(model: pin.Model, urdf: str | Path) -> list[VisualMesh]:
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            geom = pin.buildGeomFromUrdf(model, str(urdf), pin.GeometryType.VISUAL,
+            geom = pin.buildGeomFromUrdf(model, str(urdf), kind,
                                          package_dirs=mesh_dirs(Path(urdf)))
     except (RuntimeError, ValueError, OSError):
         return []

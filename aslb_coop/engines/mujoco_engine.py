@@ -159,6 +159,19 @@ class MujocoEngine:
         contact = {leg: bool(forces[leg][2] > 0.0) for leg in self.robot.contacts}
         return EngineState(float(d.time), q, v, contact, forces)
 
+    def contact_points(self) -> list[tuple[str, np.ndarray, np.ndarray]]:
+        """(contact name, world point [m], world force on the robot [N]) of every MuJoCo
+        contact of a foot or sole geom at the last step (a box sole: up to its 4 corners)."""
+        d, out = self.data, []
+        for i in range(d.ncon):
+            con = d.contact[i]
+            for leg, g in self._foot_geom.items():
+                if g in (con.geom1, con.geom2):
+                    mujoco.mj_contactForce(self.model, d, i, self._f6)
+                    fw = con.frame.reshape(3, 3).T @ self._f6[:3]
+                    out.append((leg, np.array(con.pos), fw if g == con.geom2 else -fw))
+        return out
+
     def set_external_force(self, f_world: np.ndarray) -> None:
         """Force [N] (world) at the base_link origin, held until changed (zeros: none)."""
         self._f_ext[:] = _vector(f_world, 3, "external force")

@@ -58,7 +58,7 @@ class PinocchioEngine:
     @property
     def legs(self) -> list[str]:
         """Contact names, in the robot's order."""
-        return list(self.sim.feet)
+        return list(self.robot.contacts) if self.robot.soles else list(self.sim.feet)
 
     def reset(self, q: np.ndarray, v: np.ndarray) -> None:
         """Place the robot at (q, v), time 0, forces cleared; feet within 0.1 mm of the ground
@@ -95,11 +95,21 @@ class PinocchioEngine:
             self.t += self.h
 
     def state(self) -> EngineState:
-        contact = {leg: self.contacts[leg].mode != FREE if self.contacts else False
-                   for leg in self.legs}
-        force = {leg: np.array(self.forces.get(leg, np.zeros(3)), dtype=float)
-                 for leg in self.legs}
+        """A sole (:mod:`.sole`) is in contact when a corner is; its force is their sum."""
+        pts = {leg: self.robot.sim_points(leg) for leg in self.legs}
+        contact = {leg: any(self.contacts[p].mode != FREE for p in pts[leg])
+                   if self.contacts else False for leg in self.legs}
+        force = {leg: np.sum([np.array(self.forces.get(p, np.zeros(3)), dtype=float)
+                              for p in pts[leg]], axis=0) for leg in self.legs}
         return EngineState(self.t, self.q.copy(), self.v.copy(), contact, force)
+
+    def contact_points(self) -> list[tuple[str, np.ndarray, np.ndarray]]:
+        """(contact name, world point [m], world force [N]) of every loaded simulator point
+        (a sole's corners) at the last step."""
+        p_foot = evaluate_positions(self.sim, self.q)[4]
+        return [(leg, p_foot[p].copy(), np.array(self.forces[p], dtype=float))
+                for leg in self.legs for p in self.robot.sim_points(leg)
+                if p in self.forces and np.any(self.forces[p])]
 
     def set_external_force(self, f_world: np.ndarray) -> None:
         f = np.asarray(f_world, dtype=float).reshape(-1)

@@ -33,7 +33,8 @@ class RobotProfile:
     joint below the root); ``torque_limit`` [N m] per actuated joint or one for all (None: the
     URDF's effort); ``srdf`` (path relative to example-robot-data's robots/, or absolute) and
     its group ``state``; ``cuts`` (None: the default ones); ``torque_source``: where the limit
-    comes from; ``base_rotation``: the base frame's nominal orientation (world <- base)."""
+    comes from; ``base_rotation``: the base frame's nominal orientation (world <- base);
+    ``chest``: the frame whose orientation a balance pose commands (None: the base)."""
 
     name: str
     robot: str
@@ -45,6 +46,7 @@ class RobotProfile:
     cuts: tuple[str, ...] | None = None
     torque_source: str = "URDF effort"
     base_rotation: tuple[float, ...] = (1, 0, 0, 0, 1, 0, 0, 0, 1)
+    chest: str | None = None
 
     def contact_names(self) -> list[str]:
         return [c.name for c in self.contacts]
@@ -71,7 +73,7 @@ PROFILES: dict[str, RobotProfile] = {
         "talos", "talos",
         (ContactSpec("right", "right_sole_link", "surface", 0.10, 0.065),
          ContactSpec("left", "left_sole_link", "surface", 0.10, 0.065)),
-        srdf="talos_data/srdf/talos.srdf", state="half_sitting"),
+        srdf="talos_data/srdf/talos.srdf", state="half_sitting", chest="torso_2_link"),
 }
 
 

@@ -22,7 +22,6 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-
 #: Corner signs (x, y) in the order of the corner names NAME/0 .. NAME/3.
 CORNER_SIGNS = ((1.0, 1.0), (1.0, -1.0), (-1.0, -1.0), (-1.0, 1.0))
 

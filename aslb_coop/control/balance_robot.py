@@ -35,15 +35,15 @@ from aslb_coop.wbc.terms import ContactSpec, ModelTerms
 class BalanceGains:
     """PD gains [1/s^2, 1/s] and task weights [-] of the balance tasks."""
 
-    kp_com: float = 100.0
-    kd_com: float = 20.0
+    kp_com: float = 400.0
+    kd_com: float = 40.0
     w_com: float = 100.0
-    kp_ori: float = 200.0
-    kd_ori: float = 28.0
+    kp_ori: float = 400.0
+    kd_ori: float = 40.0
     w_ori: float = 10.0
     kp_posture: float = 50.0
     kd_posture: float = 14.0
-    w_posture: float = 0.1
+    w_posture: float = 0.01
     w_base: float = 1.0
 
 

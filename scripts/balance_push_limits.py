@@ -1,0 +1,67 @@
+#!/usr/bin/env python
+"""The largest base push a profiled robot recovers from while balancing (``aslb-coop
+balance``): forward (+x) and lateral (+y) pushes of 0.1 s at t = 1 s, each impulse in its own
+3.5 s run; recovered = no fall and the CoM back within 1 cm within 2 s of the push's end.
+
+Usage: ``python scripts/balance_push_limits.py ROBOT [--engine mujoco] [--impulses 10,20,30]
+[--workers 2]`` (impulses [N s]).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from concurrent.futures import ProcessPoolExecutor
+
+
+def _one(args: tuple[str, str, str, float]) -> tuple[str, float, bool, str]:
+    from aslb_coop.control.balance_loop import BalanceConfig, balance
+    from aslb_coop.control.balance_robot import BalanceRobot
+    from aslb_coop.control.push import Push
+    from aslb_coop.engines import make_engine
+
+    robot, engine, axis, impulse = args
+    f = [0.0, 0.0, 0.0]
+    f["xy".index(axis)] = impulse / 0.1
+    r = BalanceRobot(robot)
+    res = balance(BalanceConfig(duration=3.5, pushes=(Push((f[0], f[1], f[2]), 1.0, 0.1),)),
+                  make_engine(engine, robot=robot), r)
+    ok = not res.fell and bool(res.pushes[0]["recovered"])
+    note = (res.fall_reason if res.fell else
+            f"CoM max {1e3 * res.com_error_max_m:.1f} mm, back in "
+            f"{res.pushes[0]['back_within_tol_after_s']:.2f} s, slip {1e3 * res.slip_max_m:.2f} "
+            f"mm, lift {1e3 * res.corner_lift_max_m:.2f} mm, tau {res.max_torque_ratio:.0%}")
+    return axis, impulse, ok, note
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
+    ap.add_argument("robot")
+    ap.add_argument("--engine", default="mujoco")
+    ap.add_argument("--impulses", default="10,20,30", help="N s, comma-separated")
+    ap.add_argument("--workers", type=int, default=2)
+    a = ap.parse_args(argv)
+    try:
+        imp = [float(x) for x in a.impulses.split(",") if x.strip()]
+    except ValueError:
+        print(f"--impulses must be numbers, got '{a.impulses}'", file=sys.stderr)
+        return 2
+    if not imp or any(not x > 0 for x in imp) or not 1 <= a.workers <= 2:
+        print("--impulses must be positive [N s] and --workers 1 or 2", file=sys.stderr)
+        return 2
+    cases = [(a.robot, a.engine, ax, i) for ax in "xy" for i in imp]
+    with ProcessPoolExecutor(a.workers) as ex:
+        rows = list(ex.map(_one, cases))
+    print(f"| {a.robot} ({a.engine}) | impulse [N s] | recovered | |\n|---|---|---|---|")
+    for ax, i, ok, note in rows:
+        print(f"| {'forward' if ax == 'x' else 'lateral'} | {i:g} | {'yes' if ok else 'no'} "
+              f"| {note} |")
+    for ax in "xy":
+        good = [i for x, i, ok, _ in rows if x == ax and ok]
+        print(f"largest recovered {'forward' if ax == 'x' else 'lateral'}: "
+              f"{max(good) if good else 0:g} N s")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

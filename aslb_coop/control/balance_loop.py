@@ -66,7 +66,7 @@ def fall_check(robot: BalanceRobot, links: LinkClearance, q: np.ndarray, ground:
     if height < cfg.fall_height_ratio * h0:
         return f"base height {height:.3f} m below {cfg.fall_height_ratio:.0%} of {h0:.3f} m"
     R = pin.Quaternion(q[6], q[3], q[4], q[5]).toRotationMatrix()
-    base0 = robot.engine_robot.q_standing
+    base0 = np.asarray(robot.engine_robot.q_standing, dtype=float)
     R0 = pin.Quaternion(base0[6], base0[3], base0[4], base0[5]).toRotationMatrix()
     tilt = tilt_deg(R, R0)
     if tilt > cfg.fall_tilt_deg:

@@ -71,10 +71,18 @@ def test_bolt_in_both_engines_declares_the_profiles_torques_and_contacts(bolt, m
     assert [m.actuator(k).name for k in range(m.nu)] == list(bolt.actuated)
     assert np.allclose(m.actuator_ctrlrange, [[-LIMIT, LIMIT]] * 6)
     assert np.sum(m.body_mass) == pytest.approx(pin.computeTotalMass(model), rel=1e-12)
-    colliding = {m.geom(g).name for g in range(m.ngeom)
-                 if m.geom_contype[g] or m.geom_conaffinity[g]}
-    assert colliding == {"ground", "right", "left"}      # the meshes are for views only
-    assert m.nmesh == 8 and np.sum(m.geom_type == mujoco.mjtGeom.mjGEOM_MESH) == 9
+    colliding = [g for g in range(m.ngeom) if m.geom_contype[g] or m.geom_conaffinity[g]]
+    named = {m.geom(g).name for g in colliding if m.geom(g).name}
+    assert named == {"ground", "right", "left"}
+    # the links' collision meshes (group 3) collide with the ground, for the fall check; the
+    # lower legs carry the feet: their collision body is the foot sphere; visuals (group 2)
+    links = [g for g in colliding if not m.geom(g).name]
+    assert all(m.geom_group[g] == 3 and m.geom_type[g] == mujoco.mjtGeom.mjGEOM_MESH
+               for g in links)
+    assert {m.body(m.geom_bodyid[g]).name for g in links} == {
+        "base_link", "FL_SHOULDER", "FL_UPPER_LEG", "FR_SHOULDER", "FR_UPPER_LEG"}
+    assert all(m.geom_contype[g] and not m.geom_conaffinity[g] for g in links)  # no self
+    assert m.nmesh == 8 and np.sum(m.geom_type == mujoco.mjtGeom.mjGEOM_MESH) == 9 + 5
 
 
 @pytest.mark.parametrize("seed", range(4))

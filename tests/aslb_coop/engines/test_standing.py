@@ -4,6 +4,7 @@ the ASLB engines unchanged; bad robots."""
 
 from __future__ import annotations
 
+import mujoco
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -107,7 +108,6 @@ def test_the_aslb_engines_are_unchanged():
 @pytest.mark.parametrize("robot, match", [
     ("nope", "robot 'nope' is not a known robot"),
     ("solo", "robot 'solo' has no whole-body profile"),
-    ("talos", "surface contacts"),
 ])
 @pytest.mark.parametrize("name", ["pinocchio", "mujoco"])
 def test_bad_robots_are_one_line_input_errors(name, robot, match):
@@ -157,3 +157,32 @@ def test_a_profile_with_overrides_builds_the_engines():
     assert mj.model.actuator_ctrlrange.max() == 2.0 and pe.robot.torque_limit.max() == 2.0
     q, v = standing_state(prof, pe)
     assert np.array_equal(q, standing_state("bolt", 0.0)[0])
+
+
+def test_talos_soles_are_boxes_in_mujoco_and_corners_in_the_simulator():
+    """Both engines see the profile's 0.20 x 0.13 m soles, flat on the ground when standing."""
+    from aslb_coop.engines.sole import sole_corners_world
+
+    mj = make_engine("mujoco", robot="talos")
+    m = mj.model
+    prof = get_profile("talos")
+    for c in prof.contacts:
+        g = m.geom(c.name)
+        assert g.type[0] == mujoco.mjtGeom.mjGEOM_BOX
+        assert np.allclose(g.size[:2], [c.half_length, c.half_width])
+    pe = make_engine("pinocchio", robot="talos")
+    assert sorted(pe.sim.feet) == sorted(f"{c.name}/{k}" for c in prof.contacts
+                                         for k in range(4))
+    er = pe.robot
+    data = er.model.createData()
+    pin.forwardKinematics(er.model, data, er.q_standing)
+    corners = np.vstack([sole_corners_world(er.model, data, so) for so in er.soles])
+    assert np.abs(corners[:, 2]).max() < 1e-9            # all eight corners on z = 0
+    q, v = standing_state("talos", mj)
+    mj.reset(q, v)
+    mj.step(np.zeros(mj.model.nu))
+    loads = {n: 0 for n in prof.contact_names()}
+    for name, _, f in mj.contact_points():
+        loads[name] += 1
+        assert f[2] > 0.0
+    assert loads == {"right": 4, "left": 4}              # box on plane: its four corners

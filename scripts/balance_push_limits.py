@@ -1,7 +1,8 @@
 #!/usr/bin/env python
 """The largest base push a profiled robot recovers from while balancing (``aslb-coop
 balance``): forward (+x) and lateral (+y) pushes of 0.1 s at t = 1 s, each impulse in its own
-3.5 s run; recovered = no fall and the CoM back within 1 cm within 2 s of the push's end.
+3.5 s run; recovered = no fall and the CoM back within 1 cm within 2 s of the push's end;
+clean = recovered with slip and sole-corner lift under 1 mm.
 
 Usage: ``python scripts/balance_push_limits.py ROBOT [--engine mujoco] [--impulses 10,20,30]
 [--workers 2]`` (impulses [N s]).
@@ -14,7 +15,7 @@ import sys
 from concurrent.futures import ProcessPoolExecutor
 
 
-def _one(args: tuple[str, str, str, float]) -> tuple[str, float, bool, str]:
+def _one(args: tuple[str, str, str, float]) -> tuple[str, float, bool, bool, str]:
     from aslb_coop.control.balance_loop import BalanceConfig, balance
     from aslb_coop.control.balance_robot import BalanceRobot
     from aslb_coop.control.push import Push
@@ -27,11 +28,12 @@ def _one(args: tuple[str, str, str, float]) -> tuple[str, float, bool, str]:
     res = balance(BalanceConfig(duration=3.5, pushes=(Push((f[0], f[1], f[2]), 1.0, 0.1),)),
                   make_engine(engine, robot=robot), r)
     ok = not res.fell and bool(res.pushes[0]["recovered"])
+    clean = ok and res.slip_max_m < 1e-3 and res.corner_lift_max_m < 1e-3
     note = (res.fall_reason if res.fell else
             f"CoM max {1e3 * res.com_error_max_m:.1f} mm, back in "
             f"{res.pushes[0]['back_within_tol_after_s']:.2f} s, slip {1e3 * res.slip_max_m:.2f} "
             f"mm, lift {1e3 * res.corner_lift_max_m:.2f} mm, tau {res.max_torque_ratio:.0%}")
-    return axis, impulse, ok, note
+    return axis, impulse, ok, clean, note
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -52,14 +54,16 @@ def main(argv: list[str] | None = None) -> int:
     cases = [(a.robot, a.engine, ax, i) for ax in "xy" for i in imp]
     with ProcessPoolExecutor(a.workers) as ex:
         rows = list(ex.map(_one, cases))
-    print(f"| {a.robot} ({a.engine}) | impulse [N s] | recovered | |\n|---|---|---|---|")
-    for ax, i, ok, note in rows:
+    print(f"| {a.robot} ({a.engine}) | impulse [N s] | recovered | clean | |\n"
+          "|---|---|---|---|---|")
+    for ax, i, ok, clean, note in rows:
         print(f"| {'forward' if ax == 'x' else 'lateral'} | {i:g} | {'yes' if ok else 'no'} "
-              f"| {note} |")
+              f"| {'yes' if clean else 'no'} | {note} |")
     for ax in "xy":
-        good = [i for x, i, ok, _ in rows if x == ax and ok]
+        good = [i for x, i, ok, _, _ in rows if x == ax and ok]
+        neat = [i for x, i, _, c, _ in rows if x == ax and c]
         print(f"largest recovered {'forward' if ax == 'x' else 'lateral'}: "
-              f"{max(good) if good else 0:g} N s")
+              f"{max(good) if good else 0:g} N s (clean: {max(neat) if neat else 0:g} N s)")
     return 0
 
 

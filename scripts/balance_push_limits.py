@@ -1,11 +1,12 @@
 #!/usr/bin/env python
 """The largest base push a profiled robot recovers from while balancing (``aslb-coop
-balance``): forward (+x) and lateral (+y) pushes of 0.1 s at t = 1 s, each impulse in its own
-3.5 s run; recovered = no fall and the CoM back within 1 cm within 2 s of the push's end;
-clean = recovered with slip and sole-corner lift under 1 mm.
+balance``): forward (+x) and lateral (+y) pushes of D s (``--push-duration``, 0.1) at
+t = 1 s, each impulse in its own run (to 2.5 s after the push); recovered = no fall and the
+CoM back within 1 cm within 2 s of the push's end; clean = recovered with slip and
+sole-corner lift under 1 mm.
 
 Usage: ``python scripts/balance_push_limits.py ROBOT [--engine mujoco] [--impulses 10,20,30]
-[--workers 2]`` (impulses [N s]).
+[--push-duration 0.1] [--workers 2]`` (impulses [N s]).
 """
 
 from __future__ import annotations
@@ -15,17 +16,17 @@ import sys
 from concurrent.futures import ProcessPoolExecutor
 
 
-def _one(args: tuple[str, str, str, float]) -> tuple[str, float, bool, bool, str]:
+def _one(args: tuple[str, str, str, float, float]) -> tuple[str, float, bool, bool, str]:
     from aslb_coop.control.balance_loop import BalanceConfig, balance
     from aslb_coop.control.balance_robot import BalanceRobot
     from aslb_coop.control.push import Push
     from aslb_coop.engines import make_engine
 
-    robot, engine, axis, impulse = args
+    robot, engine, axis, impulse, dur = args
     f = [0.0, 0.0, 0.0]
-    f["xy".index(axis)] = impulse / 0.1
+    f["xy".index(axis)] = impulse / dur
     r = BalanceRobot(robot)
-    res = balance(BalanceConfig(duration=3.5, pushes=(Push((f[0], f[1], f[2]), 1.0, 0.1),)),
+    res = balance(BalanceConfig(duration=3.5 + dur, pushes=(Push((f[0], f[1], f[2]), 1.0, dur),)),
                   make_engine(engine, robot=robot), r)
     ok = not res.fell and bool(res.pushes[0]["recovered"])
     clean = ok and res.slip_max_m < 1e-3 and res.corner_lift_max_m < 1e-3
@@ -41,6 +42,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("robot")
     ap.add_argument("--engine", default="mujoco")
     ap.add_argument("--impulses", default="10,20,30", help="N s, comma-separated")
+    ap.add_argument("--push-duration", type=float, default=0.1, help="s")
     ap.add_argument("--workers", type=int, default=2)
     a = ap.parse_args(argv)
     try:
@@ -48,13 +50,16 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError:
         print(f"--impulses must be numbers, got '{a.impulses}'", file=sys.stderr)
         return 2
-    if not imp or any(not x > 0 for x in imp) or not 1 <= a.workers <= 2:
-        print("--impulses must be positive [N s] and --workers 1 or 2", file=sys.stderr)
+    if not imp or any(not x > 0 for x in imp) or not 1 <= a.workers <= 2 \
+            or not 0 < a.push_duration <= 1:
+        print("--impulses must be positive [N s], --push-duration in (0, 1] s and --workers "
+              "1 or 2", file=sys.stderr)
         return 2
-    cases = [(a.robot, a.engine, ax, i) for ax in "xy" for i in imp]
+    cases = [(a.robot, a.engine, ax, i, a.push_duration) for ax in "xy" for i in imp]
     with ProcessPoolExecutor(a.workers) as ex:
         rows = list(ex.map(_one, cases))
-    print(f"| {a.robot} ({a.engine}) | impulse [N s] | recovered | clean | |\n"
+    print(f"| {a.robot} ({a.engine}, {a.push_duration:g} s pushes) | impulse [N s] | "
+          "recovered | clean | |\n"
           "|---|---|---|---|---|")
     for ax, i, ok, clean, note in rows:
         print(f"| {'forward' if ax == 'x' else 'lateral'} | {i:g} | {'yes' if ok else 'no'} "

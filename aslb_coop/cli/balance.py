@@ -1,7 +1,9 @@
 """``aslb-coop balance ROBOT``: a profiled robot balancing on all its contacts under the
 cooperative whole-body QP (:func:`aslb_coop.control.balance_loop.balance`), in MuJoCo or the
 Pinocchio simulator, with base pushes (``--push FX,FY,FZ@T+D``, repeatable) and a pose
-(``--pose SPEC``, :mod:`aslb_coop.control.balance_pose`). Everything is checked before the
+(``--pose SPEC``, :mod:`aslb_coop.control.balance_pose`); ``--html F`` the meshcat page
+(:mod:`aslb_coop.views.balance_view`), ``--traces F`` the metrics and traces
+(:mod:`aslb_coop.views.balance_page`). Everything is checked before the
 run (one line, exit 2); a fall writes every output and exits 1 with its time and reason.
 """
 
@@ -9,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import math
+from pathlib import Path
 
 
 def configure(p: argparse.ArgumentParser) -> None:
@@ -23,7 +26,11 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--rate", type=float, default=500.0, help="control rate [Hz] (500)")
     p.add_argument("--mu", type=float, default=0.7, help="friction coefficient (0.7)")
     p.add_argument("--json", action="store_true", help="print every metric as one JSON line")
-    p.add_argument("--html", default=None, metavar="F", help="also write a results page")
+    p.add_argument("--html", default=None, metavar="F",
+                   help="also write the meshcat page: the robot in its agents' colours, contact "
+                        "forces, CoM, support polygon")
+    p.add_argument("--traces", default=None, metavar="F",
+                   help="also write a page of the metrics and the error and torque traces")
 
 
 def prepare(args: argparse.Namespace):
@@ -36,8 +43,11 @@ def prepare(args: argparse.Namespace):
     from aslb_coop.errors import InputError
     from coop_common.io import check_output_file
 
-    if args.html:
-        check_output_file(args.html)
+    for flag, path in (("--html", args.html), ("--traces", args.traces)):
+        if path:
+            check_output_file(path, flag)
+    if args.html and args.traces and Path(args.html).resolve() == Path(args.traces).resolve():
+        raise InputError("--html and --traces must be two files")
     if not (math.isfinite(args.mu) and args.mu > 0):
         raise InputError(f"--mu must be a finite number > 0, got {args.mu}")
     pushes = tuple(parse_push(s) for s in args.push)
@@ -72,11 +82,15 @@ def run(args: argparse.Namespace) -> int:
 
     cfg, engine, robot = prepare(args)
     res = balance(cfg, engine, robot)
-    if args.html:
+    if args.traces:
         from aslb_coop.views.balance_page import balance_html
 
-        with atomic_output_file(args.html) as tmp:
+        with atomic_output_file(args.traces) as tmp:
             tmp.write_text(balance_html(res))
+    if args.html:
+        from aslb_coop.views.balance_view import build_balance_scene
+
+        build_balance_scene(res, robot).save_html(args.html)
     if args.json:
         print(json.dumps(json_clean(res.metrics())))
     else:

@@ -30,12 +30,18 @@ class BalanceLog:
     start_points: dict[str, np.ndarray]
     rows: dict[str, list] = field(default_factory=dict)
 
+    support: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+
     @classmethod
     def start(cls, robot: BalanceRobot, q0: np.ndarray) -> BalanceLog:
+        """The contacts' start points, and the ground points of the support polygon [m] (the
+        soles' corners, or the feet)."""
         robot.measure(q0, np.zeros(robot.model.nv))
         pts = {c.name: robot.robot.frame(c.name).oMf.translation.copy()
                for c in robot.profile.contacts}
-        return cls(pts)
+        ground = [_corners(robot.robot.frame(c.name).oMf, c) if c.kind == "surface"
+                  else pts[c.name][None, :] for c in robot.profile.contacts]
+        return cls(pts, support=np.vstack(ground))
 
     def put(self, key: str, value) -> None:
         self.rows.setdefault(key, []).append(value)
@@ -54,17 +60,15 @@ class BalanceLog:
         self.put("qp_ms", float(sol.solve_ms))
         self.put("tick_ms", tick_ms)
         ground = float(getattr(engine, "ground_z", 0.0))
-        slip, lift, margin = [], [], []
+        slip, lift, margin, cops = [], [], [], []
         pts = engine.contact_points() if hasattr(engine, "contact_points") else []
         for cs in robot.profile.contacts:   # the real sole sizes (the QP's are shrunk)
             fr = robot.robot.frame(cs.name)
             p = fr.oMf.translation
             slip.append(float(np.linalg.norm(p[:2] - self.start_points[cs.name][:2])))
+            cop = np.full(3, np.nan)
             if cs.kind == "surface":
-                corners = np.array([fr.oMf.act(np.array([sx * cs.half_length,
-                                                         sy * cs.half_width, 0.0]))
-                                    for sx in (-1, 1) for sy in (-1, 1)])
-                lift.append(float(corners[:, 2].max() - ground))
+                lift.append(float(_corners(fr.oMf, cs)[:, 2].max() - ground))
                 mine = [(x, f) for n, x, f in pts if n == cs.name]
                 fz = sum(float(f[2]) for _, f in mine)
                 if fz > LOAD_MIN:
@@ -74,9 +78,19 @@ class BalanceLog:
                                       cs.half_width - abs(loc[1])))
             else:
                 lift.append(float(p[2] - ground))
+                cop = p.copy()
+            cops.append(cop)
         self.put("slip", slip)
         self.put("lift", lift)
         self.put("cop_margin", min(margin) if margin else np.nan)
+        self.put("cop", np.array(cops))
+        self.put("force", np.array([st.foot_force[c.name] for c in robot.profile.contacts]))
+
+
+def _corners(oMf: pin.SE3, cs) -> np.ndarray:
+    """(4, 3) world corners [m] of the sole of contact spec ``cs`` at its frame ``oMf``."""
+    return np.array([oMf.act(np.array([sx * cs.half_length, sy * cs.half_width, 0.0]))
+                     for sx in (-1, 1) for sy in (-1, 1)])
 
 
 @dataclass
@@ -144,6 +158,7 @@ def push_recovery(t: np.ndarray, err: np.ndarray, pushes, tol: float, wait: floa
 def summarise(log: BalanceLog, cfg, robot: BalanceRobot, engine, reason: str,
               t_fall: float | None) -> BalanceResult:
     arr = {k: np.asarray(v) for k, v in log.rows.items()}
+    arr["support"] = log.support
     t = arr.get("t", np.zeros(0))
     err = np.linalg.norm(arr["com"] - arr["com_ref"], axis=1) if t.size else np.zeros(0)
     ori = arr.get("ori_err_deg", np.zeros(0))

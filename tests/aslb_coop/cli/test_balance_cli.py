@@ -41,10 +41,23 @@ def test_a_robot_without_feet_is_refused(monkeypatch):
         prepare(p.parse_args(["nofeet"]))
 
 
-def test_a_short_run_prints_its_metrics_and_writes_its_page(aslb_cli, tmp_path):
-    page = tmp_path / "b.html"
-    res = aslb_cli("balance", "solo12", "--duration", "0.3", "--json", "--html", page)
+def test_a_short_run_prints_its_metrics_and_writes_its_pages(aslb_cli, tmp_path):
+    page, traces = tmp_path / "b.html", tmp_path / "t.html"
+    res = aslb_cli("balance", "solo12", "--duration", "0.3", "--json", "--html", page,
+                   "--traces", traces)
     assert res.returncode == 0, res.stderr
     m = json.loads(res.stdout)
     assert not m["fell"] and m["qp_failures"] == 0 and m["com_error_max_m"] < 1e-3
-    assert page.read_text().count("<svg") == 3
+    assert traces.read_text().count("<svg") == 3
+    text = page.read_text()
+    assert "support polygon" in text and "agent 4" in text   # solo12: body and four legs
+
+
+def test_a_fall_writes_every_output_and_exits_1(aslb_cli, tmp_path):
+    page = tmp_path / "b.html"
+    res = aslb_cli("balance", "solo12", "--duration", "1.5", "--push", "0,60,0@0.1+0.3",
+                   "--json", "--html", page)
+    assert res.returncode == 1
+    assert "fell at t =" in res.stderr and len(res.stderr.strip().splitlines()) == 1
+    m = json.loads(res.stdout)
+    assert m["fell"] and m["fall_reason"] and page.exists()

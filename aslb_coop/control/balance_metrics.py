@@ -72,7 +72,7 @@ class BalanceLog:
                 mine = [(x, f) for n, x, f in pts if n == cs.name]
                 fz = sum(float(f[2]) for _, f in mine)
                 if fz > LOAD_MIN:
-                    cop = sum(x * float(f[2]) for x, f in mine) / fz
+                    cop = np.sum([x * float(f[2]) for x, f in mine], axis=0) / fz
                     loc = fr.oMf.rotation.T @ (cop - p)
                     margin.append(min(cs.half_length - abs(loc[0]),
                                       cs.half_width - abs(loc[1])))

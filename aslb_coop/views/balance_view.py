@@ -14,6 +14,7 @@ FORCE_COLOUR = 0x9467BD
 COM_COLOUR = 0x111111
 SUPPORT_COLOUR = 0x17BECF
 FPS = 30
+ROBOT_ALPHA = 0.45  # the meshes' opacity: the force arrows inside the legs show
 WEIGHT_ARROW = 0.6  # a force arrow equal to the robot's weight is this many robot sizes
 
 
@@ -59,7 +60,8 @@ def build_balance_scene(res, robot, title: str | None = None, scene=None):
         if scene is None else scene
     vis = scene.vis
     geom, source = visual_geometry(model, loaded.path)
-    cols = [rgba(agent_colour(int(owner[o.parentJoint]))) for o in geom.geometryObjects]
+    cols = [rgba(agent_colour(int(owner[o.parentJoint])), ROBOT_ALPHA)   # the forces show
+            for o in geom.geometryObjects]
     layer = RobotLayer(vis, model, geom, "robot", cols)
     t, Q, com = a["t"], a["q"], a["com"]
     F, P = a["force"], a["cop"]

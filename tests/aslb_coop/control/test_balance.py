@@ -81,3 +81,13 @@ def test_a_fall_stops_the_run_with_its_time_and_reason():
     assert res.fell and res.fall_time is not None and 0.1 < res.fall_time < 1.5
     assert res.fall_reason
     assert res.arrays["t"][-1] == pytest.approx(res.fall_time)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("rate", [250.0, 1000.0])
+def test_the_push_recovery_does_not_hang_on_the_control_rate(talos, rate):
+    push = Push((0.0, 100.0, 0.0), 0.3, 0.1)
+    res = balance(BalanceConfig(duration=2.45, rate=rate, pushes=(push,)),
+                  make_engine("mujoco", robot="talos"), talos)
+    assert not res.fell and res.pushes[0]["recovered"] is True
+    assert res.com_error_max_m < 5e-3 and res.qp_failures == 0

@@ -20,6 +20,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
               "certify that the coupled agents reproduce the lumped dynamics"),
     "walk": ("aslb_coop.cli.walk",
              "walk the ASLB (QP chain) or any biped (--robot NAME)"),
+    "balance": ("aslb_coop.cli.balance", "keep a robot standing on its feet (talos, solo12)"),
     "view": ("aslb_coop.cli.view", "show a split robot or a walk in meshcat"),
     "bench": ("aslb_coop.cli.bench", "benchmark lumped vs distributed EoM, QPs and MPCs"),
     "demo": ("aslb_coop.cli.demo", "run the paper end to end into one results folder"),

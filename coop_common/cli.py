@@ -64,6 +64,18 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
+def single_threaded_blas() -> None:
+    """One OpenBLAS thread for this process unless the user set ``OPENBLAS_NUM_THREADS``.
+
+    The controllers' matrices are small (tens to hundreds of rows): a second BLAS thread buys
+    nothing there, and on a loaded machine its spin-waits made a dense product 5x slower
+    (227 vs 44 us for 120x120 by 120x60 at load 4.5). Effective only before numpy is imported.
+    """
+    import os
+
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+
 def run_cli(
     prog: str,
     description: str,
@@ -81,6 +93,7 @@ def run_cli(
     ``run(args) -> int`` (imports what it needs). Errors of ``error_types`` become one line on
     stderr and their ``exit_code`` (default 2).
     """
+    single_threaded_blas()
     epilog = ("examples:\n" + "\n".join(f"  {e}" for e in examples)) if examples else None
     parser = _Parser(prog=prog, description=description, epilog=epilog,
                      formatter_class=argparse.RawDescriptionHelpFormatter)

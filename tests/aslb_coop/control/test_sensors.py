@@ -86,7 +86,7 @@ def test_encoder_quantisation_and_velocity():
     assert np.abs(e).max() <= res / 2 + 1e-12
     assert e.std() == pytest.approx(res / np.sqrt(12), rel=0.1)   # uniform rounding error
     assert np.mean(rates[1000:]) == pytest.approx(rate, rel=0.01)  # the low-pass's DC gain 1
-    np.testing.assert_array_equal(quantise(np.array([0.26]), 0.1), [0.3])
+    np.testing.assert_allclose(quantise(np.array([0.26, -0.04]), 0.1), [0.3, 0.0], atol=1e-15)
 
 
 def test_contact_switches_are_delayed_by_their_ticks():

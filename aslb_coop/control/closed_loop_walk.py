@@ -18,10 +18,12 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
-from aslb_coop.control.estimator import ConfigurationFilter
+from aslb_coop.control.base_estimator import EstimatorConfig
 from aslb_coop.control.gait import GaitConfig
 from aslb_coop.control.measure import Measured
+from aslb_coop.control.perception import Perception
 from aslb_coop.control.push import Push, push_force
+from aslb_coop.control.sensors import SensorParams
 from aslb_coop.control.walk_robot import AslbWalkRobot, WalkRobot
 from aslb_coop.control.walker import WalkingController, reference_path, yaw_of
 from aslb_coop.errors import CoopError, InputError
@@ -40,6 +42,8 @@ class ClosedLoopConfig:
     complementary filter on the measured configuration (:mod:`.estimator`; None: 0.05 s when
     the state is noisy, else off; 0: off); seed;
     pushes; qp: settings of the whole-body QP (its mu defaults to the engine's);
+    sensors: the robot's sensors and base estimator (:mod:`.perception`; None or ``ideal``:
+    the engine's state, with the noise above); estimator: its filter and detector settings;
     fall bounds: base height below fall_height_ratio x start, tilt above fall_tilt_deg."""
 
     steps: int = 20
@@ -55,6 +59,8 @@ class ClosedLoopConfig:
     fall_height_ratio: float = 0.7
     fall_tilt_deg: float = 30.0
     timeout_per_step: float = 2.0
+    sensors: SensorParams | None = None
+    estimator: EstimatorConfig = field(default_factory=EstimatorConfig)
 
     def __post_init__(self) -> None:
         if self.steps < 1 or not (self.rate >= 50.0) or self.noise < 0 or not (
@@ -90,6 +96,8 @@ class ClosedLoopResult:
     torque_limit_nm: list[float] = field(default_factory=list)
     control_tick_ms: dict[str, float] = field(default_factory=dict)
     control_terms_ms: dict[str, float] = field(default_factory=dict)
+    sensors: str = "ideal"
+    estimator: dict[str, float] = field(default_factory=dict)
     arrays: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
 
     def metrics(self) -> dict:
@@ -126,10 +134,10 @@ def walk_closed_loop(config: ClosedLoopConfig, engine,
     n_sub = max(1, int(round(1.0 / (cfg.rate * engine.h))))
     ctrl = WalkingController(gait, ground, qps, robot.sim, n_sub * engine.h,
                              layout=robot.layout, base_rotation=robot.base_rotation)
-    rng = np.random.default_rng(cfg.seed)
     sig_rate = cfg.noise if cfg.noise_rate is None else cfg.noise_rate
     tau_f = (0.05 if cfg.noise > 0 else 0.0) if cfg.filter_tau is None else cfg.filter_tau
-    filt = ConfigurationFilter(tau_f) if tau_f > 0 else None
+    sense = Perception(robot, n_sub * engine.h, q0, cfg.seed, cfg.sensors, cfg.estimator,
+                       (cfg.noise, sig_rate, cfg.noise_angle), tau_f)
     t_max = gait.T_start + cfg.steps * (gait.T_S + gait.T_D) * cfg.timeout_per_step
     log: dict[str, list] = {k: [] for k in ("t", "q", "v", "tau", "force", "feet", "com",
                                              "swing_ref", "foothold", "com_ref", "phase",
@@ -146,17 +154,11 @@ def walk_closed_loop(config: ClosedLoopConfig, engine,
     t_end_walk = None
     while st.t < t_max:
         try:
-            t_tick = time.perf_counter()
             me_true: Measured = robot.measure(st.q, st.v)
-            if cfg.noise > 0:
-                qn, vn = robot.noisy(st.q, st.v, cfg.noise, sig_rate, rng, cfg.noise_angle,
-                                     filt, n_sub * engine.h)
-                t_tick = time.perf_counter()
-                me = robot.measure(qn, vn)
-            else:
-                me = me_true
+            t_tick = time.perf_counter()
+            me, contact = sense(st, ctrl)
             terms_ms.append(1e3 * (time.perf_counter() - t_tick))
-            info = ctrl(st.t, me, st.contact)
+            info = ctrl(st.t, me, contact)
             tick_ms.append(1e3 * (time.perf_counter() - t_tick))
         except CoopError as err:        # e.g. a leg stretched beyond its 5R closure
             fell, t_fall, reason = True, st.t, f"controller: {err}"
@@ -219,6 +221,10 @@ def walk_closed_loop(config: ClosedLoopConfig, engine,
     res = _result(engine, cfg, ctrl, log, qp_ms, fails, fell, reason, t_fall, slip_max,
                   sep_min, robot.name, robot.torque_limit)
     res.control_tick_ms, res.control_terms_ms = _stats(tick_ms), _stats(terms_ms)
+    res.sensors, res.estimator = sense.mode, sense.errors()
+    for k, val in sense.log.items():
+        if sense.est is not None and k != "t":
+            res.arrays[f"est_{k}"] = np.asarray(val)
     return res
 
 

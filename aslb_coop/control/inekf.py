@@ -113,7 +113,11 @@ class ContactInekf:
         diag = np.r_[s.tilt0, s.tilt0, s.yaw0, np.full(3, s.velocity0), np.full(3, s.position0),
                      np.full(3 * self.n, 1.0), np.full(3, s.gyro_bias0),
                      np.full(3, s.accel_bias0)]
-        self.P = np.diag(diag**2)
+        # the stds are of the plain errors (R_hat R^T, v_hat - v, p_hat - p); in the
+        # right-invariant coordinates xi_v = dv + v_hat x phi, xi_p = dp + p_hat x phi
+        T = np.eye(self.dim)
+        T[3:6, 0:3], T[6:9, 0:3] = skew(self.v), skew(self.p)
+        self.P = T @ np.diag(diag**2) @ T.T
 
     @property
     def dim(self) -> int:

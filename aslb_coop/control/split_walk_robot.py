@@ -92,6 +92,23 @@ class SplitWalkRobot:
             qn = filt(qn, vn, dt)
         return qn, vn
 
+    def joint_state(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Every joint after the free flyer (all actuated) and its rate."""
+        return np.asarray(q, float)[7:].copy(), np.asarray(v, float)[6:].copy()
+
+    def compose_state(self, p, R, v_local, omega, joints, rates):
+        return (np.r_[p, pin.Quaternion(R).coeffs(), joints], np.r_[v_local, omega, rates])
+
+    def foot_kinematics(self, joints: np.ndarray) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        """Contact points in F_B [m] and their joint Jacobians, base at the origin."""
+        m, d = self.model, self.data
+        q = np.r_[np.zeros(6), 1.0, joints]
+        pin.computeJointJacobians(m, d, q)
+        pin.updateFramePlacements(m, d)
+        lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+        return {leg: (d.oMf[f].translation.copy(), pin.getFrameJacobian(m, d, f, lwa)[:3, 6:])
+                for leg, f in self.foot_frame.items()}
+
     def mass(self) -> float:
         """Total mass [kg]."""
         return float(sum(self.model.inertias[j].mass for j in range(self.model.njoints)))

@@ -50,6 +50,20 @@ class WalkRobot(Protocol):
               filt: ConfigurationFilter | None = None, dt: float = 0.0
               ) -> tuple[np.ndarray, np.ndarray]: ...
 
+    def joint_state(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The encoders' joints [rad] and their rates [rad/s] (the actuated ones)."""
+        ...
+
+    def compose_state(self, p: np.ndarray, R: np.ndarray, v_local: np.ndarray,
+                      omega: np.ndarray, joints: np.ndarray,
+                      rates: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The engine coordinates (q, v) of a base pose and twist (F_B) and joint state."""
+        ...
+
+    def foot_kinematics(self, joints: np.ndarray) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        """Per foot: its position in F_B [m] and d position / d joints (3, n_joints)."""
+        ...
+
 
 def noisy_lumped(q: np.ndarray, v: np.ndarray, sig: float, sig_rate: float,
                  rng: np.random.Generator, sig_ang: float | None = None) -> tuple[np.ndarray,
@@ -110,6 +124,26 @@ class AslbWalkRobot:
         if filt is not None:
             q_a = filt(q_a, v_a, dt)
         return active_to_tree(q_a, model), velocity_map(q_a, model) @ v_a
+
+    def joint_state(self, q, v):
+        """The six active joints (right theta0, 1, 3, then left) and their rates."""
+        return tree_to_active(q, self.wm.model)[7:], np.asarray(v, float)[self.wm.sim.act_v]
+
+    def compose_state(self, p, R, v_local, omega, joints, rates):
+        q_a = np.r_[p, pin.Quaternion(R).coeffs(), joints]
+        v_a = np.r_[v_local, omega, rates]
+        model = self.wm.model
+        return active_to_tree(q_a, model), velocity_map(q_a, model) @ v_a
+
+    def foot_kinematics(self, joints):
+        """The 5R legs' closed-form foot position and Jacobian (F_B)."""
+        out = {}
+        for k, leg in enumerate(LEGS):
+            th = np.asarray(joints, float)[3 * k:3 * k + 3]
+            J = np.zeros((3, 6))
+            J[:, 3 * k:3 * k + 3] = kin.foot_jacobian(th, leg)
+            out[leg] = (kin.foot_position(th, leg), J)
+        return out
 
 
 __all__ = ["AslbWalkRobot", "WalkRobot", "noisy_lumped"]

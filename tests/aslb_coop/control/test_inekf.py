@@ -3,7 +3,6 @@ differences, exactness without noise, convergence and covariance consistency (NE
 
 import numpy as np
 import pinocchio as pin
-import pytest
 
 from aslb_coop.control.inekf import ContactInekf, InekfParams, invariant_error, transition
 from aslb_coop.control.sensors import EncoderParams, ImuParams, SensorParams, Sensors

@@ -7,12 +7,12 @@ the controller's model at the estimated state and the torques it commanded.
 
 The gait phase gates it (:class:`ContactDetector`): a scheduled stance foot stays in contact
 while its normal force exceeds ``off`` x the weight (the trailing foot of a double support
-is unloaded, then dropped); a foot not in contact (the swing foot, past ``min_swing`` of
-the swing, or a stance foot that lost its load) is in contact again when the normal force
-exceeds ``on`` x the weight or its foot switch (if any) closes. A swing foot that lands softly carries no load
-until the controller gives it one, so a swing foot past ``late_swing`` of its swing whose
-height above the stance foot (leg kinematics, flat ground) is below ``gap`` [m] is also
-in contact.
+is unloaded, then dropped); a foot not in contact (the swing foot, past ``min_swing`` of the
+swing, or a stance foot that lost its load) is in contact again when the normal force
+exceeds ``on`` x the weight or its foot switch (if any) closes. A swing foot that lands
+softly carries no load until the controller gives it one, so a swing foot past
+``late_swing`` of its swing whose height above the stance foot (leg kinematics, flat ground)
+is below ``gap`` [m] is also in contact.
 """
 
 from __future__ import annotations

@@ -58,7 +58,11 @@ class BaseEstimator:
             z = {leg: float((f.R @ p)[2]) for leg, (p, _) in fk.items()}
             ground = min((z[leg] for leg, s in stance.items() if s), default=0.0)
             height = {leg: z[leg] - ground for leg in z}
-            self.contact = self.detector(stance, swing_fraction, f_normal, r.switches, height)
+            w = r.gyro - f.bg
+            vz = {leg: float((f.v + f.R @ (np.cross(w, p) + J @ r.joint_rates))[2])
+                  for leg, (p, J) in fk.items()}
+            self.contact = self.detector(stance, swing_fraction, f_normal, r.switches, height,
+                                         vz)
         self.started = True
         h = {leg: (p, self.sig_joint2 * J @ J.T) for leg, (p, J) in fk.items()}
         f.set_contacts(self.contact, h)

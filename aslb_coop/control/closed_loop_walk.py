@@ -138,6 +138,7 @@ def walk_closed_loop(config: ClosedLoopConfig, engine,
     tau_f = (0.05 if cfg.noise > 0 else 0.0) if cfg.filter_tau is None else cfg.filter_tau
     sense = Perception(robot, n_sub * engine.h, q0, cfg.seed, cfg.sensors, cfg.estimator,
                        (cfg.noise, sig_rate, cfg.noise_angle), tau_f)
+    ctrl.ground_from_stance = sense.mode == "sensors"
     t_max = gait.T_start + cfg.steps * (gait.T_S + gait.T_D) * cfg.timeout_per_step
     log: dict[str, list] = {k: [] for k in ("t", "q", "v", "tau", "force", "feet", "com",
                                              "swing_ref", "foothold", "com_ref", "phase",

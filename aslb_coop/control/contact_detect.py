@@ -12,7 +12,8 @@ swing, or a stance foot that lost its load) is in contact again when the normal 
 exceeds ``on`` x the weight or its foot switch (if any) closes. A swing foot that lands
 softly carries no load until the controller gives it one, so a swing foot past
 ``late_swing`` of its swing whose height above the stance foot (leg kinematics, flat ground)
-is below ``gap`` [m] is also in contact.
+is below ``gap`` [m] and that has stopped descending (vertical speed above ``-v_stop``
+[m/s]) is also in contact.
 """
 
 from __future__ import annotations
@@ -48,6 +49,7 @@ class DetectorParams:
     min_swing: float = 0.5
     late_swing: float = 0.9
     gap: float = 0.004
+    v_stop: float = 0.02
 
 
 class ContactDetector:
@@ -62,14 +64,16 @@ class ContactDetector:
     def __call__(self, stance: dict[str, bool], swing_fraction: float,
                  f_normal: dict[str, float],
                  switches: dict[str, bool] | None = None,
-                 height: dict[str, float] | None = None) -> dict[str, bool]:
+                 height: dict[str, float] | None = None,
+                 vz: dict[str, float] | None = None) -> dict[str, bool]:
         p, w = self.p, self.weight
         for leg, sched in stance.items():
             fz = float(f_normal.get(leg, 0.0))
             sw = bool(switches.get(leg, False)) if switches else False
             loaded = fz > (p.off if self.state[leg] else p.on) * w or sw   # hysteresis
             landed = (not sched and swing_fraction >= p.late_swing and height is not None
-                      and height.get(leg, np.inf) < p.gap)
+                      and height.get(leg, np.inf) < p.gap
+                      and (vz is None or vz.get(leg, 0.0) > -p.v_stop))
             self.state[leg] = (loaded or landed) and (sched or swing_fraction >= p.min_swing)
         return dict(self.state)
 

@@ -117,6 +117,8 @@ class WalkingController:
         self.slack_max = 0.0
         self.foothold_rate = np.zeros(2)     # horizontal foothold velocity [m/s] (retargeting)
         self.lateral_clamp = 0.0             # lateral step cut by the no-crossing bound [m]
+        # ground height from the stance foot (estimated states: the base height drifts)
+        self.ground_from_stance = False
 
     # ------------------------------------------------------------------ references
     def heading(self, t: float | None = None) -> float:
@@ -408,6 +410,8 @@ class WalkingController:
     def __call__(self, t: float, me: Measured, contact: dict[str, bool]) -> TickInfo:
         if self.hlip is None:
             self.begin(me)
+        if self.ground_from_stance:  # flat ground under the (next) stance foot [m]
+            self.ground_z = float(me.foot(OTHER[self.ps.swing]).p[2])
         self.advance_phase(t, me, contact)
         ps = self.ps
         stance = {leg: True for leg in ("right", "left")}

@@ -169,7 +169,7 @@ def closed_loop_summary(res, plan_summary: dict) -> dict:
     v_w = m["simulated_mean_velocity_world"]
     old = {
         "simulated_mean_body_velocity": [float(x) for x in u_b],
-        "plan_tracking_rmse": float(np.sqrt(np.mean(np.sum(err**2, axis=1)))),
+        "velocity_error_rms": float(np.sqrt(np.mean(np.sum(err**2, axis=1)))),
         "min_normal_force_n": float(stance_fz[ss].min()) if ss.any() else float("nan"),
         "loop_closure_residual_max": res_cl,
         "forward_speed_ratio": (float(v_w[0] / plan_vx) if plan_vx and abs(plan_vx) > 1e-9

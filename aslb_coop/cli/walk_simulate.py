@@ -10,7 +10,7 @@ keys that join the ``--json`` summary.
 ``simulate_walk`` (open loop; no ``--control`` means ff+pd here) rolls the plan out
 (``aslb_coop.simulate.rollout``), adds the ``sim_*`` trajectories to the given walk.npz
 (atomically, plan keys untouched) and returns the keys to merge into the JSON summary:
-simulated_mean_body_velocity [vx, vy, vz], plan_tracking_rmse, max_foot_slip_m, fell,
+simulated_mean_body_velocity [vx, vy, vz], velocity_error_rms, max_foot_slip_m, fell,
 min_normal_force_n and ``simulation`` (every SimResult scalar).
 With ``--replan`` the loop is closed: every step is replanned from the simulated state
 (:mod:`aslb_coop.simulate.online`) instead of replaying the open-loop plan.
@@ -24,7 +24,7 @@ import argparse
 from pathlib import Path
 
 CONTROLS = ("wbc", "ff", "ff+pd", "ff+pd+att")
-SUMMARY_KEYS = ("simulated_mean_body_velocity", "plan_tracking_rmse", "max_foot_slip_m", "fell",
+SUMMARY_KEYS = ("simulated_mean_body_velocity", "velocity_error_rms", "max_foot_slip_m", "fell",
                 "min_normal_force_n", "loop_closure_residual_max", "forward_speed_ratio",
                 "steps_completed")
 
@@ -188,7 +188,7 @@ def summary_line(sim: dict, control: str) -> str:
     parts = [f"simulated ({control}): mean u_B = [{u}] m/s"]
     if ratio is not None:
         parts.append(f"{ratio:.2f} x the plan's forward speed")
-    parts.append(f"tracking rmse {sim['plan_tracking_rmse']:.3f} m/s")
+    parts.append(f"velocity error rms {sim['velocity_error_rms']:.3f} m/s")
     if slip is not None:
         parts.append(f"max slip {1000 * slip:.1f} mm")
     if sim.get("fell"):

@@ -21,11 +21,13 @@ import pinocchio as pin
 from aslb_coop.control.base_estimator import EstimatorConfig
 from aslb_coop.control.gait import GaitConfig
 from aslb_coop.control.measure import Measured
+from aslb_coop.control.model_error import ModelError
 from aslb_coop.control.perception import Perception
 from aslb_coop.control.push import Push, push_force
 from aslb_coop.control.sensors import SensorParams
 from aslb_coop.control.walk_robot import AslbWalkRobot, WalkRobot
 from aslb_coop.control.walker import WalkingController, reference_path, yaw_of
+from aslb_coop.engines.actuators import ActuatorParams, Actuators, joint_friction
 from aslb_coop.errors import CoopError, InputError
 from aslb_coop.wbc.qp import WbcSettings
 
@@ -44,6 +46,11 @@ class ClosedLoopConfig:
     pushes; qp: settings of the whole-body QP (its mu defaults to the engine's);
     sensors: the robot's sensors and base estimator (:mod:`.perception`; None or ``ideal``:
     the engine's state, with the noise above); estimator: its filter and detector settings;
+    model_error: the controller's model's masses and CoMs perturbed (None: the engine's);
+    actuators: motor delay and joint friction between controller and engine (None: ideal);
+    controller_mu: the friction coefficient the controller assumes (None: the engine's);
+    friction_compensation [-]: the fraction of the actuators' joint friction model that the
+    controller adds to its torques at its measured joint rates (an identified model);
     fall bounds: base height below fall_height_ratio x start, tilt above fall_tilt_deg."""
 
     steps: int = 20
@@ -61,11 +68,18 @@ class ClosedLoopConfig:
     timeout_per_step: float = 2.0
     sensors: SensorParams | None = None
     estimator: EstimatorConfig = field(default_factory=EstimatorConfig)
+    model_error: ModelError | None = None
+    actuators: ActuatorParams | None = None
+    controller_mu: float | None = None
+    friction_compensation: float = 0.0
 
     def __post_init__(self) -> None:
         if self.steps < 1 or not (self.rate >= 50.0) or self.noise < 0 or not (
                 self.noise_angle is None or self.noise_angle >= 0):
             raise InputError("closed-loop walk needs steps >= 1, rate >= 50 Hz, noise >= 0")
+        if self.controller_mu is not None and not (np.isfinite(self.controller_mu)
+                                                   and self.controller_mu > 0):
+            raise InputError(f"the controller's mu must be > 0, got {self.controller_mu}")
 
 
 @dataclass
@@ -125,18 +139,20 @@ def walk_closed_loop(config: ClosedLoopConfig, engine,
     """Walk ``config.steps`` steps in ``engine`` under the online controller."""
     cfg, gait = config, config.gait
     ground = float(getattr(engine, "ground_z", 0.0))
-    robot = robot or AslbWalkRobot(ground)
+    robot = robot or AslbWalkRobot(ground)      # the truth (metrics)
+    model = robot if cfg.model_error is None else robot.with_model_error(cfg.model_error)
     q0, v0 = robot.standing_state(engine, gait)
     engine.reset(q0, v0)
     st = engine.state()
-    qps = cfg.qp or WbcSettings(mu=float(getattr(engine, "mu", 0.7)),
-                                tau_max=robot.torque_limit)
+    mu = cfg.controller_mu if cfg.controller_mu is not None else getattr(engine, "mu", 0.7)
+    qps = cfg.qp or WbcSettings(mu=float(mu), tau_max=robot.torque_limit)
     n_sub = max(1, int(round(1.0 / (cfg.rate * engine.h))))
-    ctrl = WalkingController(gait, ground, qps, robot.sim, n_sub * engine.h,
-                             layout=robot.layout, base_rotation=robot.base_rotation)
+    ctrl = WalkingController(gait, ground, qps, model.sim, n_sub * engine.h,
+                             layout=model.layout, base_rotation=model.base_rotation)
+    motors = Actuators(cfg.actuators) if cfg.actuators is not None else None
     sig_rate = cfg.noise if cfg.noise_rate is None else cfg.noise_rate
     tau_f = (0.05 if cfg.noise > 0 else 0.0) if cfg.filter_tau is None else cfg.filter_tau
-    sense = Perception(robot, n_sub * engine.h, q0, cfg.seed, cfg.sensors, cfg.estimator,
+    sense = Perception(model, n_sub * engine.h, q0, cfg.seed, cfg.sensors, cfg.estimator,
                        (cfg.noise, sig_rate, cfg.noise_angle), tau_f)
     ctrl.ground_from_stance = sense.mode == "sensors"
     t_max = gait.T_start + cfg.steps * (gait.T_S + gait.T_D) * cfg.timeout_per_step
@@ -209,6 +225,11 @@ def walk_closed_loop(config: ClosedLoopConfig, engine,
             if st.t >= t_end_walk + gait.T_D:
                 break
         engine.set_external_force(push_force(cfg.pushes, st.t))
+        if motors is not None:
+            if cfg.friction_compensation > 0:  # the controller's identified friction model
+                tau = np.clip(tau - cfg.friction_compensation * joint_friction(
+                    me.v_a[6:], motors.p), -robot.torque_limit, robot.torque_limit)
+            tau = motors(tau, robot.joint_state(st.q, st.v)[1])
         try:
             engine.step(tau, n_sub)
         except CoopError as err:

@@ -44,7 +44,7 @@ class DetectorParams:
     """Normal-force thresholds [fraction of the weight] and the earliest touchdown
     [fraction of the swing]."""
 
-    on: float = 0.15
+    on: float = 0.4
     off: float = 0.05
     min_swing: float = 0.5
     late_swing: float = 0.9

@@ -18,6 +18,7 @@ import pinocchio as pin
 from aslb_coop.control.estimator import ConfigurationFilter
 from aslb_coop.control.gait import GaitConfig
 from aslb_coop.control.measure import Measured
+from aslb_coop.control.model_error import ModelError, perturb_inertias
 from aslb_coop.control.walk_robot import noisy_lumped
 from aslb_coop.core.split import split_model
 from aslb_coop.engines.engine_robot import EngineRobot, add_contact_frames, engine_robot
@@ -34,7 +35,8 @@ class SplitWalkRobot:
     """A profiled biped (contacts 'right' and 'left') for :func:`walk_closed_loop`: a robot
     name, or a :class:`~aslb_coop.wbc.profile.RobotProfile` (e.g. with CLI overrides)."""
 
-    def __init__(self, robot: str | RobotProfile, ground_z: float = 0.0) -> None:
+    def __init__(self, robot: str | RobotProfile, ground_z: float = 0.0,
+                 model_error: ModelError | None = None) -> None:
         prof = get_profile(robot) if isinstance(robot, str) else robot
         er: EngineRobot = engine_robot(prof)
         if tuple(sorted(er.contacts)) != tuple(sorted(BIPED_LEGS)):
@@ -43,7 +45,9 @@ class SplitWalkRobot:
         self.name = prof.name
         self.profile = prof
         self.engine_robot = er
-        model = pin.Model(er.model)
+        self.ground_z = float(ground_z)
+        model = pin.Model(er.model) if model_error is None else perturb_inertias(er.model,
+                                                                                 model_error)
         frames = add_contact_frames(model, er.feet)
         self.model = model
         self.data = model.createData()
@@ -91,6 +95,10 @@ class SplitWalkRobot:
         if filt is not None:
             qn = filt(qn, vn, dt)
         return qn, vn
+
+    def with_model_error(self, err: ModelError) -> SplitWalkRobot:
+        """This robot with its controller model's masses and CoMs perturbed."""
+        return SplitWalkRobot(self.profile, self.ground_z, err)
 
     def joint_state(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Every joint after the free flyer (all actuated) and its rate."""

@@ -18,6 +18,7 @@ import pinocchio as pin
 from aslb_coop.control.estimator import ConfigurationFilter
 from aslb_coop.control.gait import GaitConfig
 from aslb_coop.control.measure import Measured, WbcModel
+from aslb_coop.control.model_error import ModelError, perturb_inertias
 from aslb_coop.robots.aslb import kinematics as kin
 from aslb_coop.robots.aslb.closed_loop import (
     active_to_tree,
@@ -64,6 +65,10 @@ class WalkRobot(Protocol):
         """Per foot: its position in F_B [m] and d position / d joints (3, n_joints)."""
         ...
 
+    def with_model_error(self, err: ModelError) -> WalkRobot:
+        """The same robot with its model's masses and CoMs perturbed (:mod:`.model_error`)."""
+        ...
+
 
 def noisy_lumped(q: np.ndarray, v: np.ndarray, sig: float, sig_rate: float,
                  rng: np.random.Generator, sig_ang: float | None = None) -> tuple[np.ndarray,
@@ -86,8 +91,16 @@ class AslbWalkRobot:
 
     name = "aslb"
 
-    def __init__(self, ground_z: float = 0.0) -> None:
+    def __init__(self, ground_z: float = 0.0, model_error: ModelError | None = None) -> None:
+        self.ground_z = float(ground_z)
         self.wm = WbcModel(aslb_sim_model(ground_z))
+        if model_error is not None:  # the tree (CoM, momentum) and the three agents' models
+            wm = self.wm
+            wm.model = perturb_inertias(wm.model, model_error)
+            wm.data = wm.model.createData()
+            for ag in wm.agents.agents:
+                ag.model = perturb_inertias(ag.model, model_error)
+                ag.data = ag.model.createData()
         self.layout = self.wm.layout
         self.sim: SimModel | None = self.wm.sim
         self.base_rotation = nominal_base_rotation()
@@ -124,6 +137,9 @@ class AslbWalkRobot:
         if filt is not None:
             q_a = filt(q_a, v_a, dt)
         return active_to_tree(q_a, model), velocity_map(q_a, model) @ v_a
+
+    def with_model_error(self, err: ModelError) -> AslbWalkRobot:
+        return AslbWalkRobot(self.ground_z, err)
 
     def joint_state(self, q, v):
         """The six active joints (right theta0, 1, 3, then left) and their rates."""

@@ -110,7 +110,7 @@ ROWS = (
     ("steps_completed", "steps completed", "{}"), ("touchdowns", "touchdowns", "{}"),
     ("simulated_mean_body_velocity", "mean u_B sim [m/s]", "vec"),
     ("forward_speed_ratio", "sim / plan forward speed", "{:.2f}"),
-    ("plan_tracking_rmse", "u_B tracking rmse [m/s]", "{:.3f}"),
+    ("velocity_error_rms", "u_B velocity error rms [m/s]", "{:.3f}"),
     ("max_foot_slip_m", "max slip per stance [mm]", "mm"),
     ("min_stance_normal_force_n", "min stance normal force [N]", "{:.1f}"),
     ("max_tilt_deg", "max body tilt [deg]", "{:.1f}"),

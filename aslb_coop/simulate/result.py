@@ -3,7 +3,7 @@
 Definitions (all body velocities are u_B: the F_B origin's velocity expressed in F_B [m/s]):
 * ``simulated_mean_body_velocity``: time average of the simulated u_B over the plan's averaging
   window (the steps after the first two), next to ``plan_mean_body_velocity`` on the same window;
-* ``plan_tracking_rmse``: sqrt(mean_k |ubar_sim,k - u_plan,k|^2), ubar_sim,k the simulated u_B
+* ``velocity_error_rms``: sqrt(mean_k |ubar_sim,k - u_plan,k|^2), ubar_sim,k the simulated u_B
   averaged over the plan interval [t_k, t_k+1) (the plan is Euler, piecewise constant);
 * ``max_foot_slip_m``: the largest horizontal displacement of a foot from its touchdown point
   during one stance, over all stances;
@@ -41,7 +41,7 @@ class SimResult:
     simulated_mean_body_velocity: list[float]
     plan_mean_body_velocity: list[float]
     forward_speed_ratio: float
-    plan_tracking_rmse: float
+    velocity_error_rms: float
     max_foot_slip_m: float
     stance_slips_m: list[float]
     min_normal_force_n: float
@@ -106,7 +106,7 @@ def summarise(plan, ctrl, h, mu, u_all, fn_total, fn_stance, slips, touchdowns, 
         touchdowns=int(touchdowns),
         simulated_mean_body_velocity=[float(x) for x in u_sim_mean],
         plan_mean_body_velocity=[float(x) for x in u_plan_mean],
-        forward_speed_ratio=ratio, plan_tracking_rmse=rmse,
+        forward_speed_ratio=ratio, velocity_error_rms=rmse,
         max_foot_slip_m=float(max(slips)) if slips else 0.0,
         stance_slips_m=[float(x) for x in slips],
         min_normal_force_n=_nanmin(fn_total),

@@ -18,7 +18,7 @@ NEW_KEYS = ("engine", "steps_completed", "fell", "fall_reason", "simulated_mean_
             "heading_drift_deg", "lateral_drift_m", "max_foot_slip_m", "min_foot_separation_m",
             "max_torque_nm", "qp_failures", "planner_slack_max", "control_qp_ms")
 OLD_KEYS = ("status", "mean_body_velocity", "max_dynamics_residual", "duration_s",
-            "simulated_mean_body_velocity", "plan_tracking_rmse", "min_normal_force_n",
+            "simulated_mean_body_velocity", "velocity_error_rms", "min_normal_force_n",
             "loop_closure_residual_max", "forward_speed_ratio", "simulation")
 
 

@@ -161,7 +161,7 @@ def test_cli_control_mode(aslb_cli, tmp_path):
     assert res.returncode == 0, res.stderr
     out = json.loads(res.stdout)
     assert out["simulation"]["control"] == "ff+pd+att"
-    assert np.isfinite(out["plan_tracking_rmse"])
+    assert np.isfinite(out["velocity_error_rms"])
     assert (tmp_path / "w" / "walk.npz").is_file()
     bad = aslb_cli("walk", "--steps", "1", "--simulate", "--control", "ff+pd+att",
                    "--att-kp", "-1", "--no-plots", "--out", str(tmp_path / "b"))

@@ -248,7 +248,7 @@ def test_cli_hook_writes_sim_arrays_next_to_the_plan(tmp_path, balanced, sim):
     p = argparse.ArgumentParser()
     add_simulate_arguments(p)
     out = simulate_walk(p.parse_args(["--simulate"]), path)
-    for key in ("simulated_mean_body_velocity", "plan_tracking_rmse", "max_foot_slip_m", "fell",
+    for key in ("simulated_mean_body_velocity", "velocity_error_rms", "max_foot_slip_m", "fell",
                 "min_normal_force_n"):
         assert key in out
     assert out["fell"] is False and len(out["simulated_mean_body_velocity"]) == 3
@@ -272,7 +272,7 @@ def test_base_assist_is_idle_on_a_consistent_plan_and_holds_an_inconsistent_one(
     assert ok.assist_force_max_n < 1e-6 and ok.assist_moment_max_nm < 1e-6
     limp = dict(plan, torques=np.zeros((Kn, 6)))
     held = rollout(limp, "ff", config=RolloutConfig(assist="pose"))
-    assert not held.fell and held.plan_tracking_rmse < 1e-9
+    assert not held.fell and held.velocity_error_rms < 1e-9
     weight = sum(Y.mass for Y in sim.model.inertias) * 9.81
     assert 0.05 * weight < held.assist_force_max_n < 2.0 * weight   # it carries the limp robot
 

@@ -97,7 +97,7 @@ def test_cli_walk_simulate_adds_rollout_keys(aslb_cli, tmp_path):
                    "--simulate", "--control", "ff+pd")
     assert res.returncode == 0, res.stderr
     summary = json.loads(res.stdout)
-    for key in ("simulated_mean_body_velocity", "plan_tracking_rmse", "max_foot_slip_m",
+    for key in ("simulated_mean_body_velocity", "velocity_error_rms", "max_foot_slip_m",
                 "fell", "min_normal_force_n"):
         assert key in summary
     with np.load(tmp_path / "walk.npz") as z:

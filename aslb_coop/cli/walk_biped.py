@@ -69,7 +69,7 @@ def prepare_biped_walk(args: argparse.Namespace) -> PreparedBipedWalk:
                          "forward, left)")
     cmd = Command.from_u_ref(u, yaw_rate(args))
     check_command(cmd, robot=f"'{name}'")
-    noise, seed, pushes = closed_loop_options(args)
+    opts = closed_loop_options(args)
     period = 1.0 / ClosedLoopConfig.rate
     if not (math.isfinite(args.sim_dt) and 0 < args.sim_dt <= period + 1e-12):
         raise InputError(f"--sim-dt must be in (0, {period:g} s] (the control period), got "
@@ -78,8 +78,7 @@ def prepare_biped_walk(args: argparse.Namespace) -> PreparedBipedWalk:
                          h=float(args.sim_dt))
     robot = biped_walk_robot(prof)
     gait = biped_gait(robot, u_ref=cmd.u_ref, yaw_rate=cmd.yaw_rate)
-    cfg = ClosedLoopConfig(steps=int(args.steps), gait=gait, noise=noise, seed=seed,
-                           pushes=pushes)
+    cfg = ClosedLoopConfig(steps=int(args.steps), gait=gait, **opts)
     return PreparedBipedWalk(cfg, engine, robot, cmd, prof)
 
 

@@ -18,7 +18,8 @@ from typing import Any
 #: flags of the open-loop replay that the closed loop does not use
 OPEN_LOOP_FLAGS = ("kp", "kd", "att_kp", "att_kd", "foot_gain", "replan")
 #: flags of the closed loop that the open-loop replay does not use
-CLOSED_LOOP_FLAGS = ("engine", "push", "noise", "seed")
+CLOSED_LOOP_FLAGS = ("engine", "push", "noise", "seed", "sensors", "mass_error", "com_error",
+                     "motor_delay", "friction", "friction_compensation", "controller_mu")
 
 
 @dataclass
@@ -52,20 +53,24 @@ def prepare_closed_loop(args: argparse.Namespace, vref) -> PreparedWalk:
     inf = float("inf")  # the velocity itself: the plan's reachable range (check_vref)
     check_command(Command(yaw_rate=w), CommandLimits(inf, inf, POINT_FOOT_BIPED_LIMITS.yaw_rate),
                   "the ASLB")
-    noise, seed, pushes = closed_loop_options(args)
+    opts = closed_loop_options(args)
     u_ref = (float(vref[0]), float(vref[1]), float(vref[2]))
     cfg = ClosedLoopConfig(steps=int(args.steps), gait=GaitConfig(u_ref=u_ref, yaw_rate=w),
-                           noise=noise, seed=seed, pushes=pushes)
+                           **opts)
     engine = make_engine(args.engine or "pinocchio", mu=float(args.mu), h=float(args.sim_dt))
     return PreparedWalk(cfg, engine)
 
 
-def closed_loop_options(args: argparse.Namespace):
-    """(noise [m, rad], seed, pushes) of the closed-loop flags; InputError (one line) for an
-    open-loop flag or a bad value."""
+def closed_loop_options(args: argparse.Namespace) -> dict:
+    """The :class:`~aslb_coop.control.ClosedLoopConfig` keywords of the closed-loop flags
+    (noise, seed, pushes, sensors, model error, actuators, the controller's mu); InputError
+    (one line) for an open-loop flag or a bad value."""
     import math
 
     from aslb_coop.control import parse_push
+    from aslb_coop.control.model_error import ModelError
+    from aslb_coop.control.sensors import parse_sensors
+    from aslb_coop.engines.actuators import ActuatorParams
     from aslb_coop.errors import InputError
 
     given = flag_names(args, OPEN_LOOP_FLAGS)
@@ -77,7 +82,53 @@ def closed_loop_options(args: argparse.Namespace):
         raise InputError(f"--noise must be a finite number >= 0 [m, rad], got {args.noise}")
     seed = 0 if args.seed is None else int(args.seed)
     pushes = tuple(parse_push(p) for p in (args.push or ()))
-    return noise, seed, pushes
+    out: dict = {"noise": noise, "seed": seed, "pushes": pushes}
+    if getattr(args, "sensors", None) is not None:
+        out["sensors"] = parse_sensors(args.sensors)
+    if getattr(args, "com_error", None) is not None and getattr(args, "mass_error", None) is None:
+        raise InputError("--com-error: needs --mass-error")
+    if getattr(args, "mass_error", None) is not None:
+        com = 0.01 if args.com_error is None else float(args.com_error)
+        if not (math.isfinite(args.mass_error) and 0 <= args.mass_error < 1):
+            raise InputError(f"--mass-error must be a fraction in [0, 1), got {args.mass_error}")
+        if not (math.isfinite(com) and com >= 0):
+            raise InputError(f"--com-error must be a finite number >= 0 [m], got {com}")
+        out["model_error"] = ModelError(float(args.mass_error), com, seed)
+    delay, fr = getattr(args, "motor_delay", None), getattr(args, "friction", None)
+    if delay is not None or fr is not None:
+        fc, fv = _friction(fr) if fr is not None else (0.0, 0.0)
+        if delay is not None and delay < 0:
+            raise InputError(f"--motor-delay must be >= 0 control ticks, got {delay}")
+        out["actuators"] = ActuatorParams(delay=int(delay or 0), coulomb=fc, viscous=fv)
+    comp = getattr(args, "friction_compensation", None)
+    if comp is not None:
+        if not (math.isfinite(comp) and 0 <= comp <= 1):
+            raise InputError(f"--friction-compensation must be in [0, 1], got {comp}")
+        if fr is None:
+            raise InputError("--friction-compensation: needs --friction")
+        out["friction_compensation"] = float(comp)
+    mu = getattr(args, "controller_mu", None)
+    if mu is not None:
+        if not (math.isfinite(mu) and mu > 0):
+            raise InputError(f"--controller-mu must be a finite number > 0, got {mu}")
+        out["controller_mu"] = float(mu)
+    return out
+
+
+def _friction(text: str) -> tuple[float, float]:
+    """'COULOMB,VISCOUS' [N m, N m s/rad], both finite and >= 0."""
+    import math
+
+    from aslb_coop.errors import InputError
+
+    try:
+        fc, fv = (float(x) for x in str(text).split(","))
+    except ValueError:
+        fc = fv = float("nan")
+    if not (math.isfinite(fc) and math.isfinite(fv) and fc >= 0 and fv >= 0):
+        raise InputError(f"--friction must be 'COULOMB,VISCOUS': two finite numbers >= 0 "
+                         f"[N m, N m s/rad], got '{text}'")
+    return fc, fv
 
 
 def closed_loop_walk(prepared: PreparedWalk):
@@ -151,15 +202,9 @@ def closed_loop_summary(res, plan_summary: dict) -> dict:
     a = res.arrays
     m = res.metrics()
     w = metric_window(a)
-    t, v, com = a["t"], a["v"], a["com"]
+    t, v = a["t"], a["v"]
     u_b = v[w, :3].mean(axis=0) if t[w].size else np.full(3, np.nan)
     u_ref = np.asarray(res.u_ref, float)
-    td = [i for i in touchdown_indices(a["phase"]) if w.start <= i <= w.stop - 1]
-    per_step = []
-    for i, j in zip(td[:-1], td[1:], strict=False):
-        d = (com[j] - com[i]) / (t[j] - t[i])
-        per_step.append([d[0], d[2], -d[1]])  # world (x fwd, y left, z up) -> F_I
-    err = np.asarray(per_step) - u_ref if per_step else np.full((1, 3), np.nan)
     ss = (np.asarray(a["phase"]) == PHASE_CODE["ss"]) & a["contact"].any(axis=1)
     stance_fz = a["force"][:, :, 2].max(axis=1)  # the loaded foot of a single support
     sim = aslb_sim_model(0.0)
@@ -169,7 +214,6 @@ def closed_loop_summary(res, plan_summary: dict) -> dict:
     v_w = m["simulated_mean_velocity_world"]
     old = {
         "simulated_mean_body_velocity": [float(x) for x in u_b],
-        "velocity_error_rms": float(np.sqrt(np.mean(np.sum(err**2, axis=1)))),
         "min_normal_force_n": float(stance_fz[ss].min()) if ss.any() else float("nan"),
         "loop_closure_residual_max": res_cl,
         "forward_speed_ratio": (float(v_w[0] / plan_vx) if plan_vx and abs(plan_vx) > 1e-9

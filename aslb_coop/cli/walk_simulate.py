@@ -47,7 +47,27 @@ def add_simulate_arguments(parser: argparse.ArgumentParser) -> None:
                         "(repeatable), e.g. 0,8,0@2.0+0.1")
     g.add_argument("--noise", type=float, default=None, metavar="SIGMA",
                    help="wbc: std of the measured state [m, rad; rates m/s, rad/s] (default 0)")
-    g.add_argument("--seed", type=int, default=None, help="wbc: seed of the state noise")
+    g.add_argument("--seed", type=int, default=None,
+                   help="wbc: seed of the noise, the sensors and the model error")
+    g.add_argument("--sensors", default=None, metavar="SPEC",
+                   help="wbc: 'ideal' (the engine's state, default) or 'default' (IMU, "
+                        "encoders and the base estimator; 'default,KEY=VALUE,...' to change a "
+                        "parameter, see aslb_coop.control.sensors)")
+    g.add_argument("--mass-error", type=float, default=None, metavar="E",
+                   help="wbc: the controller's link masses off by up to +-E (fraction, e.g. "
+                        "0.1) and its CoMs by up to +-1 cm (see --com-error), seeded")
+    g.add_argument("--com-error", type=float, default=None, metavar="M",
+                   help="wbc: with --mass-error, the CoM error bound [m] (default 0.01)")
+    g.add_argument("--motor-delay", type=int, default=None, metavar="TICKS",
+                   help="wbc: torque commands applied TICKS control ticks late")
+    g.add_argument("--friction", default=None, metavar="COULOMB,VISCOUS",
+                   help="wbc: joint friction in the engine [N m, N m s/rad], e.g. 0.05,0.02")
+    g.add_argument("--friction-compensation", type=float, default=None, metavar="F",
+                   help="wbc: the controller adds F x the friction model at its measured "
+                        "joint rates (an identified model; default 0)")
+    g.add_argument("--controller-mu", type=float, default=None, metavar="MU",
+                   help="wbc: the friction coefficient the controller assumes (default: the "
+                        "engine's --mu)")
     g.add_argument("--sim-dt", type=float, default=1e-3, metavar="H",
                    help="simulation time step [s], at most dt/10 (default 0.001)")
     g.add_argument("--kp", type=float, default=None,

@@ -103,6 +103,7 @@ class ClosedLoopResult:
     control_qp_ms: dict[str, float]
     duration_s: float
     velocity_error_m_s: float
+    velocity_error_rms: float = float("nan")
     robot: str = "aslb"
     yaw_rate_ref: float = 0.0
     simulated_mean_velocity_heading: list[float] = field(default_factory=lambda: [0.0, 0.0])
@@ -154,7 +155,7 @@ def walk_closed_loop(config: ClosedLoopConfig, engine,
     tau_f = (0.05 if cfg.noise > 0 else 0.0) if cfg.filter_tau is None else cfg.filter_tau
     sense = Perception(model, n_sub * engine.h, q0, cfg.seed, cfg.sensors, cfg.estimator,
                        (cfg.noise, sig_rate, cfg.noise_angle), tau_f)
-    ctrl.ground_from_stance = sense.mode == "sensors"
+    ctrl.ground_from_stance = sense.mode == "estimated"
     t_max = gait.T_start + cfg.steps * (gait.T_S + gait.T_D) * cfg.timeout_per_step
     log: dict[str, list] = {k: [] for k in ("t", "q", "v", "tau", "force", "feet", "com",
                                              "swing_ref", "foothold", "com_ref", "phase",
@@ -259,6 +260,21 @@ def _stats(ms: list[float]) -> dict[str, float]:
             "max": float(a.max()), "count": int(a.size)}
 
 
+def _cycle_velocity_rms(t, com, q, td, u) -> float:
+    """RMS [m/s] over gait cycles (two steps: the sway cancels) of the CoM velocity error
+    against the command u (forward, left) in the heading frame at each cycle's start."""
+    idx = [int(np.searchsorted(t, x)) for x in td]
+    errs = []
+    for i, j in zip(idx[:-2:2], idx[2::2], strict=False):
+        if j >= len(t) or t[j] <= t[i]:
+            continue
+        R = pin.Quaternion(q[i][6], q[i][3], q[i][4], q[i][5]).toRotationMatrix()
+        c, s_ = np.cos(yaw_of(R)), np.sin(yaw_of(R))
+        d = (com[j, :2] - com[i, :2]) / (t[j] - t[i])
+        errs.append(np.array([c * d[0] + s_ * d[1], -s_ * d[0] + c * d[1]]) - u)
+    return float(np.sqrt(np.mean(np.sum(np.square(errs), axis=1)))) if errs else float("nan")
+
+
 def _result(engine, cfg, ctrl, log, qp_ms, fails, fell, reason, t_fall, slip_max, sep_min,
             robot_name, torque_limit):
     arr = {k: np.asarray(v) for k, v in log.items()}
@@ -298,6 +314,8 @@ def _result(engine, cfg, ctrl, log, qp_ms, fails, fell, reason, t_fall, slip_max
     lateral = float(np.array([-np.sin(psi_end), np.cos(psi_end)]) @ (com[-1, :2] - ref_end))
     u_ref = np.asarray(cfg.gait.u_ref, dtype=float)
     ms = np.asarray(qp_ms)
+    rms = _cycle_velocity_rms(t, com, q, [x for x in td if t_a <= x <= t_b],
+                              np.array([u_ref[0], -u_ref[2]]))
     return ClosedLoopResult(
         engine=str(engine.name), u_ref=tuple(float(x) for x in u_ref),
         steps_completed=int(ctrl.ps.steps), fell=bool(fell), fall_reason=reason,
@@ -310,6 +328,7 @@ def _result(engine, cfg, ctrl, log, qp_ms, fails, fell, reason, t_fall, slip_max
         control_qp_ms=_stats(list(ms)),
         duration_s=float(t[-1]),
         velocity_error_m_s=float(np.linalg.norm(np.asarray(v_fi) - u_ref)),
+        velocity_error_rms=rms,
         robot=robot_name, yaw_rate_ref=W, simulated_mean_velocity_heading=v_head,
         simulated_mean_yaw_rate=yaw_rate, torque_limit_nm=[float(x) for x in torque_limit],
         arrays=arr)

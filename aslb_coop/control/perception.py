@@ -55,7 +55,7 @@ class Perception:
     @property
     def mode(self) -> str:
         if self.est is not None:
-            return "sensors"
+            return "estimated"
         return "noise" if self.noise[0] > 0 else "ideal"
 
     def __call__(self, st, ctrl) -> tuple[Measured, dict[str, bool]]:

@@ -156,6 +156,7 @@ def walk_closed_loop(config: ClosedLoopConfig, engine,
     sense = Perception(model, n_sub * engine.h, q0, cfg.seed, cfg.sensors, cfg.estimator,
                        (cfg.noise, sig_rate, cfg.noise_angle), tau_f)
     ctrl.ground_from_stance = sense.mode == "estimated"
+    truth_seen = sense.mode == "ideal" and model is robot
     t_max = gait.T_start + cfg.steps * (gait.T_S + gait.T_D) * cfg.timeout_per_step
     log: dict[str, list] = {k: [] for k in ("t", "q", "v", "tau", "force", "feet", "com",
                                              "swing_ref", "foothold", "com_ref", "phase",
@@ -172,12 +173,13 @@ def walk_closed_loop(config: ClosedLoopConfig, engine,
     t_end_walk = None
     while st.t < t_max:
         try:
-            me_true: Measured = robot.measure(st.q, st.v)
             t_tick = time.perf_counter()
             me, contact = sense(st, ctrl)
             terms_ms.append(1e3 * (time.perf_counter() - t_tick))
             info = ctrl(st.t, me, contact)
             tick_ms.append(1e3 * (time.perf_counter() - t_tick))
+            # the truth, for the metrics (the controller's own view when that is the truth)
+            me_true: Measured = me if truth_seen else robot.measure(st.q, st.v)
         except CoopError as err:        # e.g. a leg stretched beyond its 5R closure
             fell, t_fall, reason = True, st.t, f"controller: {err}"
             break

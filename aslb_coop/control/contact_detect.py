@@ -46,7 +46,7 @@ class DetectorParams:
 
     on: float = 0.4
     off: float = 0.05
-    min_swing: float = 0.5
+    min_swing: float = 0.7
     late_swing: float = 0.9
     gap: float = 0.004
     v_stop: float = 0.02

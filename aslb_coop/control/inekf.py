@@ -41,7 +41,10 @@ def left_jacobian(phi: np.ndarray) -> np.ndarray:
 class InekfParams:
     """Filter noise: gyro [rad/s/sqrt(Hz)] and accelerometer [m/s^2/sqrt(Hz)] densities, bias
     random walks [per sqrt(s)], contact-point velocity density (slip, rolling) [m/s/sqrt(Hz)],
-    leg-kinematics noise [m]; initial stds: tilt [rad], velocity [m/s], biases."""
+    leg-kinematics noise [m]; gate: a contact whose innovation's squared Mahalanobis norm
+    exceeds it (chi^2, 3 dof: 16.3 is its 99.9 % quantile) is not used this tick (a foot
+    that moves, or is not on the ground; 0: no gate); initial stds: tilt [rad], velocity
+    [m/s], biases."""
 
     gyro_noise: float = 2.4e-4
     accel_noise: float = 1.7e-3
@@ -49,6 +52,7 @@ class InekfParams:
     accel_walk: float = 1e-4
     contact_noise: float = 2e-3
     kinematics_noise: float = 1e-3
+    gate: float = 16.3
     tilt0: float = 0.01
     yaw0: float = 1e-4
     velocity0: float = 0.02
@@ -109,6 +113,7 @@ class ContactInekf:
         self.d = np.zeros((self.n, 3))
         self.bg, self.ba = np.zeros(3), np.zeros(3)
         self.in_contact = np.zeros(self.n, dtype=bool)
+        self.rejected: list[str] = []
         s = params
         diag = np.r_[s.tilt0, s.tilt0, s.yaw0, np.full(3, s.velocity0), np.full(3, s.position0),
                      np.full(3 * self.n, 1.0), np.full(3, s.gyro_bias0),
@@ -155,6 +160,10 @@ class ContactInekf:
     def correct(self, h: dict[str, tuple]) -> None:
         """Update with the leg kinematics of every foot in contact."""
         rows = [i for i, name in enumerate(self.names) if self.in_contact[i] and name in h]
+        if self.params.gate > 0:
+            rows = [i for i in rows if self._mahalanobis(i, h[self.names[i]]) <= self.params.gate]
+        self.rejected = [self.names[i] for i in range(self.n) if self.in_contact[i]
+                         and i not in rows]
         if not rows:
             return
         m = 3 * len(rows)
@@ -176,6 +185,17 @@ class ContactInekf:
         self.P = IKH @ self.P @ IKH.T + K @ N @ K.T
         self.P = 0.5 * (self.P + self.P.T)
         self.apply(-delta)
+
+    def _mahalanobis(self, i: int, hc: tuple) -> float:
+        """z' S^-1 z of contact i's innovation alone."""
+        hi, cov = hc
+        z = self.R @ np.asarray(hi, float) + self.p - self.d[i]
+        k = 9 + 3 * i
+        P = self.P
+        S = (P[6:9, 6:9] - P[6:9, k:k + 3] - P[k:k + 3, 6:9] + P[k:k + 3, k:k + 3]
+             + self.R @ (np.asarray(cov, float) + self.params.kinematics_noise**2 * np.eye(3))
+             @ self.R.T)
+        return float(z @ np.linalg.solve(S, z))
 
     def apply(self, xi: np.ndarray) -> None:
         """X <- exp(xi) X, theta <- theta + xi_theta (the correction is ``apply(-K z)``)."""

@@ -5,14 +5,17 @@ gait phase (:mod:`.contact_detect`), joints from the encoders (:mod:`.sensors`).
 ``q, v = estimator(reading, stance, swing_fraction, f_normal)`` gives the engine coordinates
 of the estimate (the robot hook composes them: the ASLB's passive joints from its closures).
 The estimate's world frame is the one the robot starts in: position and heading at the start
-are known (they define the frame; both are unobservable afterwards), the tilt is not (the
-filter starts from the truth tilted by ``InekfParams.tilt0``, seeded) and the velocity starts
-at zero (the robot stands).
+are known (they define the frame; both are unobservable afterwards). The tilt and the gyro
+bias come from a static alignment (:meth:`BaseEstimator.align`, the robot standing still
+before it walks): roll and pitch from the mean specific force, the gyro bias from the mean
+rate; their initial stds are what that leaves (the accelerometer bias over g, the gyro's
+white noise over sqrt(samples)). Without an alignment the filter starts from the given
+orientation with the tilt std ``InekfParams.tilt0``; the velocity starts at zero.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import pinocchio as pin
@@ -38,15 +41,32 @@ class BaseEstimator:
                  R0: np.ndarray, p0: np.ndarray, weight: float, seed: int = 0,
                  legs: tuple[str, ...] = ("right", "left")) -> None:
         self.robot, self.dt = robot, float(dt)
-        rng = np.random.default_rng([seed, 7])
-        tilt = config.inekf.tilt0 * rng.standard_normal(2)
-        R = pin.exp3(np.r_[tilt, 0.0]) @ np.asarray(R0, float)
-        self.filt = ContactInekf(config.inekf, legs, R, np.zeros(3), np.asarray(p0, float))
+        self.config, self.legs = config, legs
+        self.filt = ContactInekf(config.inekf, legs, R0, np.zeros(3), np.asarray(p0, float))
         self.detector = ContactDetector(weight, legs, config.detector)
         enc = sensors.encoder
         self.sig_joint2 = enc.resolution**2 / 12.0 + enc.noise**2
         self.started = False
         self.contact = {leg: True for leg in legs}
+
+    def align(self, readings: list[SensorReading], sensors: SensorParams) -> None:
+        """Static alignment on ``readings`` taken standing still: the tilt from the mean
+        specific force (the heading kept), the gyro bias from the mean rate."""
+        f = self.filt
+        acc = np.mean([r.accel for r in readings], axis=0)
+        gyro = np.mean([r.gyro for r in readings], axis=0)
+        up_b = acc / np.linalg.norm(acc)               # world z in the base frame
+        up_est = f.R.T @ np.array([0.0, 0.0, 1.0])     # the same from the prior orientation
+        axis = np.cross(up_est, up_b)
+        ang = np.arctan2(np.linalg.norm(axis), float(up_est @ up_b))
+        corr = pin.exp3(axis / max(np.linalg.norm(axis), 1e-12) * ang) if ang > 0 else np.eye(3)
+        R = f.R @ corr.T                                # R^T z = up_b
+        imu, n = sensors.imu, len(readings)
+        tilt = max(imu.accel_bias0 / 9.81, 1e-4)
+        bg = max(imu.gyro_noise_density / np.sqrt(self.dt * n), 1e-6)
+        p = replace(self.config.inekf, tilt0=tilt, gyro_bias0=bg)
+        self.filt = ContactInekf(p, self.legs, R, np.zeros(3), f.p)
+        self.filt.bg = gyro.copy()
 
     def __call__(self, r: SensorReading, stance: dict[str, bool], swing_fraction: float,
                  f_normal: dict[str, float]) -> tuple[np.ndarray, np.ndarray]:

@@ -31,12 +31,13 @@ def base_rotation_of(q: np.ndarray) -> np.ndarray:
 
 class Perception:
     """``me, contact = perception(state, ctrl)``: the controller's Measured and contact flags;
-    ``robot`` the controller's hook (its model may differ from the engine's)."""
+    ``robot`` the controller's hook (its model may differ from the engine's); with sensors,
+    ``align_s`` [s] of standing still align the estimator before the walk."""
 
     def __init__(self, robot, dt: float, q0: np.ndarray, seed: int = 0,
                  sensors: SensorParams | None = None, estimator: EstimatorConfig | None = None,
                  noise: tuple[float, float, float | None] = (0.0, 0.0, None),
-                 filter_tau: float = 0.0) -> None:
+                 filter_tau: float = 0.0, align_s: float = 0.5) -> None:
         self.robot, self.dt = robot, float(dt)
         self.noise = noise
         self.rng = np.random.default_rng(seed)
@@ -51,6 +52,13 @@ class Perception:
             me0 = robot.measure(q0, np.zeros(len(q0) - 1))
             self.est = BaseEstimator(robot, sensors, estimator or EstimatorConfig(), dt,
                                      base_rotation_of(q0), q0[:3], 9.81 * me0.mass, seed)
+            # static alignment: the robot held still at its start for ``align_s`` [s]
+            R0 = base_rotation_of(q0)
+            n = int(round(align_s / dt))
+            if n > 0:
+                still = [self.sensors(-(n - k) * dt, R0, np.zeros(3), joints)
+                         for k in range(n)]
+                self.est.align(still, sensors)
 
     @property
     def mode(self) -> str:

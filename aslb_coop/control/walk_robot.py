@@ -18,6 +18,7 @@ import pinocchio as pin
 from aslb_coop.control.estimator import ConfigurationFilter
 from aslb_coop.control.gait import GaitConfig
 from aslb_coop.control.measure import Measured, WbcModel
+from aslb_coop.control.model_error import ModelError, perturb_inertias
 from aslb_coop.robots.aslb import kinematics as kin
 from aslb_coop.robots.aslb.closed_loop import (
     active_to_tree,
@@ -50,6 +51,24 @@ class WalkRobot(Protocol):
               filt: ConfigurationFilter | None = None, dt: float = 0.0
               ) -> tuple[np.ndarray, np.ndarray]: ...
 
+    def joint_state(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The encoders' joints [rad] and their rates [rad/s] (the actuated ones)."""
+        ...
+
+    def compose_state(self, p: np.ndarray, R: np.ndarray, v_local: np.ndarray,
+                      omega: np.ndarray, joints: np.ndarray,
+                      rates: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The engine coordinates (q, v) of a base pose and twist (F_B) and joint state."""
+        ...
+
+    def foot_kinematics(self, joints: np.ndarray) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        """Per foot: its position in F_B [m] and d position / d joints (3, n_joints)."""
+        ...
+
+    def with_model_error(self, err: ModelError) -> WalkRobot:
+        """The same robot with its model's masses and CoMs perturbed (:mod:`.model_error`)."""
+        ...
+
 
 def noisy_lumped(q: np.ndarray, v: np.ndarray, sig: float, sig_rate: float,
                  rng: np.random.Generator, sig_ang: float | None = None) -> tuple[np.ndarray,
@@ -72,8 +91,16 @@ class AslbWalkRobot:
 
     name = "aslb"
 
-    def __init__(self, ground_z: float = 0.0) -> None:
+    def __init__(self, ground_z: float = 0.0, model_error: ModelError | None = None) -> None:
+        self.ground_z = float(ground_z)
         self.wm = WbcModel(aslb_sim_model(ground_z))
+        if model_error is not None:  # the tree (CoM, momentum) and the three agents' models
+            wm = self.wm
+            wm.model = perturb_inertias(wm.model, model_error)
+            wm.data = wm.model.createData()
+            for ag in wm.agents.agents:
+                ag.model = perturb_inertias(ag.model, model_error)
+                ag.data = ag.model.createData()
         self.layout = self.wm.layout
         self.sim: SimModel | None = self.wm.sim
         self.base_rotation = nominal_base_rotation()
@@ -110,6 +137,29 @@ class AslbWalkRobot:
         if filt is not None:
             q_a = filt(q_a, v_a, dt)
         return active_to_tree(q_a, model), velocity_map(q_a, model) @ v_a
+
+    def with_model_error(self, err: ModelError) -> AslbWalkRobot:
+        return AslbWalkRobot(self.ground_z, err)
+
+    def joint_state(self, q, v):
+        """The six active joints (right theta0, 1, 3, then left) and their rates."""
+        return tree_to_active(q, self.wm.model)[7:], np.asarray(v, float)[self.wm.sim.act_v]
+
+    def compose_state(self, p, R, v_local, omega, joints, rates):
+        q_a = np.r_[p, pin.Quaternion(R).coeffs(), joints]
+        v_a = np.r_[v_local, omega, rates]
+        model = self.wm.model
+        return active_to_tree(q_a, model), velocity_map(q_a, model) @ v_a
+
+    def foot_kinematics(self, joints):
+        """The 5R legs' closed-form foot position and Jacobian (F_B)."""
+        out = {}
+        for k, leg in enumerate(LEGS):
+            th = np.asarray(joints, float)[3 * k:3 * k + 3]
+            J = np.zeros((3, 6))
+            J[:, 3 * k:3 * k + 3] = kin.foot_jacobian(th, leg)
+            out[leg] = (kin.foot_position(th, leg), J)
+        return out
 
 
 __all__ = ["AslbWalkRobot", "WalkRobot", "noisy_lumped"]

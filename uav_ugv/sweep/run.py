@@ -2,27 +2,25 @@
 
 ``run_one(spec)`` simulates one scenario with the real docking sim (``uav_ugv.sim.simulate``) and
 returns one flat CSV row; it never raises: a scenario that raises is recorded with
-``status="error"`` and its message.  ``run_sweep`` maps it over the specs with a
-``ProcessPoolExecutor`` (default) or a ``dask.distributed.Client`` (``scheduler`` = address, or
-"local" for a ``LocalCluster``), streams each finished row to ``on_row`` (the CSV journal) and
-returns the rows; Ctrl-C stops it and returns the rows already finished (``interrupted``).
+``status="error"`` and its message.  ``run_sweep`` maps it over the specs with the shared runner
+:func:`coop_common.pool.run_pool` (processes, or Dask with ``scheduler`` = an address or
+"local"), streams each finished row to ``on_row`` (the CSV journal) and returns the rows; Ctrl-C
+stops it and returns the rows already finished (``interrupted``).
 """
 
 from __future__ import annotations
 
 import math
 import os
-import signal
 import socket
 import sys
 import time
 import traceback
 from collections.abc import Callable, Iterable
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
-from concurrent.futures.process import BrokenProcessPool
-from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, cast
 
+from coop_common.errors import InputError
+from coop_common.pool import PoolRun, run_pool
 from uav_ugv.errors import ScenarioError
 from uav_ugv.sweep.space import ScenarioSpec
 
@@ -172,76 +170,9 @@ class Progress:
             self.stream.flush()
 
 
-@dataclass
-class SweepRun:
-    """Rows finished (in completion order), whether Ctrl-C cut the sweep, and the backend used."""
-
-    rows: list[dict]
-    interrupted: bool
-    backend: str
-    wall_time_s: float
-
-
-def _ignore_sigint() -> None:
-    """Worker initializer: Ctrl-C is handled by the parent (which terminates the workers), and
-    SIGTERM kills (the parent's SIGTERM handler is inherited through fork)."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
-
-
-def _pool_rows(specs: list[ScenarioSpec], workers: int,
-               on_row: Callable[[dict], None]) -> list[ScenarioSpec]:
-    """Run ``specs`` with at most ``workers`` in flight; return the specs that were running when
-    a worker process died (the pool is then given up)."""
-    ex = ProcessPoolExecutor(max_workers=workers, initializer=_ignore_sigint)
-    todo = list(reversed(specs))
-    pending: dict = {}
-    try:
-        while todo or pending:
-            while todo and len(pending) < workers:
-                spec = todo.pop()
-                pending[ex.submit(run_one, spec)] = spec
-            done, _ = wait(pending, return_when=FIRST_COMPLETED)
-            for fut in done:
-                spec = pending.pop(fut)
-                if isinstance(fut.exception(), BrokenProcessPool):
-                    return [spec, *pending.values(), *reversed(todo)]
-                on_row(_future_row(fut.result, spec))
-        return []
-    except KeyboardInterrupt:
-        for proc in list(getattr(ex, "_processes", {}).values()):  # do not wait for them
-            proc.terminate()
-        raise
-    finally:
-        ex.shutdown(wait=False, cancel_futures=True)
-
-
-def _local(specs: list[ScenarioSpec], workers: int, on_row: Callable[[dict], None]) -> None:
-    """Process pool; after a worker crash (e.g. a segfault in a solver) the specs that were in
-    flight are re-run one by one in a fresh single-worker pool, the one that crashes again is
-    recorded as an error row, and the others go on in a fresh pool."""
-    if workers == 1:  # in-process: no pickling, easy debugging
-        for spec in specs:
-            on_row(run_one(spec))
-        return
-    todo = list(specs)
-    while todo:
-        left = _pool_rows(todo, workers, on_row)
-        if not left:
-            return
-        suspects, todo = left[:workers], left[workers:]
-        for spec in suspects:
-            if _pool_rows([spec], 1, on_row):
-                on_row(run_one(spec, simulate=_raiser(
-                    BrokenProcessPool("the worker process died running this scenario"))))
-
-
-def _future_row(get: Callable[[], dict], spec: ScenarioSpec) -> dict:
-    """The row of a finished future; a lost worker becomes an error row of its spec."""
-    try:
-        return get()
-    except Exception as exc:  # e.g. BrokenProcessPool, a killed Dask worker
-        return run_one(spec, simulate=_raiser(exc))
+def _failed_row(spec: ScenarioSpec, exc: BaseException) -> dict:
+    """The error row of a spec whose worker died."""
+    return run_one(spec, simulate=_raiser(exc))
 
 
 def _raiser(exc: BaseException) -> Callable:
@@ -250,77 +181,22 @@ def _raiser(exc: BaseException) -> Callable:
     return f
 
 
-def _dask(specs: list[ScenarioSpec], scheduler: str, workers: int,
-          on_row: Callable[[dict], None]) -> None:
-    try:
-        from dask.distributed import Client, LocalCluster, as_completed
-    except ImportError as exc:  # pragma: no cover - dask is a declared dependency
-        raise ScenarioError(f"--scheduler needs dask.distributed: {exc}") from None
-    cluster = None
-    try:
-        if scheduler == "local":
-            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                   dashboard_address=None)
-            client = Client(cluster)
-        else:
-            client = Client(scheduler, timeout="5s")
-    except (OSError, TimeoutError, ValueError) as exc:
-        if cluster is not None:
-            cluster.close()
-        raise ScenarioError(f"cannot connect to Dask scheduler '{scheduler}': {exc}") from None
-    try:
-        futs = {client.submit(run_one, s, pure=False): s for s in specs}
-        for fut in as_completed(list(futs)):
-            on_row(_future_row(fut.result, futs[fut]))
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
-
-
-def _term_as_interrupt():
-    """SIGTERM -> KeyboardInterrupt while sweeping (main thread only); returns the old handler."""
-    import threading
-
-    if threading.current_thread() is not threading.main_thread():
-        return None
-
-    def handler(signum, frame):
-        raise KeyboardInterrupt
-
-    return signal.signal(signal.SIGTERM, handler)
-
-
 def run_sweep(specs: Iterable[ScenarioSpec], workers: int = 1, scheduler: str | None = None,
               on_row: Callable[[dict], None] | None = None,
-              progress: Progress | None = None) -> SweepRun:
-    """Run every spec; each finished row goes to ``on_row`` (then ``progress``) at once."""
-    specs = list(specs)
-    if workers < 1:
-        raise ScenarioError(f"--workers must be >= 1, got {workers}")
-    rows: list[dict] = []
+              progress: Progress | None = None) -> PoolRun:
+    """Run every spec (:func:`coop_common.pool.run_pool`); each finished row goes to
+    ``on_row`` (then ``progress``) at once."""
 
     def collect(row: dict) -> None:
-        rows.append(row)
         if on_row is not None:
             on_row(row)
         if progress is not None:
             progress.update(row)
 
-    t0 = time.perf_counter()
-    interrupted = False
-    restore = _term_as_interrupt()
-    backend = f"dask:{scheduler}" if scheduler else f"processes:{workers}"
     try:
-        if scheduler:
-            _dask(specs, scheduler, workers, collect)
-        else:
-            _local(specs, workers, collect)
-    except KeyboardInterrupt:
-        interrupted = True
+        return run_pool(specs, run_one, _failed_row, workers, scheduler, collect)
+    except InputError as exc:
+        raise ScenarioError(str(exc)) from None
     finally:
-        if restore is not None:
-            signal.signal(signal.SIGTERM, restore)
         if progress is not None:
             progress.close()
-    return SweepRun(rows, interrupted, backend, time.perf_counter() - t0)

@@ -42,6 +42,10 @@ class SplitWalkRobot:
         if tuple(sorted(er.contacts)) != tuple(sorted(BIPED_LEGS)):
             raise InputError(f"robot '{prof.name}' is not a biped: its contacts are "
                              f"{', '.join(er.contacts)} (walking needs 'right' and 'left')")
+        if er.soles:
+            soles = ", ".join(so.name for so in er.soles)
+            raise InputError(f"robot '{prof.name}': walking supports point feet only; its soles "
+                             f"({soles}) balance with 'aslb-coop balance'")
         self.name = prof.name
         self.profile = prof
         self.engine_robot = er

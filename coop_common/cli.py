@@ -64,6 +64,15 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
+class _HelpFormatter(argparse.RawDescriptionHelpFormatter):
+    """Epilog as written; the commands' help one column wide enough for every name (argparse
+    measures the subcommands without their indent and wraps the longest ones)."""
+
+    def __init__(self, prog: str) -> None:
+        super().__init__(prog)
+        self._action_max_length = 16
+
+
 def single_threaded_blas() -> None:
     """One OpenBLAS thread for this process unless the user set ``OPENBLAS_NUM_THREADS``.
 
@@ -96,7 +105,7 @@ def run_cli(
     single_threaded_blas()
     epilog = ("examples:\n" + "\n".join(f"  {e}" for e in examples)) if examples else None
     parser = _Parser(prog=prog, description=description, epilog=epilog,
-                     formatter_class=argparse.RawDescriptionHelpFormatter)
+                     formatter_class=_HelpFormatter)
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
     modules = {}

@@ -13,10 +13,10 @@ EXAMPLES = (
 
 COMMANDS: dict[str, tuple[str, str]] = {
     "dock": ("uav_ugv.cli.dock",
-             "simulate the quadcopter docking on the rover (NMPC + LMPC)"),
+             "the quadcopter docks on the moving rover (NMPC + LMPC)"),
     "view": ("uav_ugv.cli.view", "replay a dock.npz in meshcat"),
     "sweep": ("uav_ugv.cli.sweep",
-              "Monte Carlo sweep of randomised docking scenarios with faults"),
+              "Monte Carlo sweep of randomised dockings with faults"),
 }
 
 

@@ -73,11 +73,12 @@ def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from coop_common.io import atomic_output_dir, check_output_dir
+    from coop_common.rows import journaled
     from uav_ugv.cli.setup_flags import parse_setup, split_setup_items
     from uav_ugv.errors import ScenarioError
     from uav_ugv.faults import FaultConfig
     from uav_ugv.params import QuadParams
-    from uav_ugv.sweep.report import CsvJournal, markdown, plot_success, summarise, write_csv
+    from uav_ugv.sweep.report import COLUMNS, markdown, plot_success, summarise, write_csv
     from uav_ugv.sweep.run import Progress, run_sweep
     from uav_ugv.sweep.space import FaultSpace, SamplingConfig, sample_specs
     from uav_ugv.wind import check_wind_holdable
@@ -108,28 +109,10 @@ def run(args: argparse.Namespace) -> int:
     specs = sample_specs(args.n, args.seed, space, cfg, setup)
 
     out = check_output_dir(Path(args.out), force=args.force)
-    created = not out.exists()
-    out.mkdir(parents=True, exist_ok=True)
+    res = journaled(out, COLUMNS, lambda on_row: run_sweep(
+        specs, workers=args.workers, scheduler=args.scheduler, on_row=on_row,
+        progress=Progress(len(specs), enabled=False if args.json else None)))
     journal_path = out / "results.partial.csv"
-    journal = CsvJournal(journal_path)
-    written = []
-
-    def on_row(row: dict) -> None:
-        journal.write(row)
-        written.append(row["index"])
-
-    try:
-        res = run_sweep(specs, workers=args.workers, scheduler=args.scheduler,
-                        on_row=on_row,
-                        progress=Progress(len(specs), enabled=False if args.json else None))
-    except BaseException:
-        journal.close()
-        if not written:  # nothing to keep: leave no trace
-            journal_path.unlink(missing_ok=True)
-            if created:
-                out.rmdir()
-        raise
-    journal.close()
 
     meta = {
         "interrupted": res.interrupted, "backend": res.backend, "seed": args.seed,

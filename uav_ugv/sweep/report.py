@@ -9,6 +9,8 @@ from pathlib import Path
 
 import numpy as np
 
+from coop_common import rows
+from coop_common.rows import groups
 from uav_ugv.dock_result import OUTCOMES
 from uav_ugv.params import ContactParams
 from uav_ugv.sweep.run import RESULT_COLUMNS
@@ -43,43 +45,16 @@ def _num0(v, default: float = 0.0) -> float:
     return f if math.isfinite(f) else default
 
 
-def _fmt(v) -> str:
-    if isinstance(v, np.generic):
-        v = v.item()
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, float):
-        return "" if math.isnan(v) else repr(v)
-    return "" if v is None else str(v)
-
-
-class CsvJournal:
-    """Append rows to ``path`` as they finish (header first; flushed per row)."""
+class CsvJournal(rows.CsvJournal):
+    """The sweep's CSV journal (:class:`coop_common.rows.CsvJournal`) with its columns."""
 
     def __init__(self, path: str | Path, columns: Sequence[str] = COLUMNS) -> None:
-        self.path = Path(path)
-        self.columns = list(columns)
-        self._fh = open(self.path, "w", newline="")  # noqa: SIM115 - closed in close()
-        self._w = csv.writer(self._fh)
-        self._w.writerow(self.columns)
-        self._fh.flush()
-
-    def write(self, row: dict) -> None:
-        self._w.writerow([_fmt(row.get(c)) for c in self.columns])
-        self._fh.flush()
-
-    def close(self) -> None:
-        self._fh.close()
+        super().__init__(path, columns)
 
 
-def write_csv(path: str | Path, rows: Sequence[dict], columns: Sequence[str] = COLUMNS) -> None:
+def write_csv(path: str | Path, rows_: Sequence[dict], columns: Sequence[str] = COLUMNS) -> None:
     """All rows sorted by scenario index."""
-    j = CsvJournal(path, columns)
-    try:
-        for r in sorted(rows, key=lambda r: r.get("index", 0)):
-            j.write(r)
-    finally:
-        j.close()
+    rows.write_csv(path, rows_, columns)
 
 
 def read_csv(path: str | Path) -> list[dict]:
@@ -112,22 +87,9 @@ def _pct(values, qs=(50, 90, 95)) -> dict:
                                                                "count": int(a.size)}
 
 
-def _groups(rows: Sequence[dict], key: str, max_distinct: int = 8, n_bins: int = 6):
-    """(label value, rows) per distinct level of ``key``, or per equal-width bin (bin centre)."""
-    vals = np.array([float(r[key]) for r in rows])
-    uniq = np.unique(vals)
-    if uniq.size <= max_distinct:
-        return [(float(u), [r for r, v in zip(rows, vals, strict=True) if v == u]) for u in uniq]
-    edges = np.linspace(vals.min(), vals.max(), n_bins + 1)
-    idx = np.clip(np.digitize(vals, edges[1:-1]), 0, n_bins - 1)
-    return [(float(0.5 * (edges[b] + edges[b + 1])),
-             [r for r, i in zip(rows, idx, strict=True) if i == b])
-            for b in range(n_bins) if np.any(idx == b)]
-
-
 def _group_stats(rows: Sequence[dict], key: str) -> list[dict]:
     out = []
-    for level, grp in _groups(rows, key):
+    for level, grp in groups(rows, key):
         docked = sum(bool(r["docked"]) for r in grp)
         out.append({key: level, "n": len(grp), "docked": docked,
                     "success_rate": docked / len(grp),

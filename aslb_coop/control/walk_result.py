@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
-from aslb_coop.control.walker import reference_path, yaw_of
+from aslb_coop.control.heading import reference_path, yaw_of
 
 
 @dataclass

@@ -44,17 +44,24 @@ _LAZY: dict[str, str] = {
     "ClosedLoopConfig": "control.closed_loop_walk", "ClosedLoopResult": "control.closed_loop_walk",
     "walk_closed_loop": "control.closed_loop_walk", "GaitConfig": "control.gait",
     "parse_push": "control.push", "make_engine": "engines.factory",
+    # any profiled point-foot biped: its profile, split walking robot, gait and command
+    "get_profile": "wbc.profile", "SplitWalkRobot": "control.split_walk_robot",
+    "biped_gait": "control.split_walk_robot", "Command": "control.commands",
+    # the walk's record (walk.npz) and its 3D page
+    "robot_walk_arrays": "control.walk_record", "write_walk_npz": "control.walk_record",
+    "export_walk_html": "views.walk_view",
 }
 
 __all__ = [
-    "AgentModel", "Certificate", "ClosedLoopConfig", "ClosedLoopResult", "CoopError",
+    "AgentModel", "Certificate", "ClosedLoopConfig", "ClosedLoopResult", "Command", "CoopError",
     "CoopGraph", "CoopSplit", "CoupledDynamics",
     "CoupledSolver", "CutError", "GraphAgent", "GraphEdge", "InputError", "RobotNotFoundError",
     "RolloutConfig", "SimResult", "SolverError", "UnreachableTargetError", "UrdfError",
     "WalkConfig", "WalkResult", "available_robots", "certify", "coupled_forward_dynamics",
     "GaitConfig", "expand", "load_agent_model", "load_model", "load_robot", "make_engine",
     "parse_push", "resolve_urdf", "rollout", "split_model", "walk", "walk_closed_loop",
-    "write_split",
+    "write_split", "SplitWalkRobot", "biped_gait", "get_profile", "robot_walk_arrays",
+    "write_walk_npz", "export_walk_html",
 ]
 
 

@@ -2,8 +2,9 @@
 
 Shows: ``aslb_coop.make_engine("mujoco", robot=...)`` (the robot's URDF as MJCF, point feet),
 the split walking robot and its H-LIP gait, ``aslb_coop.ClosedLoopConfig`` and
-``aslb_coop.walk_closed_loop`` (cooperative whole-body QP over the split's agents), then the
-walk.npz and the self-contained meshcat page that ``aslb-coop walk --robot bolt --simulate
+``aslb_coop.walk_closed_loop`` (cooperative whole-body QP over the split's agents), then
+``aslb_coop.robot_walk_arrays`` / ``write_walk_npz`` / ``export_walk_html``: the walk.npz and
+the self-contained meshcat page that ``aslb-coop walk --robot bolt --simulate
 --engine mujoco --html PAGE`` writes.
 
 Run (then open the page in a browser)::
@@ -18,25 +19,20 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-import numpy as np
-
 import aslb_coop
-from aslb_coop.cli.walk_biped import PreparedBipedWalk, walk_arrays
-from aslb_coop.control.commands import Command
-from aslb_coop.control.split_walk_robot import SplitWalkRobot, biped_gait
-from aslb_coop.views import export_walk_html
-from aslb_coop.wbc.profile import get_profile
 
 
 def main(argv: list[str]) -> int:
     out = Path(argv[0] if argv else "results/example_walk")
     steps = int(argv[1]) if len(argv) > 1 else 8
-    command = Command(forward=float(argv[2]) if len(argv) > 2 else 0.15)  # [m/s], heading frame
+    vx = float(argv[2]) if len(argv) > 2 else 0.15
+    command = aslb_coop.Command(forward=vx)  # [m/s], heading frame
 
-    profile = get_profile("bolt")  # feet, torque limits, contact kind of example-robot-data's Bolt
+    # feet, torque limits, contact kind of example-robot-data's Bolt
+    profile = aslb_coop.get_profile("bolt")
     engine = aslb_coop.make_engine("mujoco", robot=profile, mu=0.7, h=0.001)
-    robot = SplitWalkRobot(profile)  # body + two legs, split at the hip joints
-    gait = biped_gait(robot, u_ref=command.u_ref, yaw_rate=command.yaw_rate)
+    robot = aslb_coop.SplitWalkRobot(profile)  # body + two legs, split at the hip joints
+    gait = aslb_coop.biped_gait(robot, u_ref=command.u_ref, yaw_rate=command.yaw_rate)
     config = aslb_coop.ClosedLoopConfig(steps=steps, gait=gait)
     res = aslb_coop.walk_closed_loop(config, engine, robot)
 
@@ -46,9 +42,9 @@ def main(argv: list[str]) -> int:
           f"max |tau| {res.max_torque_nm:.2f} N m, QP failures {res.qp_failures}")
 
     out.mkdir(parents=True, exist_ok=True)
-    arrays = walk_arrays(res, PreparedBipedWalk(config, engine, robot, command, profile))
-    np.savez_compressed(out / "walk.npz", **arrays)
-    page = export_walk_html(out / "walk.npz", out / "walk.html")
+    arrays = aslb_coop.robot_walk_arrays(res, config, robot, command, profile)
+    aslb_coop.write_walk_npz(out / "walk.npz", arrays)
+    page = aslb_coop.export_walk_html(out / "walk.npz", out / "walk.html")
     print(f"page: {page} (open it in a browser)")
     return 1 if res.fell else 0
 

@@ -101,11 +101,8 @@ def run_aslb(args: argparse.Namespace) -> int:
     with atomic_output_dir(args.out, force=args.force) as tmp:
         write_npz(res, tmp / "walk.npz")
         if closed is not None and len(res.t):
-            from aslb_coop.cli.walk_closed import (
-                closed_loop_arrays,
-                closed_loop_summary,
-                closed_loop_walk,
-            )
+            from aslb_coop.cli.walk_closed import closed_loop_summary, closed_loop_walk
+            from aslb_coop.control.walk_record import closed_loop_arrays
 
             cl = closed_loop_walk(closed)
             write_sim_arrays(tmp / "walk.npz", closed_loop_arrays(cl))

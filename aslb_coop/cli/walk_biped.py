@@ -6,9 +6,9 @@ wbc``: the online controller (:func:`aslb_coop.control.walk_closed_loop`) drives
 :func:`~aslb_coop.control.split_walk_robot.biped_gait` at the command (``--vref VX,VY``
 [m/s] in the heading frame, ``--yaw-rate W`` [rad/s]). Every flag, the robot, its profile
 (with ``--contacts`` / ``--torque-limit``) and the engine are checked before anything is
-written. Writes OUT/walk.npz (format :data:`~aslb_coop.views.robot_walk_view.ROBOT_WALK_FORMAT`:
-the ``sim_*`` arrays of the closed loop, the robot, its feet and cuts, the command), the PNG
-plots, and ``--json`` prints every metric of the result.
+written. Writes OUT/walk.npz (:func:`aslb_coop.control.walk_record.robot_walk_arrays`: the
+``sim_*`` arrays of the closed loop, the robot, its feet and cuts, the command), the PNG plots,
+and ``--json`` prints every metric of the result.
 """
 
 from __future__ import annotations
@@ -82,33 +82,6 @@ def prepare_biped_walk(args: argparse.Namespace) -> PreparedBipedWalk:
     return PreparedBipedWalk(cfg, engine, robot, cmd, prof)
 
 
-def walk_arrays(res, prep: PreparedBipedWalk) -> dict:
-    """The arrays of walk.npz: the closed loop's ``sim_*`` keys and what the page needs."""
-    import json
-    from dataclasses import asdict
-
-    import numpy as np
-
-    from aslb_coop.cli.walk_closed import closed_loop_arrays
-    from aslb_coop.views.robot_walk_view import ROBOT_WALK_FORMAT
-
-    prof, cmd = prep.profile, prep.command
-    cfg = {"command": asdict(cmd), "gait": asdict(prep.config.gait), "steps": prep.config.steps,
-           "noise": prep.config.noise, "seed": prep.config.seed,
-           "pushes": [asdict(p) for p in prep.config.pushes], "engine": res.engine,
-           "torque_source": prof.torque_source}
-    out = closed_loop_arrays(res)
-    out.update(
-        format=np.array(ROBOT_WALK_FORMAT), robot=np.array(prof.robot),
-        robot_name=np.array(prof.name),
-        robot_contacts=np.array([f"{c.name}={c.frame}" for c in prof.contacts]),
-        robot_cuts=np.array([c.joint for c in prep.robot.robot.split.cuts]),
-        sim_command=np.array([cmd.forward, cmd.left, cmd.yaw_rate]),
-        sim_torque_limit=np.asarray(res.torque_limit_nm, dtype=float),
-        config_json=np.array(json.dumps(cfg)))
-    return out
-
-
 def json_clean(o):
     """NaN and infinities -> None, recursively (JSON has neither)."""
     if isinstance(o, float) and not math.isfinite(o):
@@ -148,9 +121,8 @@ def run_biped_walk(args: argparse.Namespace) -> int:
     from collections.abc import Callable
     from pathlib import Path
 
-    import numpy as np
-
     from aslb_coop.control import walk_closed_loop
+    from aslb_coop.control.walk_record import robot_walk_arrays, write_walk_npz
     from aslb_coop.errors import CoopError
     from coop_common.io import (
         atomic_output_dir,
@@ -170,10 +142,10 @@ def run_biped_walk(args: argparse.Namespace) -> int:
         except ImportError:
             raise CoopError("--html needs aslb_coop.views.walk_view (not available)") from None
     res = walk_closed_loop(prep.config, prep.engine, prep.robot)
-    arrays = walk_arrays(res, prep)
+    arrays = robot_walk_arrays(res, prep.config, prep.robot, prep.command, prep.profile)
     with atomic_output_dir(args.out, force=args.force) as tmp:
         with open(tmp / "walk.npz", "wb") as fh:
-            np.savez_compressed(fh, **arrays)
+            write_walk_npz(fh, arrays)
         if not args.no_plots:
             from aslb_coop.views.robot_walk_plots import write_walk_plots
 
@@ -195,4 +167,4 @@ def run_biped_walk(args: argparse.Namespace) -> int:
 
 
 __all__ = ["PreparedBipedWalk", "biped_summary", "prepare_biped_walk", "run_biped_walk",
-           "summary_line", "walk_arrays"]
+           "summary_line"]

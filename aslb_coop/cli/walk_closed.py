@@ -2,8 +2,9 @@
 
 Used by :mod:`aslb_coop.cli.walk`: ``prepare_closed_loop(args)`` (before anything is written:
 the engine is built and every flag checked, InputError on bad input), then
-``closed_loop_walk(prepared)``, ``closed_loop_arrays(res)`` (the ``sim_*`` keys written into
-walk.npz) and ``closed_loop_summary(res, plan_summary)`` (the keys merged into ``--json``).
+``closed_loop_walk(prepared)``, :func:`aslb_coop.control.walk_record.closed_loop_arrays` (the
+``sim_*`` keys written into walk.npz) and ``closed_loop_summary(res, plan_summary)`` (the keys
+merged into ``--json``).
 
 The controller (:mod:`aslb_coop.control`) reads the engine's state only; the plan in walk.npz
 is the paper's open-loop chain of QPs, written beside the simulation for comparison.
@@ -138,56 +139,19 @@ def closed_loop_walk(prepared: PreparedWalk):
     return walk_closed_loop(prepared.config, prepared.engine)
 
 
-def touchdown_indices(phase) -> list[int]:
-    """Samples where a single support ends in a touchdown (phase code ss -> ds)."""
-    import numpy as np
-
-    from aslb_coop.control.closed_loop_walk import PHASE_CODE
-
-    ph = np.asarray(phase)
-    hit = (ph[:-1] == PHASE_CODE["ss"]) & (ph[1:] == PHASE_CODE["ds"])
-    return [int(i) + 1 for i in np.flatnonzero(hit)]
-
-
 def metric_window(arrays: dict) -> slice:
     """Samples of steps 3..end: from the touchdown that ends step 2 to the last touchdown
     (the start of the walk when fewer than 3 steps were made), as the controller measures."""
     import numpy as np
 
     from aslb_coop.control.closed_loop_walk import PHASE_CODE
+    from aslb_coop.control.walk_record import touchdown_indices
 
     td = touchdown_indices(arrays["phase"])
     walking = np.flatnonzero(np.asarray(arrays["phase"]) != PHASE_CODE["start"])
     a = td[1] if len(td) >= 3 else (int(walking[0]) if walking.size else 0)
     b = td[-1] if td and td[-1] > a else len(arrays["t"]) - 1
     return slice(a, b + 1)
-
-
-def closed_loop_arrays(res) -> dict:
-    """The ``sim_*`` keys of walk.npz: the controller's log (world frame, z up, tree
-    coordinates of urdf/aslb.urdf) plus the keys the open-loop replay writes (forces in F_B)."""
-    import numpy as np
-    import pinocchio as pin
-
-    a = res.arrays
-    q, f_world = a["q"], a["force"]
-    R = np.array([pin.Quaternion(x[6], x[3], x[4], x[5]).toRotationMatrix() for x in q])
-    f_body = np.einsum("kji,kfj->kfi", R, f_world)          # R_WB^T f, per foot
-    main = np.argmax(f_world[:, :, 2], axis=1)
-    leg_code = np.array([2, 3])[main]
-    leg_code[~a["contact"].any(axis=1)] = -1
-    out = {f"sim_{k}": np.asarray(v) for k, v in a.items()}
-    out.update(
-        sim_q_tree=q.copy(), sim_v_tree=a["v"].copy(), sim_base_pose=q[:, :7].copy(),
-        sim_torques=np.asarray(a["tau"], float),
-        sim_body_velocity=a["v"][:, :3].copy(), sim_contact_forces=f_body,
-        sim_contact_force=f_body[np.arange(len(main)), main], sim_contact_leg=leg_code,
-        sim_control=np.array("wbc"),
-        sim_engine=np.array(res.engine), sim_fell=np.array(bool(res.fell)),
-        sim_fall_time=np.array(np.nan if res.fall_time is None else float(res.fall_time)),
-        sim_fall_reason=np.array(res.fall_reason), sim_u_ref=np.asarray(res.u_ref, float),
-        sim_touchdowns=np.asarray(touchdown_indices(a["phase"]), dtype=int))
-    return out
 
 
 def closed_loop_summary(res, plan_summary: dict) -> dict:

@@ -76,12 +76,14 @@ def run(args: argparse.Namespace) -> int:
     import json
     import sys
 
+    from aslb_coop.cli.progress import balance_progress
     from aslb_coop.cli.walk_biped import json_clean
     from aslb_coop.control.balance_loop import balance
     from coop_common.io import atomic_output_file
 
     cfg, engine, robot = prepare(args)
-    res = balance(cfg, engine, robot)
+    with balance_progress(cfg.duration, quiet=args.json) as progress:
+        res = balance(cfg, engine, robot, progress)
     if args.traces:
         from aslb_coop.views.balance_page import balance_html
 

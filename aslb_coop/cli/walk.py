@@ -104,7 +104,7 @@ def run_aslb(args: argparse.Namespace) -> int:
             from aslb_coop.cli.walk_closed import closed_loop_summary, closed_loop_walk
             from aslb_coop.control.walk_record import closed_loop_arrays
 
-            cl = closed_loop_walk(closed)
+            cl = closed_loop_walk(closed, quiet=args.json)
             write_sim_arrays(tmp / "walk.npz", closed_loop_arrays(cl))
             sim = closed_loop_summary(cl, res.summary())
         elif len(res.t):

@@ -121,6 +121,7 @@ def run_biped_walk(args: argparse.Namespace) -> int:
     from collections.abc import Callable
     from pathlib import Path
 
+    from aslb_coop.cli.progress import walk_progress
     from aslb_coop.control import walk_closed_loop
     from aslb_coop.control.walk_record import robot_walk_arrays, write_walk_npz
     from aslb_coop.errors import CoopError
@@ -141,7 +142,8 @@ def run_biped_walk(args: argparse.Namespace) -> int:
             from aslb_coop.views.walk_view import export_walk_html as html_export
         except ImportError:
             raise CoopError("--html needs aslb_coop.views.walk_view (not available)") from None
-    res = walk_closed_loop(prep.config, prep.engine, prep.robot)
+    with walk_progress(prep.config.steps, quiet=args.json) as progress:
+        res = walk_closed_loop(prep.config, prep.engine, prep.robot, progress)
     arrays = robot_walk_arrays(res, prep.config, prep.robot, prep.command, prep.profile)
     with atomic_output_dir(args.out, force=args.force) as tmp:
         with open(tmp / "walk.npz", "wb") as fh:

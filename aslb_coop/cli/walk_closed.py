@@ -132,11 +132,14 @@ def _friction(text: str) -> tuple[float, float]:
     return fc, fv
 
 
-def closed_loop_walk(prepared: PreparedWalk):
-    """Run the walk: a :class:`aslb_coop.control.ClosedLoopResult`."""
+def closed_loop_walk(prepared: PreparedWalk, quiet: bool = False):
+    """Run the walk: a :class:`aslb_coop.control.ClosedLoopResult` (progress on a terminal's
+    stderr unless ``quiet``)."""
+    from aslb_coop.cli.progress import walk_progress
     from aslb_coop.control import walk_closed_loop
 
-    return walk_closed_loop(prepared.config, prepared.engine)
+    with walk_progress(prepared.config.steps, quiet=quiet) as progress:
+        return walk_closed_loop(prepared.config, prepared.engine, progress=progress)
 
 
 def metric_window(arrays: dict) -> slice:

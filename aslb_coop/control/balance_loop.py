@@ -15,6 +15,7 @@ base below ``fall_height_ratio`` of its start height, or a tilt over ``fall_tilt
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -81,8 +82,10 @@ def link_clearance(robot: BalanceRobot) -> LinkClearance:
     return LinkClearance(m, load_robot(robot.profile.robot).path, skip)
 
 
-def balance(config: BalanceConfig, engine, robot: BalanceRobot) -> BalanceResult:
-    """Balance ``robot`` in ``engine`` for ``config.duration`` (see the module docstring)."""
+def balance(config: BalanceConfig, engine, robot: BalanceRobot,
+            progress: Callable[[float], None] | None = None) -> BalanceResult:
+    """Balance ``robot`` in ``engine`` for ``config.duration`` (see the module docstring);
+    ``progress`` (optional) is called every control tick with the time [s]."""
     cfg = config
     ground = float(getattr(engine, "ground_z", 0.0))
     q0, v0 = standing_state(robot.profile, engine)
@@ -103,6 +106,8 @@ def balance(config: BalanceConfig, engine, robot: BalanceRobot) -> BalanceResult
     reason, t_fall = "", None
     tau = np.zeros(robot.engine_robot.nu)
     while st.t < cfg.duration - 1e-9:
+        if progress is not None:
+            progress(st.t)
         t0 = time.perf_counter()
         try:
             terms = robot.measure(st.q, st.v)

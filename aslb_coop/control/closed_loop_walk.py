@@ -14,6 +14,7 @@ engine's own (true) state.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -94,9 +95,10 @@ def tilt_deg(R: np.ndarray, base_rotation: np.ndarray) -> float:
     return float(np.degrees(np.arccos(np.clip((R @ up)[2], -1.0, 1.0))))
 
 
-def walk_closed_loop(config: ClosedLoopConfig, engine,
-                     robot: WalkRobot | None = None) -> ClosedLoopResult:
-    """Walk ``config.steps`` steps in ``engine`` under the online controller."""
+def walk_closed_loop(config: ClosedLoopConfig, engine, robot: WalkRobot | None = None,
+                     progress: Callable[[int, float], None] | None = None) -> ClosedLoopResult:
+    """Walk ``config.steps`` steps in ``engine`` under the online controller; ``progress``
+    (optional) is called every control tick with the steps made and the time [s]."""
     cfg, gait = config, config.gait
     ground = float(getattr(engine, "ground_z", 0.0))
     robot = robot or AslbWalkRobot(ground)      # the truth (metrics)
@@ -131,6 +133,8 @@ def walk_closed_loop(config: ClosedLoopConfig, engine,
     sep_min = np.inf
     t_end_walk = None
     while st.t < t_max:
+        if progress is not None:
+            progress(ctrl.ps.steps, st.t)
         try:
             t_tick = time.perf_counter()
             me, contact = sense(st, ctrl)

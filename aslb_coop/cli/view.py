@@ -42,7 +42,8 @@ def run(args: argparse.Namespace) -> int:
         return present(build, title, args.html, args.open, "aslb-coop view")
     if target.lower().endswith(".npz"):
         from aslb_coop.errors import InputError
-        from aslb_coop.views.walk_view import build_walk_scene, load_walk, walk_title
+        from aslb_coop.views.walk_data import load_walk
+        from aslb_coop.views.walk_view import build_walk_scene, walk_title
 
         if args.cut:
             raise InputError("--cut applies to robots, not to a walk replay")

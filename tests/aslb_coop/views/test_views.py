@@ -202,7 +202,8 @@ def test_primitives_from_model_alone():
 
 def test_walk_arrows_are_world_contact_forces(tmp_path):
     from aslb_coop.robots.loading import load_model
-    from aslb_coop.views.walk_view import _force_scale, build_walk_scene, load_walk
+    from aslb_coop.views.walk_data import load_walk
+    from aslb_coop.views.walk_view import _force_scale, build_walk_scene
     from coop_common.meshcat.npz_input import frame_indices
 
     z = load_walk(synth_walk(tmp_path / "walk.npz"))
@@ -240,7 +241,8 @@ def _opacities(cmds, prefix):
 
 
 def test_walk_simulation_is_the_main_actor_and_the_plan_a_ghost(tmp_path):
-    from aslb_coop.views.walk_view import GHOST_OPACITY, build_walk_scene, load_walk
+    from aslb_coop.views.walk_data import load_walk
+    from aslb_coop.views.walk_view import GHOST_OPACITY, build_walk_scene
 
     z = load_walk(synth_walk(tmp_path / "walk.npz", sim=True))
     for key in ("sim_q_tree", "sim_t"):  # a simulation that stopped early (e.g. it fell)
@@ -269,7 +271,8 @@ def test_walk_simulation_is_the_main_actor_and_the_plan_a_ghost(tmp_path):
 
 def test_walk_closed_loop_forces_per_foot_and_touchdowns(tmp_path):
     from aslb_coop.robots.loading import load_model
-    from aslb_coop.views.walk_view import _force_scale, build_walk_scene, load_walk
+    from aslb_coop.views.walk_data import load_walk
+    from aslb_coop.views.walk_view import _force_scale, build_walk_scene
     from coop_common.meshcat.npz_input import frame_indices
 
     z = load_walk(synth_walk(tmp_path / "walk.npz", sim=True))

@@ -45,9 +45,9 @@ from aslb_coop.engines.mjcf import (
     VisualMesh,
     body_name,
     mjcf_from_model,
-    urdf_visuals,
 )
 from aslb_coop.engines.sole import Sole, level_soles, make_sole, sole_corners_world
+from aslb_coop.engines.urdf_meshes import urdf_visuals
 from aslb_coop.errors import InputError
 from aslb_coop.robots.catalog import available_robots
 from aslb_coop.robots.loading import load_robot

@@ -24,6 +24,19 @@ Two measurement models (``CameraConfig.fusion``):
 Both share the projection; to first order they are the same update when all 4 corners are
 seen.  Each frame also gives a single-frame relative fix (Gauss-Newton, >= 2 corners) for the
 rest check (``uav_ugv.resting``), in the platform plane and the rover's heading frame.
+
+The broadcast estimate (std ``sigma_b``) bounds the aided one.  Between frames (the marker at
+the image's edge or beyond ``max_range``, dropouts, one corner in view) the aided state is
+dead-reckoned on the quad's own force estimate, whose error at 5 cm fixes is ~1 m/s^2: left
+alone for the ``stale_s`` it may run before the broadcast takes over, it drifts by tens of
+centimetres while its covariance grows past the broadcast's, and the first frame after the
+gap, linearised at that prior, can lock onto a wrong solution (a crash, seen at seed 1 of the
+5 cm + camera sweep).  So once an axis' std exceeds the broadcast's, r_b's component on that
+axis enters as a measurement (variance sigma_b^2; on that axis alone, as r_b's errors are
+correlated over seconds): the estimate cannot get worse than the broadcast one.
+And when the aided estimate and r_b disagree beyond the gate ``consistency_gate`` on their
+Mahalanobis distance (covariance P + diag sigma_b^2), the aided phase ends: the broadcast
+takes over until the next frame.
 """
 
 from __future__ import annotations
@@ -107,13 +120,17 @@ class CameraFusion:
     (the prior of a new aided phase); sigma_att [rad]: std of the quad's attitude estimate;
     q_xy, q_z [m/s^2/sqrt(Hz)]: white relative acceleration beyond the known one (rover speed
     changes, thrust and ground-effect model errors); stale_s [s]: without a fused frame for this
-    long the broadcast estimate takes over again; gate: NIS above which a frame is rejected.
+    long the broadcast estimate takes over again; gate: NIS above which a frame is rejected;
+    consistency_gate: squared Mahalanobis distance of the aided estimate from the broadcast one
+    beyond which the broadcast takes over (module docstring; chi^2 of 3 dof, 1e-6 tail).
     """
 
     def __init__(self, cfg: CameraConfig, dt: float, sigma_rel: float, sigma_rel_v: float,
                  sigma_att: float, q_xy: float = 0.2, q_z: float = 0.5, stale_s: float = 1.0,
-                 gate: float = 200.0, buffer_s: float = 1.0) -> None:
+                 gate: float = 200.0, buffer_s: float = 1.0,
+                 consistency_gate: float = 30.7) -> None:
         self.cfg, self.dt, self.sigma_att, self.gate = cfg, dt, sigma_att, gate
+        self.consistency_gate = consistency_gate
         self.p0 = np.diag([sigma_rel ** 2] * 3 + [sigma_rel_v ** 2] * 3)
         self.f = np.block([[np.eye(3), dt * np.eye(3)], [np.zeros((3, 3)), np.eye(3)]])
         q = np.array([q_xy, q_xy, q_z]) ** 2
@@ -125,15 +142,17 @@ class CameraFusion:
         self.aided = False  # the state is the camera-aided estimate (else the broadcast one)
         self._hist: dict[int, tuple[np.ndarray, np.ndarray, float]] = {}
         self.updates = self.rejected = 0
+        self.bounded = self.resets = 0  # broadcast updates (std bound) and consistency resets
         self.last_update = -math.inf
         self.rows: list[tuple[float, float, float]] = []  # single-frame fixes for the rest check
 
     def step(self, t: float, r_b: np.ndarray, v_b: np.ndarray, acc: np.ndarray,
              euler: np.ndarray, rot_pad: np.ndarray, psi: float,
-             detections: list[Detection]) -> None:
+             detections: list[Detection], sigma_b: np.ndarray | None = None) -> None:
         """One control period at ``t`` [s]: predict with the relative acceleration ``acc``
         [m/s^2] over the last period (or take the broadcast estimate r_b [m], v_b [m/s] while
-        not aided), keep the attitude estimate [rad], platform rotation and rover heading
+        not aided), bound it by r_b (std ``sigma_b`` (3,) [m], default ``sigma_rel``; module
+        docstring), keep the attitude estimate [rad], platform rotation and rover heading
         [rad] of ``t``, and fuse the ``detections`` delivered now."""
         k = int(round(t / self.dt))
         self._hist[k] = (np.array(euler, float), np.array(rot_pad), psi)
@@ -145,7 +164,10 @@ class CameraFusion:
             a = np.asarray(acc, float)
             self.x = self.f @ self.x + np.concatenate([0.5 * self.dt ** 2 * a, self.dt * a])
             self.p = self.f @ self.p @ self.f.T + self.q
-        else:
+            std_b = (np.sqrt(np.diag(self.p0)[:3]) if sigma_b is None
+                     else np.maximum(np.asarray(sigma_b, float), 1e-4))
+            self.aided = self._bound(np.asarray(r_b, float), std_b)
+        if not self.aided:
             self.x = np.concatenate([np.asarray(r_b, float), np.asarray(v_b, float)])
             self.p = self.p0.copy()
         for det in detections:
@@ -154,6 +176,27 @@ class CameraFusion:
             self.aided, self.last_update = False, -math.inf  # never happens; be safe
             self.x = np.concatenate([np.asarray(r_b, float), np.asarray(v_b, float)])
             self.p = self.p0.copy()
+
+    def _bound(self, r_b: np.ndarray, std_b: np.ndarray) -> bool:
+        """Bound the aided estimate by the broadcast one r_b [m] of std ``std_b`` [m]: False
+        (the aided phase ends) when they disagree beyond ``consistency_gate``, else True, after
+        an update with r_b when an axis' std exceeds ``std_b`` (module docstring)."""
+        innov = r_b - self.x[:3]
+        if float(innov @ np.linalg.solve(self.p[:3, :3] + np.diag(std_b ** 2), innov)) \
+                > self.consistency_gate:
+            self.resets += 1
+            return False
+        ax = np.flatnonzero(self.std > std_b)  # only these: r_b's errors are correlated
+        if ax.size == 0:
+            return True
+        h = np.eye(6)[ax]
+        r_cov = np.diag(std_b[ax] ** 2)
+        gain = self.p @ h.T @ np.linalg.inv(h @ self.p @ h.T + r_cov)
+        self.x = self.x + gain @ innov[ax]
+        ikh = np.eye(6) - gain @ h
+        self.p = ikh @ self.p @ ikh.T + gain @ r_cov @ gain.T  # Joseph form
+        self.bounded += 1
+        return True
 
     def _update(self, t: float, det: Detection) -> bool:
         got = self._hist.get(int(round(det.t / self.dt)))
@@ -219,10 +262,11 @@ def quad_acceleration(u: np.ndarray, euler: np.ndarray, d_hat: np.ndarray, mass:
 
 def fuse_step(fusion: CameraFusion, detections: list[Detection], t: float,
               x_q_est: np.ndarray, acc_q: np.ndarray | None, x_r_est: np.ndarray,
-              pad_off: np.ndarray, pad_rate: np.ndarray, dock_height: float) -> np.ndarray:
+              pad_off: np.ndarray, pad_rate: np.ndarray, dock_height: float,
+              sigma_b: np.ndarray | None = None) -> np.ndarray:
     """One control period of the fusion from the sim's estimates (quad state, its
     acceleration ``acc_q`` [m/s^2] over the last period (None: resting on the pad, which carries
-    it), rover state, pad offset and rate);
+    it), rover state, pad offset and rate, the std (3,) [m] of the broadcast relative position);
     returns the quad state estimate that puts the quad at the fused relative position and
     rate from the broadcast pad (unchanged while the camera does not aid)."""
     psi, vx, wz = float(x_r_est[2]), float(x_r_est[3]), float(x_r_est[4])
@@ -233,7 +277,7 @@ def fuse_step(fusion: CameraFusion, detections: list[Detection], t: float,
     p_pad = np.array([x_r_est[0] + pad_off[0], x_r_est[1] + pad_off[1], pad_off[2]])
     a_rel = np.zeros(3) if acc_q is None else a_pad - np.asarray(acc_q, float)
     fusion.step(t, p_pad - q[:3], v_pad - q[3:6], a_rel, q[6:9],
-                pad_rotation(pad_off, psi, dock_height), psi, detections)
+                pad_rotation(pad_off, psi, dock_height), psi, detections, sigma_b)
     if fusion.aided:
         q[:3], q[3:6] = p_pad - fusion.x[:3], v_pad - fusion.x[3:]
     return q

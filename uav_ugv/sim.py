@@ -220,7 +220,8 @@ def simulate(scenario: Scenario, config: SimConfig | None = None,
                 acc_q = (quad_acceleration(u_q, x_q_est[6:9], quad_kf.force, qp.mass, qp.g)
                          if mon.airborne else None)
                 x_q_est = fuse_step(fusion, cam.deliver(t), t, x_q_est, acc_q, x_r_est,
-                                    pad_off, pad_rate, rp.dock_height)
+                                    pad_off, pad_rate, rp.dock_height,
+                                    np.array([sigma_xy, sigma_xy, sigma]))
                 if fusion.fresh(t):
                     std = fusion.std
                     sigma, sigma_xy = min(sigma, std[2]), min(sigma_xy, max(std[:2]))

@@ -98,10 +98,12 @@ def test_pad_rotation_recovers_the_platform_tilt():
 
 
 def _run_filter(cfg: CameraConfig, bias: np.ndarray, seconds: float = 6.0,
-                blind_after: float | None = None):
+                blind_after: float | None = None, acc_bias: float = 0.0,
+                sigma_b: float | None = None):
     """The quad flies a known circle over a static pad 0.6-0.3 m below; the broadcast
-    relative estimate carries a 2 cm bias and 5 mm white noise.  Returns the fused and
-    broadcast errors over the last 2 s and the filter."""
+    relative estimate carries a 2 cm bias and 5 mm white noise (std ``sigma_b`` [m] told to
+    the filter); the known acceleration is off by ``acc_bias`` [m/s^2] in z.  Returns the
+    fused and broadcast errors over the last 2 s and the filter."""
     dt = 0.02
     cam = Camera(cfg, np.random.default_rng(1))
     fus = CameraFusion(cfg, dt, sigma_rel=0.02, sigma_rel_v=0.05, sigma_att=0.0)
@@ -119,7 +121,8 @@ def _run_filter(cfg: CameraConfig, bias: np.ndarray, seconds: float = 6.0,
             cam.capture(t, p, euler, np.zeros(3), np.eye(3))
         r, rv = -p, -v
         r_b = r + bias + 0.005 * rng.standard_normal(3)
-        fus.step(t, r_b, rv, -a, euler, np.eye(3), 0.0, cam.deliver(t))
+        fus.step(t, r_b, rv, -a - [0.0, 0.0, acc_bias], euler, np.eye(3), 0.0, cam.deliver(t),
+                 None if sigma_b is None else np.full(3, sigma_b))
         if t >= seconds - 2.0:
             err_f.append(fus.x[:3] - r)
             err_b.append(r_b - r)
@@ -134,6 +137,7 @@ def test_filter_on_a_known_trajectory_with_detections(fusion):
     rms = np.sqrt((err_f ** 2).mean(axis=0))  # fused: millimetres (depth from the marker's
     assert rms[:2].max() < 2e-3 and rms[2] < 1e-2  # 5-8 px size at 0.6-0.4 m is coarser)
     assert np.all(np.abs(err_f) < 6 * fus.std + 1e-3)  # its covariance is honest
+    assert fus.resets == 0  # the 2 cm broadcast bias is no inconsistency
 
 
 def test_filter_without_detections_is_the_broadcast_estimate():
@@ -143,13 +147,60 @@ def test_filter_without_detections_is_the_broadcast_estimate():
 
 
 def test_dropouts_cost_little_and_a_lost_marker_falls_back_to_the_broadcast():
-    err_f, _, fus = _run_filter(CameraConfig(dropout=0.8), np.array([0.02, 0.02, 0.0]))
+    err_f, _, fus = _run_filter(CameraConfig(dropout=0.5), np.array([0.02, 0.02, 0.0]))
     rms = np.sqrt((err_f ** 2).mean(axis=0))
     assert fus.aided and rms[:2].max() < 3e-3 and rms[2] < 1.5e-2
+    # 80 %: between frames (0.17 s apart on average) the state's std at times reaches the
+    # broadcast's and the broadcast bounds it, pulling toward its 2 cm bias; still well under it
+    err_f, err_b, fus = _run_filter(CameraConfig(dropout=0.8), np.array([0.02, 0.02, 0.0]))
+    rms = np.sqrt((err_f ** 2).mean(axis=0))
+    assert fus.aided and fus.bounded > 0 and rms[:2].max() < 1e-2 and rms[2] < 1.5e-2
     err_f, err_b, fus = _run_filter(CameraConfig(), np.array([0.02, 0.02, 0.0]),
                                     blind_after=2.0)  # the marker is lost after 2 s
     assert not fus.aided and fus.updates > 20
     np.testing.assert_allclose(err_f, err_b, atol=1e-15)
+
+
+def test_a_gap_in_the_frames_is_bounded_by_the_broadcast_estimate():
+    """Between frames the aided state is dead-reckoned on the quad's force estimate, off by
+    ~1 m/s^2 at 5 cm fixes: over the 1 s before the broadcast takes over it drifted 0.5 m
+    (the seed-1 crashes of the 5 cm + camera sweep).  The broadcast bounds it."""
+    sigma_b = 0.015
+    err_f, err_b, fus = _run_filter(CameraConfig(), np.zeros(3), seconds=3.0, blind_after=1.0,
+                                    acc_bias=1.0, sigma_b=sigma_b)
+    assert fus.bounded > 0 and fus.resets == 0
+    assert np.abs(err_f).max() < 2 * sigma_b  # unbounded: 0.5 * 1 m/s^2 * (1 s)^2
+    assert not fus.aided  # the marker stayed lost: after stale_s the broadcast took over
+    # with frames the bias of the known acceleration costs little: the camera is still used
+    err_f, _, fus = _run_filter(CameraConfig(), np.zeros(3), seconds=3.0, acc_bias=1.0,
+                                sigma_b=sigma_b)
+    assert fus.aided and np.sqrt((err_f[:, :2] ** 2).mean()) < 3e-3
+
+
+def test_an_aided_estimate_locked_onto_a_wrong_solution_is_dropped():
+    """A broad depth prior (one corner in view on the pad) and a two-corner frame put the
+    filter 0.3 m off in depth with a 3 mm std, confirmed by later frames (seed 1, run 17):
+    the broadcast, 1.5 cm accurate, disagrees by 20 std and takes over until the next
+    frame, which is then linearised at the broadcast prior."""
+    cfg = CameraConfig()
+    fus = CameraFusion(cfg, 0.02, sigma_rel=0.015, sigma_rel_v=0.03, sigma_att=0.005)
+    r_true = np.array([0.01, -0.02, 0.5])
+    fus.x = np.concatenate([r_true + [0.0, 0.0, -0.3], np.zeros(3)])
+    fus.p = np.diag([0.003 ** 2] * 3 + [0.01 ** 2] * 3)
+    fus.aided, fus.last_update = True, 0.0
+    fus.step(0.02, r_true, np.zeros(3), np.zeros(3), np.zeros(3), np.eye(3), 0.0, [],
+             np.full(3, 0.015))
+    assert fus.resets == 1 and not fus.aided
+    np.testing.assert_allclose(fus.x[:3], r_true, atol=1e-12)
+    # a consistent one, 2 std off, stays aided and is not pulled to the broadcast
+    fus = CameraFusion(cfg, 0.02, sigma_rel=0.015, sigma_rel_v=0.03, sigma_att=0.005)
+    fus.x = np.concatenate([r_true + [0.0, 0.0, -0.03], np.zeros(3)])
+    fus.p = np.diag([0.003 ** 2] * 3 + [0.01 ** 2] * 3)
+    fus.aided, fus.last_update = True, 0.0
+    fus.step(0.02, r_true, np.zeros(3), np.zeros(3), np.zeros(3), np.eye(3), 0.0, [],
+             np.full(3, 0.015))
+    assert fus.aided and fus.resets == 0 and fus.bounded == 0
+    assert fus.x[2] == pytest.approx(r_true[2] - 0.03)
 
 
 def test_camera_config_and_file_validation(tmp_path):

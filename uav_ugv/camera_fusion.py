@@ -151,7 +151,7 @@ class CameraFusion:
              detections: list[Detection], sigma_b: np.ndarray | None = None) -> None:
         """One control period at ``t`` [s]: predict with the relative acceleration ``acc``
         [m/s^2] over the last period (or take the broadcast estimate r_b [m], v_b [m/s] while
-        not aided), bound it by r_b (std ``sigma_b`` (3,) [m], default ``sigma_rel``; module
+        not aided), bound it by r_b (std ``sigma_b`` (3,) [m], at least ``sigma_rel``; module
         docstring), keep the attitude estimate [rad], platform rotation and rover heading
         [rad] of ``t``, and fuse the ``detections`` delivered now."""
         k = int(round(t / self.dt))
@@ -164,8 +164,9 @@ class CameraFusion:
             a = np.asarray(acc, float)
             self.x = self.f @ self.x + np.concatenate([0.5 * self.dt ** 2 * a, self.dt * a])
             self.p = self.f @ self.p @ self.f.T + self.q
-            std_b = (np.sqrt(np.diag(self.p0)[:3]) if sigma_b is None
-                     else np.maximum(np.asarray(sigma_b, float), 1e-4))
+            std_b = np.sqrt(np.diag(self.p0)[:3])  # its filters' own std can be lower
+            if sigma_b is not None:
+                std_b = np.maximum(std_b, np.asarray(sigma_b, float))
             self.aided = self._bound(np.asarray(r_b, float), std_b)
         if not self.aided:
             self.x = np.concatenate([np.asarray(r_b, float), np.asarray(v_b, float)])

@@ -25,7 +25,8 @@ Both share the projection; to first order they are the same update when all 4 co
 seen.  Each frame also gives a single-frame relative fix (Gauss-Newton, >= 2 corners) for the
 rest check (``uav_ugv.resting``), in the platform plane and the rover's heading frame.
 
-The broadcast estimate (std ``sigma_b``) bounds the aided one.  Between frames (the marker at
+The broadcast estimate (std ``sigma_b``, at least ``sigma_rel``: the broadcast filters' own
+std is below their error at 5 cm fixes) bounds the aided one.  Between frames (the marker at
 the image's edge or beyond ``max_range``, dropouts, one corner in view) the aided state is
 dead-reckoned on the quad's own force estimate, whose error at 5 cm fixes is ~1 m/s^2: left
 alone for the ``stale_s`` it may run before the broadcast takes over, it drifts by tens of

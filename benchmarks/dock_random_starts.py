@@ -16,8 +16,8 @@ import numpy as np
 
 
 def main() -> int:
-    from uav_ugv.scenarios import custom
     from uav_ugv.sim import simulate
+    from uav_ugv.world.scenarios import custom
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=30)

@@ -1,5 +1,5 @@
-"""Monte Carlo of the rest check alone (``uav_ugv.resting.rest_verdict``): landings scattered
-around the pad centre, white relative fixes, the verdict of each rule.
+"""Monte Carlo of the rest check alone (``uav_ugv.landing.resting.rest_verdict``): landings
+scattered around the pad centre, white relative fixes, the verdict of each rule.
 
 Per landing: P(kept and inside the tolerance), P(kept and outside), the mean time to the
 verdict [s] and docked landings per second of a landing cycle (the verdict time plus
@@ -23,16 +23,16 @@ from dataclasses import replace
 
 import numpy as np
 
-from uav_ugv.governor import GovernorConfig
-from uav_ugv.landing import LandingConfig
-from uav_ugv.resting import RestEstimate, rest_verdict
+from uav_ugv.control.governor import GovernorConfig
+from uav_ugv.landing.final_approach import LandingConfig
+from uav_ugv.landing.resting import RestEstimate, rest_verdict
 
 DT = GovernorConfig().lmpc.dt  # [s] one fix per control period
 
 
 def running_mean(e: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Running mean (n, 2) and std of the mean (n,) (larger axis) of fixes ``e`` (n, 2): what
-    ``uav_ugv.resting.rest_estimate`` gives on every prefix, vectorised."""
+    ``uav_ugv.landing.resting.rest_estimate`` gives on every prefix, vectorised."""
     k = np.arange(1, e.shape[0] + 1)[:, None]
     mean = np.cumsum(e, axis=0) / k
     var = (np.cumsum(e * e, axis=0) - k * mean * mean) / np.maximum(k - 1, 1)

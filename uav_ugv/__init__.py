@@ -10,28 +10,21 @@ from uav_ugv.errors import MpcSolverError, ResultFormatError, ScenarioError, Uav
 
 __version__ = "0.1.0"
 
-_LAZY: dict[str, str] = {
-    "QuadParams": "params", "RoverParams": "params",
-    "Nmpc": "nmpc", "NmpcConfig": "nmpc",
-    "Lmpc": "lmpc", "LmpcConfig": "lmpc",
-    "Governor": "governor", "GovernorConfig": "governor",
-    "Scenario": "scenarios", "SCENARIOS": "scenarios", "make_scenario": "scenarios",
-    "custom": "scenarios",
-    "simulate": "sim", "SimConfig": "sim", "DockResult": "dock_result",
-    "read_npz": "results", "write_npz": "results",
-    "FaultConfig": "faults", "NeighbourChannel": "faults", "WindGust": "wind",
-    "RoverManoeuvre": "manoeuvre",
-    "run_one": "sweep.run", "run_sweep": "sweep.run",
-    "sample_specs": "sweep.space", "FaultSpace": "sweep.space", "SamplingConfig": "sweep.space",
-    "ScenarioSpec": "sweep.space",
-    "export_dock_html": "views",
-    "ContactParams": "params", "PlatformState": "contact",
-    "Terrain": "terrain", "parse_terrain": "terrain",
-    "QuadForceKF": "estimation", "RoverKF": "estimation", "PadKF": "estimation",
-    "FinalApproach": "landing", "LandingConfig": "landing", "LandingAux": "landing",
-    "CameraConfig": "vision", "Camera": "vision", "CameraFusion": "camera_fusion",
-    "GroundEffect": "ground_effect", "CooperativeRover": "cooperation",
-}
+_LAZY: dict[str, str] = { "QuadParams": "vehicles.params", "RoverParams": "vehicles.params",
+"ContactParams": "vehicles.params", "Nmpc": "control.nmpc", "NmpcConfig": "control.nmpc", "Lmpc":
+"control.lmpc", "LmpcConfig": "control.lmpc", "Governor": "control.governor", "GovernorConfig":
+"control.governor", "Scenario": "world.scenarios", "SCENARIOS": "world.scenarios", "make_scenario":
+"world.scenarios", "custom": "world.scenarios", "simulate": "sim", "SimConfig": "sim", "DockResult":
+"dock_result", "read_npz": "results", "write_npz": "results", "FaultConfig": "world.faults",
+"NeighbourChannel": "world.faults", "WindGust": "world.wind", "RoverManoeuvre": "world.manoeuvre",
+"run_one": "sweep.run", "run_sweep": "sweep.run", "sample_specs": "sweep.space", "FaultSpace":
+"sweep.space", "SamplingConfig": "sweep.space", "ScenarioSpec": "sweep.space", "export_dock_html":
+"views", "PlatformState": "vehicles.contact", "Terrain": "world.terrain", "parse_terrain":
+"world.terrain", "QuadForceKF": "estimation.kalman", "RoverKF": "estimation.kalman", "PadKF":
+"estimation.kalman", "FinalApproach": "landing.final_approach", "LandingConfig":
+"landing.final_approach", "LandingAux": "landing.final_approach", "CameraConfig":
+"estimation.vision", "Camera": "estimation.vision", "CameraFusion": "estimation.camera_fusion",
+"GroundEffect": "world.ground_effect", "CooperativeRover": "control.cooperation", }
 
 __all__ = [
     "Camera",

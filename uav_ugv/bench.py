@@ -23,10 +23,10 @@ import numpy as np
 
 def bench(solvers: list[str], repeat: int) -> dict:
     """Closed-loop NMPC timings per solver (long-range) and LMPC timings (all runs) [ms]."""
-    from uav_ugv.governor import GovernorConfig
-    from uav_ugv.nmpc import NmpcConfig
-    from uav_ugv.scenarios import make_scenario
+    from uav_ugv.control.governor import GovernorConfig
+    from uav_ugv.control.nmpc import NmpcConfig
     from uav_ugv.sim import SimConfig, simulate
+    from uav_ugv.world.scenarios import make_scenario
 
     out: dict = {"machine": {"cpus": os.cpu_count(), "python": platform.python_version(),
                              "processor": platform.processor() or platform.machine()},

@@ -11,8 +11,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from uav_ugv.faults import FaultConfig
-from uav_ugv.scenarios import Scenario
+from uav_ugv.world.faults import FaultConfig
+from uav_ugv.world.scenarios import Scenario
 
 #: how a run ends (``DockResult.outcome``; resting-checking: it ended during the rest check)
 OUTCOMES = ("docked", "resting-off-centre", "resting-checking", "go-around", "no-touchdown",

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from uav_ugv.params import QuadParams
+from uav_ugv.vehicles.params import QuadParams
 
 SWITCH_STYLE = {"color": "k", "ls": ":", "lw": 1.0}
 

@@ -1,19 +1,19 @@
 """Closed-loop docking simulation: rover (leader) + quad (follower) under the governor.
 
 Period dt = LMPC dt (0.02 s); plants integrated with RK4 (zero-order hold); within
-``ContactParams.near`` of the platform and after touchdown the quad is integrated with the
-contact model (``uav_ugv.contact``) at ``ContactParams.substep``.  The platform rides on the
-rover over the terrain (``uav_ugv.terrain``).  Fault hooks from ``uav_ugv.faults``: the rover ->
-quad messages (rover state and pad pose; delay, loss), state-estimate noise on both agents,
-steady wind plus gusts on the quad, rover manoeuvres.  Estimation (``uav_ugv.estimation``): the
-controllers see Kalman-filtered estimates and the disturbance estimate (``estimation=False``:
-the raw estimates, the channel's forward prediction and the governor's own observer).
-Opt-in (``SimConfig``): a downward camera on the pad marker fused into the relative estimate
-(``uav_ugv.vision``, ``uav_ugv.camera_fusion``), the ground effect on the thrust in the plant
-(``uav_ugv.ground_effect``), a rover that cooperates in the final approach
-(``uav_ugv.cooperation``).
-Docked (true states, ``uav_ugv.touchdown``): resting on the platform (>= 3 feet pressing,
-relative speed < rest_speed) within tol_xy of the pad centre for hold_s.
+``ContactParams.near`` of the platform and after touchdown the quad is integrated with the contact
+model (``uav_ugv.vehicles.contact``) at ``ContactParams.substep``.  The platform rides on the rover
+over the terrain (``uav_ugv.world.terrain``).  Fault hooks from ``uav_ugv.world.faults``: the rover
+-> quad messages (rover state and pad pose; delay, loss), state-estimate noise on both agents,
+steady wind plus gusts on the quad, rover manoeuvres.  Estimation (``uav_ugv.estimation.kalman``):
+the controllers see Kalman-filtered estimates and the disturbance estimate (``estimation=False``:
+the raw estimates, the channel's forward prediction and the governor's own observer). Opt-in
+(``SimConfig``): a downward camera on the pad marker fused into the relative estimate
+(``uav_ugv.estimation.vision``, ``uav_ugv.estimation.camera_fusion``), the ground effect on the
+thrust in the plant (``uav_ugv.world.ground_effect``), a rover that cooperates in the final approach
+(``uav_ugv.control.cooperation``). Docked (true states, ``uav_ugv.landing.touchdown``): resting on
+the platform (>= 3 feet pressing, relative speed < rest_speed) within tol_xy of the pad centre for
+hold_s.
 """
 
 from __future__ import annotations
@@ -24,31 +24,31 @@ from typing import Any
 
 import numpy as np
 
-from uav_ugv import models
-from uav_ugv.camera_fusion import CameraFusion, fuse_step, quad_acceleration
-from uav_ugv.contact import feet_kinematics, foot_contacts, step_contact
-from uav_ugv.cooperation import CooperativeRover
+from uav_ugv.control.cooperation import CooperativeRover
+from uav_ugv.control.governor import Governor, GovernorConfig
+from uav_ugv.control.priority import docking_edge_weight
+from uav_ugv.control.references import disturbance_tilt
 from uav_ugv.dock_result import DockResult
-from uav_ugv.estimation import PadKF, QuadForceKF, RelativeFixes, RoverKF
-from uav_ugv.faults import (
+from uav_ugv.estimation.camera_fusion import CameraFusion, fuse_step, quad_acceleration
+from uav_ugv.estimation.kalman import PadKF, QuadForceKF, RelativeFixes, RoverKF
+from uav_ugv.estimation.vision import Camera, CameraConfig
+from uav_ugv.landing.final_approach import LandingAux
+from uav_ugv.landing.touchdown import TouchdownMonitor
+from uav_ugv.vehicles import models
+from uav_ugv.vehicles.contact import feet_kinematics, foot_contacts, step_contact
+from uav_ugv.vehicles.params import ContactParams, QuadParams, RoverParams
+from uav_ugv.world.faults import (
     ROVER_NOISE_SCALE,
     FaultConfig,
     NeighbourChannel,
     fault_rngs,
     state_noise,
 )
-from uav_ugv.governor import Governor, GovernorConfig
-from uav_ugv.ground_effect import GroundEffect, thrust_gain
-from uav_ugv.landing import LandingAux
-from uav_ugv.manoeuvre import RoverManoeuvre
-from uav_ugv.params import ContactParams, QuadParams, RoverParams
-from uav_ugv.priority import docking_edge_weight
-from uav_ugv.references import disturbance_tilt
-from uav_ugv.scenarios import Scenario
-from uav_ugv.terrain import parse_terrain, platform_state, track_points
-from uav_ugv.touchdown import TouchdownMonitor
-from uav_ugv.vision import Camera, CameraConfig
-from uav_ugv.wind import WindGust
+from uav_ugv.world.ground_effect import GroundEffect, thrust_gain
+from uav_ugv.world.manoeuvre import RoverManoeuvre
+from uav_ugv.world.scenarios import Scenario
+from uav_ugv.world.terrain import parse_terrain, platform_state, track_points
+from uav_ugv.world.wind import WindGust
 
 
 @dataclass
@@ -69,7 +69,8 @@ class SimConfig:
     force_walk: float = 10.0  # [N/sqrt(s)] random walk of the disturbance in the force KF
     # (gusts up to 3 rad/s: a slower estimate lets the soft position loop wander centimetres)
     start_in_flight: bool = True  # the quad starts holding the initial wind (else level)
-    camera: CameraConfig | None = None  # downward camera on the pad marker (uav_ugv.vision)
+    #: downward camera on the pad marker (uav_ugv.estimation.vision)
+    camera: CameraConfig | None = None
     ground_effect: bool = False  # thrust gain near surfaces, unknown to the controllers
     cooperative_rover: bool = False  # the rover holds its heading in the final approach
 

@@ -5,11 +5,11 @@ as lines (the quadcopter's coloured by controller phase: NMPC+LMPC before ``swit
 alone after), the docking point (its trail and a moving marker) and the NMPC -> LMPC switch
 (a sphere where the quadcopter was at ``switch_time``).
 
-Conventions: the npz is NED, z DOWN, body FRD (``uav_ugv.models``).  meshcat is z UP, so every
-pose is mapped with ``Rx(pi)`` = diag(1, -1, -1): a point x of the FRD-authored URDF geometry
+Conventions: the npz is NED, z DOWN, body FRD (``uav_ugv.vehicles.models``).  meshcat is z UP, so
+every pose is mapped with ``Rx(pi)`` = diag(1, -1, -1): a point x of the FRD-authored URDF geometry
 sits at p_ned + R_ned x in NED, i.e. at Rx(pi) p_ned + Rx(pi) R_ned x in z-up, so the meshcat
-placement is (R_up, p_up) = (Rx(pi) R_ned, Rx(pi) p_ned) (a proper rotation: det Rx(pi) = 1).
-The rover pose is (px, py, psi) on the ground (NED z = 0).
+placement is (R_up, p_up) = (Rx(pi) R_ned, Rx(pi) p_ned) (a proper rotation: det Rx(pi) = 1). The
+rover pose is (px, py, psi) on the ground (NED z = 0).
 """
 
 from __future__ import annotations
@@ -121,8 +121,8 @@ def build_dock_scene(z: dict[str, np.ndarray], title: str = "UAV-UGV docking", s
     from coop_common.meshcat.markers import arrow, line, sphere
     from coop_common.meshcat.npz_input import frame_indices
     from coop_common.meshcat.scene import LOOP_REPETITIONS, Scene, frame_scene
-    from uav_ugv.models import rot_zyx
-    from uav_ugv.params import URDF_DIR
+    from uav_ugv.vehicles.models import rot_zyx
+    from uav_ugv.vehicles.params import URDF_DIR
 
     scene = Scene.offline(title=title) if scene is None else scene
     vis = scene.vis

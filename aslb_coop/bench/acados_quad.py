@@ -6,7 +6,7 @@ of its own into ``site-packages/casadi``, which would overwrite ours):
 Prints one JSON line. The OCP: eq. (60) written out (the reference form of
 tests/uav_ugv/test_models.py), M = 10 Euler steps of dt = 0.1 s, least squares with
 W = 40 I (z, vz x 5), q = 5, r = 1, thrust / torque / speed / tilt / rate bounds, vz <= 1 m/s.
-Differences to ours (uav_ugv.nmpc_problem): control horizon M (not Mu = 3), the q term about
+Differences to ours (uav_ugv.control.nmpc_problem): control horizon M (not Mu = 3), the q term about
 the reference (not the current state), no altitude bound. The closed loop is a toy one (RK4
 plant, 1 m aside and 2 m up to the origin), not the docking simulation.
 """

@@ -12,10 +12,10 @@ import numpy as np
 import pytest
 
 from coop_common import codegen
-from uav_ugv.lmpc import Lmpc
-from uav_ugv.nmpc import NmpcConfig
-from uav_ugv.params import QuadParams
-from uav_ugv.rti import RtiNmpc
+from uav_ugv.control.lmpc import Lmpc
+from uav_ugv.control.nmpc import NmpcConfig
+from uav_ugv.control.rti import RtiNmpc
+from uav_ugv.vehicles.params import QuadParams
 
 QP = QuadParams.from_urdf()
 needs_cc = pytest.mark.skipif(codegen.find_compiler() is None, reason="no C compiler")

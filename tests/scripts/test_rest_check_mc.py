@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from tests.conftest import load_script
-from uav_ugv.landing import LandingConfig
-from uav_ugv.params import QuadParams
-from uav_ugv.resting import OnPad
+from uav_ugv.landing.final_approach import LandingConfig
+from uav_ugv.landing.resting import OnPad
+from uav_ugv.vehicles.params import QuadParams
 
 mc = load_script("rest_check_mc")
 

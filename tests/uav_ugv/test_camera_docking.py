@@ -7,14 +7,12 @@ from dataclasses import replace
 
 import pytest
 
-import pytest
-
-from uav_ugv.faults import FaultConfig
-from uav_ugv.scenarios import make_scenario
+from uav_ugv.estimation.vision import CameraConfig
 from uav_ugv.sim import SimConfig, simulate
 from uav_ugv.sweep.run import simulate_spec
 from uav_ugv.sweep.space import DockSetup, FaultSpace, SamplingConfig, sample_specs
-from uav_ugv.vision import CameraConfig
+from uav_ugv.world.faults import FaultConfig
+from uav_ugv.world.scenarios import make_scenario
 
 
 def _proximity(cfg: SimConfig, noise: float):

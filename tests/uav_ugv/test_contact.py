@@ -7,9 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from uav_ugv.contact import PlatformState, foot_contacts, step_contact
-from uav_ugv.params import ContactParams, QuadParams
-from uav_ugv.touchdown import TouchdownMonitor
+from uav_ugv.landing.touchdown import TouchdownMonitor
+from uav_ugv.vehicles.contact import PlatformState, foot_contacts, step_contact
+from uav_ugv.vehicles.params import ContactParams, QuadParams
 
 QP = QuadParams.from_urdf()
 CP = ContactParams.from_urdf()

@@ -9,9 +9,9 @@ import pytest
 
 from tests.conftest import assert_one_line_error
 from uav_ugv.errors import ScenarioError
-from uav_ugv.faults import FaultConfig, fault_rngs
-from uav_ugv.params import QuadParams
-from uav_ugv.wind import WindGust, check_wind_holdable
+from uav_ugv.vehicles.params import QuadParams
+from uav_ugv.world.faults import FaultConfig, fault_rngs
+from uav_ugv.world.wind import WindGust, check_wind_holdable
 
 QP = QuadParams.from_urdf()
 

@@ -5,10 +5,16 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from uav_ugv import models
-from uav_ugv.estimation import DisturbanceObserver, PadKF, QuadForceKF, RelativeFixes, RoverKF
-from uav_ugv.faults import ROVER_NOISE_SCALE, predict_rover
-from uav_ugv.params import QuadParams
+from uav_ugv.estimation.kalman import (
+    DisturbanceObserver,
+    PadKF,
+    QuadForceKF,
+    RelativeFixes,
+    RoverKF,
+)
+from uav_ugv.vehicles import models
+from uav_ugv.vehicles.params import QuadParams
+from uav_ugv.world.faults import ROVER_NOISE_SCALE, predict_rover
 
 QP = QuadParams.from_urdf()
 DT = 0.02

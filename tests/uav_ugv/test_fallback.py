@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from uav_ugv import models
-from uav_ugv.fallback import hover_brake
-from uav_ugv.params import QuadParams
-from uav_ugv.references import disturbance_tilt
+from uav_ugv.control.fallback import hover_brake
+from uav_ugv.control.references import disturbance_tilt
+from uav_ugv.vehicles import models
+from uav_ugv.vehicles.params import QuadParams
 
 QP = QuadParams.from_urdf()
 

@@ -9,7 +9,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from uav_ugv.errors import ScenarioError
-from uav_ugv.faults import (
+from uav_ugv.world.faults import (
     QUAD_NOISE_SCALE,
     ROVER_NOISE_SCALE,
     FaultConfig,
@@ -18,8 +18,8 @@ from uav_ugv.faults import (
     predict_rover,
     state_noise,
 )
-from uav_ugv.manoeuvre import RoverManoeuvre
-from uav_ugv.wind import WindGust
+from uav_ugv.world.manoeuvre import RoverManoeuvre
+from uav_ugv.world.wind import WindGust
 
 
 def _unicycle_truth(x0: np.ndarray, tau: float) -> np.ndarray:
@@ -245,8 +245,8 @@ def test_manoeuvre_tracks_profile_within_bounds():
 
 def test_manoeuvre_with_the_sim_rover_model():
     """Same tracking through ``models.rover_dynamics`` (FRD, yaw_sign = -1) and RK4."""
-    from uav_ugv.models import rk4, rover_dynamics
-    from uav_ugv.params import RoverParams
+    from uav_ugv.vehicles.models import rk4, rover_dynamics
+    from uav_ugv.vehicles.params import RoverParams
 
     rp = RoverParams.from_urdf()
     f = FaultConfig(rover_accel=0.3, rover_yaw_rate=0.2, seed=1)

@@ -5,11 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from uav_ugv import lmpc, models, rti
-from uav_ugv.governor import Governor
-from uav_ugv.landing import LandingAux
-from uav_ugv.nmpc_problem import tilt_limit
-from uav_ugv.params import QuadParams, RoverParams
+from uav_ugv.control import lmpc, rti
+from uav_ugv.control.governor import Governor
+from uav_ugv.control.nmpc_problem import tilt_limit
+from uav_ugv.landing.final_approach import LandingAux
+from uav_ugv.vehicles import models
+from uav_ugv.vehicles.params import QuadParams, RoverParams
 
 QP, RP = QuadParams.from_urdf(), RoverParams.from_urdf()
 D_HAT = np.array([2.0, -1.5, 1.0])  # [N] sideways and pushing down: lowers the tilt bound

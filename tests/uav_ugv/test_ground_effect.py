@@ -7,14 +7,14 @@ import math
 import numpy as np
 import pytest
 
-from uav_ugv.contact import PlatformState
-from uav_ugv.cooperation import CooperativeRover, prioritized_rates
-from uav_ugv.faults import FaultConfig
-from uav_ugv.ground_effect import GroundEffect, cheeseman_bennett, thrust_gain
-from uav_ugv.manoeuvre import RoverManoeuvre
-from uav_ugv.models import rk4, rover_dynamics
-from uav_ugv.params import RoverParams
-from uav_ugv.terrain import parse_terrain
+from uav_ugv.control.cooperation import CooperativeRover, prioritized_rates
+from uav_ugv.vehicles.contact import PlatformState
+from uav_ugv.vehicles.models import rk4, rover_dynamics
+from uav_ugv.vehicles.params import RoverParams
+from uav_ugv.world.faults import FaultConfig
+from uav_ugv.world.ground_effect import GroundEffect, cheeseman_bennett, thrust_gain
+from uav_ugv.world.manoeuvre import RoverManoeuvre
+from uav_ugv.world.terrain import parse_terrain
 
 
 def test_cheeseman_bennett_formula_and_clamps():

@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from uav_ugv import lmpc, nmpc, rti
-from uav_ugv.governor import Governor, GovernorConfig
-from uav_ugv.landing import FinalApproach, LandingAux, LandingConfig
-from uav_ugv.params import QuadParams, RoverParams
+from uav_ugv.control import lmpc, nmpc, rti
+from uav_ugv.control.governor import Governor, GovernorConfig
+from uav_ugv.landing.final_approach import FinalApproach, LandingAux, LandingConfig
+from uav_ugv.vehicles.params import QuadParams, RoverParams
 
 CFG = LandingConfig()
 DT = 0.02
@@ -231,7 +231,7 @@ def test_no_touchdown_without_confidence_in_the_horizontal_estimate():
 
 
 def test_altitude_guard_beside_the_rover(gov_parts):
-    from uav_ugv.fallback import hover_brake
+    from uav_ugv.control.fallback import hover_brake
 
     qp, rp = gov_parts
     gov = Governor(qp, rp)

@@ -5,9 +5,16 @@ from __future__ import annotations
 
 import numpy as np
 
-from uav_ugv import models
-from uav_ugv.lmpc import Lmpc, LmpcConfig, discretise, hover_dare, paper_prediction, prediction
-from uav_ugv.params import QuadParams
+from uav_ugv.control.lmpc import (
+    Lmpc,
+    LmpcConfig,
+    discretise,
+    hover_dare,
+    paper_prediction,
+    prediction,
+)
+from uav_ugv.vehicles import models
+from uav_ugv.vehicles.params import QuadParams
 
 QP = QuadParams.from_urdf()
 

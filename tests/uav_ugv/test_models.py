@@ -11,8 +11,8 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from uav_ugv import models
-from uav_ugv.params import URDF_DIR, QuadParams, RoverParams
+from uav_ugv.vehicles import models
+from uav_ugv.vehicles.params import URDF_DIR, QuadParams, RoverParams
 
 QP = QuadParams.from_urdf()
 RP = RoverParams.from_urdf()

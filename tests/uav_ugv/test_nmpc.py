@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from uav_ugv import models
+from uav_ugv.control.nmpc import Nmpc, NmpcConfig
 from uav_ugv.errors import ScenarioError
-from uav_ugv.nmpc import Nmpc, NmpcConfig
-from uav_ugv.params import QuadParams
+from uav_ugv.vehicles import models
+from uav_ugv.vehicles.params import QuadParams
 
 QP = QuadParams.from_urdf()
 

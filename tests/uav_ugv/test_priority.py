@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from uav_ugv import priority as pr
+from uav_ugv.control import priority as pr
 from uav_ugv.errors import ScenarioError
 
 

@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from uav_ugv import lmpc
-from uav_ugv.governor import Governor
-from uav_ugv.landing import LandingAux, LandingConfig
-from uav_ugv.params import QuadParams, RoverParams
-from uav_ugv.resting import OnPad, rest_estimate, rest_verdict
+from uav_ugv.control import lmpc
+from uav_ugv.control.governor import Governor
+from uav_ugv.landing.final_approach import LandingAux, LandingConfig
+from uav_ugv.landing.resting import OnPad, rest_estimate, rest_verdict
+from uav_ugv.vehicles.params import QuadParams, RoverParams
 
 CFG = LandingConfig()
 DT = 0.02

@@ -6,15 +6,16 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from uav_ugv import models, rti
-from uav_ugv.lmpc import Lmpc, LmpcConfig, discretise, heading_transform, prediction
-from uav_ugv.lmpc_qp import tilt_rows
-from uav_ugv.nmpc import Nmpc, NmpcConfig
-from uav_ugv.nmpc_problem import tilt_limit
-from uav_ugv.params import QuadParams
-from uav_ugv.priority import docking_edge_weight
-from uav_ugv.scenarios import make_scenario
+from uav_ugv.control import rti
+from uav_ugv.control.lmpc import Lmpc, LmpcConfig, discretise, heading_transform, prediction
+from uav_ugv.control.lmpc_qp import tilt_rows
+from uav_ugv.control.nmpc import Nmpc, NmpcConfig
+from uav_ugv.control.nmpc_problem import tilt_limit
+from uav_ugv.control.priority import docking_edge_weight
 from uav_ugv.sim import simulate
+from uav_ugv.vehicles import models
+from uav_ugv.vehicles.params import QuadParams
+from uav_ugv.world.scenarios import make_scenario
 
 QP = QuadParams.from_urdf()
 A_IJ = docking_edge_weight()
@@ -317,7 +318,7 @@ def test_plan_descends_no_faster_than_its_bound(vz_down):
 def test_altitude_weight_scales_the_height_errors_only():
     """D W D: |L^T e|^2 of a height / vertical-speed error grows by the factor, other errors
     keep their cost, and the cross terms scale by sqrt(factor)."""
-    from uav_ugv.nmpc_problem import altitude_weighted
+    from uav_ugv.control.nmpc_problem import altitude_weighted
 
     rng = np.random.default_rng(3)
     a = rng.normal(size=(12, 12))

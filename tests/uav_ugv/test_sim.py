@@ -10,13 +10,13 @@ import numpy as np
 import pytest
 
 from tests.conftest import assert_one_line_error
-from uav_ugv import lmpc, rti
-from uav_ugv.faults import FaultConfig
-from uav_ugv.governor import GovernorConfig
-from uav_ugv.landing import LandingConfig
+from uav_ugv.control import lmpc, rti
+from uav_ugv.control.governor import GovernorConfig
+from uav_ugv.landing.final_approach import LandingConfig
 from uav_ugv.results import REQUIRED, read_npz
-from uav_ugv.scenarios import make_scenario
 from uav_ugv.sim import SimConfig, simulate
+from uav_ugv.world.faults import FaultConfig
+from uav_ugv.world.scenarios import make_scenario
 
 
 def _check_docked(res):

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from uav_ugv.errors import ScenarioError
-from uav_ugv.models import rot_zyx
-from uav_ugv.params import RoverParams
-from uav_ugv.terrain import (
+from uav_ugv.vehicles.models import rot_zyx
+from uav_ugv.vehicles.params import RoverParams
+from uav_ugv.world.terrain import (
     parse_terrain,
     platform_pose,
     platform_state,

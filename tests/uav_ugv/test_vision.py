@@ -10,10 +10,9 @@ import numpy as np
 import pytest
 
 from tests.conftest import assert_one_line_error
-from uav_ugv.camera_fusion import CameraFusion, frame_position, pad_rotation
 from uav_ugv.errors import ScenarioError
-from uav_ugv.models import rot_zyx
-from uav_ugv.vision import (
+from uav_ugv.estimation.camera_fusion import CameraFusion, frame_position, pad_rotation
+from uav_ugv.estimation.vision import (
     Camera,
     CameraConfig,
     Detection,
@@ -23,6 +22,7 @@ from uav_ugv.vision import (
     project,
     visible,
 )
+from uav_ugv.vehicles.models import rot_zyx
 
 
 def test_projection_of_a_level_quad_matches_the_pinhole_closed_form():

@@ -59,11 +59,11 @@ def run(args: argparse.Namespace) -> int:
     from coop_common.io import atomic_output_dir, check_output_dir, check_output_file
     from uav_ugv.cli.setup_flags import parse_setup
     from uav_ugv.errors import ScenarioError
-    from uav_ugv.faults import FaultConfig
-    from uav_ugv.params import QuadParams
-    from uav_ugv.scenarios import make_scenario, parse_vector
-    from uav_ugv.terrain import parse_terrain
-    from uav_ugv.wind import check_wind_holdable
+    from uav_ugv.vehicles.params import QuadParams
+    from uav_ugv.world.faults import FaultConfig
+    from uav_ugv.world.scenarios import make_scenario, parse_vector
+    from uav_ugv.world.terrain import parse_terrain
+    from uav_ugv.world.wind import check_wind_holdable
 
     if args.out:
         check_output_dir(args.out, force=args.force)
@@ -95,10 +95,10 @@ def run(args: argparse.Namespace) -> int:
     setup = parse_setup(args)
     qpar = QuadParams.from_urdf()
     check_wind_holdable(faults, qpar.mass, qpar.g, qpar.f_max, qpar.tilt_max)
-    from uav_ugv.governor import (
+    from uav_ugv.control.governor import (
         GovernorConfig,  # heavy imports (CasADi, ProxSuite) after validation
     )
-    from uav_ugv.nmpc import SOLVERS, NmpcConfig
+    from uav_ugv.control.nmpc import SOLVERS, NmpcConfig
     from uav_ugv.sim import SimConfig, simulate
 
     if args.solver not in SOLVERS:

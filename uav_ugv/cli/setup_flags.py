@@ -52,8 +52,8 @@ def _on_off(text: str, name: str) -> bool:
 def parse_setup(args: argparse.Namespace, extra: dict[str, str] | None = None):
     """``DockSetup`` from the flags (and ``--faults`` items ``extra``; the flags win)."""
     from uav_ugv.errors import ScenarioError
+    from uav_ugv.estimation.vision import load_camera
     from uav_ugv.sweep.space import DockSetup
-    from uav_ugv.vision import load_camera
 
     vals = dict(extra or {})
     for key in SETUP_KEYS:

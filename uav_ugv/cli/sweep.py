@@ -76,12 +76,12 @@ def run(args: argparse.Namespace) -> int:
     from coop_common.rows import journaled
     from uav_ugv.cli.setup_flags import parse_setup, split_setup_items
     from uav_ugv.errors import ScenarioError
-    from uav_ugv.faults import FaultConfig
-    from uav_ugv.params import QuadParams
     from uav_ugv.sweep.report import COLUMNS, markdown, plot_success, summarise, write_csv
     from uav_ugv.sweep.run import Progress, run_sweep
     from uav_ugv.sweep.space import FaultSpace, SamplingConfig, sample_specs
-    from uav_ugv.wind import check_wind_holdable
+    from uav_ugv.vehicles.params import QuadParams
+    from uav_ugv.world.faults import FaultConfig
+    from uav_ugv.world.wind import check_wind_holdable
 
     for name in ("max_range", "max_speed", "max_yaw_rate"):
         v = getattr(args, name)

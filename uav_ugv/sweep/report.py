@@ -12,8 +12,8 @@ import numpy as np
 from coop_common import rows
 from coop_common.rows import groups
 from uav_ugv.dock_result import OUTCOMES
-from uav_ugv.params import ContactParams
 from uav_ugv.sweep.run import RESULT_COLUMNS
+from uav_ugv.vehicles.params import ContactParams
 
 INPUT_COLUMNS = [
     "index", "quad_x0", "quad_y0", "quad_z0", "rover_x0", "rover_y0", "rover_psi0",

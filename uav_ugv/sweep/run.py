@@ -107,7 +107,8 @@ def simulate_spec(spec: ScenarioSpec, config: SimConfig | None = None):
     camera, ground effect and rover from ``spec.setup``) and return its ``DockResult``."""
     from dataclasses import replace
 
-    from uav_ugv import scenarios, sim
+    from uav_ugv import sim
+    from uav_ugv.world import scenarios
 
     scenario = scenarios.custom(
         quad_start=spec.quad_start, rover_start=spec.rover_start,

@@ -15,9 +15,9 @@ from typing import Any, cast
 import numpy as np
 
 from uav_ugv.errors import ScenarioError
-from uav_ugv.faults import FaultConfig
-from uav_ugv.terrain import parse_terrain
-from uav_ugv.vision import CameraConfig
+from uav_ugv.estimation.vision import CameraConfig
+from uav_ugv.world.faults import FaultConfig
+from uav_ugv.world.terrain import parse_terrain
 
 #: flag / key names of the fault levels -> FaultConfig field
 FAULT_KEYS = {

@@ -322,7 +322,7 @@ def test_walk_closed_loop_forces_per_foot_and_touchdowns(tmp_path):
 
 
 def test_dock_ned_to_zup(tmp_path):
-    from uav_ugv.models import rot_zyx
+    from uav_ugv.vehicles.models import rot_zyx
     from uav_ugv.views import FLIP, build_dock_scene, load_dock, pose_up
 
     z = load_dock(synth_dock(tmp_path / "dock.npz"))

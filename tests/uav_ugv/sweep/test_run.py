@@ -137,8 +137,8 @@ def test_cli_bad_scheduler(uav_cli, tmp_path):
 # ---------------------------------------------------------------- with the real docking sim
 def _near_spec(index=0, duration=8.0, **fault_kw):
     """A close start (LMPC only, docks in ~4 s of simulated time)."""
-    from uav_ugv.faults import FaultConfig
     from uav_ugv.sweep.space import ScenarioSpec
+    from uav_ugv.world.faults import FaultConfig
 
     return ScenarioSpec(index, (0.3, 0.5, -1.0), (0.0, 0.0, 0.2), 0.4, 0.0, duration,
                         FaultConfig(**fault_kw))
@@ -146,9 +146,9 @@ def _near_spec(index=0, duration=8.0, **fault_kw):
 
 @pytest.mark.slow
 def test_run_one_real_sim_row_matches_simulate():
-    from uav_ugv.scenarios import custom
     from uav_ugv.sim import simulate
     from uav_ugv.sweep.run import run_one
+    from uav_ugv.world.scenarios import custom
 
     spec = _near_spec(delay_s=0.1, loss_prob=0.2, seed=3)
     row = run_one(spec)
@@ -182,10 +182,10 @@ def test_failing_solvers_never_reach_the_vehicle(monkeypatch):
     inside the bounds, and every injected failure is counted."""
     import casadi as ca
 
-    from uav_ugv import lmpc, nmpc
-    from uav_ugv.params import QuadParams
-    from uav_ugv.scenarios import custom
+    from uav_ugv.control import lmpc, nmpc
     from uav_ugv.sim import simulate
+    from uav_ugv.vehicles.params import QuadParams
+    from uav_ugv.world.scenarios import custom
 
     injected = {"nmpc": 0, "lmpc": 0}
 
@@ -229,8 +229,8 @@ def test_failing_solvers_never_reach_the_vehicle(monkeypatch):
 
     monkeypatch.setattr(nmpc.Nmpc, "_build", flaky_build)
     monkeypatch.setattr(lmpc.Lmpc, "solve", flaky_solve)
-    from uav_ugv.governor import GovernorConfig
-    from uav_ugv.nmpc import NmpcConfig
+    from uav_ugv.control.governor import GovernorConfig
+    from uav_ugv.control.nmpc import NmpcConfig
     from uav_ugv.sim import SimConfig
 
     # NLP faults; no wall-time limit, so that only the injected failures count (on a loaded

@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from uav_ugv.errors import ScenarioError
-from uav_ugv.models import rot_zyx
+from uav_ugv.vehicles.models import rot_zyx
 
 #: corners of the unit marker in the platform frame, times the side (fr, fl, rl, rr)
 MARKER_CORNERS = 0.5 * np.array([[1.0, 1.0, 0.0], [1.0, -1.0, 0.0], [-1.0, -1.0, 0.0],

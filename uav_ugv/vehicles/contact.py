@@ -17,8 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from uav_ugv.models import cross, quad_dynamics, rot_zyx
-from uav_ugv.params import ContactParams, QuadParams
+from uav_ugv.vehicles.models import cross, quad_dynamics, rot_zyx
+from uav_ugv.vehicles.params import ContactParams, QuadParams
 
 
 @dataclass(frozen=True)

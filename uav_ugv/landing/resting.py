@@ -1,21 +1,20 @@
 """The quad on the platform: thrust to idle, then the rest check that keeps the landing or
 lifts off to go around.
 
-* Idle: from touchdown the thrust ramps from its touchdown value to idle over ``ramp_s`` [s]
-  while the touchdown tilt (times ``hold_tilt``) is held by a PD on roll and pitch (friction
-  then carries the wind the tilted thrust held), then idle with no torque.
-* Rest check (sequential): a resting quad's offset from the pad centre is a constant, so its
-  relative position fixes (``uav_ugv.estimation.RelativeFixes``: white noise, not the filtered
-  estimates, whose errors are correlated in time) average down.  From ``rest_settle`` s after
-  touchdown, with m the mean of the fixes stamped since and s the std of that mean (sample
-  std / sqrt(n), the larger axis), the check looks at every step once it has
-  ``rest_min_fixes`` fixes: it keeps the landing as soon as |m| + k_rest s <= dock_tol
-  (confident of resting inside the docking tolerance), lifts off as soon as
-  |m| - k_lift s > dock_tol (confident of resting outside), and waits while neither holds,
-  at most ``rest_check`` s; then it keeps only a landing confidently inside.  Clear cases are
-  decided in ~0.5 s, close ones get up to ``rest_check`` s of fixes (s shrinks as
-  1 / sqrt(time)).  With fewer than ``rest_min_fixes`` fixes at the end (none paired) the
-  landing is kept; without fixes (the estimates are not filtered) at once.
+* Idle: from touchdown the thrust ramps from its touchdown value to idle over ``ramp_s`` [s] while
+  the touchdown tilt (times ``hold_tilt``) is held by a PD on roll and pitch (friction then carries
+  the wind the tilted thrust held), then idle with no torque. * Rest check (sequential): a resting
+  quad's offset from the pad centre is a constant, so its relative position fixes
+  (``uav_ugv.estimation.kalman.RelativeFixes``: white noise, not the filtered estimates, whose
+  errors are correlated in time) average down.  From ``rest_settle`` s after touchdown, with m the
+  mean of the fixes stamped since and s the std of that mean (sample std / sqrt(n), the larger
+  axis), the check looks at every step once it has ``rest_min_fixes`` fixes: it keeps the landing as
+  soon as |m| + k_rest s <= dock_tol (confident of resting inside the docking tolerance), lifts off
+  as soon as |m| - k_lift s > dock_tol (confident of resting outside), and waits while neither
+  holds, at most ``rest_check`` s; then it keeps only a landing confidently inside.  Clear cases are
+  decided in ~0.5 s, close ones get up to ``rest_check`` s of fixes (s shrinks as 1 / sqrt(time)).
+  With fewer than ``rest_min_fixes`` fixes at the end (none paired) the landing is kept; without
+  fixes (the estimates are not filtered) at once.
 * Lift-off: until the gear leaves the plate the thrust is ``lift_factor`` times the touchdown
   thrust (weight plus wind) at the touchdown tilt, with no MPC: linearised at idle thrust, the
   LMPC sees no lever from the tilt to the horizontal force and tilts freely.
@@ -27,8 +26,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from uav_ugv.landing import LandingConfig
-from uav_ugv.params import QuadParams
+from uav_ugv.landing.final_approach import LandingConfig
+from uav_ugv.vehicles.params import QuadParams
 
 
 @dataclass(frozen=True)

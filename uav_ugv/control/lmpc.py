@@ -26,10 +26,10 @@ import scipy.linalg
 
 from coop_common.codegen import CompiledFunctions, bind, compile_functions
 from coop_common.qp import QpProblem, QpSettings, QpSolver
-from uav_ugv.lmpc_qp import BIG, TILT_FACES, lmpc_qp_function, parameter_size
-from uav_ugv.models import NUQ, NXQ, quad_linearization
-from uav_ugv.params import QuadParams
-from uav_ugv.priority import state_error_weight
+from uav_ugv.control.lmpc_qp import BIG, TILT_FACES, lmpc_qp_function, parameter_size
+from uav_ugv.control.priority import state_error_weight
+from uav_ugv.vehicles.models import NUQ, NXQ, quad_linearization
+from uav_ugv.vehicles.params import QuadParams
 
 
 @dataclass(frozen=True)

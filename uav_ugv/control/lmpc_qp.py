@@ -18,9 +18,9 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from uav_ugv.models import NUQ, NXQ, quad_casadi
-from uav_ugv.nmpc_problem import tilt_limit_of
-from uav_ugv.params import QuadParams
+from uav_ugv.control.nmpc_problem import tilt_limit_of
+from uav_ugv.vehicles.models import NUQ, NXQ, quad_casadi
+from uav_ugv.vehicles.params import QuadParams
 
 BIG = 1e20  #: ProxSuite's "no bound"
 TILT_FACES = 8  #: faces of the tilt polygon (regular octagon)

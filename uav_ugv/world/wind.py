@@ -10,7 +10,7 @@ import math
 import numpy as np
 
 from uav_ugv.errors import ScenarioError
-from uav_ugv.faults import FaultConfig
+from uav_ugv.world.faults import FaultConfig
 
 
 def check_wind_holdable(faults: FaultConfig, mass: float, g: float, f_max: float,

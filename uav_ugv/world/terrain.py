@@ -21,11 +21,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from uav_ugv.contact import PlatformState
 from uav_ugv.errors import ScenarioError
-from uav_ugv.faults import predict_rover
-from uav_ugv.models import rot_zyx
-from uav_ugv.params import URDF_DIR, read_frame_origin
+from uav_ugv.vehicles.contact import PlatformState
+from uav_ugv.vehicles.models import rot_zyx
+from uav_ugv.vehicles.params import URDF_DIR, read_frame_origin
+from uav_ugv.world.faults import predict_rover
 
 
 @dataclass(frozen=True)

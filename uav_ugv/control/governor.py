@@ -9,14 +9,14 @@ within ``fine_radius``) a second LMPC with ``fine_control_horizon`` moves flies:
 single held move (Mu = 1) is a soft horizontal loop against a force it does not know.
 Leader-follower: the rover leads.
 
-Safety: a non-finite input (state, rover, previous command, estimates) applies ``hover_brake``
-at once, before any solver is called; an NMPC failure keeps the last feasible plan (while it
-lasts), else the LMPC tracks the rover directly; an LMPC failure (status or NaN) applies
-``hover_brake``.  Every failure is counted; the command returned is always finite and inside the
-input bounds.  Landing (``uav_ugv.landing``): the near phase's final approach (noise margin,
-touchdown permission, go-around); once the gear touches, the thrust is cut to idle
-(``uav_ugv.resting``), and a landing that the rest check finds off the pad centre lifts off and
-hops: lifts off to the hover height and lands again (at most ``LandingConfig.max_relaunches``
+Safety: a non-finite input (state, rover, previous command, estimates) applies ``hover_brake`` at
+once, before any solver is called; an NMPC failure keeps the last feasible plan (while it lasts),
+else the LMPC tracks the rover directly; an LMPC failure (status or NaN) applies ``hover_brake``.
+Every failure is counted; the command returned is always finite and inside the input bounds. Landing
+(``uav_ugv.landing.final_approach``): the near phase's final approach (noise margin, touchdown
+permission, go-around); once the gear touches, the thrust is cut to idle
+(``uav_ugv.landing.resting``), and a landing that the rest check finds off the pad centre lifts off
+and hops: lifts off to the hover height and lands again (at most ``LandingConfig.max_relaunches``
 times; after that it is kept).
 """
 
@@ -27,16 +27,16 @@ from typing import cast
 
 import numpy as np
 
-from uav_ugv.estimation import DisturbanceObserver
-from uav_ugv.fallback import hover_brake
-from uav_ugv.landing import FinalApproach, LandingAux, LandingConfig
-from uav_ugv.lmpc import Lmpc, LmpcConfig
-from uav_ugv.models import rot_zyx
-from uav_ugv.nmpc import NmpcConfig
-from uav_ugv.params import QuadParams, RoverParams
-from uav_ugv.references import predict_rover_many, rover_to_quad_ref, wrap
-from uav_ugv.resting import OnPad
-from uav_ugv.rti import make_nmpc
+from uav_ugv.control.fallback import hover_brake
+from uav_ugv.control.lmpc import Lmpc, LmpcConfig
+from uav_ugv.control.nmpc import NmpcConfig
+from uav_ugv.control.references import predict_rover_many, rover_to_quad_ref, wrap
+from uav_ugv.control.rti import make_nmpc
+from uav_ugv.estimation.kalman import DisturbanceObserver
+from uav_ugv.landing.final_approach import FinalApproach, LandingAux, LandingConfig
+from uav_ugv.landing.resting import OnPad
+from uav_ugv.vehicles.models import rot_zyx
+from uav_ugv.vehicles.params import QuadParams, RoverParams
 
 
 @dataclass
@@ -102,7 +102,7 @@ class Governor:
         self.failures = {"nmpc": 0, "lmpc": 0, "nonfinite_input": 0}
         ap = self.cfg.lmpc.approach
         self.approach = FinalApproach(replace(self.cfg.landing, kappa=ap.kappa, b=ap.b))
-        self.on_pad: OnPad | None = None  # resting on the platform (uav_ugv.resting)
+        self.on_pad: OnPad | None = None  # resting on the platform (uav_ugv.landing.resting)
         self.stays: list[OnPad] = []  # every stay on the platform, oldest first
         self._lifting = False  # lifting off: the gear still touches
         self.guard_steps = 0  # samples the altitude guard overrode the LMPC

@@ -23,7 +23,7 @@ Two measurement models (``CameraConfig.fusion``):
 
 Both share the projection; to first order they are the same update when all 4 corners are
 seen.  Each frame also gives a single-frame relative fix (Gauss-Newton, >= 2 corners) for the
-rest check (``uav_ugv.resting``), in the platform plane and the rover's heading frame.
+rest check (``uav_ugv.landing.resting``), in the platform plane and the rover's heading frame.
 
 The broadcast estimate (std ``sigma_b``, at least ``sigma_rel``: the broadcast filters' own
 std is below their error at 5 cm fixes) bounds the aided one.  Between frames (the marker at
@@ -46,14 +46,14 @@ import math
 
 import numpy as np
 
-from uav_ugv.models import rot_zyx
-from uav_ugv.vision import (
+from uav_ugv.estimation.vision import (
     MARKER_CORNERS,
     CameraConfig,
     Detection,
     project,
     projection_jacobian,
 )
+from uav_ugv.vehicles.models import rot_zyx
 
 
 def pad_rotation(pad_offset: np.ndarray, psi: float, dock_height: float) -> np.ndarray:

@@ -28,11 +28,11 @@ import numpy as np
 
 from coop_common.codegen import CompiledFunctions, bind, compile_functions, say_once
 from coop_common.qp import QpProblem, QpSettings, QpSolver
-from uav_ugv.models import NUQ, NXQ
-from uav_ugv.nmpc import Nmpc, NmpcConfig, NmpcSolution, nonfinite_solution
-from uav_ugv.nmpc_problem import BOUNDED, NmpcProblem, altitude_weighted
-from uav_ugv.params import QuadParams
-from uav_ugv.priority import state_error_weight
+from uav_ugv.control.nmpc import Nmpc, NmpcConfig, NmpcSolution, nonfinite_solution
+from uav_ugv.control.nmpc_problem import BOUNDED, NmpcProblem, altitude_weighted
+from uav_ugv.control.priority import state_error_weight
+from uav_ugv.vehicles.models import NUQ, NXQ
+from uav_ugv.vehicles.params import QuadParams
 
 BIG = 1e20  #: the QP layer's "no bound"
 

@@ -14,7 +14,7 @@
   constant-velocity states, carried by the same messages (heave and tilt of rough terrain).
 * ``RelativeFixes``: the quad's raw position fixes relative to the pad centre, paired with the
   rover messages of the same stamp (a resting quad's offset is a constant, so they average
-  down: ``uav_ugv.resting``).
+  down: ``uav_ugv.landing.resting``).
 * ``DisturbanceObserver``: the governor's own force estimate from the velocity prediction error
   (used when no filter supplies one).
 """
@@ -25,9 +25,9 @@ import math
 
 import numpy as np
 
-from uav_ugv.faults import predict_rover
-from uav_ugv.models import quad_dynamics, rk4, rot_zyx
-from uav_ugv.params import QuadParams
+from uav_ugv.vehicles.models import quad_dynamics, rk4, rot_zyx
+from uav_ugv.vehicles.params import QuadParams
+from uav_ugv.world.faults import predict_rover
 
 
 def _cv_model(dt: float, q_acc: float) -> tuple[np.ndarray, np.ndarray]:
@@ -199,7 +199,7 @@ class RelativeFixes:
     heading frame (forward, left) [m], each quad fix paired with the rover message (state and
     pad offset) measured at the same stamp; rows [stamp, e_fwd, e_left] of the last ``keep_s``
     [s].  The platform normal comes from the pad offset: the pad sits ``dock_height`` [m] along
-    it above the rover's ground point (``uav_ugv.terrain.platform_pose``)."""
+    it above the rover's ground point (``uav_ugv.world.terrain.platform_pose``)."""
 
     def __init__(self, dt: float, dock_height: float, keep_s: float = 4.0) -> None:
         self.dt, self.dock_height, self.keep_s = dt, dock_height, keep_s

@@ -15,9 +15,9 @@ Conventions
 
 Usage in a sim loop (``dt`` the control period [s])::
 
-    from uav_ugv.faults import FaultConfig, NeighbourChannel, fault_rngs, state_noise
-    from uav_ugv.manoeuvre import RoverManoeuvre
-    from uav_ugv.wind import WindGust
+    from uav_ugv.world.faults import FaultConfig, NeighbourChannel, fault_rngs, state_noise
+    from uav_ugv.world.manoeuvre import RoverManoeuvre
+    from uav_ugv.world.wind import WindGust
 
     faults = faults or FaultConfig()                     # validated on construction
     rngs = fault_rngs(faults.seed)

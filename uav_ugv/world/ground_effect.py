@@ -19,10 +19,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from uav_ugv.contact import PlatformState
-from uav_ugv.models import rot_zyx
-from uav_ugv.params import URDF_DIR, read_frame_origin
-from uav_ugv.terrain import Terrain
+from uav_ugv.vehicles.contact import PlatformState
+from uav_ugv.vehicles.models import rot_zyx
+from uav_ugv.vehicles.params import URDF_DIR, read_frame_origin
+from uav_ugv.world.terrain import Terrain
 
 
 def _rotor_hubs() -> np.ndarray:

@@ -4,42 +4,37 @@ Heights h [m] are those of the lowest foot above the pad's surface (estimated; a
 by theta carries its feet ``gear_radius`` sin(theta) lower), e_xy [m] the estimated horizontal
 offset of the quad from the pad centre, v_xy [m/s] the horizontal relative speed.
 
-* Margin: the approach constraint's floor sits ``margin0 + k_sigma sigma`` above the surface,
-  sigma [m] the std of the relative height estimate (quad and pad filters); the quad hovers
-  ``hover_offset`` above that floor until it may touch.
-* Touchdown: allowed once |e_xy| <= touch_tol, |e_xy| + k_sigma_xy sigma_xy <= dock_tol
-  (confident of landing within the docking tolerance; sigma_xy the std of the horizontal
-  offset estimate) and |v_xy| <= touch_speed while h <= floor + ``touch_window``, held for
-  ``touch_hold`` s (one noisy sample inside the tolerance does not start a touchdown).  With
-  position fixes noisier than ``hold_fix_max`` (std [m]) the filtered offset jitters by about
-  the tolerance and seldom stays inside it for the hold, which then costs more landings than
-  it saves (docs/robustness.md): it is waived, and the first sample that meets the conditions
-  starts the touchdown.  The target then goes ``touch_depth`` below the surface (the contact
-  stops it) and the floor with it.
-  While still ``touch_abort_h`` above the surface, an offset beyond ``touch_abort`` pauses the
-  descent (the height is held) until the offset is back within ``touch_tol``; held for
-  ``t_wait`` s, it becomes a go-around.
-* Aim: a quad leaning by theta to hold a wind lands on its lowest feet and, when the thrust
-  goes (its touchdown tilt held through the ramp, ``GovernorConfig.hold_tilt``), levels about
-  them while its load builds up: its origin moves by ~``pivot_radius`` (1 - cos theta) toward
-  where its z axis leans (geometric part 0.10-0.14 m for the feet, the rest stick-slip; 0.35 m
-  fitted on closed-loop steady 4 N and 5 N wind runs), so the near phase aims that much short
-  of the pad centre (``Governor``).
-* Integral action below ``h_close`` and within ``int_radius`` of the aim (gain ``k_int``, bound
-  ``int_max``) on the horizontal offset removes the LMPC's tracking bias under a steady force
-  (conditional integration: an overshoot on the way in does not wind it up).
-* Go-around: below ``h_close`` and outside the approach cone widened by ``e_ga``
-  (|e_xy| > (h + b) / kappa + e_ga, the cone of ``lmpc.ApproachConstraint``) for ``t_ga`` s, or
-  ``t_wait`` s at the floor without touchdown permission (or with the touchdown descent
-  paused): climb to ``h_safe`` and retry once
-  above ``0.8 h_safe`` (at most ``max_go_arounds`` retries; after that it holds ``h_safe``).
-* Lift-off: a landing that the rest check finds off the centre (``uav_ugv.resting``) lifts off
-  to the hover height (``relaunch``; 'lift-off' until the feet are ``hover_offset`` / 2 above
-  the floor and ``relaunch_hover`` s have passed), then descends and touches down again as
-  above: a hop, not a climb to ``h_safe`` (the filtered offset's error is correlated over
-  ~1 s; after the wait the next landing is a fresh draw).
-  Counted in ``go_arounds`` and in ``relaunches`` (at most ``max_relaunches``; the flights'
-  retries are bounded by ``max_go_arounds`` apart from them).
+* Margin: the approach constraint's floor sits ``margin0 + k_sigma sigma`` above the surface, sigma
+  [m] the std of the relative height estimate (quad and pad filters); the quad hovers
+  ``hover_offset`` above that floor until it may touch. * Touchdown: allowed once |e_xy| <=
+  touch_tol, |e_xy| + k_sigma_xy sigma_xy <= dock_tol (confident of landing within the docking
+  tolerance; sigma_xy the std of the horizontal offset estimate) and |v_xy| <= touch_speed while h
+  <= floor + ``touch_window``, held for ``touch_hold`` s (one noisy sample inside the tolerance does
+  not start a touchdown).  With position fixes noisier than ``hold_fix_max`` (std [m]) the filtered
+  offset jitters by about the tolerance and seldom stays inside it for the hold, which then costs
+  more landings than it saves (docs/robustness.md): it is waived, and the first sample that meets
+  the conditions starts the touchdown.  The target then goes ``touch_depth`` below the surface (the
+  contact stops it) and the floor with it. While still ``touch_abort_h`` above the surface, an
+  offset beyond ``touch_abort`` pauses the descent (the height is held) until the offset is back
+  within ``touch_tol``; held for ``t_wait`` s, it becomes a go-around. * Aim: a quad leaning by
+  theta to hold a wind lands on its lowest feet and, when the thrust goes (its touchdown tilt held
+  through the ramp, ``GovernorConfig.hold_tilt``), levels about them while its load builds up: its
+  origin moves by ~``pivot_radius`` (1 - cos theta) toward where its z axis leans (geometric part
+  0.10-0.14 m for the feet, the rest stick-slip; 0.35 m fitted on closed-loop steady 4 N and 5 N
+  wind runs), so the near phase aims that much short of the pad centre (``Governor``). * Integral
+  action below ``h_close`` and within ``int_radius`` of the aim (gain ``k_int``, bound ``int_max``)
+  on the horizontal offset removes the LMPC's tracking bias under a steady force (conditional
+  integration: an overshoot on the way in does not wind it up). * Go-around: below ``h_close`` and
+  outside the approach cone widened by ``e_ga`` (|e_xy| > (h + b) / kappa + e_ga, the cone of
+  ``lmpc.ApproachConstraint``) for ``t_ga`` s, or ``t_wait`` s at the floor without touchdown
+  permission (or with the touchdown descent paused): climb to ``h_safe`` and retry once above ``0.8
+  h_safe`` (at most ``max_go_arounds`` retries; after that it holds ``h_safe``). * Lift-off: a
+  landing that the rest check finds off the centre (``uav_ugv.landing.resting``) lifts off to the
+  hover height (``relaunch``; 'lift-off' until the feet are ``hover_offset`` / 2 above the floor and
+  ``relaunch_hover`` s have passed), then descends and touches down again as above: a hop, not a
+  climb to ``h_safe`` (the filtered offset's error is correlated over ~1 s; after the wait the next
+  landing is a fresh draw). Counted in ``go_arounds`` and in ``relaunches`` (at most
+  ``max_relaunches``; the flights' retries are bounded by ``max_go_arounds`` apart from them).
 """
 
 from __future__ import annotations
@@ -75,7 +70,7 @@ class LandingConfig:
     max_go_arounds: int = 5
     max_relaunches: int = 10
     relaunch_hover: float = 1.0  # [s] least time in the air after a lift-off
-    lift_factor: float = 1.2  # lift-off thrust over the touchdown thrust (uav_ugv.resting)
+    lift_factor: float = 1.2  # lift-off thrust over the touchdown thrust (uav_ugv.landing.resting)
     gear_radius: float = 0.1414  # [m] horizontal distance of the feet from the body origin
     pivot_radius: float = 0.35  # [m] landing-shift length (fitted, see the docstring)
     k_int: float = 0.3  # [1/s] integral gain on the horizontal offset below h_close
@@ -84,7 +79,7 @@ class LandingConfig:
     hold_fix_max: float = 0.025  # [m] no touch_hold with position fixes noisier than this
     rest_settle: float = 0.5  # [s] after touchdown the rest check starts ...
     rest_check: float = 8.0  # [s] ... and averages the relative fixes at most this long
-    k_rest: float = 3.0  # kept once |mean| + k_rest std(mean) <= dock_tol (uav_ugv.resting)
+    k_rest: float = 3.0  # kept once |mean| + k_rest std(mean) <= dock_tol (uav_ugv.landing.resting)
     k_lift: float = 1.0  # lifts off once |mean| - k_lift std(mean) > dock_tol
     rest_min_fixes: int = 25  # the check looks from this many fixes on; fewer: kept
     camera_rest_tol: float = 0.01  # [m] the check's tolerance on the camera's fixes (0.1 mm
@@ -101,7 +96,7 @@ class LandingAux:
     estimate, sigma_xy [m] that of the horizontal offset; sigma_fix [m]: std of the agents'
     position fixes (the filters' measurement noise); contact: the gear has touched the platform
     and not lifted off since (gear switches); rel_fixes: the quad's fixes relative to the pad centre
-    (``uav_ugv.estimation.RelativeFixes.rows`` or the camera's, for the rest check).
+    (``uav_ugv.estimation.kalman.RelativeFixes.rows`` or the camera's, for the rest check).
     """
 
     d_hat: np.ndarray | None = None

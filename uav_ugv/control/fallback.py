@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from uav_ugv.params import QuadParams
-from uav_ugv.references import disturbance_tilt
+from uav_ugv.control.references import disturbance_tilt
+from uav_ugv.vehicles.params import QuadParams
 
 
 def hover_brake(x: np.ndarray, qp: QuadParams, d: np.ndarray | None = None,

@@ -9,7 +9,7 @@ import math
 
 import numpy as np
 
-from uav_ugv.faults import NR, FaultConfig, check_state
+from uav_ugv.world.faults import NR, FaultConfig, check_state
 
 
 class RoverManoeuvre:

@@ -27,10 +27,10 @@ import casadi as ca
 import numpy as np
 
 from coop_common.qp import QpProblem, QpSettings, QpSolver
-from uav_ugv.models import NUQ, NXQ
-from uav_ugv.nmpc_problem import BOUNDED, NmpcProblem, altitude_weighted
-from uav_ugv.params import QuadParams
-from uav_ugv.priority import state_error_weight
+from uav_ugv.control.nmpc_problem import BOUNDED, NmpcProblem, altitude_weighted
+from uav_ugv.control.priority import state_error_weight
+from uav_ugv.vehicles.models import NUQ, NXQ
+from uav_ugv.vehicles.params import QuadParams
 
 SOLVERS = ("rti", "ipopt", "sqpmethod", "gn-proxqp")
 
@@ -82,7 +82,7 @@ class Nmpc:
             from uav_ugv.errors import ScenarioError
 
             raise ScenarioError(f"NMPC solver '{self.cfg.solver}' is not one of {SOLVERS[1:]}"
-                                " (rti: uav_ugv.rti.RtiNmpc)")
+                                " (rti: uav_ugv.control.rti.RtiNmpc)")
         self.w = altitude_weighted(
             state_error_weight(self.cfg.qs * np.eye(NXQ), a_ij, priorities),
             self.cfg.altitude_weight)

@@ -21,8 +21,8 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from uav_ugv.models import NUQ, NXQ, quad_casadi
-from uav_ugv.params import QuadParams
+from uav_ugv.vehicles.models import NUQ, NXQ, quad_casadi
+from uav_ugv.vehicles.params import QuadParams
 
 BOUNDED = (2, 3, 4, 5, 6, 7, 9, 10, 11)  #: state components with finite bounds: z, v, e_12, w
 

@@ -10,7 +10,7 @@ S' = [vx', wz'] (eq. (61)):
   eps = k_w (k_psi wrap(psi_hold - psi) - wz)).
 
 They are ranked by the recursive null-space projection of eq. (75)-(76)
-(``uav_ugv.priority.prioritized_velocity``): away from the quad the mission ranks first (it
+(``uav_ugv.control.priority.prioritized_velocity``): away from the quad the mission ranks first (it
 fills S' and the cooperation has no null space left); in the final approach (the quad within
 ``radius`` [m] horizontally and ``height`` [m] above the pad, left at ``hysteresis`` times
 both) the cooperation ranks first, and the mission keeps the speed row in its null space,
@@ -25,10 +25,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from uav_ugv.faults import FaultConfig, state_noise
-from uav_ugv.manoeuvre import RoverManoeuvre, rover_forces
-from uav_ugv.priority import prioritized_velocity
-from uav_ugv.references import wrap
+from uav_ugv.control.priority import prioritized_velocity
+from uav_ugv.control.references import wrap
+from uav_ugv.world.faults import FaultConfig, state_noise
+from uav_ugv.world.manoeuvre import RoverManoeuvre, rover_forces
 
 MISSION = np.eye(2)
 HEADING = np.array([[0.0, 1.0]])

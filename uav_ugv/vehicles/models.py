@@ -23,7 +23,7 @@ from functools import lru_cache
 import casadi as ca
 import numpy as np
 
-from uav_ugv.params import URDF_DIR, QuadParams, RoverParams
+from uav_ugv.vehicles.params import URDF_DIR, QuadParams, RoverParams
 
 NXQ, NUQ, NXR, NUR = 12, 4, 5, 2
 
@@ -142,7 +142,7 @@ def quad_aba(qp: QuadParams) -> ca.Function:
 def rover_aba(rp: RoverParams) -> ca.Function:
     """Pinocchio's ABA (SX) of ``urdf/rover.urdf`` on a planar joint, with ``rp``'s mass and
     yaw inertia: ``(q [x, y, cos, sin], v [vx, vy, wz] LOCAL, tau [3]) -> a``."""
-    from uav_ugv.params import read_inertial
+    from uav_ugv.vehicles.params import read_inertial
 
     ine = read_inertial(URDF_DIR / "rover.urdf")
     rot = np.array(ine.inertia, float)

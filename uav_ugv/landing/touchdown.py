@@ -17,9 +17,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from uav_ugv.contact import FootContact, PlatformState
-from uav_ugv.models import cross
-from uav_ugv.params import ContactParams
+from uav_ugv.vehicles.contact import FootContact, PlatformState
+from uav_ugv.vehicles.models import cross
+from uav_ugv.vehicles.params import ContactParams
 
 
 @dataclass

@@ -17,7 +17,7 @@ import numpy as np
 from uav_ugv.errors import ScenarioError
 
 G = 9.81  #: gravity [m/s^2], along +z (down)
-URDF_DIR = Path(__file__).resolve().parent.parent / "urdf"
+URDF_DIR = Path(__file__).resolve().parents[2] / "urdf"
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,1 @@
+"""Filters on the broadcast states, the downward camera and its fusion."""

@@ -1,0 +1,1 @@
+"""The quadcopter and the rover: parameters from the URDFs, models, pad contact."""

@@ -22,7 +22,7 @@ import numpy as np
 
 from aslb_coop.errors import InputError
 from coop_common.meshcat.markers import arrow, disc, line, record_arrow
-from coop_common.meshcat.npz_input import frame_indices, load_result
+from coop_common.meshcat.npz_input import check_samples, frame_indices, load_result
 
 ROBOT_WALK_FORMAT = "robot-walk/1"
 ROBOT_WALK_KEYS = {"robot": 0, "robot_cuts": 1, "robot_contacts": 1, "sim_t": 1,
@@ -49,13 +49,7 @@ def is_robot_walk(path: str | Path) -> bool:
 def load_robot_walk(path: str | Path) -> dict[str, np.ndarray]:
     """The arrays of a robot walk; InputError (one line) for anything else."""
     z = load_result(path, ROBOT_WALK_FORMAT, ROBOT_WALK_KEYS)
-    K = z["sim_t"].shape[0]
-    if K == 0:
-        raise InputError(f"cannot replay '{path}': the walk has no samples")
-    for key in ("sim_q_tree", "sim_force", "sim_feet", "sim_contact"):
-        if z[key].shape[0] != K:
-            raise InputError(f"cannot replay '{path}': '{key}' has {z[key].shape[0]} samples, "
-                             f"'sim_t' has {K}")
+    check_samples(z, path, "sim_t", ("sim_q_tree", "sim_force", "sim_feet", "sim_contact"))
     if z["sim_force"].shape[1:] != (2, 3) or z["sim_feet"].shape[1:] != (2, 3):
         raise InputError(f"cannot replay '{path}': sim_force and sim_feet must be (K, 2, 3)")
     return z

@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from aslb_coop.errors import InputError
-from coop_common.meshcat.npz_input import load_result
+from coop_common.meshcat.npz_input import check_samples, load_result
 
 WALK_FORMAT = "aslb-walk/1"
 WALK_KEYS = {"t": 1, "base_pose": 2, "q_tree": 2, "contact_leg": 1, "contact_force": 2,
@@ -37,13 +37,7 @@ def load_walk(path: str | Path) -> dict[str, np.ndarray]:
     if is_robot_walk(path):
         return load_robot_walk(path)
     z = load_result(path, WALK_FORMAT, WALK_KEYS)
-    K = z["t"].shape[0]
-    if K == 0:
-        raise InputError(f"cannot replay '{path}': the walk has no samples")
-    for key in ("base_pose", "q_tree", "contact_leg", "contact_force"):
-        if z[key].shape[0] != K:
-            raise InputError(f"cannot replay '{path}': '{key}' has {z[key].shape[0]} samples, "
-                             f"'t' has {K}")
+    check_samples(z, path, "t", ("base_pose", "q_tree", "contact_leg", "contact_force"))
     if z["contact_force"].shape[1] != 3 or z["footholds"].shape[-1] != 3:
         raise InputError(f"cannot replay '{path}': contact_force and footholds must be (., 3)")
     if "sim_q_tree" in z and z["sim_q_tree"].ndim != 2:

@@ -48,6 +48,20 @@ def load_result(path: str | Path, fmt: str, required: dict[str, int],
     return arrays
 
 
+def check_samples(arrays: dict[str, np.ndarray], path: str | Path, time_key: str,
+                  keys: tuple[str, ...], error: type[Exception] = InputError) -> int:
+    """The number of samples K of ``arrays[time_key]``; ``error`` (one line) when it is 0 or
+    an array of ``keys`` has another number of rows."""
+    K = arrays[time_key].shape[0]
+    if K == 0:
+        raise error(f"cannot replay '{path}': the result has no samples")
+    for key in keys:
+        if arrays[key].shape[0] != K:
+            raise error(f"cannot replay '{path}': '{key}' has {arrays[key].shape[0]} samples, "
+                        f"'{time_key}' has {K}")
+    return K
+
+
 def frame_indices(t: np.ndarray, fps: float, max_frames: int = 3000) -> tuple[np.ndarray, float]:
     """Sample indices into ``t`` [s] for an animation at ``fps`` (reduced if too long).
 

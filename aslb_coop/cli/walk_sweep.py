@@ -100,6 +100,7 @@ def run(args: argparse.Namespace) -> int:
     from aslb_coop.errors import InputError
     from coop_common.io import atomic_output_dir, check_output_dir
     from coop_common.pool import run_pool
+    from coop_common.progress import ProgressLine
     from coop_common.rows import journaled, write_csv
 
     if args.robot != "aslb":
@@ -110,8 +111,19 @@ def run(args: argparse.Namespace) -> int:
     if args.workers < 1:
         raise InputError(f"--workers must be >= 1, got {args.workers}")
     out = check_output_dir(Path(args.out), force=args.force)
-    res = journaled(out, COLUMNS, lambda on_row: run_pool(
-        specs, run_walk, walk_failed, args.workers, args.scheduler, on_row))
+    line = ProgressLine(total=len(specs), quiet=args.json)
+    done: list[bool] = []
+
+    def progress(on_row):
+        def row_done(row: dict) -> None:
+            on_row(row)
+            done.append(bool(row.get("success")))
+            line.update(f"walks, {sum(done)} succeeded", advance=True)
+        return row_done
+
+    with line:
+        res = journaled(out, COLUMNS, lambda on_row: run_pool(
+            specs, run_walk, walk_failed, args.workers, args.scheduler, progress(on_row)))
     summary = {**summarise_walks(res.rows), "robot": args.robot, "engine": args.engine,
                "n_planned": len(specs), "seed": args.seed, "interrupted": res.interrupted,
                "backend": res.backend, "sweep_wall_time_s": res.wall_time_s,

@@ -34,11 +34,9 @@ STEPS, SPEED = 20, 0.1
 
 
 def run(robot: str, case: str, seed: int) -> dict:
-    from aslb_coop.control import ClosedLoopConfig, GaitConfig, walk_closed_loop
     from aslb_coop.control.model_error import ModelError
     from aslb_coop.control.sensors import SensorParams
-    from aslb_coop.control.split_walk_robot import SplitWalkRobot, biped_gait
-    from aslb_coop.engines import make_engine
+    from aslb_coop.control.walk_sweep import walk_robot
     from aslb_coop.engines.actuators import ActuatorParams
 
     kw: dict = {"seed": seed}
@@ -53,13 +51,7 @@ def run(robot: str, case: str, seed: int) -> dict:
     if case == "all":
         kw["controller_mu"] = 0.6
         mu = float(np.random.default_rng([seed, 11]).uniform(0.4, 1.0))
-    if robot == "aslb":
-        cfg = ClosedLoopConfig(steps=STEPS, gait=GaitConfig(u_ref=(SPEED, 0.0, 0.0)), **kw)
-        res = walk_closed_loop(cfg, make_engine("mujoco", mu=mu))
-    else:
-        rb = SplitWalkRobot(robot)
-        cfg = ClosedLoopConfig(steps=STEPS, gait=biped_gait(rb, u_ref=(SPEED, 0.0, 0.0)), **kw)
-        res = walk_closed_loop(cfg, make_engine("mujoco", robot=robot, mu=mu), rb)
+    res = walk_robot(robot, "mujoco", mu, (SPEED, 0.0, 0.0), steps=STEPS, **kw)
     v = np.asarray(res.simulated_mean_velocity_heading)
     ok_v = bool(np.linalg.norm(v - [SPEED, 0.0]) <= 0.1 * SPEED + 0.005)
     done = not res.fell and res.steps_completed >= STEPS

@@ -15,6 +15,7 @@ import math
 import os
 import time
 import traceback
+from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from typing import Any
 
@@ -89,38 +90,50 @@ def sample_walk_specs(n: int, seed: int, robot: str, engine: str = "mujoco", ste
     return out
 
 
-def _walk(spec: WalkSpec):
-    """The closed-loop result of ``spec`` (imports the controller lazily: worker processes)."""
+def walk_robot(robot: str, engine: str, ground_mu: float, u_ref: tuple[float, float, float],
+               pushes_per_kg: Callable[[float], tuple] | None = None, **config):
+    """The closed-loop walk of ``robot`` ('aslb' or a profiled point-foot biped) in ``engine``
+    on a ground of friction ``ground_mu``, commanded ``u_ref`` [m/s]; ``config``: the other
+    :class:`~aslb_coop.control.closed_loop_walk.ClosedLoopConfig` fields; ``pushes_per_kg``:
+    the robot's mass [kg] -> its pushes."""
     import pinocchio as pin
 
     from aslb_coop.control.closed_loop_walk import ClosedLoopConfig, walk_closed_loop
     from aslb_coop.control.gait import GaitConfig
-    from aslb_coop.control.model_error import ModelError
-    from aslb_coop.control.push import Push
-    from aslb_coop.control.sensors import SensorParams
     from aslb_coop.control.split_walk_robot import SplitWalkRobot, biped_gait
     from aslb_coop.engines.factory import make_engine
     from aslb_coop.robots.loading import load_model
 
-    mass = pin.computeTotalMass(load_model(spec.robot))
-    pushes: tuple[Push, ...] = ()
-    if spec.push_per_kg > 0:
+    rb: Any = None if robot == "aslb" else SplitWalkRobot(robot)  # the config's model error
+    if pushes_per_kg is not None:
+        model = load_model("aslb") if rb is None else rb.model
+        config["pushes"] = pushes_per_kg(pin.computeTotalMass(model))
+    if rb is None:
+        cfg = ClosedLoopConfig(gait=GaitConfig(u_ref=u_ref), **config)
+        return walk_closed_loop(cfg, make_engine(engine, mu=ground_mu))
+    cfg = ClosedLoopConfig(gait=biped_gait(rb, u_ref=u_ref), **config)
+    return walk_closed_loop(cfg, make_engine(engine, robot=robot, mu=ground_mu), rb)
+
+
+def _walk(spec: WalkSpec):
+    """The closed-loop result of ``spec`` (imports the controller lazily: worker processes)."""
+    from aslb_coop.control.model_error import ModelError
+    from aslb_coop.control.push import Push
+    from aslb_coop.control.sensors import SensorParams
+
+    def pushes(mass: float) -> tuple[Push, ...]:
+        if spec.push_per_kg <= 0:
+            return ()
         f = spec.push_per_kg * mass / spec.push_duration_s
         a = math.radians(spec.push_dir_deg)
-        pushes = (Push((f * math.cos(a), f * math.sin(a), 0.0), spec.push_time_s,
-                       spec.push_duration_s),)
+        return (Push((f * math.cos(a), f * math.sin(a), 0.0), spec.push_time_s,
+                     spec.push_duration_s),)
+
     err = ModelError(spec.mass_error, spec.mass_error / 10.0, spec.seed) \
         if spec.mass_error > 0 else None
-    kw = dict(steps=spec.steps, seed=spec.seed, pushes=pushes, model_error=err,
-              sensors=SensorParams() if spec.sensors == "default" else None)
-    u_ref = (spec.vx, spec.vy, 0.0)
-    if spec.robot == "aslb":
-        cfg = ClosedLoopConfig(gait=GaitConfig(u_ref=u_ref), **kw)  # type: ignore[arg-type]
-        return walk_closed_loop(cfg, make_engine(spec.engine, mu=spec.ground_mu))
-    rb: Any = SplitWalkRobot(spec.robot)  # the config carries the model error
-    cfg = ClosedLoopConfig(gait=biped_gait(rb, u_ref=u_ref), **kw)  # type: ignore[arg-type]
-    return walk_closed_loop(cfg, make_engine(spec.engine, robot=spec.robot, mu=spec.ground_mu),
-                            rb)
+    return walk_robot(spec.robot, spec.engine, spec.ground_mu, (spec.vx, spec.vy, 0.0), pushes,
+                      steps=spec.steps, seed=spec.seed, model_error=err,
+                      sensors=SensorParams() if spec.sensors == "default" else None)
 
 
 def run_walk(spec: WalkSpec) -> dict:
@@ -177,4 +190,4 @@ def summarise_walks(rows: list[dict], factors=("push_per_kg", "vx", "ground_mu")
 
 
 __all__ = ["COLUMNS", "WalkSpec", "run_walk", "sample_walk_specs", "summarise_walks",
-           "walk_failed"]
+           "walk_failed", "walk_robot"]

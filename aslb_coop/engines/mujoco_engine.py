@@ -149,13 +149,8 @@ class MujocoEngine:
         d = self.data
         q, v = self.coords.to_pin(d.qpos, d.qvel)
         forces = {leg: np.zeros(3) for leg in self.robot.contacts}
-        for i in range(d.ncon):
-            con = d.contact[i]
-            for leg, g in self._foot_geom.items():
-                if g in (con.geom1, con.geom2):
-                    mujoco.mj_contactForce(self.model, d, i, self._f6)
-                    fw = con.frame.reshape(3, 3).T @ self._f6[:3]
-                    forces[leg] += fw if g == con.geom2 else -fw
+        for leg, _, f in self.contact_points():
+            forces[leg] += f
         contact = {leg: bool(forces[leg][2] > 0.0) for leg in self.robot.contacts}
         return EngineState(float(d.time), q, v, contact, forces)
 

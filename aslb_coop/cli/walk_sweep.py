@@ -97,7 +97,6 @@ def run(args: argparse.Namespace) -> int:
         summarise_walks,
         walk_failed,
     )
-    from aslb_coop.errors import InputError
     from coop_common.io import atomic_output_dir, check_output_dir
     from coop_common.pool import run_pool
     from coop_common.progress import ProgressLine
@@ -108,8 +107,6 @@ def run(args: argparse.Namespace) -> int:
     specs = sample_walk_specs(args.n, args.seed, args.robot, args.engine, args.steps,
                               _range(args.speed, "--speed"), args.push, args.mass_error,
                               args.sensors, _range(args.ground_mu, "--ground-mu"))
-    if args.workers < 1:
-        raise InputError(f"--workers must be >= 1, got {args.workers}")
     out = check_output_dir(Path(args.out), force=args.force)
     line = ProgressLine(total=len(specs), quiet=args.json)
     done: list[bool] = []

@@ -331,3 +331,34 @@ def test_altitude_weight_scales_the_height_errors_only():
     assert wa[2, 0] == pytest.approx(np.sqrt(5.0) * w[2, 0])
     np.testing.assert_allclose(wa, wa.T)
     assert np.linalg.eigvalsh(wa).min() > 0
+
+
+@pytest.mark.parametrize("qp_solver", ["daqp", "proxsuite"])
+def test_bounds_no_step_can_restore_are_relaxed_not_failed(qp_solver):
+    """A tilt beyond the bound that a known force leaves (roll 0.4 rad, bound 0.23 rad): the
+    hard QP is infeasible (no one-step input levels it); the trigger still returns a plan in
+    which every bounded state is no further outside its bound than at the linearisation point
+    (linearised: to 1e-3), the inputs in their box."""
+    pytest.importorskip(qp_solver)
+    rt = rti.RtiNmpc(QP, NmpcConfig(), None, A_IJ, Z_MAX, rti.RtiConfig(qp_solver=qp_solver))
+    f_max = float(QP.u_max()[0])
+    d = np.array([0.0, 0.0, f_max * np.cos(0.23) - QP.mass * QP.g])  # [N] down
+    bound = tilt_limit(QP, d)  # f_max cos(tilt) >= m g + d_z
+    assert bound == pytest.approx(0.23, abs=1e-9)
+    x = np.zeros(12)
+    x[2], x[6], x[5] = -3.0, -0.4, 0.7
+    ref = np.tile(x, (10, 1))
+    ref[:, 0], ref[:, 6], ref[:, 5] = 15.0, 0.0, 0.0
+    rt.set_disturbance(d)
+    rt.problem.parameters(x, ref, d, out=rt._p)
+    lo = rt.evaluate(np.tile(rt.u_hover, 3), rt._p)[3]
+    assert np.any(lo > 1e-3)  # dU = 0 violates the linearised bounds: infeasible as posed
+    u0 = np.tile(rt.u_hover, 3)
+    x_lin = rt.evaluate(u0, rt._p)[7].reshape(10, 12)  # the states at the linearisation point
+    sol = rt.solve(x, ref)
+    assert sol.ok and rt.relaxed == 1
+    assert np.all(sol.u_plan >= QP.u_min() - 1e-7) and np.all(sol.u_plan <= QP.u_max() + 1e-7)
+    over_plan = np.maximum(np.abs(sol.x_plan[1:, 6]) - bound, 0.0)
+    over_lin = np.maximum(np.abs(x_lin[:, 6]) - bound, 0.0)
+    assert np.all(over_plan <= over_lin + 1e-3)
+    assert over_plan[-1] < over_lin[-1]  # and the tracking cost levels it over the horizon

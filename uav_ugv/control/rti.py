@@ -14,6 +14,12 @@ X(U) with dX/dU, written into preallocated buffers.  The QP goes through the QP 
 (:class:`coop_common.qp.QpSolver`, values updated in place): DAQP warm-started from the previous
 active set, or a persistent, warm-started dense ProxSuite QP; U + dU is the new plan, its
 states the Euler rollout of U + dU (a second, small compiled call).
+
+A linearisation point outside state bounds that no one step can restore (a tilt beyond the
+bound that a new force estimate leaves, a descent faster than its bound) makes that QP
+infeasible; the trigger then solves it once more with each violated bound relaxed to its value
+at the linearisation point, lo <- min(lo, 0), hi <- max(hi, 0): those states may not get worse,
+dU = 0 is feasible, and the tracking cost brings them back (``relaxed`` counts such solves).
 """
 
 from __future__ import annotations
@@ -137,6 +143,7 @@ class RtiNmpc:
         self._warm_u: np.ndarray | None = None
         self._start: np.ndarray | None = None
         self.qp_calls = 0
+        self.relaxed = 0  # solves whose violated state bounds were relaxed
 
     # ------------------------------------------------------------------ interface
     def set_disturbance(self, d: np.ndarray | None) -> None:
@@ -172,6 +179,14 @@ class RtiNmpc:
             qp.update_values(H=hq, g=gq, C=rows, l=lo, u=hi, lb=lb, ub=ub)
         res = qp.solve()
         self.qp_calls += 1
+        if not res.ok and (np.any(lo > 0.0) or np.any(hi < 0.0)):
+            # the linearisation point violates state bounds that no step can restore at
+            # once (e.g. a tilt bound lowered by the force estimate below the current tilt):
+            # the violated bounds may not get worse, which keeps dU = 0 feasible
+            qp.update_values(l=np.minimum(lo, 0.0), u=np.maximum(hi, 0.0))
+            res = qp.solve()
+            self.qp_calls += 1
+            self.relaxed += 1
         return res.x, res.ok, res.status
 
     def solve(self, x_c: np.ndarray, x_ref: np.ndarray,

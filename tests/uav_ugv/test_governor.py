@@ -88,3 +88,28 @@ def test_the_fine_lmpc_flies_only_over_the_pad():
     assert moves(0.04, 0.25, 0.2) == 3  # drifted, within 2 fine_radius: stays
     assert moves(0.06, 0.35, 0.2) == 1  # beyond: back to Mu = 1
     assert moves(0.08, 4.0, 1.0) == 1  # far phase
+
+
+def test_far_phase_without_any_plan_holds_its_altitude(monkeypatch):
+    """Every NMPC trigger failing with the rover 18 m away (seed 2 run 39's geometry): the
+    LMPC tracks a reference at most ``carrot_radius`` ahead, so it flies toward the rover
+    within its tilt bound and never sinks below the approach height; tracking the rover
+    itself asked the linear model for 0.95 rad at full thrust and hit the ground."""
+    from uav_ugv.control.nmpc import nonfinite_solution
+    from uav_ugv.sim import simulate
+    from uav_ugv.world.scenarios import custom
+
+    def failing(self, x_c, x_ref, d=None):
+        sol = nonfinite_solution(x_c, self.u_hover, self.cfg.horizon, 0.0, 0.0)
+        sol.status = "qp injected"
+        return sol
+
+    monkeypatch.setattr(rti.RtiNmpc, "solve", failing)
+    res = simulate(custom((-2.46, 22.05, -3.35), (-4.20, 3.55, -2.19), 0.87, 0.0, 8.0))
+    x = res.quad_state
+    gap0 = np.hypot(*(x[0, :2] - res.rover_state[0, :2]))
+    gap = np.hypot(*(x[-1, :2] - res.rover_state[-1, :2]))
+    assert res.solver_failures["nmpc"] >= 20 and not res.crashed
+    assert np.max(np.abs(x[:, 6:8])) <= QuadParams.from_urdf().tilt_max + 0.05
+    assert np.max(x[:, 2]) <= -RoverParams().dock_height - 0.8  # >= 0.8 m above the pad
+    assert gap < gap0 - 3.0  # and it closes in on the rover

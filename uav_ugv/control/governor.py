@@ -11,7 +11,8 @@ Leader-follower: the rover leads.
 
 Safety: a non-finite input (state, rover, previous command, estimates) applies ``hover_brake`` at
 once, before any solver is called; an NMPC failure keeps the last feasible plan (while it lasts),
-else the LMPC tracks the rover directly; an LMPC failure (status or NaN) applies ``hover_brake``.
+else the LMPC tracks a point at most ``carrot_radius`` toward the rover; an LMPC failure (status
+or NaN) applies ``hover_brake``.
 Every failure is counted; the command returned is always finite and inside the input bounds. Landing
 (``uav_ugv.landing.final_approach``): the near phase's final approach (noise margin, touchdown
 permission, go-around); once the gear touches, the thrust is cut to idle
@@ -30,7 +31,7 @@ import numpy as np
 from uav_ugv.control.fallback import hover_brake
 from uav_ugv.control.lmpc import Lmpc, LmpcConfig
 from uav_ugv.control.nmpc import NmpcConfig
-from uav_ugv.control.references import predict_rover_many, rover_to_quad_ref, wrap
+from uav_ugv.control.references import clip_norm, predict_rover_many, rover_to_quad_ref, wrap
 from uav_ugv.control.rti import make_nmpc
 from uav_ugv.estimation.kalman import DisturbanceObserver
 from uav_ugv.landing.final_approach import FinalApproach, LandingAux, LandingConfig
@@ -64,6 +65,7 @@ class GovernorConfig:
     far_yaw_slew: float = 0.5  # [rad/s] yaw-reference rate toward the rover, far phase
     guard_height: float = 0.3  # [m] above the pad: below it and sinking away from the pad ...
     guard_radius: float = 1.0  # [m] ... (horizontally, outside the cone) the guard climbs
+    carrot_radius: float = 1.0  # [m] far phase without a plan: the LMPC's reference this close
 
 
 @dataclass
@@ -235,9 +237,12 @@ class Governor:
                 plan_t = cast(np.ndarray, self.plan_t)  # set together with plan_x
                 ref = np.column_stack([np.interp(t + taus, plan_t, self.plan_x[:, k])
                                        for k in range(12)])
-            else:  # no feasible plan left: LMPC tracks the rover at the approach height
+            else:  # no feasible plan left: LMPC tracks the rover at the approach height,
+                # at most ``carrot_radius`` ahead (a far rover would ask the linear model
+                # for full tilt and thrust: it sinks)
                 ref = rover_to_quad_ref(xr_pred, self.z_dock - cfg.approach_height, x_q[8],
                                         dm, self._slewed_yaw(x_q[8], xr_pred[:, 2], lc.dt))
+                ref[:, :2] = x_q[:2] + clip_norm(ref[:, :2] - x_q[:2], cfg.carrot_radius)
                 fallback = fallback or "no-plan"
             mpc = self.lmpc
             sol_l = mpc.solve(x_q, u_prev, ref, dock, cone=False, f_ext=d_hat)

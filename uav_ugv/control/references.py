@@ -55,6 +55,12 @@ def rover_to_quad_ref(xr: np.ndarray, z: float, yaw_now: float,
     return ref
 
 
+def clip_norm(v: np.ndarray, r: float) -> np.ndarray:
+    """Rows of v (n, k) scaled down to a norm of at most r."""
+    n = np.linalg.norm(v, axis=1, keepdims=True)
+    return v * np.minimum(1.0, r / np.maximum(n, 1e-12))
+
+
 def disturbance_tilt(yaw: np.ndarray, d_over_m: np.ndarray) -> np.ndarray:
     """(roll, pitch) (n, 2) [rad] that hold the external acceleration ``d_over_m`` [m/s^2]
     (world) in hover at the headings ``yaw``: (f / m) C u3 = g u3 + d / m."""

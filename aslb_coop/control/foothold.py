@@ -77,7 +77,8 @@ def hlip_foothold(cfg: GaitConfig, hl: Hlip, hl_lat: Hlip, H: np.ndarray, stance
     if cfg.lateral_lookahead:
         uy = widen_for_clamped_next(hl_lat, cfg.min_width, ys, uy, side, orbit)
     wanted = uy
-    uy = max(uy, cfg.min_width) if side > 0 else min(uy, -cfg.min_width)
+    if cfg.no_crossing:
+        uy = max(uy, cfg.min_width) if side > 0 else min(uy, -cfg.min_width)
     lateral_clamp = abs(uy - wanted)  # the feet may not cross: how much was cut [m]
     uy = float(np.clip(uy, -0.30, 0.30))
     # kinematic reach of the foothold relative to the predicted CoM at touchdown

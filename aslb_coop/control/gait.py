@@ -6,12 +6,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from aslb_coop.control.stance_sets import StanceSets
 from aslb_coop.errors import InputError
 
 
 @dataclass
 class TaskGains:
-    """PD gains of the whole-body tasks [1/s^2], [1/s] and their weights [-]."""
+    """PD gains of the whole-body tasks [1/s^2], [1/s] and their weights [-]; w_velocity:
+    the weight of a horizontal base task toward the commanded velocity (gain kd_velocity
+    [1/s]) and path (kp_path [1/s^2]) while walking (0: none, a biped's feet alone steer
+    it)."""
 
     kp_att: float = 150.0
     kd_att: float = 25.0
@@ -31,6 +35,9 @@ class TaskGains:
     w_ds_sagittal: float = 10.0
     w_pitch_start: float = 100.0
     w_joint: float = 1e-3
+    w_velocity: float = 0.0
+    kd_velocity: float = 5.0
+    kp_path: float = 2.0
 
 
 @dataclass
@@ -64,7 +71,11 @@ class GaitConfig:
     CoM velocity; timing_clamp [m]: land a swing early when its lateral step is cut by more
     than this by the no-crossing bound (0: never), timing_remaining [s] after now, at
     min_swing_ratio [-] of T_S at the soonest; height_range [m]: the base
-    heights the robot's legs allow."""
+    heights the robot's legs allow; stance: the contacts of each virtual foot (None: a
+    biped, each foot its contact; :mod:`.stance_sets`); no_crossing: bound the lateral step
+    by min_width (off for a trot, whose two virtual feet coincide); paper_reference: solve the
+    paper's step QPs at every lift-off for the logged step reference (:mod:`.paper_planner`,
+    the ASLB's model)."""
 
     u_ref: tuple[float, float, float] = (0.10, 0.0, 0.0)
     T_S: float = 0.20
@@ -100,6 +111,9 @@ class GaitConfig:
     timing_remaining: float = 0.05
     min_swing_ratio: float = 0.6
     height_range: tuple[float, float] = (0.2, 0.36)
+    stance: StanceSets | None = None
+    no_crossing: bool = True
+    paper_reference: bool = True
     gains: TaskGains = field(default_factory=TaskGains)
 
     def __post_init__(self) -> None:
@@ -110,7 +124,7 @@ class GaitConfig:
         lo, hi = self.height_range
         if not (self.T_S > 0 and self.T_D > 0 and self.T_start >= self.T_D
                 and lo <= self.height <= hi and self.min_width > 0
-                and self.width >= self.min_width):
+                and (self.width >= self.min_width or not self.no_crossing)):
             raise InputError(f"gait: need T_S, T_D > 0, T_start >= T_D, height in [{lo:g}, "
                              f"{hi:g}] m, width >= min_width > 0")
         if self.impact_on not in ("landing", "stance") or not self.landing_xy_max >= 0:

@@ -9,6 +9,11 @@ supports (the trailing foot's normal force is ramped to zero before it lifts; th
 yaw row weighs more there: two point feet are what lets a biped without a yaw joint turn its
 body). The heading frame and CoM path: :mod:`.heading`; the foothold: :mod:`.foothold`; the
 tasks: :mod:`.walk_tasks`; the phase events: :mod:`.gait_phase`.
+
+The two feet it steps are virtual (:mod:`.stance_sets`): a biped's are its two contacts, a
+trot's its diagonal pairs. The plan is the virtual feet's; the QP's stance flags, the force
+ramp of the unloading foot and the swing tasks act on every contact of a virtual foot (each
+real foothold is the virtual one plus the contact's offset in the heading frame).
 """
 
 from __future__ import annotations
@@ -32,6 +37,7 @@ from aslb_coop.control.hlip import Hlip
 from aslb_coop.control.impact import landing_inertia, normal_impulse_velocity
 from aslb_coop.control.measure import Measured
 from aslb_coop.control.paper_planner import PaperPlanner, StepReference
+from aslb_coop.control.stance_sets import BIPED, virtual_solution
 from aslb_coop.control.swing import min_jerk, swing_reference
 from aslb_coop.control.walk_tasks import (
            attitude_task,
@@ -81,6 +87,8 @@ class WalkingController:
         self.leg_agent = {c.name: k for c, k in zip(layout.contacts, layout.contact_agent,
                                                      strict=True)}
         self.ps = PhaseState(swing=cfg.first_swing)
+        self.sets = cfg.stance or BIPED      # the contacts of each virtual foot
+        self.lift_off: dict[str, np.ndarray] = {}  # lift-off point of each swing contact [m]
         self.yaw0 = 0.0
         self.com0 = np.zeros(3)
         self.t_walk = 0.0
@@ -174,9 +182,12 @@ class WalkingController:
                 self.com0 = me.com.copy()
             ps.phase, ps.t0, ps.T = "ss", t, cfg.T_S
             ps.p0 = me.foot(ps.swing).p.copy()
+            self.lift_off = {c: me.terms.contact(c).p.copy()
+                             for c in self.sets.members[ps.swing]}
             ps.foothold = self.plan_foothold(t, me)
             self.foothold_rate = np.zeros(2)
-            self._paper_plan(me, stance)
+            if cfg.paper_reference:
+                self._paper_plan(me, stance)
         elif ps.phase == "ss":
             foot = me.foot(ps.swing)
             if (contact.get(ps.swing, False) or touchdown_imminent(
@@ -257,34 +268,47 @@ class WalkingController:
             out.append(horizontal_row_task(Jl, a_des - acc_bias[:2], Hr[:2, 0],
                                            g.w_ds_sagittal))
             com_ref = np.r_[p_ref, 0.0]
-        # swing foot (world)
+        if g.w_velocity > 0 and ps.phase != "start":  # stance feet apart push the trunk
+            a_des = (g.kd_velocity * (self.velocity_world(t) - me.vcom[:2])
+                     + g.kp_path * (self.path_ref(t) - me.com[:2]))
+            Hr = rz(self.heading())
+            for k in (0, 1):
+                out.append(horizontal_row_task(Jl, a_des - acc_bias[:2], Hr[:2, k],
+                                               g.w_velocity))
+        # swing foot (world): every contact of the swinging virtual foot
         swing_ref = np.full(3, np.nan)
         if ps.phase == "ss":
-            leg = ps.swing
-            p, v, a = self._swing_reference(t, me, leg)
-            foot = me.foot(leg)
-            out.append(point_task(lo.n, lo.agent[self.leg_agent[leg]], foot.J, foot.drift,
-                                  foot.p, foot.vel, p, v, a, g.kp_swing, g.kd_swing,
-                                  g.w_swing))
-            swing_ref = p
-        # joint damping (posture regularisation) on both legs' active joints
+            refs = []
+            for leg in self.sets.members[ps.swing]:
+                p, v, a = self._swing_reference(t, me, leg)
+                foot = me.terms.contact(leg)
+                out.append(point_task(lo.n, lo.agent[self.leg_agent[leg]], foot.J,
+                                      foot.drift, foot.p, foot.vel, p, v, a, g.kp_swing,
+                                      g.kd_swing, g.w_swing))
+                refs.append(p)
+            swing_ref = refs[0] if len(refs) == 1 else np.mean(refs, axis=0)
+        # joint damping (posture regularisation) on every leg's active joints
         assert me.joint_rates is not None
-        for leg in ("right", "left"):
+        for leg in self.leg_agent:
             out.append(joint_damping_task(lo.n, lo.agent[self.leg_agent[leg]],
                                           me.joint_rates[leg], g.kd_joint, g.w_joint))
         return out, swing_ref, com_ref
 
     def _swing_reference(self, t: float, me: Measured, leg: str):
-        """The swing foot's (p, v, a) reference (world) at t [s]: the swing curve to the
-        foothold (impact-aware touchdown velocity if configured) plus the retargeted
-        foothold's rate."""
+        """The swing contact ``leg``'s (p, v, a) reference (world) at t [s]: the swing curve
+        from its lift-off point to the foothold plus its offset (impact-aware touchdown
+        velocity if configured) plus the retargeted foothold's rate."""
         cfg, ps = self.cfg, self.ps
+        pf = ps.foothold
+        if leg in self.sets.offsets:  # heading frame at touchdown -> world
+            pf = pf + rz(self.heading(ps.t0 + ps.T)) @ np.r_[self.sets.offset(leg), 0.0]
         v_xy = None
         if cfg.impact_aware and self.sim is not None and me.q is not None:
             lam = landing_inertia(self.sim, me.q, leg, (OTHER[leg],),
                                   OTHER[leg] if cfg.impact_on == 'stance' else None)
             v_xy = normal_impulse_velocity(lam, cfg.touchdown_speed, cfg.landing_xy_max)
-        p, v, a = swing_reference(t - ps.t0, ps.T, ps.p0, ps.foothold, self.ground_z,
+        p, v, a = swing_reference(t - ps.t0, ps.T, self.lift_off.get(leg, ps.p0), pf,
+                                  self.ground_z,
                                   cfg.swing_height, cfg.touchdown_speed, cfg.swing_land, v_xy)
         v[:2] += min_jerk((t - ps.t0) / (cfg.swing_land * ps.T))[0] * self.foothold_rate
         return p, v, a
@@ -294,6 +318,8 @@ class WalkingController:
             self.begin(me)
         if self.ground_from_stance:  # flat ground under the (next) stance foot [m]
             self.ground_z = float(me.foot(OTHER[self.ps.swing]).p[2])
+        if not self.sets.trivial:   # a virtual foot touches when any of its contacts does
+            contact = self.sets.any_contact(contact)
         self.advance_phase(t, me, contact)
         ps = self.ps
         stance = {leg: True for leg in ("right", "left")}
@@ -304,7 +330,13 @@ class WalkingController:
             ramp = float(np.clip((ps.t0 + ps.T - t) / self.cfg.T_D, 0.0, 1.0))
             f_max = {ps.swing: max(self.qp.s.f_max * ramp**2, 2.0 * self.qp.s.f_min)}
         tasks, swing_ref, com_ref = self.tasks(t, me, stance)
-        sol = self.qp.solve(me.terms, stance, tasks, f_max)
+        if self.sets.trivial:
+            sol = self.qp.solve(me.terms, stance, tasks, f_max)
+        else:
+            fm = None if f_max is None else {c: f for v, f in f_max.items()
+                                             for c in self.sets.members[v]}
+            sol = virtual_solution(self.qp.solve(me.terms, self.sets.expand(stance), tasks,
+                                                 fm), self.sets)
         if sol.ok:
             self.tau = sol.tau
         return TickInfo(sol, stance, ps.phase, swing_ref, ps.foothold.copy(), com_ref)

@@ -1,0 +1,176 @@
+"""Stance sets: the walker's feet as sets of contacts that step together (a virtual biped).
+
+The walking controller (:mod:`.walker`) steps two *virtual feet*, 'right' and 'left'. A biped's
+virtual foot is one contact. A trot's is a diagonal pair (FR + HL: 'right', FL + HR: 'left')
+at the pair's midpoint, and each real foot lands at the virtual foothold plus its nominal
+offset from that midpoint, in the heading frame (for a symmetric trunk the two offsets of a
+pair cancel, so the midpoint of the real feet is the virtual foot).
+
+Why a virtual biped rather than a second walker: the H-LIP step-to-step law, the gait's phase
+events, the swing curve and the tasks are the biped's unchanged; only the mapping of one
+virtual foot onto its contacts (the QP's stance flags, the force ramp of the unloading set,
+one swing task per member) is per-robot data. A trot's two virtual feet coincide (both pairs'
+midpoints are the trunk's centre), so its H-LIP lateral orbit has zero width and no
+no-crossing bound between virtual feet; real feet cannot cross while the virtual foothold
+stays within half the hip spacing of the midline (checked by :func:`feet_crossed`).
+
+The closed-loop runner logs and measures 'right' and 'left': :class:`VirtualFeetMeasured`,
+:class:`VirtualFeetEngine` and :func:`virtual_solution` give it the virtual feet's position,
+contact (any member), force (sum) and QP force (sum).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from aslb_coop.control.measure import Measured
+from aslb_coop.engines.base import EngineState
+from aslb_coop.wbc.qp import WbcSolution
+from aslb_coop.wbc.terms import ContactTerms
+
+VIRTUAL_FEET = ("right", "left")
+
+
+@dataclass(frozen=True)
+class StanceSets:
+    """``members``: virtual foot ('right' | 'left') -> the contacts that step with it;
+    ``offsets``: contact -> its nominal horizontal offset (forward, left) [m] from its
+    virtual foot in the heading frame (absent: zero)."""
+
+    members: dict[str, tuple[str, ...]] = field(
+        default_factory=lambda: {"right": ("right",), "left": ("left",)})
+    offsets: dict[str, tuple[float, float]] = field(default_factory=dict)
+
+    @property
+    def trivial(self) -> bool:
+        """Each virtual foot is the contact of its own name (a biped)."""
+        return all(m == (v,) for v, m in self.members.items())
+
+    def offset(self, contact: str) -> np.ndarray:
+        return np.asarray(self.offsets.get(contact, (0.0, 0.0)), dtype=float)
+
+    def expand(self, flags: dict[str, bool]) -> dict[str, bool]:
+        """Per-virtual-foot flags as per-contact flags."""
+        return {c: flags[v] for v, m in self.members.items() for c in m}
+
+    def any_contact(self, contact: dict[str, bool]) -> dict[str, bool]:
+        """Per-contact contact flags with each virtual foot's (any member touches)."""
+        out = dict(contact)
+        for v, m in self.members.items():
+            out[v] = out.get(v, False) or any(contact.get(c, False) for c in m)
+        return out
+
+
+BIPED = StanceSets()
+
+
+def trot_sets(feet_xy: dict[str, np.ndarray]) -> StanceSets:
+    """The trot's diagonal pairs from the standing feet (x forward, y left, base frame [m]):
+    the front-left foot with the hind-right one ('left'), front-right with hind-left
+    ('right'); offsets from each pair's midpoint."""
+    if len(feet_xy) != 4:
+        raise ValueError("a trot needs four feet")
+    names = sorted(feet_xy, key=lambda c: (-feet_xy[c][0], -feet_xy[c][1]))
+    front, hind = sorted(names[:2], key=lambda c: -feet_xy[c][1]), sorted(
+        names[2:], key=lambda c: -feet_xy[c][1])
+    pairs = {"left": (front[0], hind[1]), "right": (front[1], hind[0])}
+    offsets = {}
+    for m in pairs.values():
+        mid = 0.5 * (np.asarray(feet_xy[m[0]])[:2] + np.asarray(feet_xy[m[1]])[:2])
+        for c in m:
+            d = np.asarray(feet_xy[c])[:2] - mid
+            offsets[c] = (float(d[0]), float(d[1]))
+    return StanceSets(pairs, offsets)
+
+
+def virtual_foot(name: str, members: list[ContactTerms]) -> ContactTerms:
+    """The virtual foot ``name``: its members' mean position, velocity and drift (no
+    Jacobian: tasks act on the members)."""
+    return ContactTerms(name, -1, "point", np.zeros((3, 0)),
+                        np.mean([c.drift for c in members], axis=0),
+                        np.mean([c.vel for c in members], axis=0),
+                        np.mean([c.p for c in members], axis=0))
+
+
+@dataclass
+class VirtualFeetMeasured(Measured):
+    """A :class:`Measured` whose :meth:`foot` also answers for the virtual feet."""
+
+    sets: StanceSets = field(default_factory=StanceSets)
+
+    def foot(self, name: str) -> ContactTerms:
+        m = self.sets.members.get(name)
+        if m is None or m == (name,):
+            return self.terms.contact(name)
+        return virtual_foot(name, [self.terms.contact(c) for c in m])
+
+
+class VirtualSolution(WbcSolution):
+    """A QP solution whose :meth:`force` of a virtual foot is its members' sum [N]."""
+
+    sets: StanceSets
+
+    def force(self, contact: str) -> np.ndarray:
+        m = self.sets.members.get(contact)
+        if m is None or contact in self.layout.force:
+            return super().force(contact)
+        return np.sum([super(VirtualSolution, self).force(c) for c in m], axis=0)
+
+
+def virtual_solution(sol: WbcSolution, sets: StanceSets) -> WbcSolution:
+    """``sol`` answering ``force`` for the virtual feet of ``sets`` too."""
+    out = VirtualSolution(sol.x, sol.ok, sol.status, sol.solve_ms, sol.iterations, sol.layout)
+    out.sets = sets
+    return out
+
+
+def virtual_state(st: EngineState, sets: StanceSets) -> EngineState:
+    """An engine state with each virtual foot's contact (any member) and force (sum)."""
+    forces = dict(st.foot_force)
+    for v, m in sets.members.items():
+        if v not in forces:
+            forces[v] = np.sum([np.asarray(st.foot_force.get(c, np.zeros(3))) for c in m],
+                               axis=0)
+    return replace(st, contact=sets.any_contact(st.contact), foot_force=forces)
+
+
+class VirtualFeetEngine:
+    """An engine whose :meth:`state` also reports the virtual feet (:func:`virtual_state`);
+    everything else is the wrapped engine's."""
+
+    def __init__(self, engine, sets: StanceSets) -> None:
+        self.engine, self.sets = engine, sets
+
+    def __getattr__(self, name: str):
+        return getattr(self.engine, name)
+
+    def state(self) -> EngineState:
+        return virtual_state(self.engine.state(), self.sets)
+
+
+def feet_crossed(feet: dict[str, np.ndarray], sets: StanceSets, yaw: float) -> bool:
+    """Whether the feet (world [m]) have left their order in the heading frame of ``yaw``
+    [rad]: a left foot not left of the right one at the same end, or a front foot not ahead
+    of the hind one on the same side (the signs of the nominal offsets)."""
+    c, s = np.cos(yaw), np.sin(yaw)
+    H = np.array([[c, s], [-s, c]])
+    loc = {k: H @ np.asarray(p)[:2] for k, p in feet.items()}
+    names = list(loc)
+    for i, a in enumerate(names):
+        for b in names[i + 1:]:
+            if a not in sets.offsets or b not in sets.offsets:
+                continue
+            d0 = sets.offset(a) - sets.offset(b)
+            d = loc[a] - loc[b]
+            for ax in (0, 1):
+                # same end (front/hind) or same side: the other axis' order must hold
+                if abs(d0[1 - ax]) < 0.25 * abs(d0[ax]) and d[ax] * d0[ax] <= 0:
+                    return True
+    return False
+
+
+__all__ = ["BIPED", "VIRTUAL_FEET", "StanceSets", "VirtualFeetEngine", "VirtualFeetMeasured",
+           "VirtualSolution", "feet_crossed", "trot_sets", "virtual_foot", "virtual_solution",
+           "virtual_state"]

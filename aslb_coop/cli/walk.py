@@ -1,5 +1,6 @@
 """``aslb-coop walk``: cooperative online trajectory generation for the ASLB (paper Sec. 5-6);
-``--robot NAME``: the closed-loop walk of any profiled point-foot biped (:mod:`.walk_biped`)."""
+``--robot NAME``: the closed-loop walk of any profiled point-foot biped (:mod:`.walk_biped`);
+``--robot NAME --gait trot``: a four-footed robot's trot (:mod:`.walk_trot`)."""
 
 from __future__ import annotations
 
@@ -32,8 +33,16 @@ def configure(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from aslb_coop.cli.walk_args import ASLB
+    from aslb_coop.cli.walk_args import ASLB, gait_name
+    from aslb_coop.errors import InputError
 
+    gait = gait_name(args)
+    if gait == "trot":
+        if args.robot == ASLB:
+            raise InputError("--gait trot: robot 'aslb' is a biped (a trot needs four feet)")
+        from aslb_coop.cli.walk_trot import run_trot_walk
+
+        return run_trot_walk(args)
     if args.robot != ASLB:
         from aslb_coop.cli.walk_biped import run_biped_walk
 

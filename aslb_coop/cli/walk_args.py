@@ -1,5 +1,5 @@
-"""Flags of ``aslb-coop walk`` for any robot: ``--robot``, the velocity command (``--vref``,
-``--yaw-rate``) and the profile overrides (``--contacts``, ``--torque-limit``).
+"""Flags of ``aslb-coop walk`` for any robot: ``--robot``, ``--gait``, the velocity command
+(``--vref``, ``--yaw-rate``) and the profile overrides (``--contacts``, ``--torque-limit``).
 
 ``--vref`` takes two numbers ``VX,VY`` (forward, left) [m/s] in the heading frame, for every
 robot, or the ASLB's three ``vx,vy,vz`` in F_B [m/s] (x forward, y up, z right); either way the
@@ -14,14 +14,19 @@ import argparse
 ASLB = "aslb"
 DEFAULT_VREF = {ASLB: "0.1,0,0"}
 DEFAULT_BIPED_VREF = "0.1,0"
+#: ``--gait``: a biped walks (the default), a four-footed robot trots (its diagonal pairs)
+GAITS = ("walk", "trot")
 
 
 def add_robot_arguments(p: argparse.ArgumentParser) -> None:
-    """Add --robot, --vref, --yaw-rate, --contacts and --torque-limit."""
+    """Add --robot, --gait, --vref, --yaw-rate, --contacts and --torque-limit."""
     p.add_argument("--robot", default=ASLB, metavar="NAME",
                    help="robot with a whole-body profile: aslb (default: the paper's plan, "
                         "then the closed loop with --simulate) or a point-foot biped such as "
                         "bolt (closed loop only: needs --simulate --control wbc)")
+    p.add_argument("--gait", default=None, choices=GAITS,
+                   help="walk (default; a biped) or trot (a four-footed robot such as "
+                        "solo12: its diagonal pairs step together; closed loop only)")
     p.add_argument("--vref", default=None, metavar="VX,VY",
                    help="velocity command: 'VX,VY' (forward, left) in the heading frame "
                         "[m/s], or the ASLB's 'vx,vy,vz' in F_B [m/s] (x forward, y up, "
@@ -74,6 +79,17 @@ def yaw_rate(args: argparse.Namespace) -> float:
     return w
 
 
+def gait_name(args: argparse.Namespace) -> str:
+    """--gait (default 'walk'); InputError (one line) for a name not in :data:`GAITS`
+    (argparse's choices check it on the command line)."""
+    from aslb_coop.errors import InputError
+
+    name = "walk" if getattr(args, "gait", None) is None else str(args.gait)
+    if name not in GAITS:
+        raise InputError(f"--gait must be one of {', '.join(GAITS)}, got '{name}'")
+    return name
+
+
 def override_flags(args: argparse.Namespace) -> list[str]:
     """The profile overrides given on the command line (their ``--flag`` spellings)."""
     return [f for f, v in (("--contacts", args.contacts), ("--torque-limit", args.torque_limit))
@@ -92,5 +108,5 @@ def robot_profile(args: argparse.Namespace):
     return with_overrides(get_profile(name), args.contacts, args.torque_limit)
 
 
-__all__ = ["ASLB", "add_robot_arguments", "override_flags", "parse_vref", "robot_profile",
-           "vref_text", "yaw_rate"]
+__all__ = ["ASLB", "GAITS", "add_robot_arguments", "gait_name", "override_flags", "parse_vref",
+           "robot_profile", "vref_text", "yaw_rate"]

@@ -12,7 +12,7 @@ virtual foot onto its contacts (the QP's stance flags, the force ramp of the unl
 one swing task per member) is per-robot data. A trot's two virtual feet coincide (both pairs'
 midpoints are the trunk's centre), so its H-LIP lateral orbit has zero width and no
 no-crossing bound between virtual feet; real feet cannot cross while the virtual foothold
-stays within half the hip spacing of the midline (checked by :func:`feet_crossed`).
+stays within half the hip spacing of the midline (measured by :func:`order_margin`).
 
 The closed-loop runner logs and measures 'right' and 'left': :class:`VirtualFeetMeasured`,
 :class:`VirtualFeetEngine` and :func:`virtual_solution` give it the virtual feet's position,
@@ -150,27 +150,25 @@ class VirtualFeetEngine:
         return virtual_state(self.engine.state(), self.sets)
 
 
-def feet_crossed(feet: dict[str, np.ndarray], sets: StanceSets, yaw: float) -> bool:
-    """Whether the feet (world [m]) have left their order in the heading frame of ``yaw``
-    [rad]: a left foot not left of the right one at the same end, or a front foot not ahead
-    of the hind one on the same side (the signs of the nominal offsets)."""
+def order_margin(feet: dict[str, np.ndarray], sets: StanceSets, yaw: float) -> float:
+    """How far [m] the feet (world) are from leaving their nominal order in the heading frame
+    of ``yaw`` [rad]: the smallest lateral gap of the two feet at each end (front, hind) and
+    sagittal gap of the two on each side, signed by the nominal offsets (<= 0: crossed; inf
+    without offsets)."""
     c, s = np.cos(yaw), np.sin(yaw)
     H = np.array([[c, s], [-s, c]])
-    loc = {k: H @ np.asarray(p)[:2] for k, p in feet.items()}
+    loc = {k: H @ np.asarray(p)[:2] for k, p in feet.items() if k in sets.offsets}
     names = list(loc)
+    out = float("inf")
     for i, a in enumerate(names):
         for b in names[i + 1:]:
-            if a not in sets.offsets or b not in sets.offsets:
-                continue
             d0 = sets.offset(a) - sets.offset(b)
-            d = loc[a] - loc[b]
-            for ax in (0, 1):
-                # same end (front/hind) or same side: the other axis' order must hold
-                if abs(d0[1 - ax]) < 0.25 * abs(d0[ax]) and d[ax] * d0[ax] <= 0:
-                    return True
-    return False
+            for ax in (0, 1):  # same end (or side): the other axis' order must hold
+                if abs(d0[1 - ax]) < 0.25 * abs(d0[ax]):
+                    out = min(out, float((loc[a] - loc[b])[ax] * np.sign(d0[ax])))
+    return out
 
 
 __all__ = ["BIPED", "VIRTUAL_FEET", "StanceSets", "VirtualFeetEngine", "VirtualFeetMeasured",
-           "VirtualSolution", "feet_crossed", "trot_sets", "virtual_foot", "virtual_solution",
+           "VirtualSolution", "order_margin", "trot_sets", "virtual_foot", "virtual_solution",
            "virtual_state"]

@@ -212,18 +212,22 @@ def trot_gait(robot: SplitWalkRobot, **overrides) -> GaitConfig:
     * a horizontal base task toward the commanded velocity and path (``w_velocity``): a
       diagonal pair pushes the trunk along its line, which the H-LIP (a point foot's model)
       leaves to the QP's regularisation; without it solo12 wanders +-0.3 m at a zero
-      command and drifts 4 cm/s;
+      command and drifts 4 cm/s. Its path term (``kp_path`` 8 / s^2) is the integral
+      action, so no per-step speed integral: with one (0.15) the two integrators wind up
+      against each other on a curve, and the body, on time with the commanded heading, runs
+      ahead of the path, which reads as a lateral velocity (17 mm/s at 0.2 m/s and
+      0.5 rad/s); at kp_path 2 the CoM drifts 3 cm out of the commanded circle, 8 % too fast;
     * no impact-aware landing and no paper step reference (both the biped's models).
     """
     g = robot.geometry()
     h, leg = g["height"], g["leg"]
     ts = float(np.sqrt(h / 0.30))
     base = GaitConfig()
-    gains = replace(base.gains, w_yaw_ss=base.gains.w_yaw_ds, w_velocity=10.0)
+    gains = replace(base.gains, w_yaw_ss=base.gains.w_yaw_ds, w_velocity=10.0, kp_path=8.0)
     cfg = replace(base, height=h, width=0.0, min_width=0.6 * g["width"], no_crossing=False,
                   height_range=(0.6 * h, 1.1 * h), T_S=base.T_S * ts, T_D=base.T_D * ts,
                   T_start=base.T_start * ts, swing_height=0.15 * leg, max_reach=0.35 * leg,
-                  landing_xy_max=0.25 * leg, speed_gain=0.15, lateral_speed_gain=0.15,
+                  landing_xy_max=0.25 * leg, speed_gain=0.0, lateral_speed_gain=0.0,
                   start_ratio=0.0, slip_lift=0.0, impact_aware=False, paper_reference=False,
                   stance=robot.stance_sets, gains=gains)
     return replace(cfg, **overrides) if overrides else cfg

@@ -269,7 +269,9 @@ class WalkingController:
                                            g.w_ds_sagittal))
             com_ref = np.r_[p_ref, 0.0]
         if g.w_velocity > 0 and ps.phase != "start":  # stance feet apart push the trunk
-            a_des = (g.kd_velocity * (self.velocity_world(t) - me.vcom[:2])
+            v_des = self.velocity_world(t)
+            a_des = (cfg.yaw_rate * np.array([-v_des[1], v_des[0]])  # d v_des / dt
+                     + g.kd_velocity * (v_des - me.vcom[:2])
                      + g.kp_path * (self.path_ref(t) - me.com[:2]))
             Hr = rz(self.heading())
             for k in (0, 1):

@@ -163,3 +163,21 @@ def test_the_trot_is_robust_to_the_qp_tolerance(solo):
     assert a["steps_completed"] == b["steps_completed"] and b["qp_failures"] == 0
     va, vb = (np.asarray(x["simulated_mean_velocity_heading"]) for x in (a, b))
     assert np.abs(va - vb).max() <= 0.002
+
+
+def test_without_the_trunk_velocity_task_the_trot_wanders(solo):
+    """Why the trot has a horizontal trunk task (``w_velocity``): a diagonal pair pushes the
+    trunk along its line, which the H-LIP steps alone leave to the QP's regularisation. At a
+    zero command over 20 steps the CoM wanders by more than 5 cm without it, by less than
+    5 mm with it."""
+    from dataclasses import replace
+
+    def excursion(gait):
+        engine = VirtualFeetEngine(make_engine("mujoco", robot="solo12"), solo.stance_sets)
+        res = walk_closed_loop(ClosedLoopConfig(steps=20, gait=gait), engine, solo)
+        com = np.asarray(res.arrays["com"])[:, :2]
+        return float(np.linalg.norm(com - com[0], axis=1).max())
+
+    gait = trot_gait(solo, u_ref=(0.0, 0.0, 0.0))
+    assert excursion(gait) < 0.005
+    assert excursion(replace(gait, gains=replace(gait.gains, w_velocity=0.0))) > 0.05

@@ -75,7 +75,8 @@ def trot_sets(feet_xy: dict[str, np.ndarray]) -> StanceSets:
     names = sorted(feet_xy, key=lambda c: (-feet_xy[c][0], -feet_xy[c][1]))
     front, hind = sorted(names[:2], key=lambda c: -feet_xy[c][1]), sorted(
         names[2:], key=lambda c: -feet_xy[c][1])
-    pairs = {"left": (front[0], hind[1]), "right": (front[1], hind[0])}
+    pairs: dict[str, tuple[str, ...]] = {"left": (front[0], hind[1]),
+                                         "right": (front[1], hind[0])}
     offsets = {}
     for m in pairs.values():
         mid = 0.5 * (np.asarray(feet_xy[m[0]])[:2] + np.asarray(feet_xy[m[1]])[:2])

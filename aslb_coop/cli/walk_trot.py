@@ -1,7 +1,7 @@
 """``aslb-coop walk --robot NAME --gait trot``: the closed-loop trot of a four-footed robot.
 
 The walking controller of the bipeds steps the robot's diagonal pairs as its two virtual feet
-(:mod:`aslb_coop.control.stance_sets`; robot hook and gait:
+(:mod:`aslb_coop.control.stance_sets`, :mod:`aslb_coop.control.virtual_feet`; robot hook and gait:
 :class:`~aslb_coop.control.split_walk_robot.SplitWalkRobot` with ``gait='trot'``,
 :func:`~aslb_coop.control.split_walk_robot.trot_gait`). Needs ``--simulate`` (the wbc
 control); every flag, the robot and the engine are checked before anything is written.
@@ -26,8 +26,8 @@ def prepare_trot_walk(args: argparse.Namespace):
     from aslb_coop.control import ClosedLoopConfig
     from aslb_coop.control.commands import Command, check_command
     from aslb_coop.control.split_walk_robot import SplitWalkRobot, trot_gait
-    from aslb_coop.control.stance_sets import VirtualFeetEngine
     from aslb_coop.control.trot import TROT_LIMITS
+    from aslb_coop.control.virtual_feet import VirtualFeetEngine
     from aslb_coop.engines import make_engine
     from aslb_coop.engines.engine_robot import engine_robot
     from aslb_coop.errors import InputError

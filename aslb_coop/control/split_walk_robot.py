@@ -22,7 +22,8 @@ from aslb_coop.control.estimator import ConfigurationFilter
 from aslb_coop.control.gait import GaitConfig
 from aslb_coop.control.measure import Measured
 from aslb_coop.control.model_error import ModelError, perturb_inertias
-from aslb_coop.control.stance_sets import BIPED, StanceSets, VirtualFeetMeasured, trot_sets
+from aslb_coop.control.stance_sets import BIPED, StanceSets, trot_sets
+from aslb_coop.control.virtual_feet import VirtualFeetMeasured
 from aslb_coop.control.walk_robot import noisy_lumped
 from aslb_coop.core.split import split_model
 from aslb_coop.engines.engine_robot import EngineRobot, add_contact_frames, engine_robot

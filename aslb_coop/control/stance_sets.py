@@ -14,21 +14,16 @@ midpoints are the trunk's centre), so its H-LIP lateral orbit has zero width and
 no-crossing bound between virtual feet; real feet cannot cross while the virtual foothold
 stays within half the hip spacing of the midline (measured by :func:`order_margin`).
 
-The closed-loop runner logs and measures 'right' and 'left': :class:`VirtualFeetMeasured`,
-:class:`VirtualFeetEngine` and :func:`virtual_solution` give it the virtual feet's position,
-contact (any member), force (sum) and QP force (sum).
+The closed-loop runner logs and measures 'right' and 'left': :mod:`.virtual_feet` gives it
+the virtual feet's position, contact, force and QP force. This module imports nothing heavy
+(the gait configuration holds a :class:`StanceSets`).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
-
-from aslb_coop.control.measure import Measured
-from aslb_coop.engines.base import EngineState
-from aslb_coop.wbc.qp import WbcSolution
-from aslb_coop.wbc.terms import ContactTerms
 
 VIRTUAL_FEET = ("right", "left")
 
@@ -86,71 +81,6 @@ def trot_sets(feet_xy: dict[str, np.ndarray]) -> StanceSets:
     return StanceSets(pairs, offsets)
 
 
-def virtual_foot(name: str, members: list[ContactTerms]) -> ContactTerms:
-    """The virtual foot ``name``: its members' mean position, velocity and drift (no
-    Jacobian: tasks act on the members)."""
-    return ContactTerms(name, -1, "point", np.zeros((3, 0)),
-                        np.mean([c.drift for c in members], axis=0),
-                        np.mean([c.vel for c in members], axis=0),
-                        np.mean([c.p for c in members], axis=0))
-
-
-@dataclass
-class VirtualFeetMeasured(Measured):
-    """A :class:`Measured` whose :meth:`foot` also answers for the virtual feet."""
-
-    sets: StanceSets = field(default_factory=StanceSets)
-
-    def foot(self, name: str) -> ContactTerms:
-        m = self.sets.members.get(name)
-        if m is None or m == (name,):
-            return self.terms.contact(name)
-        return virtual_foot(name, [self.terms.contact(c) for c in m])
-
-
-class VirtualSolution(WbcSolution):
-    """A QP solution whose :meth:`force` of a virtual foot is its members' sum [N]."""
-
-    sets: StanceSets
-
-    def force(self, contact: str) -> np.ndarray:
-        m = self.sets.members.get(contact)
-        if m is None or contact in self.layout.force:
-            return super().force(contact)
-        return np.sum([super(VirtualSolution, self).force(c) for c in m], axis=0)
-
-
-def virtual_solution(sol: WbcSolution, sets: StanceSets) -> WbcSolution:
-    """``sol`` answering ``force`` for the virtual feet of ``sets`` too."""
-    out = VirtualSolution(sol.x, sol.ok, sol.status, sol.solve_ms, sol.iterations, sol.layout)
-    out.sets = sets
-    return out
-
-
-def virtual_state(st: EngineState, sets: StanceSets) -> EngineState:
-    """An engine state with each virtual foot's contact (any member) and force (sum)."""
-    forces = dict(st.foot_force)
-    for v, m in sets.members.items():
-        if v not in forces:
-            forces[v] = np.sum([np.asarray(st.foot_force.get(c, np.zeros(3))) for c in m],
-                               axis=0)
-    return replace(st, contact=sets.any_contact(st.contact), foot_force=forces)
-
-
-class VirtualFeetEngine:
-    """An engine whose :meth:`state` also reports the virtual feet (:func:`virtual_state`);
-    everything else is the wrapped engine's."""
-
-    def __init__(self, engine, sets: StanceSets) -> None:
-        self.engine, self.sets = engine, sets
-
-    def __getattr__(self, name: str):
-        return getattr(self.engine, name)
-
-    def state(self) -> EngineState:
-        return virtual_state(self.engine.state(), self.sets)
-
-
 def order_margin(feet: dict[str, np.ndarray], sets: StanceSets, yaw: float) -> float:
     """How far [m] the feet (world) are from leaving their nominal order in the heading frame
     of ``yaw`` [rad]: the smallest lateral gap of the two feet at each end (front, hind) and
@@ -170,6 +100,4 @@ def order_margin(feet: dict[str, np.ndarray], sets: StanceSets, yaw: float) -> f
     return out
 
 
-__all__ = ["BIPED", "VIRTUAL_FEET", "StanceSets", "VirtualFeetEngine", "VirtualFeetMeasured",
-           "VirtualSolution", "order_margin", "trot_sets", "virtual_foot", "virtual_solution",
-           "virtual_state"]
+__all__ = ["BIPED", "VIRTUAL_FEET", "StanceSets", "order_margin", "trot_sets"]

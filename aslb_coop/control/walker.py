@@ -37,8 +37,9 @@ from aslb_coop.control.hlip import Hlip
 from aslb_coop.control.impact import landing_inertia, normal_impulse_velocity
 from aslb_coop.control.measure import Measured
 from aslb_coop.control.paper_planner import PaperPlanner, StepReference
-from aslb_coop.control.stance_sets import BIPED, virtual_solution
+from aslb_coop.control.stance_sets import BIPED
 from aslb_coop.control.swing import min_jerk, swing_reference
+from aslb_coop.control.virtual_feet import virtual_solution
 from aslb_coop.control.walk_tasks import (
            attitude_task,
            attitude_weights,

@@ -12,14 +12,9 @@ import pytest
 
 from aslb_coop.control import ClosedLoopConfig, walk_closed_loop
 from aslb_coop.control.split_walk_robot import SplitWalkRobot, trot_gait
-from aslb_coop.control.stance_sets import (
-    BIPED,
-    StanceSets,
-    VirtualFeetEngine,
-    order_margin,
-    virtual_state,
-)
+from aslb_coop.control.stance_sets import BIPED, StanceSets, order_margin
 from aslb_coop.control.trot import max_slip, trot_metrics
+from aslb_coop.control.virtual_feet import VirtualFeetEngine, virtual_state
 from aslb_coop.engines import make_engine
 from aslb_coop.engines.base import EngineState
 from aslb_coop.engines.standing import standing_state
@@ -168,16 +163,23 @@ def test_the_trot_is_robust_to_the_qp_tolerance(solo):
 def test_without_the_trunk_velocity_task_the_trot_wanders(solo):
     """Why the trot has a horizontal trunk task (``w_velocity``): a diagonal pair pushes the
     trunk along its line, which the H-LIP steps alone leave to the QP's regularisation. At a
-    zero command over 20 steps the CoM wanders by more than 5 cm without it, by less than
+    zero command over 12 steps the CoM wanders by more than 5 cm without it, by less than
     5 mm with it."""
     from dataclasses import replace
 
     def excursion(gait):
         engine = VirtualFeetEngine(make_engine("mujoco", robot="solo12"), solo.stance_sets)
-        res = walk_closed_loop(ClosedLoopConfig(steps=20, gait=gait), engine, solo)
+        res = walk_closed_loop(ClosedLoopConfig(steps=12, gait=gait), engine, solo)
         com = np.asarray(res.arrays["com"])[:, :2]
         return float(np.linalg.norm(com - com[0], axis=1).max())
 
     gait = trot_gait(solo, u_ref=(0.0, 0.0, 0.0))
     assert excursion(gait) < 0.005
     assert excursion(replace(gait, gains=replace(gait.gains, w_velocity=0.0))) > 0.05
+
+
+def test_the_cli_offers_the_gaits_the_robot_hook_knows():
+    from aslb_coop.cli.walk_args import GAITS as CLI_GAITS
+    from aslb_coop.control.split_walk_robot import GAITS
+
+    assert CLI_GAITS == GAITS

@@ -69,6 +69,21 @@ def prepare_trot_walk(args: argparse.Namespace):
     return PreparedBipedWalk(cfg, engine, robot, cmd, prof)
 
 
+def trot_line(res, prep, feet: dict, npz) -> str:
+    """Steps, heading-frame velocity and yaw rate vs command, max torque vs limit, the real
+    feet's slip and order margin."""
+    v, c = res.simulated_mean_velocity_heading, prep.command
+    lim = max(res.torque_limit_nm) if res.torque_limit_nm else float("nan")
+    crossed = " (CROSSED)" if feet["feet_crossed"] else ""
+    return (f"{res.robot} (trot, wbc, {res.engine}): {res.steps_completed}/"
+            f"{prep.config.steps} steps, mean v heading = ({v[0]:.3f}, {v[1]:.3f}) m/s for "
+            f"({c.forward:g}, {c.left:g}), yaw rate {res.simulated_mean_yaw_rate:.3f} rad/s "
+            f"for {c.yaw_rate:g}, max |tau| {res.max_torque_nm:.2f} of {lim:g} N m, "
+            f"QP failures {res.qp_failures}, feet slip {1e3 * feet['max_real_foot_slip_m']:.2g}"
+            f" mm, feet order margin {1e3 * feet['min_feet_order_margin_m']:.0f} mm{crossed} "
+            f"-> {npz}")
+
+
 def run_trot_walk(args: argparse.Namespace) -> int:
     """``aslb-coop walk --robot NAME --gait trot``: 0, 1 if it fell, 2 on bad input."""
     import json
@@ -76,7 +91,7 @@ def run_trot_walk(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from aslb_coop.cli.progress import walk_progress
-    from aslb_coop.cli.walk_biped import biped_summary, json_clean, summary_line
+    from aslb_coop.cli.walk_biped import biped_summary, json_clean
     from aslb_coop.control import walk_closed_loop
     from aslb_coop.control.trot import trot_metrics
     from aslb_coop.control.walk_record import robot_walk_arrays, write_walk_npz
@@ -102,9 +117,7 @@ def run_trot_walk(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(json_clean({**biped_summary(res, prep), **feet, "gait": "trot"})))
     else:
-        print(summary_line(res, prep, npz).replace(" (wbc,", " (trot, wbc,")
-              + f"; feet order margin {1e3 * feet['min_feet_order_margin_m']:.0f} mm"
-              + (" (CROSSED)" if feet["feet_crossed"] else ""))
+        print(trot_line(res, prep, feet, npz))
     if res.fell:
         print(f"aslb-coop walk: {res.robot} fell at t = {res.fall_time:.3f} s in step "
               f"{res.steps_completed + 1}: {res.fall_reason} (outputs saved in {args.out})",
@@ -113,4 +126,4 @@ def run_trot_walk(args: argparse.Namespace) -> int:
     return 0
 
 
-__all__ = ["prepare_trot_walk", "run_trot_walk"]
+__all__ = ["prepare_trot_walk", "run_trot_walk", "trot_line"]

@@ -40,7 +40,7 @@ def biped_walk_robot(prof):
 def prepare_biped_walk(args: argparse.Namespace) -> PreparedBipedWalk:
     """Check everything and build engine and robot (InputError, one line; nothing written)."""
     from aslb_coop.cli.walk_args import parse_vref, robot_profile, vref_text, yaw_rate
-    from aslb_coop.cli.walk_closed import closed_loop_options
+    from aslb_coop.cli.walk_closed import closed_loop_options, engine_options
     from aslb_coop.control import ClosedLoopConfig
     from aslb_coop.control.commands import Command, check_command
     from aslb_coop.control.split_walk_robot import BIPED_LEGS, biped_gait
@@ -75,7 +75,7 @@ def prepare_biped_walk(args: argparse.Namespace) -> PreparedBipedWalk:
         raise InputError(f"--sim-dt must be in (0, {period:g} s] (the control period), got "
                          f"{args.sim_dt}")
     engine = make_engine(args.engine or "pinocchio", robot=prof, mu=float(args.mu),
-                         h=float(args.sim_dt))
+                         h=float(args.sim_dt), **engine_options(args))
     robot = biped_walk_robot(prof)
     gait = biped_gait(robot, u_ref=cmd.u_ref, yaw_rate=cmd.yaw_rate)
     cfg = ClosedLoopConfig(steps=int(args.steps), gait=gait, **opts)

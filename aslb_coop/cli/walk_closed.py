@@ -20,7 +20,8 @@ from typing import Any
 OPEN_LOOP_FLAGS = ("kp", "kd", "att_kp", "att_kd", "foot_gain", "replan")
 #: flags of the closed loop that the open-loop replay does not use
 CLOSED_LOOP_FLAGS = ("engine", "push", "noise", "seed", "sensors", "mass_error", "com_error",
-                     "motor_delay", "friction", "friction_compensation", "controller_mu")
+                     "motor_delay", "friction", "friction_compensation", "controller_mu",
+                     "terrain")
 
 
 @dataclass
@@ -58,8 +59,21 @@ def prepare_closed_loop(args: argparse.Namespace, vref) -> PreparedWalk:
     u_ref = (float(vref[0]), float(vref[1]), float(vref[2]))
     cfg = ClosedLoopConfig(steps=int(args.steps), gait=GaitConfig(u_ref=u_ref, yaw_rate=w),
                            **opts)
-    engine = make_engine(args.engine or "pinocchio", mu=float(args.mu), h=float(args.sim_dt))
+    engine = make_engine(args.engine or "pinocchio", mu=float(args.mu), h=float(args.sim_dt),
+                         **engine_options(args))
     return PreparedWalk(cfg, engine)
+
+
+def engine_options(args: argparse.Namespace) -> dict:
+    """The engine keywords of the closed-loop flags: ``--terrain`` (rough ground without a
+    seed takes ``--seed``; InputError, one line)."""
+    from aslb_coop.engines.terrain import parse_terrain
+
+    spec = getattr(args, "terrain", None)
+    if spec is None:
+        return {}
+    seed = getattr(args, "seed", None)
+    return {"terrain": parse_terrain(spec).with_seed(0 if seed is None else int(seed))}
 
 
 def closed_loop_options(args: argparse.Namespace) -> dict:
@@ -97,7 +111,7 @@ def closed_loop_options(args: argparse.Namespace) -> dict:
         out["model_error"] = ModelError(float(args.mass_error), com, seed)
     delay, fr = getattr(args, "motor_delay", None), getattr(args, "friction", None)
     if delay is not None or fr is not None:
-        fc, fv = _friction(fr) if fr is not None else (0.0, 0.0)
+        fc, fv = parse_friction(fr) if fr is not None else (0.0, 0.0)
         if delay is not None and delay < 0:
             raise InputError(f"--motor-delay must be >= 0 control ticks, got {delay}")
         out["actuators"] = ActuatorParams(delay=int(delay or 0), coulomb=fc, viscous=fv)
@@ -116,7 +130,7 @@ def closed_loop_options(args: argparse.Namespace) -> dict:
     return out
 
 
-def _friction(text: str) -> tuple[float, float]:
+def parse_friction(text: str) -> tuple[float, float]:
     """'COULOMB,VISCOUS' [N m, N m s/rad], both finite and >= 0."""
     import math
 

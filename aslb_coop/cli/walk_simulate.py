@@ -30,8 +30,8 @@ SUMMARY_KEYS = ("simulated_mean_body_velocity", "velocity_error_rms", "max_foot_
 
 
 def add_simulate_arguments(parser: argparse.ArgumentParser) -> None:
-    """Add --simulate, --control, --engine, --push, --noise, --seed, --sim-dt and the
-    open-loop gains to the ``walk`` parser."""
+    """Add --simulate, --control, --engine, --push, --noise, --seed, --terrain, --sim-dt and
+    the open-loop gains to the ``walk`` parser."""
     g = parser.add_argument_group("physics simulation")
     g.add_argument("--simulate", action="store_true",
                    help="walk in physics with the six joint torques only (see --control)")
@@ -68,6 +68,11 @@ def add_simulate_arguments(parser: argparse.ArgumentParser) -> None:
     g.add_argument("--controller-mu", type=float, default=None, metavar="MU",
                    help="wbc: the friction coefficient the controller assumes (default: the "
                         "engine's --mu)")
+    g.add_argument("--terrain", default=None, metavar="SPEC",
+                   help="wbc: the ground the controller is not told: flat (default), "
+                        "rough:AMP[:SEED[:LENGTH]] [m] (SEED default: --seed), "
+                        "slope:DEG[:HEADING_DEG] or step:DZ@D [m] "
+                        "(see aslb_coop.engines.terrain)")
     g.add_argument("--sim-dt", type=float, default=1e-3, metavar="H",
                    help="simulation time step [s], at most dt/10 (default 0.001)")
     g.add_argument("--kp", type=float, default=None,

@@ -2,7 +2,10 @@
 
 Each run draws a speed command, a push (magnitude up to ``--push`` N s/kg, random horizontal
 direction and start time), the ground's mu and the controller's model error
-(:mod:`aslb_coop.control.walk_sweep`), and walks in the engine on the robot's sensors. Writes
+(:mod:`aslb_coop.control.walk_sweep`), and walks in the engine on the robot's sensors, on the
+``--terrain`` (:mod:`aslb_coop.engines.terrain`; rough ground seeded per run), optionally
+through motors with a delay and joint friction (``--motor-delay``, ``--friction``,
+``--friction-compensation``). Writes
 ``DIR/results.csv`` (one row per run; ``results.partial.csv`` grows while running and is kept
 if the sweep is killed), ``DIR/summary.json`` and ``DIR/success_vs_<factor>.png`` for each
 factor that varies. On Ctrl-C the outputs are written from the finished runs (exit 130).
@@ -33,6 +36,16 @@ def configure(p: argparse.ArgumentParser) -> None:
                    help="the ground's friction coefficient or its range (0.7)")
     p.add_argument("--sensors", default="default", choices=("default", "ideal"),
                    help="the robot's sensors and estimator (default) or the engine's state")
+    p.add_argument("--terrain", default="flat", metavar="SPEC",
+                   help="the ground: flat (default), rough:AMP[:SEED[:LENGTH]] [m], "
+                        "slope:DEG[:HEADING_DEG] or step:DZ@D [m] (rough without SEED: each "
+                        "run's seed)")
+    p.add_argument("--motor-delay", type=int, default=0, metavar="TICKS",
+                   help="torque commands applied TICKS control ticks late (0)")
+    p.add_argument("--friction", default="0,0", metavar="COULOMB,VISCOUS",
+                   help="joint friction in the engine [N m, N m s/rad] (0,0), e.g. 0.05,0.02")
+    p.add_argument("--friction-compensation", type=float, default=0.0, metavar="F",
+                   help="the controller adds F x the friction model at its joint rates (0)")
     p.add_argument("--out", required=True, metavar="DIR", help="output folder")
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     from coop_common.cli import add_force_argument
@@ -89,6 +102,7 @@ def run(args: argparse.Namespace) -> int:
     import sys
     from pathlib import Path
 
+    from aslb_coop.cli.walk_closed import parse_friction
     from aslb_coop.control.split_walk_robot import SplitWalkRobot
     from aslb_coop.control.walk_sweep import (
         COLUMNS,
@@ -106,7 +120,9 @@ def run(args: argparse.Namespace) -> int:
         SplitWalkRobot(args.robot)  # a point-foot biped with a profile, or one line, exit 2
     specs = sample_walk_specs(args.n, args.seed, args.robot, args.engine, args.steps,
                               _range(args.speed, "--speed"), args.push, args.mass_error,
-                              args.sensors, _range(args.ground_mu, "--ground-mu"))
+                              args.sensors, _range(args.ground_mu, "--ground-mu"),
+                              args.terrain, (args.motor_delay, *parse_friction(args.friction),
+                                             args.friction_compensation))
     out = check_output_dir(Path(args.out), force=args.force)
     line = ProgressLine(total=len(specs), quiet=args.json)
     done: list[bool] = []

@@ -8,7 +8,12 @@ estimator) with its own model (optionally wrong, :mod:`.model_error`); its torqu
 engine through the actuators (optionally late and with friction,
 :mod:`aslb_coop.engines.actuators`); pushes are applied through
 ``engine.set_external_force``. The metrics (:mod:`.walk_result`) are measured on the
-engine's own (true) state.
+engine's own (true) state. The ground may be a terrain (the engine's ``terrain``,
+:mod:`aslb_coop.engines.terrain`) that the controller is not told: it keeps estimating the
+ground from its stance foot. Fall: a link other than a foot on the ground (the engine robot's
+collision objects or link frames, :func:`~aslb_coop.control.link_clearance.
+engine_link_clearance`, against the terrain), the base lower than ``fall_height_ratio`` of its
+start height above the ground under it, or tilted over ``fall_tilt_deg``.
 """
 
 from __future__ import annotations
@@ -21,6 +26,7 @@ import numpy as np
 
 from aslb_coop.control.base_estimator import EstimatorConfig
 from aslb_coop.control.gait import GaitConfig
+from aslb_coop.control.link_clearance import LinkClearance, engine_link_clearance
 from aslb_coop.control.measure import Measured
 from aslb_coop.control.model_error import ModelError
 from aslb_coop.control.perception import Perception
@@ -53,7 +59,8 @@ class ClosedLoopConfig:
     controller_mu: the friction coefficient the controller assumes (None: the engine's);
     friction_compensation [-]: the fraction of the actuators' joint friction model that the
     controller adds to its torques at its measured joint rates (an identified model);
-    fall bounds: base height below fall_height_ratio x start, tilt above fall_tilt_deg."""
+    fall bounds: base height (above the ground under it) below fall_height_ratio x start,
+    tilt above fall_tilt_deg, a non-foot link less than link_tol [m] above the ground."""
 
     steps: int = 20
     gait: GaitConfig = field(default_factory=GaitConfig)
@@ -67,6 +74,7 @@ class ClosedLoopConfig:
     qp: WbcSettings | None = None
     fall_height_ratio: float = 0.7
     fall_tilt_deg: float = 30.0
+    link_tol: float = 0.0
     timeout_per_step: float = 2.0
     sensors: SensorParams | None = None
     estimator: EstimatorConfig = field(default_factory=EstimatorConfig)
@@ -95,6 +103,34 @@ def tilt_deg(R: np.ndarray, base_rotation: np.ndarray) -> float:
     return float(np.degrees(np.arccos(np.clip((R @ up)[2], -1.0, 1.0))))
 
 
+def ground_height(engine, x: float, y: float) -> float:
+    """Height [m] of ``engine``'s ground (its ``ground_z`` plus its terrain) at (x, y)."""
+    ground = float(getattr(engine, "ground_z", 0.0))
+    terrain = getattr(engine, "terrain", None)
+    return ground if terrain is None else ground + float(terrain.height(x, y))
+
+
+def walk_links(engine) -> LinkClearance | None:
+    """The non-foot links of ``engine``'s robot (None: an engine without an engine robot)."""
+    er = getattr(engine, "robot", None)
+    return engine_link_clearance(er) if er is not None and hasattr(er, "sim_model") else None
+
+
+def fall_reason(cfg: ClosedLoopConfig, engine, links: LinkClearance | None, q: np.ndarray,
+                h0: float, tilt: float) -> str:
+    """Why the robot at q has fallen ('' when it has not): a non-foot link on the ground,
+    the base too low above the ground under it (start height ``h0`` [m]) or tilted [deg]."""
+    if links is not None:
+        gap, name = links.clearance(q, float(getattr(engine, "ground_z", 0.0)),
+                                    getattr(engine, "terrain", None))
+        if gap < cfg.link_tol:
+            return f"link '{name}' on the ground ({1e3 * gap:.1f} mm)"
+    height = float(q[2] - ground_height(engine, q[0], q[1]))
+    if height < cfg.fall_height_ratio * h0 or tilt > cfg.fall_tilt_deg:
+        return f"base height {height:.3f} m (start {h0:.3f} m), tilt {tilt:.1f} deg"
+    return ""
+
+
 def walk_closed_loop(config: ClosedLoopConfig, engine, robot: WalkRobot | None = None,
                      progress: Callable[[int, float], None] | None = None) -> ClosedLoopResult:
     """Walk ``config.steps`` steps in ``engine`` under the online controller; ``progress``
@@ -116,7 +152,9 @@ def walk_closed_loop(config: ClosedLoopConfig, engine, robot: WalkRobot | None =
     tau_f = (0.05 if cfg.noise > 0 else 0.0) if cfg.filter_tau is None else cfg.filter_tau
     sense = Perception(model, n_sub * engine.h, q0, cfg.seed, cfg.sensors, cfg.estimator,
                        (cfg.noise, sig_rate, cfg.noise_angle), tau_f)
-    ctrl.ground_from_stance = sense.mode == "estimated"
+    # an estimated state, or a terrain it is not told: the ground from the stance foot
+    ctrl.ground_from_stance = sense.mode == "estimated" or \
+        getattr(engine, "terrain", None) is not None
     truth_seen = sense.mode == "ideal" and model is robot
     t_max = gait.T_start + cfg.steps * (gait.T_S + gait.T_D) * cfg.timeout_per_step
     log: dict[str, list] = {k: [] for k in ("t", "q", "v", "tau", "force", "feet", "com",
@@ -127,7 +165,8 @@ def walk_closed_loop(config: ClosedLoopConfig, engine, robot: WalkRobot | None =
     tick_ms: list[float] = []   # the controller's whole tick: model terms, plan, tasks, QP
     terms_ms: list[float] = []  # its model terms alone (the measurement)
     fell, reason, t_fall = False, "", None
-    h0 = st.q[2] - ground
+    h0 = st.q[2] - ground_height(engine, st.q[0], st.q[1])
+    links = walk_links(engine)
     anchor: dict[str, np.ndarray | None] = {leg: None for leg in LEGS}
     slip_max = 0.0
     sep_min = np.inf
@@ -180,10 +219,10 @@ def walk_closed_loop(config: ClosedLoopConfig, engine, robot: WalkRobot | None =
         log["paper_foothold"].append(ref.foothold if ref is not None else np.full(3, np.nan))
         log["paper_duration"].append(ref.duration if ref is not None else np.nan)
         log["contact"].append([bool(st.contact.get(leg, False)) for leg in LEGS])
-        height, tilt = st.q[2] - ground, tilt_deg(me_true.R, robot.base_rotation)
-        if height < cfg.fall_height_ratio * h0 or tilt > cfg.fall_tilt_deg:
+        reason = fall_reason(cfg, engine, links, st.q, h0, tilt_deg(me_true.R,
+                                                                     robot.base_rotation))
+        if reason:
             fell, t_fall = True, st.t
-            reason = f"base height {height:.3f} m (start {h0:.3f} m), tilt {tilt:.1f} deg"
             break
         if ctrl.ps.steps >= cfg.steps:
             if t_end_walk is None:
@@ -216,4 +255,5 @@ def walk_closed_loop(config: ClosedLoopConfig, engine, robot: WalkRobot | None =
     return res
 
 
-__all__ = ["ClosedLoopConfig", "ClosedLoopResult", "walk_closed_loop", "standing_state"]
+__all__ = ["ClosedLoopConfig", "ClosedLoopResult", "fall_reason", "ground_height",
+           "standing_state", "walk_closed_loop", "walk_links"]

@@ -66,6 +66,9 @@ class LinkClearance:
                 geom = pin.buildGeomFromUrdf(model, str(urdf), pin.GeometryType.COLLISION,
                                              package_dirs=mesh_dirs(Path(urdf)))
         except (RuntimeError, ValueError, OSError):
+            geom = None
+        if geom is None or not len(geom.geometryObjects):
+            self._frame_points(skip_joints)
             return
         for o in geom.geometryObjects:
             if int(o.parentJoint) in skip_joints:
@@ -76,6 +79,18 @@ class LinkClearance:
             self.joints.append(int(o.parentJoint))
             self.names.append(str(o.name))
             self.points.append(pts @ o.placement.rotation.T + o.placement.translation)
+
+    def _frame_points(self, skip_joints: set[int]) -> None:
+        """Link segments' ends: each joint's origin and its children's placements."""
+        m = self.model
+        for j in range(1, m.njoints):
+            if j in skip_joints:
+                continue
+            ends = [np.zeros(3)] + [m.jointPlacements[c].translation for c in range(1, m.njoints)
+                                    if int(m.parents[c]) == j]
+            self.joints.append(j)
+            self.names.append(str(m.names[j]))
+            self.points.append(np.array(ends, dtype=float))
 
     @property
     def count(self) -> int:
@@ -95,5 +110,35 @@ class LinkClearance:
                 best, name = z, n
         return best, name
 
+    def clearance(self, q: np.ndarray, ground_z: float = 0.0, terrain=None
+                  ) -> tuple[float, str]:
+        """(smallest height [m] of a point above the ground ``ground_z`` + ``terrain``'s
+        height under it, its object's name) at q; the plane without a terrain."""
+        if terrain is None:
+            z, name = self.lowest(q)
+            return z - float(ground_z), name
+        if not self.points:
+            return float("inf"), ""
+        pin.forwardKinematics(self.model, self.data, q)
+        best, name = float("inf"), ""
+        for j, n, p in zip(self.joints, self.names, self.points, strict=True):
+            M = self.data.oMi[j]
+            w = p @ M.rotation.T + M.translation
+            gap = float((w[:, 2] - terrain.height(w[:, 0], w[:, 1])).min()) - float(ground_z)
+            if gap < best:
+                best, name = gap, n
+        return best, name
 
-__all__ = ["LinkClearance"]
+
+def engine_link_clearance(robot) -> LinkClearance:
+    """The fall check of an engine's robot (:class:`~aslb_coop.engines.engine_robot.
+    EngineRobot`): its URDF's collision objects, or link frames, on its state coordinates,
+    skipping the links that carry its contact points."""
+    from aslb_coop.robots.loading import load_robot
+
+    sim = robot.sim_model(0.0)
+    skip = {int(sim.model.frames[f].parentJoint) for f in sim.feet.values()}
+    return LinkClearance(robot.model, load_robot(robot.name).path, skip)
+
+
+__all__ = ["LinkClearance", "engine_link_clearance"]

@@ -2,7 +2,10 @@
 
 :func:`sample_walk_specs` draws, from one seed, each run's speed command, a push (magnitude
 [N s/kg] up to ``push_max``, horizontal direction, start time in the walk's steady part), the
-controller's model error (masses +-E, CoMs +-E/10 m, seeded) and the ground's mu;
+controller's model error (masses +-E, CoMs +-E/10 m, seeded), the ground's mu and its shape
+(a :mod:`~aslb_coop.engines.terrain` spec; rough ground takes the run's seed unless the spec
+fixes one), with optional motors (a delay [control ticks] and joint friction, partly
+compensated by the controller: :mod:`aslb_coop.engines.actuators`);
 :func:`run_walk` walks one spec with :func:`~aslb_coop.control.closed_loop_walk.walk_closed_loop`
 in the given engine and never raises (a run that raises is an ``error`` row). A run succeeds
 when it walks its steps without a fall and its mean heading-frame velocity is within
@@ -33,7 +36,10 @@ PUSH_WINDOW_S = (1.5, 3.5)
 class WalkSpec:
     """One randomised walk: the command [m/s], a push of ``push_per_kg`` [N s/kg] towards
     ``push_dir_deg`` (world, 0 = forward) from ``push_time_s`` for ``push_duration_s``, the
-    controller's model error, the sensors (``default`` or ``ideal``) and the ground's mu."""
+    controller's model error, the sensors (``default`` or ``ideal``), the ground's mu and
+    terrain (its spec, the seed resolved), the motors' delay [control ticks] and joint
+    friction (Coulomb [N m], viscous [N m s/rad]; all zero: ideal motors) and the fraction of
+    it the controller compensates."""
 
     index: int
     robot: str
@@ -49,6 +55,16 @@ class WalkSpec:
     mass_error: float
     sensors: str
     ground_mu: float
+    terrain: str = "flat"
+    motor_delay: int = 0
+    friction_coulomb: float = 0.0
+    friction_viscous: float = 0.0
+    friction_compensation: float = 0.0
+
+    @property
+    def motors(self) -> bool:
+        """Whether the motors are not ideal (a delay or joint friction)."""
+        return bool(self.motor_delay or self.friction_coulomb or self.friction_viscous)
 
     def to_row(self) -> dict:
         return asdict(self)
@@ -65,8 +81,14 @@ COLUMNS = INPUT_COLUMNS + RESULT_COLUMNS
 def sample_walk_specs(n: int, seed: int, robot: str, engine: str = "mujoco", steps: int = 20,
                       speed: tuple[float, float] = (0.05, 0.15), push_max: float = 0.0,
                       mass_error: float = 0.0, sensors: str = "default",
-                      ground_mu: tuple[float, float] = (0.7, 0.7)) -> list[WalkSpec]:
-    """``n`` specs from ``seed`` (run k's own seed is ``seed * 100003 + k``)."""
+                      ground_mu: tuple[float, float] = (0.7, 0.7), terrain: str = "flat",
+                      motors: tuple[int, float, float, float] = (0, 0.0, 0.0, 0.0)
+                      ) -> list[WalkSpec]:
+    """``n`` specs from ``seed`` (run k's own seed is ``seed * 100003 + k``, also the seed of
+    rough ground whose spec has none); ``motors`` = (delay [ticks], Coulomb [N m], viscous
+    [N m s/rad], compensated fraction [-])."""
+    from aslb_coop.engines.terrain import parse_terrain
+
     if n < 1 or steps < 1:
         raise InputError(f"walk-sweep needs n >= 1 and steps >= 1, got {n} and {steps}")
     for name, v in (("push", push_max), ("mass error", mass_error)):
@@ -76,6 +98,12 @@ def sample_walk_specs(n: int, seed: int, robot: str, engine: str = "mujoco", ste
         raise InputError(f"walk-sweep: the mass error must be < 0.5, got {mass_error}")
     if sensors not in ("default", "ideal"):
         raise InputError(f"--sensors must be default or ideal, got '{sensors}'")
+    ground = parse_terrain(terrain)
+    delay, coulomb, viscous, comp = motors
+    if not (int(delay) >= 0 and all(math.isfinite(x) and x >= 0 for x in motors[1:])
+            and comp <= 1.0):
+        raise InputError("walk-sweep: the motor delay must be >= 0 ticks, the friction >= 0 "
+                         f"and its compensation in [0, 1], got {motors}")
     rng = np.random.default_rng(seed)
     out = []
     for k in range(n):
@@ -86,33 +114,40 @@ def sample_walk_specs(n: int, seed: int, robot: str, engine: str = "mujoco", ste
             push_dir_deg=float(rng.uniform(-180.0, 180.0)),
             push_time_s=float(rng.uniform(*PUSH_WINDOW_S)), push_duration_s=0.1,
             mass_error=mass_error, sensors=sensors,
-            ground_mu=float(rng.uniform(*ground_mu))))
+            ground_mu=float(rng.uniform(*ground_mu)),
+            terrain=ground.with_seed(seed * 100003 + k).spec(), motor_delay=int(delay),
+            friction_coulomb=float(coulomb), friction_viscous=float(viscous),
+            friction_compensation=float(comp)))
     return out
 
 
 def walk_robot(robot: str, engine: str, ground_mu: float, u_ref: tuple[float, float, float],
-               pushes_per_kg: Callable[[float], tuple] | None = None, **config):
+               pushes_per_kg: Callable[[float], tuple] | None = None, terrain: str = "flat",
+               **config):
     """The closed-loop walk of ``robot`` ('aslb' or a profiled point-foot biped) in ``engine``
-    on a ground of friction ``ground_mu``, commanded ``u_ref`` [m/s]; ``config``: the other
-    :class:`~aslb_coop.control.closed_loop_walk.ClosedLoopConfig` fields; ``pushes_per_kg``:
-    the robot's mass [kg] -> its pushes."""
+    on a ground of friction ``ground_mu`` and shape ``terrain`` (a spec), commanded ``u_ref``
+    [m/s]; ``config``: the other :class:`~aslb_coop.control.closed_loop_walk.ClosedLoopConfig`
+    fields; ``pushes_per_kg``: the robot's mass [kg] -> its pushes."""
     import pinocchio as pin
 
     from aslb_coop.control.closed_loop_walk import ClosedLoopConfig, walk_closed_loop
     from aslb_coop.control.gait import GaitConfig
     from aslb_coop.control.split_walk_robot import SplitWalkRobot, biped_gait
     from aslb_coop.engines.factory import make_engine
+    from aslb_coop.engines.terrain import parse_terrain
     from aslb_coop.robots.loading import load_model
 
     rb: Any = None if robot == "aslb" else SplitWalkRobot(robot)  # the config's model error
     if pushes_per_kg is not None:
         model = load_model("aslb") if rb is None else rb.model
         config["pushes"] = pushes_per_kg(pin.computeTotalMass(model))
+    ground = parse_terrain(terrain)
+    kw = {"terrain": ground} if not ground.flat else {}
     if rb is None:
         cfg = ClosedLoopConfig(gait=GaitConfig(u_ref=u_ref), **config)
-        return walk_closed_loop(cfg, make_engine(engine, mu=ground_mu))
+        return walk_closed_loop(cfg, make_engine(engine, mu=ground_mu, **kw))
     cfg = ClosedLoopConfig(gait=biped_gait(rb, u_ref=u_ref), **config)
-    return walk_closed_loop(cfg, make_engine(engine, robot=robot, mu=ground_mu), rb)
+    return walk_closed_loop(cfg, make_engine(engine, robot=robot, mu=ground_mu, **kw), rb)
 
 
 def _walk(spec: WalkSpec):
@@ -120,6 +155,7 @@ def _walk(spec: WalkSpec):
     from aslb_coop.control.model_error import ModelError
     from aslb_coop.control.push import Push
     from aslb_coop.control.sensors import SensorParams
+    from aslb_coop.engines.actuators import ActuatorParams
 
     def pushes(mass: float) -> tuple[Push, ...]:
         if spec.push_per_kg <= 0:
@@ -131,9 +167,12 @@ def _walk(spec: WalkSpec):
 
     err = ModelError(spec.mass_error, spec.mass_error / 10.0, spec.seed) \
         if spec.mass_error > 0 else None
+    motors = ActuatorParams(spec.motor_delay, spec.friction_coulomb, spec.friction_viscous) \
+        if spec.motors else None
     return walk_robot(spec.robot, spec.engine, spec.ground_mu, (spec.vx, spec.vy, 0.0), pushes,
-                      steps=spec.steps, seed=spec.seed, model_error=err,
-                      sensors=SensorParams() if spec.sensors == "default" else None)
+                      spec.terrain, steps=spec.steps, seed=spec.seed, model_error=err,
+                      sensors=SensorParams() if spec.sensors == "default" else None,
+                      actuators=motors, friction_compensation=spec.friction_compensation)
 
 
 def run_walk(spec: WalkSpec) -> dict:
@@ -168,6 +207,26 @@ def walk_failed(spec: WalkSpec, exc: BaseException) -> dict:
             "error": f"{type(exc).__name__}: {exc}{where}".replace("\n", " ")[:500]}
 
 
+#: a fall reason's kind: the first of these words in its text
+FALL_KINDS = ("link", "base height", "controller", "engine", "no touchdown")
+
+
+def fall_reasons(rows: list[dict]) -> dict[str, int]:
+    """How many runs fell (or raised) for each kind of reason (:data:`FALL_KINDS`, 'error'
+    for a run that raised, 'other')."""
+    out: dict[str, int] = {}
+    for r in rows:
+        if r.get("status") != "ok":
+            kind = "error"
+        elif not r.get("fell"):
+            continue
+        else:
+            text = str(r.get("fall_reason", ""))
+            kind = next((k for k in FALL_KINDS if text.startswith(k)), "other")
+        out[kind] = out.get(kind, 0) + 1
+    return out
+
+
 def summarise_walks(rows: list[dict], factors=("push_per_kg", "vx", "ground_mu")) -> dict:
     """Success rate overall and per level of each varying factor; the estimator's errors."""
     from coop_common.rows import groups
@@ -181,7 +240,8 @@ def summarise_walks(rows: list[dict], factors=("push_per_kg", "vx", "ground_mu")
     out = {"n": len(rows), "success": sum(bool(r.get("success")) for r in rows),
            "success_rate": rate(rows), "falls": sum(bool(r.get("fell")) for r in ok),
            "errors": len(rows) - len(ok),
-           "estimator_velocity_rms_max": max(est_v) if est_v else None}
+           "estimator_velocity_rms_max": max(est_v) if est_v else None,
+           "fall_reasons": fall_reasons(rows)}
     for f in factors:
         if len({r[f] for r in rows}) > 1:
             out[f"by_{f}"] = [{f: lvl, "n": len(g), "success_rate": rate(g)}
@@ -189,5 +249,5 @@ def summarise_walks(rows: list[dict], factors=("push_per_kg", "vx", "ground_mu")
     return out
 
 
-__all__ = ["COLUMNS", "WalkSpec", "run_walk", "sample_walk_specs", "summarise_walks",
-           "walk_failed", "walk_robot"]
+__all__ = ["COLUMNS", "FALL_KINDS", "WalkSpec", "fall_reasons", "run_walk", "sample_walk_specs",
+           "summarise_walks", "walk_failed", "walk_robot"]

@@ -12,7 +12,10 @@ cone) that collide with the ground plane only; the actuated joints get plain mot
 :class:`VisualMesh` es (the URDF's visual meshes) are drawn massless and collide with nothing
 (group 2). Flat feet are :class:`SoleFoot` boxes (bottom face = the sole); optional
 ``collisions`` (the links' collision meshes, massless, group 3) collide with the ground only,
-like the feet (no self-collision), so that a fall onto a link is a contact.
+like the feet (no self-collision), so that a fall onto a link is a contact. A non-flat
+``settings.terrain`` (:mod:`.terrain`) replaces the ground plane by a height field: the
+terrain sampled on a grid of ``hfield_spacing`` over ``hfield_box`` (MuJoCo interpolates
+linearly between the nodes), at ``ground_z`` plus the terrain's height.
 """
 
 from __future__ import annotations
@@ -25,6 +28,7 @@ from xml.sax.saxutils import quoteattr
 import numpy as np
 import pinocchio as pin
 
+from aslb_coop.engines.terrain import Terrain
 from aslb_coop.errors import InputError
 
 _AXES = {"RX": (1.0, 0.0, 0.0), "RY": (0.0, 1.0, 0.0), "RZ": (0.0, 0.0, 1.0),
@@ -98,6 +102,9 @@ class MjcfSettings:
     torque_limit: float = 12.0
     gravity: tuple[float, float, float] = (0.0, 0.0, -9.81)
     visual_radius: float = 0.006
+    terrain: Terrain | None = None
+    hfield_spacing: float = 0.01
+    hfield_box: tuple[float, float, float, float] = (-1.0, 3.0, -1.5, 1.5)
 
 
 def _f(x) -> str:
@@ -107,6 +114,37 @@ def _f(x) -> str:
 def _pose(m: pin.SE3) -> str:
     quat = pin.Quaternion(m.rotation)
     return f'pos="{_f(m.translation)}" quat="{_f([quat.w, quat.x, quat.y, quat.z])}"'
+
+
+def hfield_grid(s: MjcfSettings, terrain: Terrain) -> tuple[np.ndarray, np.ndarray,
+                                                             np.ndarray]:
+    """The height field's node coordinates x (ncol,), y (nrow,) [m] and the heights of
+    ``terrain`` (nrow, ncol) [m] at them (row i at y[i], increasing)."""
+    x0, x1, y0, y1 = s.hfield_box
+    nx = int(round((x1 - x0) / s.hfield_spacing)) + 1
+    ny = int(round((y1 - y0) / s.hfield_spacing)) + 1
+    x, y = np.linspace(x0, x1, nx), np.linspace(y0, y1, ny)
+    return x, y, terrain.height(x[None, :], y[:, None])
+
+
+def _ground_xml(s: MjcfSettings) -> tuple[list[str], str]:
+    """(asset lines, ground geom) of the settings' ground: a plane, or the terrain's height
+    field (MuJoCo's elevation rows run from the largest y down, values scaled to [0, 1])."""
+    contact = (f'contype="0" conaffinity="1" condim="3" friction="{s.mu!r} 0 0" '
+               f'solref="{_f(s.contact_solref)}" solimp="{_f(s.contact_solimp)}"')
+    if s.terrain is None or s.terrain.flat:
+        return [], (f'<geom name="ground" type="plane" size="0 0 1" pos="0 0 {s.ground_z!r}" '
+                    f'{contact}/>')
+    x, y, z = hfield_grid(s, s.terrain)
+    lo, hi = float(z.min()), float(z.max())
+    span = max(hi - lo, 1e-9)
+    elev = " ".join(f"{v:.7g}" for v in ((z[::-1] - lo) / span).ravel())
+    size = [(x[-1] - x[0]) / 2, (y[-1] - y[0]) / 2, span, 0.1]
+    asset = (f'<hfield name="terrain" nrow="{y.size}" ncol="{x.size}" size="{_f(size)}" '
+             f'elevation="{elev}"/>')
+    pos = [(x[0] + x[-1]) / 2, (y[0] + y[-1]) / 2, s.ground_z + lo]
+    return [asset], f'<geom name="ground" type="hfield" hfield="terrain" pos="{_f(pos)}" ' \
+        f'{contact}/>'
 
 
 def body_name(model: pin.Model, j: int) -> str:
@@ -224,15 +262,14 @@ def mjcf_from_model(model: pin.Model, closures: Sequence[tuple[str, str]],
              f'ls_iterations="{s.ls_iterations}" noslip_iterations="{s.noslip_iterations}" '
              f'impratio="{s.impratio!r}" gravity="{_f(s.gravity)}"/>',
              '  <default><geom contype="0" conaffinity="0"/></default>']
-    if assets:
+    ground_assets, ground = _ground_xml(s)
+    if assets or ground_assets:
         lines.append("  <asset>")
         lines += [f'    <mesh name="{mesh}" file={quoteattr(f)} scale="{_f(sc)}"/>'
                   for (f, sc), mesh in assets.items()]
+        lines += [f"    {a}" for a in ground_assets]
         lines.append("  </asset>")
-    lines += ["  <worldbody>",
-             f'    <geom name="ground" type="plane" size="0 0 1" pos="0 0 {s.ground_z!r}" '
-             f'contype="0" conaffinity="1" condim="3" friction="{s.mu!r} 0 0" '
-             f'solref="{_f(s.contact_solref)}" solimp="{_f(s.contact_solimp)}"/>']
+    lines += ["  <worldbody>", f"    {ground}"]
     for j in children.get(0, []):
         lines += body(j, "    ")
     lines.append("  </worldbody>")

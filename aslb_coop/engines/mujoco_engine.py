@@ -44,6 +44,7 @@ from aslb_coop.engines.base import EngineState
 from aslb_coop.engines.engine_robot import engine_robot
 from aslb_coop.engines.mj_coordinates import MjCoordinates
 from aslb_coop.engines.mjcf import MjcfSettings, write_mjcf
+from aslb_coop.engines.terrain import Terrain
 from aslb_coop.errors import InputError, SolverError
 from aslb_coop.wbc.profile import RobotProfile
 
@@ -64,7 +65,9 @@ class MujocoEngine:
 
     ``closure_tol`` [m]: largest loop-closure error accepted by :meth:`reset`; ``robot``: a
     name of :func:`~aslb_coop.engines.engine_robot.engine_robot`; ``foot_radius`` [m]: the
-    ASLB's foot spheres (None: 2 mm; other robots take theirs from the URDF).
+    ASLB's foot spheres (None: 2 mm; other robots take theirs from the URDF); ``terrain``
+    (:mod:`.terrain`; None: flat): the ground is then a height field at ``ground_z`` plus
+    the terrain's height.
     """
 
     name = "mujoco"
@@ -76,13 +79,17 @@ class MujocoEngine:
 
     def __init__(self, mu: float = 0.7, h: float = 1e-3, ground_z: float = 0.0,
                  settings: MjcfSettings | None = None, foot_radius: float | None = None,
-                 closure_tol: float = 1e-6, robot: str | RobotProfile = "aslb") -> None:
+                 closure_tol: float = 1e-6, robot: str | RobotProfile = "aslb",
+                 terrain: Terrain | None = None) -> None:
         if not (0.0 < h <= 1e-2) or not (mu >= 0.0):
             raise InputError(f"mujoco engine: need 0 < h <= 0.01 s and mu >= 0 (got h={h}, "
                              f"mu={mu})")
         self.h, self.mu, self.ground_z = float(h), float(mu), float(ground_z)
         self.closure_tol = float(closure_tol)
         self.settings = settings or replace(DEFAULT_SETTINGS, closure_solref=(2.0 * h, 1.0))
+        self.terrain = None if terrain is None or terrain.flat else terrain
+        if self.terrain is not None:
+            self.settings = replace(self.settings, terrain=self.terrain)
         self.robot = engine_robot(robot)
         self.mjcf = self.robot.mjcf(replace(self.settings, mu=self.mu, h=self.h), self.ground_z,
                                     foot_radius)

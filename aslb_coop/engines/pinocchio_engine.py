@@ -7,7 +7,8 @@ the ASLB's :func:`aslb_coop.simulate.rollout.aslb_sim_model`, or a profiled robo
 its contact points). The engine only adds the bookkeeping of the interface: the actuated
 torques go to ``SimModel.act_v`` (clamped at the robot's limits when it declares them), an
 external world force on the body origin enters as the generalized force ``[R^T f; 0]``
-(free-flyer LOCAL velocity).
+(free-flyer LOCAL velocity). A ``terrain`` (:mod:`.terrain`) shapes the simulator's ground
+(:attr:`SimSettings.terrain`: each contact against the terrain's tangent plane under it).
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ import pinocchio as pin
 
 from aslb_coop.engines.base import EngineState
 from aslb_coop.engines.engine_robot import engine_robot
+from aslb_coop.engines.terrain import Terrain
 from aslb_coop.errors import InputError
 from aslb_coop.simulate.contact import FREE
 from aslb_coop.simulate.integrator import SimSettings, initial_contacts, step
@@ -26,18 +28,20 @@ from aslb_coop.wbc.profile import RobotProfile
 
 class PinocchioEngine:
     """:class:`Engine` on the Pinocchio constrained simulator. mu [-], h [s], ground_z [m];
-    ``robot``: a name of :func:`~aslb_coop.engines.engine_robot.engine_robot`."""
+    ``robot``: a name of :func:`~aslb_coop.engines.engine_robot.engine_robot`; ``terrain``:
+    the ground's shape on ground_z (None or flat: the plane)."""
 
     name = "pinocchio"
 
     def __init__(self, mu: float = 0.7, h: float = 1e-3, ground_z: float = 0.0,
-                 robot: str | RobotProfile = "aslb") -> None:
+                 robot: str | RobotProfile = "aslb", terrain: Terrain | None = None) -> None:
         if not (np.isfinite(mu) and mu > 0 and np.isfinite(h) and h > 0):
             raise InputError(f"pinocchio engine needs mu > 0 and h > 0, got mu={mu}, h={h}")
         self.h = float(h)
         self.robot = engine_robot(robot)
         self.sim = self.robot.sim_model(ground_z)
-        self.settings = SimSettings(h=self.h, mu=float(mu))
+        self.terrain = None if terrain is None or terrain.flat else terrain
+        self.settings = SimSettings(h=self.h, mu=float(mu), terrain=self.terrain)
         self.contacts: dict = {}
         self.q = pin.neutral(self.sim.model)
         self.v = np.zeros(self.sim.nv)
@@ -71,7 +75,7 @@ class PinocchioEngine:
                              f"{self.sim.nv} finite numbers")
         q[3:7] /= np.linalg.norm(q[3:7])
         self.q, self.v = q, v
-        self.contacts = initial_contacts(self.sim, q, tol=1e-4)
+        self.contacts = initial_contacts(self.sim, q, tol=1e-4, terrain=self.terrain)
         self.t, self.forces, self.f_ext = 0.0, {}, np.zeros(3)
 
     def step(self, tau: np.ndarray, n: int = 1) -> None:

@@ -19,11 +19,16 @@ End of a slide: a sliding contact whose tangential velocity would reverse within
 (v_t+ . v_t- <= 0 under the semi-implicit update) is switched to stick with the stop row
 J_t a = -drift_t - v_t / h (tangential velocity zero at the step end) and re-checked by the
 same active set: if its stick force leaves the cone it slides again.
+
+Ground: the plane ``sim.ground_z`` or, with ``SimSettings.terrain``, that height plus the
+terrain's, each contact against the terrain's tangent plane under its point
+(:func:`aslb_coop.simulate.contact.ground_under`); a sliding contact's normal follows its point.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -39,8 +44,10 @@ from aslb_coop.simulate.contact import (
     check_mode,
     contact_block,
     contact_force,
+    ground_under,
     load_impulse,
     switch_mode,
+    tangential,
 )
 from aslb_coop.simulate.model import SimModel, evaluate, evaluate_positions
 
@@ -50,7 +57,9 @@ class SimSettings:
     """Integrator settings. h [s]; Baumgarte kp [1/s^2], kd [1/s]; mu [-]; slip_eps [m/s];
     a free foot at the ground (gap <= gap_tol [m]) approaching faster than v_impact [m/s] lands
     with an impact, slower it rests (acceleration-level active set); a foot back on the ground
-    within same_stance_s [s] of leaving it continues the same stance (rocking, not a step)."""
+    within same_stance_s [s] of leaving it continues the same stance (rocking, not a step);
+    terrain: the ground's shape on ``sim.ground_z`` (``height(x, y)``, ``normal(x, y)``;
+    None: the plane)."""
 
     h: float = 1e-3
     baumgarte_kp: float = 400.0
@@ -63,6 +72,7 @@ class SimSettings:
     same_stance_s: float = 0.02
     proj_iter: int = 6
     active_set_iter: int = 8
+    terrain: Any = None
 
 
 @dataclass
@@ -146,15 +156,16 @@ def solve_active_set(sim, Mf, f, cl_blocks, contacts, rows_of, s: SimSettings,
                       f"after {s.active_set_iter} switches")
 
 
-def _position_blocks(sim, pos, contacts) -> list[RowBlock]:
+def _position_blocks(sim, pos, contacts, terrain=None) -> list[RowBlock]:
     _, J_cl, err_cl, J_foot, p_foot = pos
     blocks = []
     if J_cl.shape[0]:
         blocks.append(RowBlock(J_cl, J_cl, -err_cl, "_closure"))
     for leg, c in contacts.items():
         if c.mode != FREE:
+            z = ground_under(p_foot[leg], sim.ground_z, terrain)[0]
             blocks.append(contact_block(leg, c, J_foot[leg], None, p_foot[leg], None, 0.0,
-                                        0.0, 0.0, sim.ground_z, "pos"))
+                                        0.0, 0.0, z, "pos"))
     return blocks
 
 
@@ -162,7 +173,7 @@ def project_state(sim: SimModel, q, v, contacts, s: SimSettings):
     """Post-stabilisation: q onto the constraint manifold, v onto its tangent (mass metric)."""
     pos = evaluate_positions(sim, q)
     for _ in range(s.proj_iter):
-        blocks = _position_blocks(sim, pos, contacts)
+        blocks = _position_blocks(sim, pos, contacts, s.terrain)
         res = max((np.abs(b.gamma).max() for b in blocks), default=0.0)
         if res <= s.proj_tol:
             break
@@ -172,7 +183,7 @@ def project_state(sim: SimModel, q, v, contacts, s: SimSettings):
         dq, _ = solve_rows(Mf, np.zeros(sim.nv), blocks)
         q = pin.integrate(sim.model, q, dq)
         pos = evaluate_positions(sim, q)
-    blocks = _position_blocks(sim, pos, contacts)
+    blocks = _position_blocks(sim, pos, contacts, s.terrain)
     for b in blocks:
         b.Jf = b.Jc
         b.gamma = np.zeros_like(b.gamma)
@@ -205,12 +216,13 @@ def step(sim: SimModel, q, v, tau, contacts: dict[str, FootContact], s: SimSetti
         if c.mode != FREE:
             continue
         c.free_steps += 1
-        gap, vz = p_foot[leg][2] - sim.ground_z, (J_foot[leg] @ v)[2]
+        z, n = ground_under(p_foot[leg], sim.ground_z, s.terrain)
+        gap, vz = p_foot[leg][2] - z, (J_foot[leg] @ v) @ n
         if gap <= 0.0 and vz < -s.v_impact:
             landing.append(leg)
-            c.recontact(p_foot[leg], sim.ground_z, same)
+            c.recontact(p_foot[leg], z, same, n)
         elif gap <= s.gap_tol and vz <= s.v_impact:
-            c.recontact(p_foot[leg], sim.ground_z, same)   # resting: no impact, the
+            c.recontact(p_foot[leg], z, same, n)   # resting: no impact, the
             # acceleration-level active set decides (it lifts again if N would be < 0)
     if landing:
         Mf = cholesky_factor(M)
@@ -220,11 +232,11 @@ def step(sim: SimModel, q, v, tau, contacts: dict[str, FootContact], s: SimSetti
 
         def rows_vel(leg, c):
             return contact_block(leg, c, J_foot[leg], None, p_foot[leg], None, s.mu, 0.0, 0.0,
-                                 sim.ground_z, "vel")
+                                 ground_under(p_foot[leg], sim.ground_z, s.terrain)[0], "vel")
 
         for leg, c in contacts.items():
             if c.mode == SLIDE:
-                vt = (J_foot[leg] @ v) * np.array([1.0, 1.0, 0.0])
+                vt = tangential(J_foot[leg] @ v, c.normal)
                 c.fdir = -vt / max(np.linalg.norm(vt), 1e-300)
         dv, info.impulses, _ = solve_active_set(sim, Mf, np.zeros(sim.nv), cl, contacts,
                                              lambda leg, c: _impact_rows(leg, c, v, rows_vel),
@@ -235,9 +247,10 @@ def step(sim: SimModel, q, v, tau, contacts: dict[str, FootContact], s: SimSetti
     info.closure_residual = float(np.abs(kin.err_cl).max()) if kin.err_cl.size else 0.0
     for leg, c in contacts.items():
         if c.mode == SLIDE:
-            vt = kin.v_foot[leg] * np.array([1.0, 1.0, 0.0])
+            z, c.normal = ground_under(kin.p_foot[leg], sim.ground_z, s.terrain)
+            vt = tangential(kin.v_foot[leg], c.normal)
             if np.linalg.norm(vt) < s.slip_eps:
-                c.make_stick(kin.p_foot[leg], sim.ground_z)
+                c.make_stick(kin.p_foot[leg], z, c.normal)
             else:
                 c.fdir = -vt / np.linalg.norm(vt)
         if c.mode != FREE:
@@ -256,7 +269,7 @@ def step(sim: SimModel, q, v, tau, contacts: dict[str, FootContact], s: SimSetti
     def rows_acc(leg, c):
         blk = contact_block(leg, c, kin.J_foot[leg], kin.drift_foot[leg], kin.p_foot[leg],
                             kin.v_foot[leg], s.mu, s.baumgarte_kp, s.baumgarte_kd,
-                            sim.ground_z, "acc")
+                            ground_under(kin.p_foot[leg], sim.ground_z, s.terrain)[0], "acc")
         if leg in stopping and c.mode == STICK:
             blk.gamma[:2] = -kin.drift_foot[leg][:2] - kin.v_foot[leg][:2] / s.h
         return blk
@@ -265,9 +278,10 @@ def step(sim: SimModel, q, v, tau, contacts: dict[str, FootContact], s: SimSetti
     a, info.forces, lam_fixed = solve_active_set(sim, Mf, f, cl + extra, contacts, rows_acc, s)
     for leg, c in contacts.items():
         if c.mode == SLIDE and slide_reverses(kin.v_foot[leg], kin.J_foot[leg] @ a
-                                              + kin.drift_foot[leg], s.h):
+                                              + kin.drift_foot[leg], s.h, c.normal):
             stopping.add(leg)
-            c.make_stick(kin.p_foot[leg], sim.ground_z)
+            c.make_stick(kin.p_foot[leg], *ground_under(kin.p_foot[leg], sim.ground_z,
+                                                        s.terrain))
     if stopping:
         a, info.forces, lam_fixed = solve_active_set(sim, Mf, f, cl + extra, contacts,
                                                      rows_acc, s)
@@ -281,11 +295,16 @@ def step(sim: SimModel, q, v, tau, contacts: dict[str, FootContact], s: SimSetti
     return q_next, v_next, q, v, info
 
 
-def slide_reverses(v_foot: np.ndarray, a_foot: np.ndarray, h: float) -> bool:
-    """Whether a sliding foot's tangential velocity [m/s] reverses (or stops) within a step of
-    h [s] under its acceleration a_foot [m/s^2]: v_t+ . v_t- <= 0 with v_t+ = v_t- + h a_t."""
-    vt = v_foot[:2]
-    return float(vt @ (vt + h * a_foot[:2])) <= 0.0
+def slide_reverses(v_foot: np.ndarray, a_foot: np.ndarray, h: float,
+                   normal: np.ndarray | None = None) -> bool:
+    """Whether a sliding foot's tangential velocity [m/s] (orthogonal to the ground's
+    ``normal``, default e_z) reverses (or stops) within a step of h [s] under its acceleration
+    a_foot [m/s^2]: v_t+ . v_t- <= 0 with v_t+ = v_t- + h a_t."""
+    if normal is None:
+        vt, at = v_foot[:2], a_foot[:2]
+    else:
+        vt, at = tangential(v_foot, normal), tangential(a_foot, normal)
+    return float(vt @ (vt + h * at)) <= 0.0
 
 
 def _impact_rows(leg, c: FootContact, v, rows_vel) -> RowBlock:
@@ -295,14 +314,17 @@ def _impact_rows(leg, c: FootContact, v, rows_vel) -> RowBlock:
     return blk
 
 
-def initial_contacts(sim: SimModel, q, tol: float = 1e-6) -> dict[str, FootContact]:
-    """Feet within ``tol`` [m] of the ground start sticking at their current point."""
+def initial_contacts(sim: SimModel, q, tol: float = 1e-6, terrain=None
+                     ) -> dict[str, FootContact]:
+    """Feet within ``tol`` [m] of the ground (the plane, or ``terrain`` on it) start sticking
+    at their current point."""
     _, _, _, _, p_foot = evaluate_positions(sim, q)
     out = {}
     for leg, p in p_foot.items():
         c = FootContact()
-        if p[2] <= sim.ground_z + tol:
-            c.start_stance(p, sim.ground_z)
+        z, n = ground_under(p, sim.ground_z, terrain)
+        if p[2] <= z + tol:
+            c.start_stance(p, z, n)
         out[leg] = c
     return out
 

@@ -10,10 +10,12 @@ import pytest
 from aslb_coop.control.walk_sweep import (
     COLUMNS,
     WalkSpec,
+    fall_reasons,
     run_walk,
     sample_walk_specs,
     summarise_walks,
 )
+from aslb_coop.engines.terrain import parse_terrain
 from aslb_coop.errors import InputError
 from tests.conftest import assert_one_line_error
 
@@ -57,6 +59,38 @@ def test_success_rates_per_factor():
     assert "by_vx" not in out  # a factor that does not vary has no table
 
 
+def test_terrain_and_motors_are_columns_and_rough_ground_is_seeded_per_run():
+    a = sample_walk_specs(4, 3, "bolt", terrain="rough:0.01", motors=(1, 0.05, 0.02, 0.8))
+    seeds = [parse_terrain(s.terrain).seed for s in a]
+    assert seeds == [s.seed for s in a] and len(set(seeds)) == 4
+    assert all(s.motor_delay == 1 and s.friction_coulomb == 0.05 and s.friction_viscous == 0.02
+               and s.friction_compensation == 0.8 and s.motors for s in a)
+    fixed = sample_walk_specs(3, 3, "bolt", terrain="rough:0.01:9")
+    assert {s.terrain for s in fixed} == {"rough:0.01:9"} and not fixed[0].motors
+    assert {s.terrain for s in sample_walk_specs(2, 0, "bolt", terrain="slope:-5")} == \
+        {"slope:-5"}
+    assert set(COLUMNS) >= {"terrain", "motor_delay", "friction_coulomb", "friction_viscous",
+                            "friction_compensation"}
+
+
+def test_a_run_on_a_terrain_reaches_the_engine():
+    """The spec's terrain is the engine's: a 10 cm step up 5 cm ahead of a robot told nothing
+    trips it (its swing foot hits the step's face), flat ground does not."""
+    from aslb_coop.control.walk_sweep import walk_robot
+
+    flat = walk_robot("bolt", "mujoco", 0.7, (0.1, 0.0, 0.0), steps=6)
+    wall = walk_robot("bolt", "mujoco", 0.7, (0.1, 0.0, 0.0), terrain="step:0.1@0.05", steps=6)
+    assert not flat.fell and wall.fell
+
+
+def test_fall_reasons_are_counted_by_kind():
+    rows = [{"status": "ok", "fell": True, "fall_reason": "link 'x' on the ground (-1.0 mm)"},
+            {"status": "ok", "fell": True, "fall_reason": "base height 0.2 m"},
+            {"status": "ok", "fell": True, "fall_reason": "base height 0.1 m"},
+            {"status": "ok", "fell": False, "fall_reason": ""}, {"status": "error"}]
+    assert fall_reasons(rows) == {"link": 1, "base height": 2, "error": 1}
+
+
 @pytest.mark.slow
 def test_cli_writes_rows_summary_and_plots(aslb_cli, tmp_path):
     out = tmp_path / "ws"
@@ -75,6 +109,8 @@ def test_cli_writes_rows_summary_and_plots(aslb_cli, tmp_path):
 @pytest.mark.parametrize("args,contains", [
     (["--push", "-1"], "push"), (["--speed", "0.2:0.1"], "--speed"),
     (["--robot", "talos"], "point feet only"), (["--workers", "0"], "--workers"),
+    (["--terrain", "slope"], "--terrain"), (["--friction", "0.1"], "--friction"),
+    (["--motor-delay", "-1"], "motor delay"), (["--friction-compensation", "2"], "compensation"),
 ])
 def test_cli_bad_input_writes_nothing(aslb_cli, tmp_path, args, contains):
     out = tmp_path / "ws"

@@ -249,6 +249,8 @@ def walk_closed_loop(config: ClosedLoopConfig, engine, robot: WalkRobot | None =
                   sep_min, robot.name, robot.torque_limit)
     res.control_tick_ms, res.control_terms_ms = duration_stats(tick_ms), duration_stats(terms_ms)
     res.sensors, res.estimator = sense.mode, sense.errors()
+    terrain = getattr(engine, "terrain", None)
+    res.terrain = "flat" if terrain is None else terrain.spec()
     for k, val in sense.log.items():
         if sense.est is not None and k != "t":
             res.arrays[f"est_{k}"] = np.asarray(val)

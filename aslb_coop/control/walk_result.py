@@ -16,7 +16,8 @@ from aslb_coop.control.heading import reference_path, yaw_of
 
 @dataclass
 class ClosedLoopResult:
-    """Outcome of one closed-loop walk (see :meth:`to_json` for the metrics)."""
+    """Outcome of one closed-loop walk (see :meth:`to_json` for the metrics); ``terrain``:
+    the engine's ground (:meth:`aslb_coop.engines.terrain.Terrain.spec`)."""
 
     engine: str
     u_ref: tuple[float, float, float]
@@ -45,6 +46,7 @@ class ClosedLoopResult:
     control_terms_ms: dict[str, float] = field(default_factory=dict)
     sensors: str = "ideal"
     estimator: dict[str, float] = field(default_factory=dict)
+    terrain: str = "flat"
     arrays: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
 
     def metrics(self) -> dict:

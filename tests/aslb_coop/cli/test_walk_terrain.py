@@ -15,7 +15,7 @@ def test_bolt_walks_up_a_slope_it_is_not_told_of(aslb_cli, tmp_path, engine):
     assert res.returncode == 0, res.stderr
     s = json.loads(res.stdout)
     assert s["steps_completed"] == 6 and not s["fell"]
-    assert s["simulated_mean_velocity_heading"][0] > 0.07
+    assert s["simulated_mean_velocity_heading"][0] > 0.07 and s["terrain"] == "slope:5"
 
 
 def test_a_terrain_flag_needs_the_closed_loop(aslb_cli, tmp_path):

@@ -6,7 +6,9 @@ of its Pinocchio tree model with a free-flyer root (the ASLB: ``urdf/aslb.urdf``
 ``aslb_coop.simulate.rollout.aslb_sim_model``; a profiled robot: its URDF as
 ``aslb_coop.robots.loading.load_robot`` builds it): ``q = [p_world (3), quat_xyzw (4), joints
 (nq - 7)]`` and ``v = [v_local (3), w_local (3), joint rates]`` (Pinocchio's free-flyer
-velocity, expressed in the base frame). World frame: z up, ground plane ``z = ground_z``.
+velocity, expressed in the base frame). World frame: z up, ground plane ``z = ground_z``
+(both engines take an optional ``terrain``, :mod:`aslb_coop.engines.terrain`, on that plane
+and expose it as ``engine.terrain``, None when flat).
 Torques are the actuated joint torques [N m] in the robot's order (the ASLB: its six active
 joints, right leg then left leg; a profiled robot:
 ``aslb_coop.wbc.profile.actuated_joints``); other joints are unactuated. Contacts are keyed

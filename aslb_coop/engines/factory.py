@@ -16,8 +16,8 @@ ENGINES: dict[str, tuple[str, str]] = {
 
 
 def make_engine(name: str, **kw) -> Engine:
-    """The engine ``name`` built with ``kw`` (mu, h, ground_z, robot="aslb", ...); InputError
-    for an unknown name, a missing package, or a robot the engines cannot build."""
+    """The engine ``name`` built with ``kw`` (mu, h, ground_z, robot="aslb", terrain, ...);
+    InputError for an unknown name, a missing package, or a robot the engines cannot build."""
     if name not in ENGINES:
         near = get_close_matches(str(name), list(ENGINES), n=1)
         hint = f"; did you mean {near[0]}?" if near else ""

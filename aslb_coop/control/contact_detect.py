@@ -11,9 +11,11 @@ is unloaded, then dropped); a foot not in contact (the swing foot, past ``min_sw
 swing, or a stance foot that lost its load) is in contact again when the normal force
 exceeds ``on`` x the weight or its foot switch (if any) closes. A swing foot that lands
 softly carries no load until the controller gives it one, so a swing foot past
-``late_swing`` of its swing whose height above the stance foot (leg kinematics, flat ground)
-is below ``gap`` [m] and that has stopped descending (vertical speed above ``-v_stop``
-[m/s]) is also in contact.
+``late_swing`` of its swing that has stopped descending (vertical speed above ``-v_stop``
+[m/s]; the swing's own landing descends at its touchdown speed) less than ``gap`` [m] above
+the stance foot (leg kinematics) is also in contact: the ground under it is unknown, so
+``gap`` is the largest step up it takes for ground (3 cm; a 4 mm gap, flat ground, kept
+the ASLB swinging on bumps of 1 cm).
 """
 
 from __future__ import annotations
@@ -48,7 +50,7 @@ class DetectorParams:
     off: float = 0.05
     min_swing: float = 0.7
     late_swing: float = 0.9
-    gap: float = 0.004
+    gap: float = 0.03
     v_stop: float = 0.02
 
 

@@ -49,3 +49,22 @@ def test_detector_gates_by_phase_with_hysteresis():
     assert not det2(ss, 0.95, {"right": 8.0, "left": 0.0}, None, low, {"left": -0.1})["left"]
     assert det2(ss, 0.95, {"right": 8.0, "left": 0.0}, None, low, {"left": -0.01})["left"]
     assert det2(ss, 0.5, {"right": 8.0, "left": 0.0}, {"left": True})["left"] is False
+
+
+def test_a_swing_foot_stopped_on_a_bump_is_landed_one_still_descending_is_not():
+    """Late in the swing, 1.5 cm above the stance foot, no load yet (a soft landing on a bump):
+    stopped, it is in contact; descending at the swing's 0.15 m/s landing speed, it is not;
+    stopped 4 cm up (above ``gap``), it is not; with a 4 mm gap (flat ground) the bump is
+    never ground."""
+    ss = {"right": True, "left": False}
+    forces = {"right": 8.0, "left": 0.0}
+
+    def landed(params, h, vz):
+        det = ContactDetector(10.0, ("right", "left"), params)
+        det.state["left"] = False
+        return det(ss, 0.95, forces, None, {"right": 0.0, "left": h}, {"left": vz})["left"]
+
+    assert landed(DetectorParams(), 0.015, -0.005)
+    assert not landed(DetectorParams(), 0.015, -0.15)
+    assert not landed(DetectorParams(), 0.04, 0.0)
+    assert not landed(DetectorParams(gap=0.004), 0.015, -0.005)

@@ -13,22 +13,18 @@ ones, the plots); ``--json`` adds the real feet's order margin, crossing flag an
 from __future__ import annotations
 
 import argparse
-import math
 
 
 def prepare_trot_walk(args: argparse.Namespace):
     """Check everything and build engine and robot (InputError, one line; nothing written):
     a :class:`~aslb_coop.cli.walk_biped.PreparedBipedWalk` whose engine reports the virtual
     feet."""
-    from aslb_coop.cli.walk_args import parse_vref, robot_profile, vref_text, yaw_rate
-    from aslb_coop.cli.walk_biped import PreparedBipedWalk
-    from aslb_coop.cli.walk_closed import closed_loop_options
+    from aslb_coop.cli.walk_args import robot_profile
+    from aslb_coop.cli.walk_biped import PreparedBipedWalk, checked_command
     from aslb_coop.control import ClosedLoopConfig
-    from aslb_coop.control.commands import Command, check_command
     from aslb_coop.control.split_walk_robot import SplitWalkRobot, trot_gait
     from aslb_coop.control.trot import TROT_LIMITS
     from aslb_coop.control.virtual_feet import VirtualFeetEngine
-    from aslb_coop.engines import make_engine
     from aslb_coop.engines.engine_robot import engine_robot
     from aslb_coop.errors import InputError
 
@@ -45,25 +41,9 @@ def prepare_trot_walk(args: argparse.Namespace):
     if getattr(args, "sensors", None) is not None:
         raise InputError("--sensors: the trot runs on the engine's state (no estimator for "
                          "four feet yet)")
-    if args.steps < 1:
-        raise InputError(f"--steps must be >= 1, got {args.steps}")
-    if not (math.isfinite(args.mu) and args.mu > 0):
-        raise InputError(f"--mu must be a finite number > 0, got {args.mu}")
-    u = parse_vref(vref_text(args))
-    if abs(u[1]) > 0:
-        raise InputError(f"--vref: the vertical component must be 0 for '{name}' (give VX,VY: "
-                         "forward, left)")
-    cmd = Command.from_u_ref(u, yaw_rate(args))
-    check_command(cmd, TROT_LIMITS, f"'{name}' trotting")
-    opts = closed_loop_options(args)
-    period = 1.0 / ClosedLoopConfig.rate
-    if not (math.isfinite(args.sim_dt) and 0 < args.sim_dt <= period + 1e-12):
-        raise InputError(f"--sim-dt must be in (0, {period:g} s] (the control period), got "
-                         f"{args.sim_dt}")
+    cmd, opts, engine = checked_command(args, name, TROT_LIMITS, f"'{name}' trotting")
     robot = SplitWalkRobot(prof, gait="trot")
-    engine = VirtualFeetEngine(make_engine(args.engine or "pinocchio", robot=prof,
-                                           mu=float(args.mu), h=float(args.sim_dt)),
-                               robot.stance_sets)
+    engine = VirtualFeetEngine(engine, robot.stance_sets)
     gait = trot_gait(robot, u_ref=cmd.u_ref, yaw_rate=cmd.yaw_rate)
     cfg = ClosedLoopConfig(steps=int(args.steps), gait=gait, **opts)
     return PreparedBipedWalk(cfg, engine, robot, cmd, prof)
@@ -87,16 +67,13 @@ def trot_line(res, prep, feet: dict, npz) -> str:
 def run_trot_walk(args: argparse.Namespace) -> int:
     """``aslb-coop walk --robot NAME --gait trot``: 0, 1 if it fell, 2 on bad input."""
     import json
-    import sys
-    from pathlib import Path
 
     from aslb_coop.cli.progress import walk_progress
-    from aslb_coop.cli.walk_biped import biped_summary, json_clean
+    from aslb_coop.cli.walk_biped import biped_summary, fell_exit, json_clean, write_walk
     from aslb_coop.control import walk_closed_loop
     from aslb_coop.control.trot import trot_metrics
-    from aslb_coop.control.walk_record import robot_walk_arrays, write_walk_npz
     from aslb_coop.errors import InputError
-    from coop_common.io import atomic_output_dir, check_output_dir
+    from coop_common.io import check_output_dir
 
     check_output_dir(args.out, force=args.force)
     if args.html:
@@ -105,25 +82,12 @@ def run_trot_walk(args: argparse.Namespace) -> int:
     with walk_progress(prep.config.steps, quiet=args.json) as progress:
         res = walk_closed_loop(prep.config, prep.engine, prep.robot, progress)
     feet = trot_metrics(res, prep.robot, float(getattr(prep.engine, "ground_z", 0.0)))
-    arrays = robot_walk_arrays(res, prep.config, prep.robot, prep.command, prep.profile)
-    with atomic_output_dir(args.out, force=args.force) as tmp:
-        with open(tmp / "walk.npz", "wb") as fh:
-            write_walk_npz(fh, arrays)
-        if not args.no_plots:
-            from aslb_coop.views.robot_walk_plots import write_walk_plots
-
-            write_walk_plots(arrays, tmp)
-    npz = Path(args.out) / "walk.npz"
+    npz = write_walk(args, res, prep)
     if args.json:
         print(json.dumps(json_clean({**biped_summary(res, prep), **feet, "gait": "trot"})))
     else:
         print(trot_line(res, prep, feet, npz))
-    if res.fell:
-        print(f"aslb-coop walk: {res.robot} fell at t = {res.fall_time:.3f} s in step "
-              f"{res.steps_completed + 1}: {res.fall_reason} (outputs saved in {args.out})",
-              file=sys.stderr)
-        return 1
-    return 0
+    return fell_exit(res, args)
 
 
 __all__ = ["prepare_trot_walk", "run_trot_walk", "trot_line"]

@@ -97,26 +97,8 @@ class LinkClearance:
         """Number of collision objects checked."""
         return len(self.points)
 
-    def lowest(self, q: np.ndarray) -> tuple[float, str]:
-        """(lowest world z [m], its collision object's name) at q; (inf, '') with none."""
-        if not self.points:
-            return float("inf"), ""
-        pin.forwardKinematics(self.model, self.data, q)
-        best, name = float("inf"), ""
-        for j, n, p in zip(self.joints, self.names, self.points, strict=True):
-            M = self.data.oMi[j]
-            z = float((p @ M.rotation[2] + M.translation[2]).min())
-            if z < best:
-                best, name = z, n
-        return best, name
-
-    def clearance(self, q: np.ndarray, ground_z: float = 0.0, terrain=None
-                  ) -> tuple[float, str]:
-        """(smallest height [m] of a point above the ground ``ground_z`` + ``terrain``'s
-        height under it, its object's name) at q; the plane without a terrain."""
-        if terrain is None:
-            z, name = self.lowest(q)
-            return z - float(ground_z), name
+    def _lowest_gap(self, q: np.ndarray, ground) -> tuple[float, str]:
+        """(smallest z - ground(x, y) [m] of a point, its object's name) at q."""
         if not self.points:
             return float("inf"), ""
         pin.forwardKinematics(self.model, self.data, q)
@@ -124,10 +106,21 @@ class LinkClearance:
         for j, n, p in zip(self.joints, self.names, self.points, strict=True):
             M = self.data.oMi[j]
             w = p @ M.rotation.T + M.translation
-            gap = float((w[:, 2] - terrain.height(w[:, 0], w[:, 1])).min()) - float(ground_z)
+            gap = float((w[:, 2] - ground(w[:, 0], w[:, 1])).min())
             if gap < best:
                 best, name = gap, n
         return best, name
+
+    def lowest(self, q: np.ndarray) -> tuple[float, str]:
+        """(lowest world z [m], its collision object's name) at q; (inf, '') with none."""
+        return self._lowest_gap(q, lambda x, y: 0.0)
+
+    def clearance(self, q: np.ndarray, ground_z: float = 0.0, terrain=None
+                  ) -> tuple[float, str]:
+        """(smallest height [m] of a point above the ground ``ground_z`` + ``terrain``'s
+        height under it, its object's name) at q; the plane without a terrain."""
+        z, name = self.lowest(q) if terrain is None else self._lowest_gap(q, terrain.height)
+        return z - float(ground_z), name
 
 
 def engine_link_clearance(robot) -> LinkClearance:

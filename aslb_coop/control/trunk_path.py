@@ -19,7 +19,8 @@ The fix, :func:`with_trunk_path`: the horizontal trunk task of the walker
 (``TaskGains.w_velocity``, toward the commanded velocity with ``kd_velocity`` and the path with
 ``kp_path``, the trot's; off for the bipeds by default) acts every control tick through the
 centre of pressure (the ASLB's soles, both robots' double supports), without the placement's
-step delay, and its path term is the integral action on the velocity error.
+step delay, and its path term is the integral action on the velocity error; the per-step
+integral's sagittal and lateral gains go to :data:`STEP_GAIN`, half the critical gain.
 """
 
 from __future__ import annotations
@@ -48,12 +49,24 @@ def integral_loop_radius(gain: float, delay: int) -> float:
     return float(np.abs(np.roots(c)).max())
 
 
+#: the per-step speed integral's gain of :func:`with_trunk_path`: half the critical gain of a
+#: two-step delay (a gain margin of 2 for the plant gain a wrong model changes) [-]
+STEP_GAIN = 0.5 * critical_gain(2)
+
+
 def with_trunk_path(gait: GaitConfig, weight: float = 10.0, kp_path: float = 8.0,
-                    kd_velocity: float = 5.0) -> GaitConfig:
+                    kd_velocity: float = 5.0, step_gain: float | None = STEP_GAIN
+                    ) -> GaitConfig:
     """``gait`` with the horizontal trunk task on: weight [-], path gain kp_path [1/s^2] and
-    velocity gain kd_velocity [1/s] (the trot's, :func:`.split_walk_robot.trot_gait`)."""
-    return replace(gait, gains=replace(gait.gains, w_velocity=float(weight),
-                                       kp_path=float(kp_path), kd_velocity=float(kd_velocity)))
+    velocity gain kd_velocity [1/s] (the trot's, :func:`.split_walk_robot.trot_gait`), and the
+    per-step speed integral's sagittal and lateral gains at ``step_gain`` [-] (None: the
+    gait's own)."""
+    gains = replace(gait.gains, w_velocity=float(weight), kp_path=float(kp_path),
+                    kd_velocity=float(kd_velocity))
+    if step_gain is None:
+        return replace(gait, gains=gains)
+    return replace(gait, gains=gains, speed_gain=float(step_gain),
+                   lateral_speed_gain=float(step_gain))
 
 
-__all__ = ["critical_gain", "integral_loop_radius", "with_trunk_path"]
+__all__ = ["STEP_GAIN", "critical_gain", "integral_loop_radius", "with_trunk_path"]

@@ -20,7 +20,8 @@ The fix, :func:`with_trunk_path`: the horizontal trunk task of the walker
 ``kp_path``, the trot's; off for the bipeds by default) acts every control tick through the
 centre of pressure (the ASLB's soles, both robots' double supports), without the placement's
 step delay, and its path term is the integral action on the velocity error; the per-step
-integral's sagittal and lateral gains go to :data:`STEP_GAIN`, half the critical gain.
+integral's sagittal gain goes to :data:`STEP_GAIN`, half the critical gain (the ASLB's 0.6
+down, Bolt's 0.15 up).
 """
 
 from __future__ import annotations
@@ -55,18 +56,18 @@ STEP_GAIN = 0.5 * critical_gain(2)
 
 
 def with_trunk_path(gait: GaitConfig, weight: float = 10.0, kp_path: float = 8.0,
-                    kd_velocity: float = 5.0, step_gain: float | None = STEP_GAIN
-                    ) -> GaitConfig:
+                    kd_velocity: float = 5.0, step_gain: float | None = STEP_GAIN,
+                    lateral_step_gain: float | None = None) -> GaitConfig:
     """``gait`` with the horizontal trunk task on: weight [-], path gain kp_path [1/s^2] and
     velocity gain kd_velocity [1/s] (the trot's, :func:`.split_walk_robot.trot_gait`), and the
-    per-step speed integral's sagittal and lateral gains at ``step_gain`` [-] (None: the
-    gait's own)."""
+    per-step speed integral's sagittal gain at ``step_gain`` and lateral one at
+    ``lateral_step_gain`` [-] (None: the gait's own; the ASLB's 0 and Bolt's 0.15 measured
+    best: 0.31 brought a fall to the ASLB, whose soles already hold it sideways)."""
     gains = replace(gait.gains, w_velocity=float(weight), kp_path=float(kp_path),
                     kd_velocity=float(kd_velocity))
-    if step_gain is None:
-        return replace(gait, gains=gains)
-    return replace(gait, gains=gains, speed_gain=float(step_gain),
-                   lateral_speed_gain=float(step_gain))
+    lateral = gait.lateral_speed_gain if lateral_step_gain is None else lateral_step_gain
+    return replace(gait, gains=gains, lateral_speed_gain=float(lateral),
+                   speed_gain=float(gait.speed_gain if step_gain is None else step_gain))
 
 
 __all__ = ["STEP_GAIN", "critical_gain", "integral_loop_radius", "with_trunk_path"]

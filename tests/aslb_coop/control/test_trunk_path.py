@@ -41,9 +41,11 @@ def test_the_trunk_task_is_opt_in():
     assert GaitConfig().gains.w_velocity == 0.0 == TaskGains().w_velocity
     on = with_trunk_path(GaitConfig())
     assert on.gains.w_velocity == 10.0 and on.gains.kp_path == 8.0
-    assert on.speed_gain == on.lateral_speed_gain == pytest.approx(0.5 * critical_gain(2))
+    assert on.speed_gain == pytest.approx(0.5 * critical_gain(2))
+    assert on.lateral_speed_gain == GaitConfig().lateral_speed_gain
     assert integral_loop_radius(on.speed_gain, 2) < 0.85
-    assert with_trunk_path(GaitConfig(), step_gain=None).speed_gain == GaitConfig().speed_gain
+    both = with_trunk_path(GaitConfig(), step_gain=None, lateral_step_gain=0.2)
+    assert both.speed_gain == GaitConfig().speed_gain and both.lateral_speed_gain == 0.2
     assert on.gains.kp_att == GaitConfig().gains.kp_att and on.u_ref == GaitConfig().u_ref
 
 

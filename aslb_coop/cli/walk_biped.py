@@ -72,6 +72,7 @@ def checked_command(args: argparse.Namespace, name: str, limits=None, label: str
 def prepare_biped_walk(args: argparse.Namespace) -> PreparedBipedWalk:
     """Check everything and build engine and robot (InputError, one line; nothing written)."""
     from aslb_coop.cli.walk_args import robot_profile
+    from aslb_coop.cli.walk_closed import gait_options
     from aslb_coop.control import ClosedLoopConfig
     from aslb_coop.control.split_walk_robot import BIPED_LEGS, biped_gait
     from aslb_coop.engines.engine_robot import engine_robot
@@ -90,7 +91,7 @@ def prepare_biped_walk(args: argparse.Namespace) -> PreparedBipedWalk:
                          f"has {', '.join(legs)}")
     cmd, opts, engine = checked_command(args, name)
     robot = biped_walk_robot(prof)
-    gait = biped_gait(robot, u_ref=cmd.u_ref, yaw_rate=cmd.yaw_rate)
+    gait = gait_options(args, biped_gait(robot, u_ref=cmd.u_ref, yaw_rate=cmd.yaw_rate))
     cfg = ClosedLoopConfig(steps=int(args.steps), gait=gait, **opts)
     return PreparedBipedWalk(cfg, engine, robot, cmd, prof)
 

@@ -21,7 +21,7 @@ OPEN_LOOP_FLAGS = ("kp", "kd", "att_kp", "att_kd", "foot_gain", "replan")
 #: flags of the closed loop that the open-loop replay does not use
 CLOSED_LOOP_FLAGS = ("engine", "push", "noise", "seed", "sensors", "mass_error", "com_error",
                      "motor_delay", "friction", "friction_compensation", "controller_mu",
-                     "terrain")
+                     "terrain", "trunk_path")
 
 
 @dataclass
@@ -57,11 +57,21 @@ def prepare_closed_loop(args: argparse.Namespace, vref) -> PreparedWalk:
                   "the ASLB")
     opts = closed_loop_options(args)
     u_ref = (float(vref[0]), float(vref[1]), float(vref[2]))
-    cfg = ClosedLoopConfig(steps=int(args.steps), gait=GaitConfig(u_ref=u_ref, yaw_rate=w),
-                           **opts)
+    cfg = ClosedLoopConfig(steps=int(args.steps),
+                           gait=gait_options(args, GaitConfig(u_ref=u_ref, yaw_rate=w)), **opts)
     engine = make_engine(args.engine or "pinocchio", mu=float(args.mu), h=float(args.sim_dt),
                          **engine_options(args))
     return PreparedWalk(cfg, engine)
+
+
+def gait_options(args: argparse.Namespace, gait):
+    """``gait`` with the gait flags applied: ``--trunk-path``
+    (:func:`aslb_coop.control.trunk_path.with_trunk_path`)."""
+    if not getattr(args, "trunk_path", None):
+        return gait
+    from aslb_coop.control.trunk_path import with_trunk_path
+
+    return with_trunk_path(gait)
 
 
 def engine_options(args: argparse.Namespace) -> dict:

@@ -73,6 +73,10 @@ def add_simulate_arguments(parser: argparse.ArgumentParser) -> None:
                         "rough:AMP[:SEED[:LENGTH]] [m] (SEED default: --seed), "
                         "slope:DEG[:HEADING_DEG] or step:DZ@D [m] "
                         "(see aslb_coop.engines.terrain)")
+    g.add_argument("--trunk-path", action="store_true",
+                   help="wbc, bipeds: the horizontal trunk task toward the commanded velocity "
+                        "and path, the per-step speed integral at half its critical gain "
+                        "(aslb_coop.control.trunk_path; off by default)")
     g.add_argument("--sim-dt", type=float, default=1e-3, metavar="H",
                    help="simulation time step [s], at most dt/10 (default 0.001)")
     g.add_argument("--kp", type=float, default=None,

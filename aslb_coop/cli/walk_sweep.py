@@ -46,6 +46,9 @@ def configure(p: argparse.ArgumentParser) -> None:
                    help="joint friction in the engine [N m, N m s/rad] (0,0), e.g. 0.05,0.02")
     p.add_argument("--friction-compensation", type=float, default=0.0, metavar="F",
                    help="the controller adds F x the friction model at its joint rates (0)")
+    p.add_argument("--trunk-path", action="store_true",
+                   help="the gait with the horizontal trunk task and the per-step speed "
+                        "integral at half its critical gain (aslb_coop.control.trunk_path)")
     p.add_argument("--out", required=True, metavar="DIR", help="output folder")
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     from coop_common.cli import add_force_argument
@@ -122,7 +125,7 @@ def run(args: argparse.Namespace) -> int:
                               _range(args.speed, "--speed"), args.push, args.mass_error,
                               args.sensors, _range(args.ground_mu, "--ground-mu"),
                               args.terrain, (args.motor_delay, *parse_friction(args.friction),
-                                             args.friction_compensation))
+                                             args.friction_compensation), args.trunk_path)
     out = check_output_dir(Path(args.out), force=args.force)
     line = ProgressLine(total=len(specs), quiet=args.json)
     done: list[bool] = []

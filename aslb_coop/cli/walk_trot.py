@@ -38,6 +38,8 @@ def prepare_trot_walk(args: argparse.Namespace):
     if len(feet) != 4:
         raise InputError(f"--gait trot needs a robot with four feet; robot '{name}' has "
                          f"{', '.join(feet)}")
+    if getattr(args, "trunk_path", None):
+        raise InputError("--trunk-path: the trot's gait has its trunk task already")
     if getattr(args, "sensors", None) is not None:
         raise InputError("--sensors: the trot runs on the engine's state (no estimator for "
                          "four feet yet)")

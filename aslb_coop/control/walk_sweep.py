@@ -39,7 +39,8 @@ class WalkSpec:
     controller's model error, the sensors (``default`` or ``ideal``), the ground's mu and
     terrain (its spec, the seed resolved), the motors' delay [control ticks] and joint
     friction (Coulomb [N m], viscous [N m s/rad]; all zero: ideal motors) and the fraction of
-    it the controller compensates."""
+    it the controller compensates; ``trunk_path``: the gait with
+    :func:`~aslb_coop.control.trunk_path.with_trunk_path`."""
 
     index: int
     robot: str
@@ -60,6 +61,7 @@ class WalkSpec:
     friction_coulomb: float = 0.0
     friction_viscous: float = 0.0
     friction_compensation: float = 0.0
+    trunk_path: bool = False
 
     @property
     def motors(self) -> bool:
@@ -82,8 +84,8 @@ def sample_walk_specs(n: int, seed: int, robot: str, engine: str = "mujoco", ste
                       speed: tuple[float, float] = (0.05, 0.15), push_max: float = 0.0,
                       mass_error: float = 0.0, sensors: str = "default",
                       ground_mu: tuple[float, float] = (0.7, 0.7), terrain: str = "flat",
-                      motors: tuple[int, float, float, float] = (0, 0.0, 0.0, 0.0)
-                      ) -> list[WalkSpec]:
+                      motors: tuple[int, float, float, float] = (0, 0.0, 0.0, 0.0),
+                      trunk_path: bool = False) -> list[WalkSpec]:
     """``n`` specs from ``seed`` (run k's own seed is ``seed * 100003 + k``, also the seed of
     rough ground whose spec has none); ``motors`` = (delay [ticks], Coulomb [N m], viscous
     [N m s/rad], compensated fraction [-])."""
@@ -117,22 +119,24 @@ def sample_walk_specs(n: int, seed: int, robot: str, engine: str = "mujoco", ste
             ground_mu=float(rng.uniform(*ground_mu)),
             terrain=ground.with_seed(seed * 100003 + k).spec(), motor_delay=int(delay),
             friction_coulomb=float(coulomb), friction_viscous=float(viscous),
-            friction_compensation=float(comp)))
+            friction_compensation=float(comp), trunk_path=bool(trunk_path)))
     return out
 
 
 def walk_robot(robot: str, engine: str, ground_mu: float, u_ref: tuple[float, float, float],
                pushes_per_kg: Callable[[float], tuple] | None = None, terrain: str = "flat",
-               **config):
+               trunk_path: bool = False, **config):
     """The closed-loop walk of ``robot`` ('aslb' or a profiled point-foot biped) in ``engine``
     on a ground of friction ``ground_mu`` and shape ``terrain`` (a spec), commanded ``u_ref``
     [m/s]; ``config``: the other :class:`~aslb_coop.control.closed_loop_walk.ClosedLoopConfig`
-    fields; ``pushes_per_kg``: the robot's mass [kg] -> its pushes."""
+    fields; ``pushes_per_kg``: the robot's mass [kg] -> its pushes; ``trunk_path``: the gait
+    with :func:`~aslb_coop.control.trunk_path.with_trunk_path`."""
     import pinocchio as pin
 
     from aslb_coop.control.closed_loop_walk import ClosedLoopConfig, walk_closed_loop
     from aslb_coop.control.gait import GaitConfig
     from aslb_coop.control.split_walk_robot import SplitWalkRobot, biped_gait
+    from aslb_coop.control.trunk_path import with_trunk_path
     from aslb_coop.engines.factory import make_engine
     from aslb_coop.engines.terrain import parse_terrain
     from aslb_coop.robots.loading import load_model
@@ -143,10 +147,10 @@ def walk_robot(robot: str, engine: str, ground_mu: float, u_ref: tuple[float, fl
         config["pushes"] = pushes_per_kg(pin.computeTotalMass(model))
     ground = parse_terrain(terrain)
     kw = {"terrain": ground} if not ground.flat else {}
+    gait = GaitConfig(u_ref=u_ref) if rb is None else biped_gait(rb, u_ref=u_ref)
+    cfg = ClosedLoopConfig(gait=with_trunk_path(gait) if trunk_path else gait, **config)
     if rb is None:
-        cfg = ClosedLoopConfig(gait=GaitConfig(u_ref=u_ref), **config)
         return walk_closed_loop(cfg, make_engine(engine, mu=ground_mu, **kw))
-    cfg = ClosedLoopConfig(gait=biped_gait(rb, u_ref=u_ref), **config)
     return walk_closed_loop(cfg, make_engine(engine, robot=robot, mu=ground_mu, **kw), rb)
 
 
@@ -170,7 +174,8 @@ def _walk(spec: WalkSpec):
     motors = ActuatorParams(spec.motor_delay, spec.friction_coulomb, spec.friction_viscous) \
         if spec.motors else None
     return walk_robot(spec.robot, spec.engine, spec.ground_mu, (spec.vx, spec.vy, 0.0), pushes,
-                      spec.terrain, steps=spec.steps, seed=spec.seed, model_error=err,
+                      spec.terrain, spec.trunk_path, steps=spec.steps, seed=spec.seed,
+                      model_error=err,
                       sensors=SensorParams() if spec.sensors == "default" else None,
                       actuators=motors, friction_compensation=spec.friction_compensation)
 

@@ -39,6 +39,7 @@ def test_solo12_trot_json_npz_and_plots(aslb_cli, tmp_path):
     (("--robot", "solo12", "--gait", "trot", "--simulate", "--sensors", "default"),
      "--sensors"),
     (("--robot", "solo12", "--simulate"), "biped"),
+    (("--robot", "solo12", "--gait", "trot", "--simulate", "--trunk-path"), "--trunk-path"),
 ])
 def test_bad_trot_input_is_one_line_and_writes_nothing(aslb_cli, tmp_path, args, needle):
     out = tmp_path / "never"

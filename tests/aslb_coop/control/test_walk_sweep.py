@@ -73,6 +73,23 @@ def test_terrain_and_motors_are_columns_and_rough_ground_is_seeded_per_run():
                             "friction_compensation"}
 
 
+def test_the_trunk_path_is_a_column_and_changes_only_the_gait():
+    from argparse import Namespace
+
+    from aslb_coop.cli.walk_closed import gait_options
+    from aslb_coop.control.gait import GaitConfig
+    from aslb_coop.control.trunk_path import STEP_GAIN
+
+    on = sample_walk_specs(3, 0, "bolt", trunk_path=True)
+    off = sample_walk_specs(3, 0, "bolt")
+    assert all(s.trunk_path for s in on) and not any(s.trunk_path for s in off)
+    assert [s.vx for s in on] == [s.vx for s in off] and "trunk_path" in COLUMNS
+    g = gait_options(Namespace(trunk_path=True), GaitConfig())
+    assert g.gains.w_velocity == 10.0 and g.speed_gain == STEP_GAIN
+    assert g.u_ref == GaitConfig().u_ref and g.width == GaitConfig().width
+    assert gait_options(Namespace(trunk_path=None), GaitConfig()) == GaitConfig()
+
+
 def test_a_run_on_a_terrain_reaches_the_engine():
     """The spec's terrain is the engine's: a 10 cm step up 5 cm ahead of a robot told nothing
     trips it (its swing foot hits the step's face), flat ground does not."""

@@ -147,15 +147,17 @@ def biped_summary(res, prep: PreparedBipedWalk) -> dict:
             "torque_source": prep.profile.torque_source}
 
 
-def summary_line(res, prep: PreparedBipedWalk, npz) -> str:
-    """Steps, heading-frame velocity and yaw rate vs command, max torque vs limit, slip."""
+def summary_line(res, prep: PreparedBipedWalk, npz, label: str = "wbc",
+                 tail: str | None = None) -> str:
+    """Steps, heading-frame velocity and yaw rate vs command, max torque vs limit, then
+    ``tail`` (default: the feet's slip)."""
     v, c = res.simulated_mean_velocity_heading, prep.command
     lim = max(res.torque_limit_nm) if res.torque_limit_nm else float("nan")
-    return (f"{res.robot} (wbc, {res.engine}): {res.steps_completed}/{prep.config.steps} steps, "
-            f"mean v heading = ({v[0]:.3f}, {v[1]:.3f}) m/s for ({c.forward:g}, {c.left:g}), "
-            f"yaw rate {res.simulated_mean_yaw_rate:.3f} rad/s for {c.yaw_rate:g}, "
-            f"max |tau| {res.max_torque_nm:.2f} of {lim:g} N m, "
-            f"slip {1e3 * res.max_foot_slip_m:.2g} mm -> {npz}")
+    tail = f"slip {1e3 * res.max_foot_slip_m:.2g} mm" if tail is None else tail
+    return (f"{res.robot} ({label}, {res.engine}): {res.steps_completed}/{prep.config.steps} "
+            f"steps, mean v heading = ({v[0]:.3f}, {v[1]:.3f}) m/s for ({c.forward:g}, "
+            f"{c.left:g}), yaw rate {res.simulated_mean_yaw_rate:.3f} rad/s for "
+            f"{c.yaw_rate:g}, max |tau| {res.max_torque_nm:.2f} of {lim:g} N m, {tail} -> {npz}")
 
 
 def run_biped_walk(args: argparse.Namespace) -> int:

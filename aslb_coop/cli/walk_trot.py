@@ -52,18 +52,15 @@ def prepare_trot_walk(args: argparse.Namespace):
 
 
 def trot_line(res, prep, feet: dict, npz) -> str:
-    """Steps, heading-frame velocity and yaw rate vs command, max torque vs limit, the real
-    feet's slip and order margin."""
-    v, c = res.simulated_mean_velocity_heading, prep.command
-    lim = max(res.torque_limit_nm) if res.torque_limit_nm else float("nan")
+    """The walk's summary line with the QP failures and the real feet's slip and order
+    margin."""
+    from aslb_coop.cli.walk_biped import summary_line
+
     crossed = " (CROSSED)" if feet["feet_crossed"] else ""
-    return (f"{res.robot} (trot, wbc, {res.engine}): {res.steps_completed}/"
-            f"{prep.config.steps} steps, mean v heading = ({v[0]:.3f}, {v[1]:.3f}) m/s for "
-            f"({c.forward:g}, {c.left:g}), yaw rate {res.simulated_mean_yaw_rate:.3f} rad/s "
-            f"for {c.yaw_rate:g}, max |tau| {res.max_torque_nm:.2f} of {lim:g} N m, "
-            f"QP failures {res.qp_failures}, feet slip {1e3 * feet['max_real_foot_slip_m']:.2g}"
-            f" mm, feet order margin {1e3 * feet['min_feet_order_margin_m']:.0f} mm{crossed} "
-            f"-> {npz}")
+    return summary_line(res, prep, npz, "trot, wbc",
+                        f"QP failures {res.qp_failures}, feet slip "
+                        f"{1e3 * feet['max_real_foot_slip_m']:.2g} mm, feet order margin "
+                        f"{1e3 * feet['min_feet_order_margin_m']:.0f} mm{crossed}")
 
 
 def run_trot_walk(args: argparse.Namespace) -> int:

@@ -55,7 +55,10 @@ class VirtualSolution(WbcSolution):
 
 
 def virtual_solution(sol: WbcSolution, sets: StanceSets) -> WbcSolution:
-    """``sol`` answering ``force`` for the virtual feet of ``sets`` too."""
+    """``sol`` answering ``force`` for the virtual feet of ``sets`` too (``sol`` itself when
+    each virtual foot is a contact)."""
+    if sets.trivial:
+        return sol
     out = VirtualSolution(sol.x, sol.ok, sol.status, sol.solve_ms, sol.iterations, sol.layout)
     out.sets = sets
     return out

@@ -321,8 +321,7 @@ class WalkingController:
             self.begin(me)
         if self.ground_from_stance:  # flat ground under the (next) stance foot [m]
             self.ground_z = float(me.foot(OTHER[self.ps.swing]).p[2])
-        if not self.sets.trivial:   # a virtual foot touches when any of its contacts does
-            contact = self.sets.any_contact(contact)
+        contact = self.sets.any_contact(contact)  # a virtual foot touches when a contact does
         self.advance_phase(t, me, contact)
         ps = self.ps
         stance = {leg: True for leg in ("right", "left")}
@@ -333,13 +332,10 @@ class WalkingController:
             ramp = float(np.clip((ps.t0 + ps.T - t) / self.cfg.T_D, 0.0, 1.0))
             f_max = {ps.swing: max(self.qp.s.f_max * ramp**2, 2.0 * self.qp.s.f_min)}
         tasks, swing_ref, com_ref = self.tasks(t, me, stance)
-        if self.sets.trivial:
-            sol = self.qp.solve(me.terms, stance, tasks, f_max)
-        else:
-            fm = None if f_max is None else {c: f for v, f in f_max.items()
-                                             for c in self.sets.members[v]}
-            sol = virtual_solution(self.qp.solve(me.terms, self.sets.expand(stance), tasks,
-                                                 fm), self.sets)
+        fm = None if f_max is None else {c: f for v, f in f_max.items()
+                                         for c in self.sets.members[v]}
+        sol = virtual_solution(self.qp.solve(me.terms, self.sets.expand(stance), tasks, fm),
+                               self.sets)
         if sol.ok:
             self.tau = sol.tau
         return TickInfo(sol, stance, ps.phase, swing_ref, ps.foothold.copy(), com_ref)
